@@ -1,0 +1,39 @@
+# gearmon developer entry points. Only Python 3.11+ and make are needed: `make run`, `make test`.
+PYTHON ?= python3
+VENV ?= .venv
+BIN := $(VENV)/bin
+STAMP := $(VENV)/.installed
+FIGURES ?= figures
+
+.PHONY: setup run test lint bench clean
+
+$(STAMP): pyproject.toml
+	$(PYTHON) -m venv $(VENV)
+	$(BIN)/python -m pip install --quiet --upgrade pip
+	$(BIN)/python -m pip install --quiet -e '.[dev]'
+	touch $(STAMP)
+
+## setup: create .venv and install gearmon with its test and lint tools
+setup: $(STAMP)
+
+## run: the main job — recompute the paper, print it beside the published values, draw the figures
+run: $(STAMP)
+	$(BIN)/python scripts/reproduce_paper.py --plots $(FIGURES)
+
+## test: the test suite
+test: $(STAMP)
+	$(BIN)/python -m pytest
+
+## lint: ruff (lint + format), mypy, and the import-linter layering contract
+lint: $(STAMP)
+	$(BIN)/ruff check gearmon scripts tests
+	$(BIN)/ruff format --check gearmon scripts tests
+	$(BIN)/mypy
+	$(BIN)/lint-imports
+
+## bench: the speed benchmark (prints a table; BENCHMARKS.md records the figures)
+bench: $(STAMP)
+	$(BIN)/python scripts/bench.py
+
+clean:
+	rm -rf $(VENV) $(FIGURES) .pytest_cache .mypy_cache .ruff_cache .hypothesis

@@ -1,0 +1,37 @@
+"""Error hierarchy of gearmon.
+
+Every error gearmon raises on bad input is a :class:`GearmonError`; the command line maps each
+subclass to its own exit code (``EXIT_CODES``) and prints the message without a traceback.
+"""
+
+from __future__ import annotations
+
+
+class GearmonError(Exception):
+    """Base class of every error gearmon raises on purpose."""
+
+    exit_code = 1
+
+
+class ParameterError(GearmonError, ValueError):
+    """A physical parameter is out of its domain (non-positive mass or stiffness, alpha <= 0, ...)."""
+
+    exit_code = 2
+
+
+class SignalError(GearmonError, ValueError):
+    """A signal cannot be analysed: NaNs, too short a record, mismatched lengths."""
+
+    exit_code = 3
+
+
+class SamplingError(SignalError):
+    """The sampling rate cannot resolve the analysis band (f_s too low for f_c + 0.35 f_c)."""
+
+    exit_code = 4
+
+
+class CalibrationRangeError(GearmonError, ValueError):
+    """A damping index lies outside the range a calibration curve covers."""
+
+    exit_code = 5

@@ -1,0 +1,531 @@
+#!/usr/bin/env python
+"""Benchmark gearmon's two heavy workloads against straightforward baselines.
+
+This is a benchmark, not a test: it reports timings, ratios and whether each target is met, and
+exits 0 whatever the figures are (non-zero only on an error).
+
+Cases
+-----
+``table1``
+    The whole Table 1 of the paper, including both sigma-averaged columns: 162 cases (9 zeta2 x
+    9 tire cases x 2 pulse widths) of 15 s at 1 kHz, by ``gearmon.paper.table1()`` (exact
+    frequency-domain path). Baseline: per case, the linear state space of eq. (14) integrated by
+    ``scipy.signal.lsim`` on the sampled Gaussian pulse, both absolute accelerations band-passed
+    by a brick-wall FFT filter (rfft bins in ``[0.65 fc, 1.35 fc]``) and ``|np.corrcoef|``.
+    Target: at most 0.05 s and at least 200x faster than the baseline.
+
+``power_law_batch``
+    100 power-law (alpha = 2) landings of 15 s at 1 kHz in one batched call of
+    ``gearmon.strut.simulate``, followed by ``gearmon.dsp.damping_index`` of each. Baseline: per
+    case, ``scipy.integrate.solve_ivp`` (RK45, ``t_eval`` on the 1 kHz grid, rtol 1e-6, atol 1e-9,
+    ``max_step`` = the pulse sigma by default, analytic pulse input) on the same equations (eq. 3),
+    then the same brick-wall filter and ``|np.corrcoef|``. Target: at most 2 s and at least 30x
+    faster than the baseline.
+
+Each workload (ours and the baseline) is timed with ``time.perf_counter`` as the median of
+``--repeat`` runs in this process. The baselines run on a few cases spread over the workload and
+are scaled per case to the full case count; their indices are compared with gearmon's.
+
+Usage::
+
+    python scripts/bench.py            # table on stdout
+    python scripts/bench.py --json     # one JSON object on stdout
+    python scripts/bench.py --quick    # smoke run: 1 repeat, fewer baseline cases
+"""
+
+from __future__ import annotations
+
+import argparse
+import datetime as dt
+import json
+import math
+import os
+import platform
+import statistics
+import sys
+import time
+from collections.abc import Callable
+from typing import Any
+
+import numpy as np
+import scipy
+from scipy import signal
+from scipy.integrate import solve_ivp
+
+import gearmon
+from gearmon import calibration, dsp, paper
+from gearmon.shock import GaussianPulse
+from gearmon.strut import QuarterCar, simulate
+
+# -- workload constants -------------------------------------------------------------------------
+FS = paper.FS  # 1 kHz
+DURATION = paper.DURATION  # 15 s
+
+TABLE1_TARGET_SECONDS = 0.05
+TABLE1_TARGET_RATIO = 200.0
+TABLE1_N_CASES = len(paper.SIGMAS) * len(paper.ZETA2) * len(paper.ZETA1) * len(paper.F1)  # 162
+
+POWER_N_CASES = 100
+POWER_ALPHA = 2.0
+POWER_MU = 10.0
+POWER_OMEGA1 = 62.8  # rad/s
+POWER_OMEGA2 = 6.28  # rad/s
+POWER_ZETA1 = 0.05
+POWER_LAMBDA2 = (0.2, 0.6)  # linspace bounds
+POWER_PULSE = GaussianPulse(1.0, 0.01, 0.05)
+POWER_TARGET_SECONDS = 2.0
+POWER_TARGET_RATIO = 30.0
+
+#: Baseline indices must agree with gearmon's within this to call the comparison like for like. [-]
+ID_AGREEMENT_TOL = 1e-3
+
+#: Brick-wall band of the baselines, relative to fc. [-]
+BAND_LO, BAND_HI = 0.65, 1.35
+
+
+# -- timing ---------------------------------------------------------------------------------------
+def time_median(fn: Callable[[], Any], repeat: int) -> tuple[float, list[float], Any]:
+    """Median wall time of ``repeat`` calls of ``fn`` (perf_counter), all times, last result."""
+    times = []
+    result = None
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        result = fn()
+        times.append(time.perf_counter() - t0)
+    return statistics.median(times), times, result
+
+
+def spread_indices(n_total: int, k: int) -> list[int]:
+    """``k`` distinct indices spread evenly over ``range(n_total)`` (first and last included)."""
+    k = max(1, min(k, n_total))
+    return sorted({round(float(v)) for v in np.linspace(0, n_total - 1, k)})
+
+
+# -- baseline pieces (deliberately independent of gearmon's physics and DSP) ---------------------
+def baseline_brickwall_index(x1dd: np.ndarray, x2dd: np.ndarray, fs: float, fc: float) -> float:
+    """Eq. (16): |corrcoef| of both signals after keeping the rfft bins in [0.65 fc, 1.35 fc]."""
+    n = x1dd.size
+    f = np.fft.rfftfreq(n, 1.0 / fs)
+    keep = (f >= BAND_LO * fc) & (f <= BAND_HI * fc)
+    s1 = np.fft.rfft(x1dd)
+    s2 = np.fft.rfft(x2dd)
+    s1[~keep] = 0.0
+    s2[~keep] = 0.0
+    a = np.fft.irfft(s1, n=n)
+    b = np.fft.irfft(s2, n=n)
+    return float(abs(np.corrcoef(a, b)[0, 1]))
+
+
+def gaussian_pulse(t: np.ndarray, v0: float, sigma: float, tc: float) -> np.ndarray:
+    """Eq. (9) without offset: ``V0 / (sigma sqrt(2 pi)) exp(-(t - tc)^2 / (2 sigma^2))``. [m/s^2]"""
+    return v0 / (sigma * math.sqrt(2.0 * math.pi)) * np.exp(-0.5 * ((t - tc) / sigma) ** 2)
+
+
+def linear_state_space(
+    mu: float, omega1: float, omega2: float, zeta1: float, zeta2: float
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """State space of eq. (14), state ``(y1, y1', y2, y2')``, input ``x0''``, outputs ``(x1'', x2'')``.
+
+    Eq. (14) with ``f1 = 2 zeta1 omega1 y1'`` and ``f2 = 2 zeta2 omega2 y2'``:
+
+        y1'' = -w1^2 y1 - 2 z1 w1 y1' + mu w2^2 y2 + 2 mu z2 w2 y2' - x0''
+        y2'' =  w1^2 y1 + 2 z1 w1 y1' - (1+mu) w2^2 y2 - 2 (1+mu) z2 w2 y2'
+
+    The outputs follow eq. (2): ``x1'' = y1'' + x0''`` and ``x2'' = y2'' + y1'' + x0''``, i.e. rows of
+    ``A`` plus the direct feed-through of ``B`` and of the ``+ x0''`` term (which cancels).
+    """
+    w1s, w2s = omega1**2, omega2**2
+    c1 = 2.0 * zeta1 * omega1
+    c2 = 2.0 * zeta2 * omega2
+    A = np.array(
+        [
+            [0.0, 1.0, 0.0, 0.0],
+            [-w1s, -c1, mu * w2s, mu * c2],
+            [0.0, 0.0, 0.0, 1.0],
+            [w1s, c1, -(1.0 + mu) * w2s, -(1.0 + mu) * c2],
+        ]
+    )
+    B = np.array([[0.0], [-1.0], [0.0], [0.0]])
+    # x1'' = y1'' + x0'' ; x2'' = y2'' + y1'' + x0''
+    C = np.vstack([A[1], A[1] + A[3]])
+    D = np.array([[B[1, 0] + 1.0], [B[1, 0] + B[3, 0] + 1.0]])  # both zero
+    return A, B, C, D
+
+
+def table1_case_list() -> list[dict[str, float | int]]:
+    """The 162 cases of Table 1, flat in the order (sigma, zeta2, tire case)."""
+    cases = []
+    for i_sigma, sigma in enumerate(paper.SIGMAS):
+        for i_z2, zeta2 in enumerate(paper.ZETA2):
+            for i_z1, zeta1 in enumerate(paper.ZETA1):
+                for i_f1, f1 in enumerate(paper.F1):
+                    cases.append(
+                        {
+                            "i_sigma": i_sigma,
+                            "i_zeta2": i_z2,
+                            "column": i_z1 * len(paper.F1) + i_f1,  # column of table1.csv
+                            "sigma": sigma,
+                            "zeta2": zeta2,
+                            "zeta1": zeta1,
+                            "f1": f1,
+                        }
+                    )
+    return cases
+
+
+def baseline_table1_case(case: dict[str, float | int]) -> float:
+    """One Table 1 case the straightforward way: lsim of eq. (14), brick-wall filter, |corrcoef|."""
+    A, B, C, D = linear_state_space(
+        paper.MU, 2.0 * math.pi * float(case["f1"]), paper.OMEGA2, float(case["zeta1"]), float(case["zeta2"])
+    )
+    n = round(DURATION * FS)
+    t = np.arange(n) / FS
+    u = gaussian_pulse(t, paper.V0, float(case["sigma"]), paper.TC)
+    _, y, _ = signal.lsim((A, B, C, D), U=u, T=t)
+    fc = paper.OMEGA2 / (2.0 * math.pi)
+    return baseline_brickwall_index(y[:, 0], y[:, 1], FS, fc)
+
+
+def library_table1_case(table: paper.Table1, case: dict[str, float | int]) -> tuple[float, str]:
+    """gearmon's value of one case: from ``paper.table1()`` where the table holds it (sigma = 0.01 s),
+    else from ``calibration.linear_damping_index`` (the function ``table1`` uses) on that one case."""
+    if case["i_sigma"] == 0:
+        return float(table.index[int(case["i_zeta2"]), int(case["column"])]), "paper.table1()"
+    car = QuarterCar.from_ratios(
+        mu=paper.MU,
+        omega1=2.0 * math.pi * float(case["f1"]),
+        omega2=paper.OMEGA2,
+        zeta1=float(case["zeta1"]),
+        zeta2=float(case["zeta2"]),
+    )
+    x0 = GaussianPulse(paper.V0, float(case["sigma"]), paper.TC).sample(FS, DURATION)
+    return float(
+        calibration.linear_damping_index(car, x0, FS)
+    ), "calibration.linear_damping_index (sigma=0.02 s is averaged in table1)"
+
+
+def power_law_car() -> QuarterCar:
+    return QuarterCar.from_ratios(
+        mu=POWER_MU,
+        omega1=POWER_OMEGA1,
+        omega2=POWER_OMEGA2,
+        zeta1=POWER_ZETA1,
+        lambda2=np.linspace(*POWER_LAMBDA2, POWER_N_CASES),
+        alpha=POWER_ALPHA,
+    )
+
+
+def ours_power_law() -> np.ndarray:
+    """The batched workload: one simulate() call for all 100 struts, then the index of each."""
+    car = power_law_car()
+    x0 = POWER_PULSE.sample(FS, DURATION)
+    response = simulate(car, x0, FS)
+    fc = POWER_OMEGA2 / (2.0 * math.pi)
+    return np.asarray(dsp.damping_index(response.x1dd, response.x2dd, FS, fc))
+
+
+def baseline_power_law_case(car: QuarterCar, i: int, max_step: float) -> float:
+    """One power-law landing with solve_ivp (RK45) on eq. (3), physical parameters of case ``i``."""
+
+    def field_(name: str) -> float:
+        return float(np.broadcast_to(np.asarray(getattr(car, name), dtype=float), car.shape)[i])
+
+    m, M, k1, c1, k2, a2, alpha = (field_(n) for n in ("m", "M", "k1", "c1", "k2", "a2", "alpha"))
+    mu = M / m
+    w1s, w2s = k1 / m, k2 / M
+    c1m = c1 / m
+    v0 = float(np.asarray(POWER_PULSE.V0))
+    sigma = float(np.asarray(POWER_PULSE.sigma))
+    tc = float(np.asarray(POWER_PULSE.tc))
+    amp = v0 / (sigma * math.sqrt(2.0 * math.pi))
+
+    def damper(v: float) -> float:  # F / M = (a2 / M) |v|^alpha sgn v, eq. (5)
+        return a2 / M * math.copysign(abs(v) ** alpha, v)
+
+    def rhs(t: float, z: np.ndarray) -> list[float]:
+        y1, v1, y2, v2 = z
+        x0dd = amp * math.exp(-0.5 * ((t - tc) / sigma) ** 2)
+        f1 = c1m * v1
+        f2 = damper(v2)
+        a1 = -f1 - w1s * y1 + mu * f2 + mu * w2s * y2 - x0dd
+        a2_ = f1 + w1s * y1 - (1.0 + mu) * f2 - (1.0 + mu) * w2s * y2
+        return [v1, a1, v2, a2_]
+
+    n = round(DURATION * FS)
+    t = np.arange(n) / FS
+    sol = solve_ivp(rhs, (0.0, t[-1]), [0.0, 0.0, 0.0, 0.0], method="RK45", t_eval=t, rtol=1e-6, atol=1e-9, max_step=max_step)
+    if not sol.success:
+        raise RuntimeError(f"solve_ivp failed on power-law case {i}: {sol.message}")
+    y1, v1, y2, v2 = sol.y
+    # absolute accelerations, eq. (2): x1'' = y1'' + x0'', x2'' = y2'' + y1'' + x0''
+    f2 = (a2 / M) * np.sign(v2) * np.abs(v2) ** alpha
+    x2dd = -(f2 + w2s * y2)
+    x1dd = -c1m * v1 - w1s * y1 + mu * (f2 + w2s * y2)
+    fc = math.sqrt(w2s) / (2.0 * math.pi)
+    return baseline_brickwall_index(x1dd, x2dd, FS, fc)
+
+
+# -- cases ----------------------------------------------------------------------------------------
+def verdict(seconds: float, ratio: float, target_seconds: float, target_ratio: float) -> dict[str, Any]:
+    meets_seconds = seconds <= target_seconds
+    meets_ratio = ratio >= target_ratio
+    return {
+        "target_seconds": target_seconds,
+        "target_ratio": target_ratio,
+        "meets_seconds": bool(meets_seconds),
+        "meets_ratio": bool(meets_ratio),
+        "meets_target": bool(meets_seconds and meets_ratio),
+    }
+
+
+def bench_table1(repeat: int, baseline_cases: int, log: Callable[[str], None]) -> dict[str, Any]:
+    seconds, times, table = time_median(paper.table1, repeat)
+
+    all_cases = table1_case_list()
+    picked = [all_cases[i] for i in spread_indices(len(all_cases), baseline_cases)]
+    b_median, b_times, b_ids = time_median(lambda: [baseline_table1_case(c) for c in picked], repeat)
+    per_case = b_median / len(picked)
+    baseline_seconds = per_case * TABLE1_N_CASES
+    ratio = baseline_seconds / seconds
+
+    checks = []
+    for case, b_id in zip(picked, b_ids):
+        lib_id, source = library_table1_case(table, case)
+        checks.append(
+            {
+                "sigma": case["sigma"],
+                "zeta2": case["zeta2"],
+                "zeta1": case["zeta1"],
+                "f1": case["f1"],
+                "baseline_id": b_id,
+                "gearmon_id": lib_id,
+                "abs_diff": abs(b_id - lib_id),
+                "gearmon_source": source,
+            }
+        )
+        log(
+            f"  table1 check sigma={case['sigma']:.2f} zeta2={case['zeta2']:.2f} zeta1={case['zeta1']:.2f} "
+            f"f1={case['f1']:.2f}: lsim {b_id:.6f}  gearmon {lib_id:.6f}  |diff| {abs(b_id - lib_id):.2e}"
+        )
+    max_diff = max(c["abs_diff"] for c in checks)
+    log(f"  table1 baseline vs gearmon: max |Id diff| = {max_diff:.2e} over {len(checks)} cases (tolerance {ID_AGREEMENT_TOL:g})")
+
+    return {
+        "seconds": seconds,
+        "baseline_seconds": baseline_seconds,
+        "ratio": ratio,
+        "n_cases": TABLE1_N_CASES,
+        "baseline_cases_timed": len(picked),
+        **verdict(seconds, ratio, TABLE1_TARGET_SECONDS, TABLE1_TARGET_RATIO),
+        "repeat": repeat,
+        "seconds_min": min(times),
+        "seconds_all": times,
+        "baseline_seconds_timed": b_median,
+        "baseline_seconds_per_case": per_case,
+        "baseline_seconds_timed_all": b_times,
+        "baseline_scaled": f"median time of {len(picked)} cases / {len(picked)} x {TABLE1_N_CASES}",
+        "workload": "gearmon.paper.table1(): 9 zeta2 x 9 tire cases x 2 pulse widths, 15 s at 1 kHz, exact frequency domain",
+        "baseline": "per case: state space of eq. (14), scipy.signal.lsim on the sampled pulse, brick-wall FFT band "
+        "[0.65 fc, 1.35 fc], |np.corrcoef|",
+        "id_max_abs_diff": max_diff,
+        "ids_agree": bool(max_diff <= ID_AGREEMENT_TOL),
+        "id_checks": checks,
+    }
+
+
+def bench_power_law(repeat: int, baseline_cases: int, max_step: float, log: Callable[[str], None]) -> dict[str, Any]:
+    seconds, times, ids = time_median(ours_power_law, repeat)
+
+    car = power_law_car()
+    picked = spread_indices(POWER_N_CASES, baseline_cases)
+    b_median, b_times, b_ids = time_median(lambda: [baseline_power_law_case(car, i, max_step) for i in picked], repeat)
+    per_case = b_median / len(picked)
+    baseline_seconds = per_case * POWER_N_CASES
+    ratio = baseline_seconds / seconds
+
+    lambda2 = np.linspace(*POWER_LAMBDA2, POWER_N_CASES)
+    checks = []
+    for i, b_id in zip(picked, b_ids):
+        checks.append(
+            {
+                "lambda2": float(lambda2[i]),
+                "baseline_id": b_id,
+                "gearmon_id": float(ids[i]),
+                "abs_diff": abs(b_id - float(ids[i])),
+            }
+        )
+        log(
+            f"  power_law check lambda2={lambda2[i]:.4f}: solve_ivp {b_id:.6f}  batched {ids[i]:.6f}  "
+            f"|diff| {abs(b_id - ids[i]):.2e}"
+        )
+    max_diff = max(c["abs_diff"] for c in checks)
+    log(
+        f"  power_law solve_ivp vs batched: max |Id diff| = {max_diff:.2e} over {len(checks)} cases "
+        f"(tolerance {ID_AGREEMENT_TOL:g})"
+    )
+
+    return {
+        "seconds": seconds,
+        "baseline_seconds": baseline_seconds,
+        "ratio": ratio,
+        "n_cases": POWER_N_CASES,
+        "baseline_cases_timed": len(picked),
+        **verdict(seconds, ratio, POWER_TARGET_SECONDS, POWER_TARGET_RATIO),
+        "repeat": repeat,
+        "seconds_min": min(times),
+        "seconds_all": times,
+        "baseline_seconds_timed": b_median,
+        "baseline_seconds_per_case": per_case,
+        "baseline_seconds_timed_all": b_times,
+        "baseline_scaled": f"median time of {len(picked)} cases / {len(picked)} x {POWER_N_CASES}",
+        "baseline_max_step": max_step,
+        "workload": f"one gearmon.strut.simulate call on {POWER_N_CASES} power-law struts (alpha={POWER_ALPHA:g}, "
+        f"lambda2 {POWER_LAMBDA2[0]}..{POWER_LAMBDA2[1]}), 15 s at 1 kHz, then gearmon.dsp.damping_index",
+        "baseline": f"per case: scipy.integrate.solve_ivp RK45 on eq. (3), t_eval 1 kHz grid, rtol 1e-6, atol 1e-9, "
+        f"max_step {max_step:g} s, analytic pulse; brick-wall FFT band [0.65 fc, 1.35 fc], |np.corrcoef|",
+        "id_max_abs_diff": max_diff,
+        "ids_agree": bool(max_diff <= ID_AGREEMENT_TOL),
+        "id_checks": checks,
+    }
+
+
+# -- report ---------------------------------------------------------------------------------------
+def cpu_model() -> str:
+    try:
+        with open("/proc/cpuinfo", encoding="utf-8") as fh:
+            for line in fh:
+                if line.lower().startswith("model name"):
+                    return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return platform.processor() or "unknown"
+
+
+def machine_info() -> dict[str, Any]:
+    try:
+        affinity = len(os.sched_getaffinity(0))
+    except AttributeError:
+        affinity = None
+    return {
+        "date_utc": dt.datetime.now(dt.UTC).isoformat(timespec="seconds"),
+        "cpu_count": os.cpu_count(),
+        "cpus_usable": affinity,
+        "cpu_model": cpu_model(),
+        "platform": platform.platform(),
+        "python": platform.python_version(),
+        "numpy": np.__version__,
+        "scipy": scipy.__version__,
+        "gearmon": gearmon.__version__,
+        "OPENBLAS_CORETYPE": os.environ.get("OPENBLAS_CORETYPE"),
+    }
+
+
+def print_table(results: dict[str, dict[str, Any]]) -> None:
+    header = f"{'case':<16} {'seconds':>10} {'baseline_s':>11} {'ratio':>9} {'target':>18} {'result':>6}"
+    print(header)
+    print("-" * len(header))
+    for name, r in results.items():
+        target = f"<={r['target_seconds']:g} s, >={r['target_ratio']:g}x"
+        result = "pass" if r["meets_target"] else "FAIL"
+        print(f"{name:<16} {r['seconds']:>10.4f} {r['baseline_seconds']:>11.3f} {r['ratio']:>8.1f}x {target:>18} {result:>6}")
+    for name, r in results.items():
+        misses = []
+        if not r["meets_seconds"]:
+            misses.append(
+                f"{r['seconds']:.3f} s is {r['seconds'] / r['target_seconds']:.2f}x the {r['target_seconds']:g} s limit"
+            )
+        if not r["meets_ratio"]:
+            misses.append(f"ratio {r['ratio']:.1f}x is {r['target_ratio'] / r['ratio']:.2f}x short of {r['target_ratio']:g}x")
+        if misses:
+            print(f"  {name}: " + "; ".join(misses))
+    print(
+        "seconds: median of the whole workload; baseline_s: median of the baseline on "
+        "a few cases, scaled per case to the full case count."
+    )
+
+
+def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
+    parser = argparse.ArgumentParser(
+        description=(
+            "Time gearmon's Table 1 (162 linear cases, exact frequency-domain path) and a batch of 100 "
+            "power-law landings (one batched RK4 simulate call) against straightforward per-case "
+            "baselines (scipy.signal.lsim, scipy.integrate.solve_ivp) measured in the same run. "
+            "Reports medians, ratios and pass/fail against the targets; always exits 0 unless an error occurs."
+        ),
+        epilog="Example: python scripts/bench.py --json > bench.json",
+    )
+    parser.add_argument("--json", action="store_true", help="print one JSON object (machine info and cases) instead of the table")
+    parser.add_argument(
+        "--repeat",
+        type=int,
+        default=None,
+        metavar="N",
+        help="timed runs per workload, median reported (default 5; 1 with --quick)",
+    )
+    parser.add_argument(
+        "--quick", action="store_true", help="fast smoke run: 1 repeat, 2 lsim and 1 solve_ivp baseline cases (same workloads)"
+    )
+    parser.add_argument(
+        "--table1-baseline-cases",
+        type=int,
+        default=None,
+        metavar="K",
+        help="Table 1 cases the lsim baseline runs (default 6; 2 with --quick)",
+    )
+    parser.add_argument(
+        "--power-baseline-cases",
+        type=int,
+        default=None,
+        metavar="K",
+        help="power-law cases the solve_ivp baseline runs (default 3; 1 with --quick)",
+    )
+    parser.add_argument(
+        "--ivp-max-step",
+        type=float,
+        default=float(np.asarray(POWER_PULSE.sigma)),
+        metavar="S",
+        help="max_step of the solve_ivp baseline in seconds (default: the pulse sigma, 0.01 s)",
+    )
+    args = parser.parse_args(argv)
+    if args.repeat is None:
+        args.repeat = 1 if args.quick else 5
+    if args.table1_baseline_cases is None:
+        args.table1_baseline_cases = 2 if args.quick else 6
+    if args.power_baseline_cases is None:
+        args.power_baseline_cases = 1 if args.quick else 3
+    for name in ("repeat", "table1_baseline_cases", "power_baseline_cases"):
+        if getattr(args, name) < 1:
+            parser.error(f"--{name.replace('_', '-')} must be at least 1")
+    if not args.ivp_max_step > 0:
+        parser.error("--ivp-max-step must be positive")
+    return args
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = parse_args(argv)
+
+    def log(msg: str) -> None:
+        # progress and agreement checks: stderr under --json so that stdout holds only the JSON
+        print(msg, file=sys.stderr if args.json else sys.stdout, flush=True)
+
+    log(f"table1: {args.repeat} repeat(s), lsim baseline on {args.table1_baseline_cases} case(s)")
+    table1 = bench_table1(args.repeat, args.table1_baseline_cases, log)
+    log(f"power_law_batch: {args.repeat} repeat(s), solve_ivp baseline on {args.power_baseline_cases} case(s)")
+    power = bench_power_law(args.repeat, args.power_baseline_cases, args.ivp_max_step, log)
+    results = {"table1": table1, "power_law_batch": power}
+
+    if args.json:
+        print(json.dumps({"machine": machine_info(), "quick": bool(args.quick), "cases": results}, indent=2))
+    else:
+        m = machine_info()
+        print()
+        print(
+            f"{m['date_utc']}  {m['cpu_model']}  cpus={m['cpu_count']}  python {m['python']}  "
+            f"numpy {m['numpy']}  scipy {m['scipy']}{'  (quick)' if args.quick else ''}"
+        )
+        print_table(results)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,118 @@
+"""Band-pass filters and the damping efficiency index (eq. 16)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from numpy.testing import assert_allclose
+
+from gearmon import dsp
+from gearmon.errors import ParameterError, SamplingError, SignalError
+
+FS = 100.0
+FC = 1.0
+N = 1500  # 15 s at 100 Hz: bins every 1/15 Hz
+
+
+def tone(f, phase=0.0, n=N, fs=FS):
+    t = np.arange(n) / fs
+    return np.cos(2 * math.pi * f * t + phase)
+
+
+def test_band_edges_and_bins():
+    """Band [0.65, 1.35] f_c; for 15 s records the bins k/15 Hz with k = 10..20 (Table 1's band)."""
+    assert dsp.band_edges(1.0) == (0.65, 1.35)
+    mask = dsp.band_mask(15_000, 1000.0, 6.28 / (2 * math.pi))
+    assert_allclose(np.flatnonzero(mask), np.arange(10, 21))
+
+
+def test_brickwall_keeps_only_the_band():
+    """Bin-centred tones inside the band pass unchanged, those outside vanish (exactly, up to rounding)."""
+    inside = tone(12 / 15) + 0.5 * tone(18 / 15, 0.3)
+    outside = tone(5 / 15) + tone(30 / 15, 1.0) + 3.0
+    out = dsp.bandpass(inside + outside, FS, FC)
+    assert_allclose(out, inside, atol=1e-12)
+
+
+def test_butterworth_gain_at_centre_and_edges():
+    """A 2nd-order Butterworth octave band-pass run forward and backward: gain 1 at the centre,
+    1/2 (= (1/sqrt 2)^2) at the octave edges f_c / sqrt 2 and f_c sqrt 2."""
+    n = 20_000
+    for f, gain in ((FC, 1.0), (FC / math.sqrt(2), 0.5), (FC * math.sqrt(2), 0.5)):
+        x = tone(f, n=n)
+        y = dsp.bandpass(x, FS, FC, filter="butterworth")
+        mid = slice(n // 4, 3 * n // 4)  # away from the edge transients
+        assert_allclose(np.abs(y[mid]).max(), gain, rtol=2e-2)  # the tone is not bin-centred: 2 % ripple
+
+
+def test_index_of_known_pairs():
+    x = tone(1.0) + 0.2 * tone(0.8, 1.0)
+    assert_allclose(dsp.damping_index(x, x, FS, FC), 1.0, atol=1e-12)
+    assert_allclose(dsp.damping_index(x, -2 * x, FS, FC), 1.0, atol=1e-12)
+    # cos and sin over a whole number of periods are uncorrelated
+    assert_allclose(dsp.damping_index(tone(1.0), tone(1.0, math.pi / 2), FS, FC), 0.0, atol=1e-12)
+    # phase shift phi between equal-amplitude tones: |cos phi|
+    assert_allclose(dsp.damping_index(tone(1.0), tone(1.0, 1.0), FS, FC), abs(math.cos(1.0)), atol=1e-12)
+
+
+def test_spectral_index_equals_time_domain_index():
+    """Parseval: the in-band spectra give the same Id as the brick-wall-filtered records."""
+    rng = np.random.default_rng(3)
+    a, b = rng.normal(size=(2, 8, N))
+    b = b + 0.7 * a
+    mask = dsp.band_mask(N, FS, FC)
+    fd = dsp.damping_index_from_spectra(np.fft.rfft(a)[..., mask], np.fft.rfft(b)[..., mask])
+    assert_allclose(fd, dsp.damping_index(a, b, FS, FC), rtol=1e-10)
+
+
+signals = st.integers(min_value=0, max_value=2**32 - 1)
+scales = st.floats(min_value=1e-3, max_value=1e3) | st.floats(min_value=-1e3, max_value=-1e-3)
+offsets = st.floats(min_value=-1e3, max_value=1e3)
+
+
+@settings(max_examples=60, deadline=None)
+@given(seed=signals, s1=scales, s2=scales, o1=offsets, o2=offsets, filt=st.sampled_from(sorted(dsp.FILTERS)))
+def test_index_in_unit_interval_and_invariant_to_scale_and_offset(seed, s1, s2, o1, o2, filt):
+    """Property: 0 <= Id <= 1, and Id(a x1 + b, c x2 + d) = Id(x1, x2) for a, c != 0."""
+    rng = np.random.default_rng(seed)
+    x1 = rng.normal(size=600)
+    x2 = 0.5 * x1 + rng.normal(size=600)
+    base = float(dsp.damping_index(x1, x2, 50.0, FC, filter=filt))
+    assert 0.0 <= base <= 1.0
+    moved = float(dsp.damping_index(s1 * x1 + o1, s2 * x2 + o2, 50.0, FC, filter=filt))
+    # the offset is removed exactly by the band-pass (no DC); scaling changes only rounding
+    assert_allclose(moved, base, atol=1e-9)
+
+
+def test_sampling_rate_too_low():
+    """The band top is 1.35 f_c; gearmon needs 4 x that: 5.4 Hz for f_c = 1 Hz."""
+    x = tone(1.0, n=60, fs=5.0)
+    with pytest.raises(SamplingError, match=r"not assessable at 5 Hz, needs 5\.4 Hz"):
+        dsp.damping_index(x, x, 5.0, FC)
+    assert dsp.required_sampling_rate(1.0) == pytest.approx(5.4)
+
+
+def test_record_too_short():
+    x = tone(1.0, n=400)  # 4 s < 5 periods
+    with pytest.raises(SignalError, match="shorter than 5 periods"):
+        dsp.damping_index(x, x, FS, FC)
+
+
+def test_nan_and_mismatch_and_unknown_filter():
+    x = tone(1.0)
+    y = x.copy()
+    y[10] = np.nan
+    with pytest.raises(SignalError, match="1 sample"):
+        dsp.damping_index(x, y, FS, FC)
+    with pytest.raises(SignalError, match="differ in length"):
+        dsp.damping_index(x, x[:-1], FS, FC)
+    with pytest.raises(ParameterError, match="unknown band-pass filter"):
+        dsp.damping_index(x, x, FS, FC, filter="chebyshev")
+    with pytest.raises(SignalError, match="no energy"):
+        dsp.damping_index(tone(3.0), tone(1.0), FS, FC)
+    with pytest.raises(ParameterError):
+        dsp.band_edges(1.0, half_width=1.5)

@@ -161,6 +161,14 @@ def power_law_calibration(alpha: float, fs: float = FS, lambda2: FloatArray | No
     Reading of eq. (20)-(21): section 5 leaves open at which ``ydot_max`` the ``lambda2`` of its
     simulations is taken. gearmon takes the shock velocity ``V0 = 1 m/s``, the velocity of Figs. 2-3,
     so that each ``lambda2`` is one fixed damper ``a2 = 2 omega2 M lambda2 (1 m/s)^(1-alpha)``.
+
+    Result (``scripts/reproduce_paper.py``): the quadratics refitted under this reading miss the
+    published eq. (21) lines by up to 0.066 in lambda2 (alpha = 0.5) and 0.11 (alpha = 2; there the
+    index barely moves, 0.457-0.508 for lambda2 = 0.25-0.5, a quadratic damper being weak at the
+    small velocities of the ringing that the band keeps). The published alpha = 0.5 and 2 lines are
+    (alpha + 1)/2 times the published alpha = 1 line within 3.1 % and 0.6 %: the paper evidently took
+    lambda2 at the equivalence velocity itself, where ``zeta2e = 2 lambda2 / (alpha + 1)`` holds by
+    construction. gearmon keeps the fixed-damper reading and does not tune to the published lines.
     """
     grid = np.round(np.arange(0.2, 0.5001, 0.05), 4) if lambda2 is None else lambda2
     return calibration.calibrate_power_law(

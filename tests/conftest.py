@@ -4,7 +4,21 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import atexit
+import shutil
+import tempfile
+
 import pytest
+from hypothesis import settings
+from hypothesis.configuration import set_hypothesis_home_dir
+
+# tests write nothing outside temporary directories: no example database, and hypothesis's own
+# cache in a temporary home removed at exit
+_HYPOTHESIS_HOME = tempfile.mkdtemp(prefix="gearmon-hypothesis-")
+atexit.register(shutil.rmtree, _HYPOTHESIS_HOME, ignore_errors=True)
+set_hypothesis_home_dir(_HYPOTHESIS_HOME)
+settings.register_profile("gearmon", database=None, deadline=None)
+settings.load_profile("gearmon")
 
 #: ``shared/`` sits beside the clone (``../shared``), for the session and for CI alike.
 SHARED = Path(__file__).resolve().parents[1].parent / "shared"

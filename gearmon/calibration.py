@@ -86,10 +86,11 @@ def linear_damping_index(
     fc = np.broadcast_to(car.fc, batch)
     if not np.all(np.isfinite(u)):
         raise SignalError("the shock input holds NaN or infinite values")
-    for value in np.unique(fc):
+    centres, which = np.unique(fc, return_inverse=True)
+    for value in centres:
         dsp.check_sampling(fs, n, float(value), half_width, "shock input")
     freqs = np.fft.rfftfreq(n, 1.0 / fs)
-    masks = np.stack([dsp.band_mask(n, fs, float(v), half_width) for v in fc.ravel()]).reshape((*batch, freqs.size))
+    masks = np.stack([dsp.band_mask(n, fs, float(v), half_width) for v in centres])[which.reshape(batch)]
     union = np.any(masks.reshape(-1, freqs.size), axis=0)
     weight = masks[..., union].astype(float)
     X0 = np.fft.rfft(u, axis=-1)[..., union]

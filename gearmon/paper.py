@@ -82,9 +82,18 @@ def shocks() -> tuple[GaussianPulse, ...]:
     return tuple(GaussianPulse(V0=V0, sigma=s, tc=TC) for s in SIGMAS)
 
 
-def _tire_factors() -> tuple[float, ...]:
-    # Table 1 spans f1 = 9.95, 10, 10.05 Hz: stiffness factors (f1 / 10 Hz)^2 about omega1 = 2 pi 10 Hz
-    return tuple((f / 10.0) ** 2 for f in F1)
+def _nuisance(fs: float) -> dict[str, Any]:
+    """Table 1's nuisance set for the calibrations: its tire cases and both pulses, 15 s at ``fs`` [Hz].
+
+    Table 1 spans f1 = 9.95, 10, 10.05 Hz: tire stiffness factors (f1 / 10 Hz)^2 about 2 pi 10 Hz.
+    """
+    return {
+        "fs": fs,
+        "duration": DURATION,
+        "zeta1": ZETA1,
+        "tire_stiffness_factors": tuple((f / 10.0) ** 2 for f in F1),
+        "shocks": shocks(),
+    }
 
 
 @dataclass(frozen=True)
@@ -142,17 +151,7 @@ def table1(fs: float = FS, half_width: float = dsp.DEFAULT_HALF_WIDTH) -> Table1
 def linear_calibration(fs: float = FS, zeta2: FloatArray | None = None) -> Calibration:
     """The paper's nuisance set (Table 1's nine tire cases, both pulses) on a dense ``zeta2`` grid."""
     grid = np.round(np.arange(0.05, 1.5001, 0.005), 4) if zeta2 is None else zeta2
-    return calibration.calibrate_linear(
-        MU,
-        2 * math.pi * 10.0,
-        OMEGA2,
-        fs=fs,
-        duration=DURATION,
-        zeta2=grid,
-        zeta1=ZETA1,
-        tire_stiffness_factors=_tire_factors(),
-        shocks=shocks(),
-    )
+    return calibration.calibrate_linear(MU, 2 * math.pi * 10.0, OMEGA2, zeta2=grid, **_nuisance(fs))
 
 
 def power_law_calibration(alpha: float, fs: float = FS, lambda2: FloatArray | None = None) -> Calibration:
@@ -172,17 +171,7 @@ def power_law_calibration(alpha: float, fs: float = FS, lambda2: FloatArray | No
     """
     grid = np.round(np.arange(0.2, 0.5001, 0.05), 4) if lambda2 is None else lambda2
     return calibration.calibrate_power_law(
-        MU,
-        2 * math.pi * 10.0,
-        OMEGA2,
-        alpha,
-        fs=fs,
-        duration=DURATION,
-        lambda2=grid,
-        reference_velocity=V0,
-        zeta1=ZETA1,
-        tire_stiffness_factors=_tire_factors(),
-        shocks=shocks(),
+        MU, 2 * math.pi * 10.0, OMEGA2, alpha, lambda2=grid, reference_velocity=V0, **_nuisance(fs)
     )
 
 

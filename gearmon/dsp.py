@@ -248,15 +248,46 @@ def damping_index(
         raise SignalError(f"gear and fuselage records differ in length: {a.shape[-1:]} vs {b.shape[-1:]} samples")
     check_record(a, fs, fc, half_width, "gear acceleration")
     check_record(b, fs, fc, half_width, "fuselage acceleration")
-    fn = FILTERS.get(filter)
-    if fn is None:
-        raise ParameterError(f"unknown band-pass filter {filter!r}; choose one of {sorted(FILTERS)}")
-    fa, fb = fn(a, fs, fc, half_width), fn(b, fs, fc, half_width)
-    for name, raw, filtered in (("gear", a, fa), ("fuselage", b, fb)):
-        total = np.sum((raw - raw.mean(axis=-1, keepdims=True)) ** 2, axis=-1)
-        if np.any(np.sum(filtered**2, axis=-1) <= NO_ENERGY * total):
-            raise SignalError(f"{name} acceleration has no energy in the analysis band around {fc:.3g} Hz")
-    return correlation(fa, fb)
+    method = INDEX_METHODS.get(filter)
+    if method is None:
+        raise ParameterError(f"unknown band-pass filter {filter!r}; choose one of {sorted(INDEX_METHODS)}")
+    return method(a, b, fs, fc, half_width)
+
+
+def _require_band_energy(in_band: FloatArray, total: FloatArray, name: str, fc: float) -> None:
+    if np.any(in_band <= NO_ENERGY * total):
+        raise SignalError(f"{name} acceleration has no energy in the analysis band around {fc:.3g} Hz")
+
+
+def _index_brickwall(a: FloatArray, b: FloatArray, fs: float, fc: float, half_width: float) -> FloatArray:
+    """Eq. (16) with the brick-wall band, straight from the two records' spectra (Parseval)."""
+    mask = band_mask(a.shape[-1], fs, fc, half_width)
+    spectra = []
+    for name, x in (("gear", a), ("fuselage", b)):
+        spec = np.fft.rfft(x, axis=-1)
+        power = np.abs(spec) ** 2
+        _require_band_energy(power[..., mask].sum(axis=-1), power[..., 1:].sum(axis=-1), name, fc)
+        spectra.append(spec[..., mask])
+    return damping_index_from_spectra(*spectra)
+
+
+def _index_butterworth(a: FloatArray, b: FloatArray, fs: float, fc: float, half_width: float) -> FloatArray:
+    """Eq. (16) on the Butterworth-filtered records, in the time domain."""
+    filtered = []
+    for name, x in (("gear", a), ("fuselage", b)):
+        fx = _butterworth(x, fs, fc, half_width)
+        total = np.sum((x - x.mean(axis=-1, keepdims=True)) ** 2, axis=-1)
+        _require_band_energy(np.sum(fx**2, axis=-1), total, name, fc)
+        filtered.append(fx)
+    return correlation(*filtered)
+
+
+#: Damping index by filter name: ``f(gear, fuselage, fs, fc, half_width) -> Id``. The brick-wall
+#: index is computed from the in-band spectra, equal (Parseval) to correlating the filtered records.
+INDEX_METHODS: dict[str, Callable[[FloatArray, FloatArray, float, float, float], FloatArray]] = {
+    "brickwall": _index_brickwall,
+    "butterworth": _index_butterworth,
+}
 
 
 def damping_index_from_spectra(X1: ArrayLike, X2: ArrayLike) -> FloatArray:

@@ -453,39 +453,39 @@ def simulate(
     pad = steps * per_step + 2 - n
     u_ext = np.concatenate([u, np.repeat(u[:, -1:], pad, axis=1)], axis=1).T.copy()  # (steps * m + 2, nb)
     z = np.zeros((4, nb))
-    # states[:, b, k]: the state of case b at sample k (the output layout, so no transpose later)
-    states = np.empty((4, nb, steps * per_step + 1))
     if per_step > 1:
         # one step spans per_step samples; its midpoint input is the middle sample, and the states
         # between the step's ends are cubic-Hermite interpolated from the end states and slopes
         h, half = per_step * dt, per_step // 2
-        slopes = np.empty((4, nb, steps + 1))
+        nodes = np.empty((steps + 1, 4, nb))  # contiguous per step; moved to the output layout below
+        slopes = np.empty((steps + 1, 4, nb))
         for j in range(steps):
             i = j * per_step
             k1 = rhs(z, u_ext[i])
-            states[:, :, i] = z
-            slopes[:, :, j] = k1
+            nodes[j], slopes[j] = z, k1
             k2 = rhs(z + (0.5 * h) * k1, u_ext[i + half])
             k3 = rhs(z + (0.5 * h) * k2, u_ext[i + half])
             k4 = rhs(z + h * k3, u_ext[i + per_step])
             z = z + (h / 6.0) * (k1 + 2.0 * (k2 + k3) + k4)
-        states[:, :, steps * per_step] = z
-        slopes[:, :, steps] = rhs(z, u_ext[steps * per_step])
-        nodes = states[:, :, ::per_step]
+        nodes[steps], slopes[steps] = z, rhs(z, u_ext[steps * per_step])
+        states = np.empty((4, nb, steps * per_step + 1))  # states[c, b, k]: component c, case b, sample k
+        states[:, :, ::per_step] = nodes.transpose(1, 2, 0)
+        between, scratch = np.empty((steps, 4, nb)), np.empty((steps, 4, nb))
         for r in range(1, per_step):
             th = r / per_step
-            h00, h10 = 2 * th**3 - 3 * th**2 + 1, th**3 - 2 * th**2 + th
-            h01, h11 = -2 * th**3 + 3 * th**2, th**3 - th**2
-            out = states[:, :, r::per_step]
-            np.multiply(nodes[:, :, :-1], h00, out=out)
-            out += h01 * nodes[:, :, 1:]
-            out += (h * h10) * slopes[:, :, :-1]
-            out += (h * h11) * slopes[:, :, 1:]
+            weights = (2 * th**3 - 3 * th**2 + 1, -2 * th**3 + 3 * th**2, h * (th**3 - 2 * th**2 + th), h * (th**3 - th**2))
+            np.multiply(nodes[:-1], weights[0], out=between)
+            for weight, part in zip(weights[1:], (nodes[1:], slopes[:-1], slopes[1:]), strict=True):
+                np.multiply(part, weight, out=scratch)
+                between += scratch
+            states[:, :, r::per_step] = between.transpose(1, 2, 0)
+        del nodes, slopes, between, scratch
     else:
         h = dt / substeps
         du = np.diff(u_ext[: n + 1], axis=0) / substeps
+        samples = np.empty((n, 4, nb))
         for k in range(n):
-            states[:, :, k] = z
+            samples[k] = z
             for j in range(substeps):
                 u0 = u_ext[k] + j * du[k]
                 um = u0 + 0.5 * du[k]
@@ -494,16 +494,25 @@ def simulate(
                 k3 = rhs(z + (0.5 * h) * k2, um)
                 k4 = rhs(z + h * k3, u0 + du[k])
                 z = z + (h / 6.0) * (k1 + 2.0 * (k2 + k3) + k4)
+        states = samples.transpose(1, 2, 0).copy()
+        del samples
 
-    # outputs over the whole record at once: x2'' = -(f2 + w2^2 y2) and
-    # x1'' = mu (f2 + w2^2 y2) - f1 - w1^2 y1 (eq. 3 with eq. 2)
+    # outputs over the whole record, in place where a state is no longer needed:
+    # x2'' = -(f2 + w2^2 y2) and x1'' = mu (f2 + w2^2 y2) - c1/m y1' - w1^2 y1 (eq. 3 with eq. 2)
     y1, v1, y2, v2 = states[:, :, :n]
     f2 = _damper_law(gain[:, None], alpha[:, None], velocity_eps)(v2)
-    s2 = f2 + w2s[:, None] * y2
-    x1dd = mu[:, None] * s2
-    x1dd -= c1m[:, None] * v1
-    x1dd -= w1s[:, None] * y1
-    np.negative(s2, out=s2)  # now x2''
+    x2dd = w2s[:, None] * y2
+    x2dd += f2
+    np.negative(x2dd, out=x2dd)
+    x1dd = y1
+    x1dd *= -w1s[:, None]
+    v1 *= c1m[:, None]
+    x1dd -= v1
+    np.multiply(x2dd, mu[:, None], out=v1)
+    x1dd -= v1
+    np.negative(y2, out=y2)  # stroke
+    np.negative(v2, out=v2)  # stroke rate
+    f2 *= flat(car.M)[:, None]  # damper force
 
     def shaped(a: FloatArray) -> FloatArray:
         return a.reshape((*batch, n))
@@ -512,8 +521,8 @@ def simulate(
         fs=float(fs),
         x0dd=shaped(u),
         x1dd=shaped(x1dd),
-        x2dd=shaped(s2),
-        stroke=shaped(-y2),
-        stroke_rate=shaped(-v2),
-        damper_force=shaped(f2 * flat(car.M)[:, None]),
+        x2dd=shaped(x2dd),
+        stroke=shaped(y2),
+        stroke_rate=shaped(v2),
+        damper_force=shaped(f2),
     )

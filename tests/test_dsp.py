@@ -60,13 +60,15 @@ def test_index_of_known_pairs():
 
 
 def test_spectral_index_equals_time_domain_index():
-    """Parseval: the in-band spectra give the same Id as the brick-wall-filtered records."""
+    """Parseval: the brick-wall index from the in-band spectra equals the correlation of the
+    band-passed records (eq. 16 computed literally, in the time domain)."""
     rng = np.random.default_rng(3)
     a, b = rng.normal(size=(2, 8, N))
     b = b + 0.7 * a
-    mask = dsp.band_mask(N, FS, FC)
-    fd = dsp.damping_index_from_spectra(np.fft.rfft(a)[..., mask], np.fft.rfft(b)[..., mask])
-    assert_allclose(fd, dsp.damping_index(a, b, FS, FC), rtol=1e-10)
+    fa, fb = dsp.bandpass(a, FS, FC), dsp.bandpass(b, FS, FC)
+    literal = np.abs(np.corrcoef(fa[3], fb[3])[0, 1])
+    assert_allclose(dsp.damping_index(a, b, FS, FC)[3], literal, rtol=1e-10)
+    assert_allclose(dsp.damping_index(a, b, FS, FC), dsp.correlation(fa, fb), rtol=1e-10)
 
 
 signals = st.integers(min_value=0, max_value=2**32 - 1)

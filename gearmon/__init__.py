@@ -10,18 +10,24 @@ from __future__ import annotations
 __version__ = "0.1.0"
 
 from gearmon.errors import (
+    AirframeError,
     CalibrationRangeError,
     GearmonError,
     ParameterError,
     SamplingError,
     SignalError,
+    SimulationError,
+    TelemetryError,
 )
 
 __all__ = [
+    "AirframeError",
     "CalibrationRangeError",
     "GearmonError",
     "ParameterError",
     "SamplingError",
     "SignalError",
+    "SimulationError",
+    "TelemetryError",
     "__version__",
 ]

@@ -31,6 +31,24 @@ class SamplingError(SignalError):
     exit_code = 4
 
 
+class AirframeError(GearmonError, ValueError):
+    """An airframe definition is missing, unreadable, or holds a missing or out-of-range value."""
+
+    exit_code = 6
+
+
+class SimulationError(GearmonError):
+    """A simulation could not be run as asked (JSBSim failed to trim, the strut bottomed out, ...)."""
+
+    exit_code = 7
+
+
+class TelemetryError(GearmonError):
+    """A telemetry log cannot be written or read as asked."""
+
+    exit_code = 8
+
+
 class CalibrationRangeError(GearmonError, ValueError):
     """A damping index lies outside the range a calibration curve covers."""
 

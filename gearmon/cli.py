@@ -3,7 +3,10 @@
 Sub-commands:
 
 * ``gearmon reproduce [--json] [--plots DIR]``: recompute the paper (Table 1, eq. 19 and 21, Figs. 6-12);
-* ``gearmon calibrate``: the ``Id -> zeta2`` calibration of a strut given by its ratios.
+* ``gearmon calibrate``: the ``Id -> zeta2`` calibration of a strut given by its ratios, or of every
+  strut of an airframe (``--aircraft``);
+* ``gearmon simulate --sink-rate 2``: a JSBSim landing with every strut assessed;
+* ``gearmon aircraft list`` / ``gearmon aircraft show NAME``: the airframe definitions.
 
 Every :class:`gearmon.errors.GearmonError` becomes a one-line message on stderr and its class's
 exit code; nothing else is caught.
@@ -42,9 +45,51 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_calibrate_aircraft(args: argparse.Namespace) -> int:
+    from gearmon import assess
+    from gearmon.airframe import load_airframe
+
+    frame = load_airframe(args.aircraft)
+    cache = _cache(args)
+    curves = {}
+    for strut in frame.struts:
+        car = frame.quarter_car(strut)
+        curves[strut.name] = assess.linear_calibration(
+            car, duration=args.duration, zeta1=frame.calibration_zeta1, sigmas=frame.calibration_sigma, cache=cache
+        )
+    if args.plot:
+        from gearmon.plots import plot_calibrations
+
+        plot_calibrations(curves, args.plot, title=f"{frame.name}: Id -> zeta2 per strut")
+    if args.json:
+        print(json.dumps({name: cal.to_dict() for name, cal in curves.items()}, indent=2))
+        return 0
+    for name, cal in curves.items():
+        print(f"{name}: mu {cal.mu:.1f}, f_c {cal.omega2 / (2 * math.pi):.2f} Hz, {cal.index.shape[0]} nuisance cases")
+        _print_curve(cal, args.every)
+    return 0
+
+
+def _print_curve(cal: Any, every: int) -> None:
+    start, stop = cal.branch
+    index = cal.mean_index[start:stop]
+    spread = cal.estimate(index).sigma
+    print(f"{'zeta2':>7} {'Id mean':>8} {'Id min':>8} {'Id max':>8} {'sigma(zeta2)':>12}")
+    for i, (z, s) in enumerate(zip(cal.grid[start:stop], spread, strict=True)):
+        col = cal.index[:, start + i]
+        if i % every == 0:
+            print(f"{z:7.3f} {index[i]:8.4f} {col.min():8.4f} {col.max():8.4f} {s:12.4f}")
+    coef = ", ".join(f"{c:+.5f}" for c in cal.polynomial(3))
+    print(f"cubic fit zeta2(Id), c0..c3: {coef}")
+    print(f"invertible for Id in [{cal.valid_index_range[0]:.4f}, {cal.valid_index_range[1]:.4f}]")
+
+
 def _cmd_calibrate(args: argparse.Namespace) -> int:
     from gearmon.calibration import calibrate_linear
     from gearmon.shock import GaussianPulse
+
+    if args.aircraft:
+        return _cmd_calibrate_aircraft(args)
 
     shocks = [GaussianPulse(V0=args.shock_velocity, sigma=s, tc=max(0.05, 5 * s)) for s in args.shock_sigma]
     cal = calibrate_linear(
@@ -55,9 +100,10 @@ def _cmd_calibrate(args: argparse.Namespace) -> int:
         duration=args.duration,
         shocks=shocks,
     )
-    start, stop = cal.branch
-    index = cal.mean_index[start:stop]
-    spread = cal.estimate(index).sigma
+    if args.plot:
+        from gearmon.plots import plot_calibrations
+
+        plot_calibrations({"strut": cal}, args.plot, title="Id -> zeta2")
     if args.json:
         doc: dict[str, Any] = cal.to_dict()
         doc["polynomial_cubic"] = cal.polynomial(3).tolist()
@@ -67,14 +113,138 @@ def _cmd_calibrate(args: argparse.Namespace) -> int:
         f"Id -> zeta2 calibration: mu = {args.mu:g}, f1 = {args.tire_frequency:g} Hz, f_c = {args.strut_frequency:g} Hz, "
         f"{args.fs:g} Hz x {args.duration:g} s, {cal.index.shape[0]} nuisance cases"
     )
-    print(f"{'zeta2':>7} {'Id mean':>8} {'Id min':>8} {'Id max':>8} {'sigma(zeta2)':>12}")
-    for i, (z, s) in enumerate(zip(cal.grid[start:stop], spread, strict=True)):
-        col = cal.index[:, start + i]
-        if i % args.every == 0:
-            print(f"{z:7.3f} {index[i]:8.4f} {col.min():8.4f} {col.max():8.4f} {s:12.4f}")
-    coef = ", ".join(f"{c:+.5f}" for c in cal.polynomial(3))
-    print(f"cubic fit zeta2(Id), c0..c3: {coef}")
-    print(f"invertible for Id in [{cal.valid_index_range[0]:.4f}, {cal.valid_index_range[1]:.4f}]")
+    _print_curve(cal, args.every)
+    return 0
+
+
+def _health_pair(text: str) -> tuple[str, float]:
+    name, sep, value = text.partition("=")
+    try:
+        fraction = float(value)
+    except ValueError:
+        fraction = math.nan
+    if not sep or not name or not (math.isfinite(fraction) and 0 < fraction <= 3):
+        raise argparse.ArgumentTypeError(f"expected STRUT=FRACTION with 0 < FRACTION <= 3, got {text!r}")
+    return name, fraction
+
+
+def _progress(args: argparse.Namespace, message: str) -> None:
+    if getattr(args, "json", False) or not sys.stderr.isatty():
+        return
+    print(f"gearmon: {message}", file=sys.stderr, flush=True)
+
+
+def _cache(args: argparse.Namespace) -> Any:
+    from gearmon.cache import CalibrationCache
+
+    return None if getattr(args, "no_cache", False) else CalibrationCache()
+
+
+def _fmt(value: Any, spec: str) -> str:
+    return "-" if value is None or (isinstance(value, float) and not math.isfinite(value)) else format(value, spec)
+
+
+def _simulate_table(doc: dict[str, Any]) -> str:
+    rows = [
+        f"gearmon simulate: {doc['aircraft']} (JSBSim {doc['jsbsim_model']}), {doc['mass']:.0f} kg, "
+        f"noise {doc['noise']:g} m/s^2 RMS, record {doc['duration']:g} s",
+        "",
+        f"{'strut':<11} {'contact':>8} {'peak force':>10} {'Id':>7} {'zeta2 est':>14} {'zeta2':>6} "
+        f"{'health est':>13} {'health':>6}  verdict",
+        f"{'':<11} {'[m/s]':>8} {'[kN]':>10} {'[-]':>7} {'[-]':>14} {'true':>6} {'[-]':>13} {'true':>6}",
+    ]
+    for s in doc["struts"]:
+        force = None if s["peak_strut_force"] is None else s["peak_strut_force"] / 1000.0
+        zeta = "-" if s["zeta2"] is None else f"{s['zeta2']:.3f}+-{s['zeta2_sigma']:.3f}"
+        health = "-" if s["health"] is None else f"{s['health']:.2f}+-{s['health_sigma']:.2f}"
+        verdict = s["verdict"] + ("" if s["assessable"] else f" ({s['reason']})")
+        rows.append(
+            f"{s['name']:<11} {_fmt(s['contact_sink_rate'], '8.2f')} {_fmt(force, '10.1f')} {_fmt(s['damping_index'], '7.4f')} "
+            f"{zeta:>14} {_fmt(s['zeta2_true'], '6.3f')} {health:>13} {_fmt(s['health_true'], '6.2f')}  {verdict}"
+        )
+    limits = doc["thresholds"]
+    rows += [
+        "",
+        f"sink rate at touchdown: {doc['sink_rate']:.2f} m/s (limit {limits['sink_rate']:g} m/s)",
+        f"peak load factor at the CG: {doc['peak_load_factor']:.2f} g (limit {limits['load_factor']:g} g)",
+        "hard landing: " + ("YES - " + "; ".join(doc["hard_landing_reasons"]) if doc["hard_landing"] else "no"),
+    ]
+    return "\n".join(rows)
+
+
+def _cmd_simulate(args: argparse.Namespace) -> int:
+    from gearmon.airframe import load_airframe
+    from gearmon.landing import assess_landing, simulate_landing, to_dict
+
+    frame = load_airframe(args.aircraft)
+    noise = 0.0 if args.noise is None else (frame.noise_rms if args.noise < 0 else args.noise)
+    _progress(args, f"JSBSim touchdown of {frame.jsbsim_model} at {args.sink_rate:g} m/s")
+    landing = simulate_landing(
+        frame,
+        sink_rate=args.sink_rate,
+        speed=args.speed,
+        mass=args.weight,
+        health=dict(args.health or []),
+        noise=noise,
+        seed=args.seed,
+        duration=args.duration,
+    )
+    _progress(args, "assessing the struts (calibrations are cached)")
+    doc = to_dict(landing, assess_landing(landing, cache=_cache(args)))
+    if args.tlog or args.csv:
+        from gearmon.telemetry.synthetic import flight_record
+        from gearmon.telemetry.writer import write_csv, write_tlog
+
+        record = flight_record(landing)
+        if args.tlog:
+            summary = write_tlog(args.tlog, record)
+            doc["tlog"] = summary.to_dict()
+        if args.csv:
+            doc["csv"] = str(write_csv(args.csv, record))
+    print(json.dumps(doc, indent=2) if args.json else _simulate_table(doc))
+    return 0
+
+
+def _cmd_aircraft_list(args: argparse.Namespace) -> int:
+    from gearmon.airframe import DEFAULT_AIRFRAME, list_airframes, load_airframe
+
+    names = list_airframes()
+    if args.json:
+        print(json.dumps([load_airframe(n).to_dict() for n in names], indent=2))
+        return 0
+    for name in names:
+        frame = load_airframe(name)
+        default = " (default)" if name == DEFAULT_AIRFRAME else ""
+        print(f"{name:<8} {frame.description}{default}")
+    return 0
+
+
+def _cmd_aircraft_show(args: argparse.Namespace) -> int:
+    from gearmon.airframe import load_airframe
+
+    frame = load_airframe(args.name)
+    if args.json:
+        print(json.dumps(frame.to_dict(), indent=2))
+        return 0
+    print(f"{frame.name}: {frame.description}")
+    print(f"  definition: {frame.path}")
+    print(f"  JSBSim model: {frame.jsbsim_model} ({'bundled with jsbsim' if frame.jsbsim_root is None else frame.jsbsim_root})")
+    print(f"  landing mass {frame.mass:g} kg, approach speed {frame.approach_speed:g} m/s")
+    print(
+        f"  hard landing above {frame.sink_rate_limit:g} m/s sink or {frame.load_factor_limit:g} g; "
+        f"service below health {frame.service_health:g}"
+    )
+    noise = f"noise {frame.noise_rms:g} m/s^2, gyro noise {frame.gyro_noise_rms:g} rad/s"
+    print(f"  CG IMU {frame.imu_message} at {frame.imu_rate:g} Hz, {noise}")
+    shares = frame.load_shares()
+    for s in frame.struts:
+        car = frame.quarter_car(s)
+        print(
+            f"  {s.name:<11} contact {s.contact!r}, at ({s.position[0]:+.3f}, {s.position[1]:+.3f}, {s.position[2]:+.3f}) m, "
+            f"share {shares[s.name]:.3f}, m {s.unsprung_mass:g} kg, M {float(np.asarray(car.M)):.0f} kg, "
+            f"f1 {float(np.asarray(car.omega1)) / (2 * math.pi):.1f} Hz, f_c {float(np.asarray(car.fc)):.2f} Hz, "
+            f"a2 {s.damper_a2:g} N (s/m)^{s.damper_alpha:g}, travel {s.travel:g} m, gear {s.gear_stream} at {s.gear_rate:g} Hz"
+        )
     return 0
 
 
@@ -110,7 +280,60 @@ def build_parser() -> argparse.ArgumentParser:
     )
     cal.add_argument("--every", type=int, default=5, help="print every N-th grid row (default 5)")
     cal.add_argument("--json", action="store_true", help="print the whole calibration as one JSON object")
+    cal.add_argument(
+        "--aircraft", metavar="NAME|PATH", help="calibrate every strut of this airframe instead (uses its file's values; cached)"
+    )
+    cal.add_argument("--plot", metavar="FILE", help="also draw the curve(s) as a PNG file")
+    cal.add_argument("--no-cache", action="store_true", help="neither read nor write the calibration cache")
     cal.set_defaults(func=_cmd_calibrate)
+
+    sim = sub.add_parser(
+        "simulate",
+        help="simulate a landing with JSBSim and assess every strut",
+        description="JSBSim touchdown at the given sink rate; each strut's oleo model is driven by the run's shock; "
+        "the struts are then assessed from the simulated accelerometers and compared with the truth.",
+    )
+    sim.add_argument("--sink-rate", type=_positive_float, required=True, help="CG sink rate at touchdown [m/s] (e.g. 2)")
+    sim.add_argument(
+        "--aircraft",
+        metavar="NAME|PATH",
+        default="737",
+        help="shipped airframe name or a folder holding gearmon.toml (default 737)",
+    )
+    sim.add_argument("--speed", type=_positive_float, help="approach true airspeed [m/s] (default: the airframe's)")
+    sim.add_argument("--weight", type=_positive_float, help="landing mass [kg] (default: the airframe's)")
+    sim.add_argument(
+        "--health",
+        type=_health_pair,
+        action="append",
+        metavar="STRUT=FRACTION",
+        help="damper health of a strut, a2 relative to nominal [-] (repeatable; default 1.0)",
+    )
+    sim.add_argument(
+        "--noise",
+        type=float,
+        nargs="?",
+        const=-1.0,
+        metavar="RMS",
+        help="add accelerometer noise: the airframe's default, or RMS [m/s^2] (default: noise-free)",
+    )
+    sim.add_argument("--seed", type=int, default=0, help="seed of the noise generator (default 0)")
+    sim.add_argument("--duration", type=_positive_float, default=15.0, help="record length after each contact [s] (default 15)")
+    sim.add_argument("--tlog", metavar="PATH", help="write the flight as a MAVLink 2 telemetry log")
+    sim.add_argument("--csv", metavar="PATH", help="write the flight as a CSV table (SI units, documented columns)")
+    sim.add_argument("--json", action="store_true", help="print one JSON object (docs/simulate.md) instead of the table")
+    sim.add_argument("--no-cache", action="store_true", help="neither read nor write the calibration cache")
+    sim.set_defaults(func=_cmd_simulate)
+
+    air = sub.add_parser("aircraft", help="list or show the airframe definitions")
+    air_sub = air.add_subparsers(dest="aircraft_command", metavar="ACTION", required=True)
+    air_list = air_sub.add_parser("list", help="the shipped airframes")
+    air_list.add_argument("--json", action="store_true", help="print the definitions as JSON")
+    air_list.set_defaults(func=_cmd_aircraft_list)
+    air_show = air_sub.add_parser("show", help="one airframe's definition")
+    air_show.add_argument("name", metavar="NAME|PATH", help="shipped airframe name or a folder holding gearmon.toml")
+    air_show.add_argument("--json", action="store_true", help="print the definition as JSON")
+    air_show.set_defaults(func=_cmd_aircraft_show)
     return parser
 
 

@@ -443,3 +443,33 @@ def draw_paper_figures(
         fig11_linearization_velocity(curves, out / "fig11_linearization_velocity.png"),
         fig12_eq21(table, power_law, refits, published, out / "fig12_eq21.png"),
     ]
+
+
+def plot_calibrations(curves: Mapping[str, Calibration], path: str | Path, title: str = "") -> Path:
+    """Each strut's ``zeta2(Id)`` curve with the nuisance band, one panel (like the paper's Fig. 10).
+
+    Parameters
+    ----------
+    curves : mapping of str to Calibration
+        Linear calibrations by strut name.
+    path : str or pathlib.Path
+        PNG file to write.
+    title : str
+        Figure title.
+    """
+    fig = Figure(figsize=(8.0, 5.5))
+    ax = fig.add_subplot(1, 1, 1)
+    for name, cal in curves.items():
+        start, stop = cal.branch
+        grid = cal.grid[start:stop]
+        mean = cal.mean_index[start:stop]
+        (line,) = ax.plot(mean, grid, label=f"{name} (f_c {cal.omega2 / (2 * np.pi):.2f} Hz, mu {cal.mu:.1f})")
+        ax.fill_betweenx(
+            grid, cal.index[:, start:stop].min(axis=0), cal.index[:, start:stop].max(axis=0), color=line.get_color(), alpha=0.2
+        )
+    ax.set_xlabel(r"damping efficiency index $I_d$ [-]")
+    ax.set_ylabel(r"strut damping ratio $\zeta_2$ [-]")
+    ax.set_title(title or "Calibration curves (band: nuisance spread)")
+    ax.grid(True, alpha=0.3)
+    ax.legend(loc="upper left", fontsize=9)
+    return _save(fig, path)

@@ -30,14 +30,14 @@ excitation*, eq. (1)-(5), (14)-(15).
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from gearmon.errors import ParameterError, SignalError
+from gearmon.errors import ParameterError, SignalError, SimulationError
 
 FloatArray = NDArray[np.float64]
 
@@ -50,6 +50,9 @@ DEFAULT_VELOCITY_EPS = 1e-3
 MAX_OSCILLATION_STEP = 0.3
 #: ... and ``rate * h`` of the fastest real decay at most this (RK4 is stable to 2.78). [-]
 MAX_DECAY_STEP = 2.0
+#: The step plan guesses the strut's peak velocity as this times the shock's peak velocity; the
+#: run is checked against the velocity actually reached and repeated finer if needed. [-]
+VELOCITY_GUESS = 1.25
 #: One RK4 step spans at most this many sample intervals (a power of two). [-]
 MAX_SAMPLES_PER_STEP = 4
 #: A step may span m samples only if the input holds at most this fraction of its energy above
@@ -227,6 +230,12 @@ class QuarterCar:
         disc = np.sqrt(b**2 - 4.0 * w1s * w2s)
         return np.stack(np.broadcast_arrays(np.sqrt(0.5 * (b - disc)), np.sqrt(0.5 * (b + disc))), axis=-1)
 
+    @classmethod
+    def stack(cls, cars: Sequence[QuarterCar]) -> QuarterCar:
+        """One batch (shape ``(len(cars),)``) of single struts."""
+        fields = ("m", "M", "k1", "c1", "k2", "a2", "alpha")
+        return cls(*(np.array([float(np.asarray(getattr(c, f))) for c in cars]) for f in fields))
+
     def replace(self, **changes: Any) -> QuarterCar:
         """A copy with some fields changed (physical SI fields only)."""
         values = {n: getattr(self, n) for n in ("m", "M", "k1", "c1", "k2", "a2", "alpha")}
@@ -327,6 +336,20 @@ def _damper_law(gain: FloatArray, alpha: FloatArray, eps: float) -> Callable[[Fl
     return lambda v: gain * v * (v * v + eps2) ** half
 
 
+def _fastest_decay(
+    mu: FloatArray, c1m: FloatArray, gain: FloatArray, alpha: FloatArray, velocity: ArrayLike, eps: float
+) -> float:
+    """Fastest real decay rate of the batch: tire damping plus the damper's steepest slope. [1/s]
+
+    The slope per sprung mass is taken at v = 0 for the smoothed alpha < 1 law (the derivative of
+    ``v (v^2 + eps^2)^((alpha-1)/2)`` is ``eps^(alpha-1)`` there) and at ``velocity`` otherwise; the
+    unsprung mass feels it ``1 + mu`` times.
+    """
+    v = np.asarray(velocity, dtype=float)
+    slope = np.where(alpha < 1.0, gain * eps ** np.minimum(alpha - 1.0, 0.0), alpha * gain * v ** np.maximum(alpha - 1.0, 0.0))
+    return float(np.max(c1m + (1.0 + mu) * slope))
+
+
 def _step_plan(
     fs: float,
     u: FloatArray,
@@ -342,16 +365,14 @@ def _step_plan(
 
     The step keeps the fastest oscillation at ``omega h <= MAX_OSCILLATION_STEP`` and the fastest
     decay at ``rate h <= MAX_DECAY_STEP``. The damper's slope is taken at zero velocity for the
-    smoothed ``alpha < 1`` law and at twice the shock's peak velocity for ``alpha >= 1``. Steps longer than a sample
+    smoothed ``alpha < 1`` law and at ``VELOCITY_GUESS`` times the shock's peak velocity for
+    ``alpha >= 1``. Steps longer than a sample
     interval also need a smooth input (``SMOOTH_INPUT_ENERGY``).
     """
     dt = 1.0 / fs
     oscillation = float(np.max(np.sqrt(w1s + (1.0 + mu) * w2s)))
-    velocity = max(2.0 * float(np.max(np.abs(np.cumsum(u, axis=-1)))) * dt, eps)
-    # steepest damper slope per sprung mass: at v = 0 for the smoothed alpha < 1 law
-    # (d/dv of v (v^2 + eps^2)^((alpha-1)/2) is eps^(alpha-1) there), at the velocity scale above
-    slope = np.where(alpha < 1.0, gain * eps ** np.minimum(alpha - 1.0, 0.0), alpha * gain * velocity ** (alpha - 1.0))
-    decay = float(np.max(c1m + (1.0 + mu) * slope))
+    velocity = max(VELOCITY_GUESS * float(np.max(np.abs(np.cumsum(u, axis=-1)))) * dt, eps)
+    decay = _fastest_decay(mu, c1m, gain, alpha, velocity, eps)
     h_max = min(MAX_OSCILLATION_STEP / oscillation, MAX_DECAY_STEP / decay if decay > 0 else math.inf)
     if h_max < dt:
         return 1, math.ceil(dt / h_max)
@@ -430,6 +451,7 @@ def simulate(
     opm = 1.0 + mu
     damper = _damper_law(gain, alpha, velocity_eps)
 
+    automatic = substeps is None
     if substeps is None:
         per_step, substeps = _step_plan(fs, u, mu, w1s, w2s, c1m, gain, alpha, velocity_eps)
     else:
@@ -449,53 +471,69 @@ def simulate(
         d[3] = f1 - opm * s2
         return d
 
-    steps = -(-(n - 1) // per_step)  # RK4 steps of per_step samples covering samples 0 .. n - 1
-    pad = steps * per_step + 2 - n
-    u_ext = np.concatenate([u, np.repeat(u[:, -1:], pad, axis=1)], axis=1).T.copy()  # (steps * m + 2, nb)
-    z = np.zeros((4, nb))
-    if per_step > 1:
-        # one step spans per_step samples; its midpoint input is the middle sample, and the states
-        # between the step's ends are cubic-Hermite interpolated from the end states and slopes
-        h, half = per_step * dt, per_step // 2
-        nodes = np.empty((steps + 1, 4, nb))  # contiguous per step; moved to the output layout below
-        slopes = np.empty((steps + 1, 4, nb))
-        for j in range(steps):
-            i = j * per_step
-            k1 = rhs(z, u_ext[i])
-            nodes[j], slopes[j] = z, k1
-            k2 = rhs(z + (0.5 * h) * k1, u_ext[i + half])
-            k3 = rhs(z + (0.5 * h) * k2, u_ext[i + half])
-            k4 = rhs(z + h * k3, u_ext[i + per_step])
-            z = z + (h / 6.0) * (k1 + 2.0 * (k2 + k3) + k4)
-        nodes[steps], slopes[steps] = z, rhs(z, u_ext[steps * per_step])
-        states = np.empty((4, nb, steps * per_step + 1))  # states[c, b, k]: component c, case b, sample k
-        states[:, :, ::per_step] = nodes.transpose(1, 2, 0)
-        between, scratch = np.empty((steps, 4, nb)), np.empty((steps, 4, nb))
-        for r in range(1, per_step):
-            th = r / per_step
-            weights = (2 * th**3 - 3 * th**2 + 1, -2 * th**3 + 3 * th**2, h * (th**3 - 2 * th**2 + th), h * (th**3 - th**2))
-            np.multiply(nodes[:-1], weights[0], out=between)
-            for weight, part in zip(weights[1:], (nodes[1:], slopes[:-1], slopes[1:]), strict=True):
-                np.multiply(part, weight, out=scratch)
-                between += scratch
-            states[:, :, r::per_step] = between.transpose(1, 2, 0)
-        del nodes, slopes, between, scratch
-    else:
-        h = dt / substeps
-        du = np.diff(u_ext[: n + 1], axis=0) / substeps
-        samples = np.empty((n, 4, nb))
-        for k in range(n):
-            samples[k] = z
-            for j in range(substeps):
-                u0 = u_ext[k] + j * du[k]
-                um = u0 + 0.5 * du[k]
-                k1 = rhs(z, u0)
-                k2 = rhs(z + (0.5 * h) * k1, um)
-                k3 = rhs(z + (0.5 * h) * k2, um)
-                k4 = rhs(z + h * k3, u0 + du[k])
+    def integrate(per_step: int, substeps: int) -> FloatArray:
+        """RK4 over the record; returns states[c, b, k] (component, case, sample)."""
+        steps = -(-(n - 1) // per_step)  # RK4 steps of per_step samples covering samples 0 .. n - 1
+        pad = steps * per_step + 2 - n
+        u_ext = np.concatenate([u, np.repeat(u[:, -1:], pad, axis=1)], axis=1).T.copy()  # (steps * m + 2, nb)
+        z = np.zeros((4, nb))
+        if per_step > 1:
+            # one step spans per_step samples; its midpoint input is the middle sample, and the states
+            # between the step's ends are cubic-Hermite interpolated from the end states and slopes
+            h, half = per_step * dt, per_step // 2
+            nodes = np.empty((steps + 1, 4, nb))  # contiguous per step; moved to the output layout below
+            slopes = np.empty((steps + 1, 4, nb))
+            for j in range(steps):
+                i = j * per_step
+                k1 = rhs(z, u_ext[i])
+                nodes[j], slopes[j] = z, k1
+                k2 = rhs(z + (0.5 * h) * k1, u_ext[i + half])
+                k3 = rhs(z + (0.5 * h) * k2, u_ext[i + half])
+                k4 = rhs(z + h * k3, u_ext[i + per_step])
                 z = z + (h / 6.0) * (k1 + 2.0 * (k2 + k3) + k4)
-        states = samples.transpose(1, 2, 0).copy()
-        del samples
+            nodes[steps], slopes[steps] = z, rhs(z, u_ext[steps * per_step])
+            states = np.empty((4, nb, steps * per_step + 1))  # states[c, b, k]: component c, case b, sample k
+            states[:, :, ::per_step] = nodes.transpose(1, 2, 0)
+            between, scratch = np.empty((steps, 4, nb)), np.empty((steps, 4, nb))
+            for r in range(1, per_step):
+                th = r / per_step
+                weights = (2 * th**3 - 3 * th**2 + 1, -2 * th**3 + 3 * th**2, h * (th**3 - 2 * th**2 + th), h * (th**3 - th**2))
+                np.multiply(nodes[:-1], weights[0], out=between)
+                for weight, part in zip(weights[1:], (nodes[1:], slopes[:-1], slopes[1:]), strict=True):
+                    np.multiply(part, weight, out=scratch)
+                    between += scratch
+                states[:, :, r::per_step] = between.transpose(1, 2, 0)
+            del nodes, slopes, between, scratch
+        else:
+            h = dt / substeps
+            du = np.diff(u_ext[: n + 1], axis=0) / substeps
+            samples = np.empty((n, 4, nb))
+            for k in range(n):
+                samples[k] = z
+                for j in range(substeps):
+                    u0 = u_ext[k] + j * du[k]
+                    um = u0 + 0.5 * du[k]
+                    k1 = rhs(z, u0)
+                    k2 = rhs(z + (0.5 * h) * k1, um)
+                    k3 = rhs(z + (0.5 * h) * k2, um)
+                    k4 = rhs(z + h * k3, u0 + du[k])
+                    z = z + (h / 6.0) * (k1 + 2.0 * (k2 + k3) + k4)
+            states = samples.transpose(1, 2, 0).copy()
+            del samples
+
+        return states
+
+    states = integrate(per_step, substeps)
+    if automatic:
+        # the plan guessed the strut velocity from the shock; check the damper slope actually met
+        # and integrate again with a finer step if it was too steep for RK4's stability
+        vmax = np.maximum(np.max(np.abs(states[3]), axis=-1), velocity_eps)
+        rate = _fastest_decay(mu, c1m, gain, alpha, vmax, velocity_eps)
+        h = per_step / (fs * substeps)
+        if not np.all(np.isfinite(states)) or rate * h > MAX_DECAY_STEP:
+            states = integrate(1, max(substeps, math.ceil(rate / (fs * MAX_DECAY_STEP))))
+    if not np.all(np.isfinite(states)):
+        raise SimulationError("the strut simulation diverged; give more substeps")
 
     # outputs over the whole record, in place where a state is no longer needed:
     # x2'' = -(f2 + w2^2 y2) and x1'' = mu (f2 + w2^2 y2) - c1/m y1' - w1^2 y1 (eq. 3 with eq. 2)

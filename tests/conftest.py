@@ -29,3 +29,11 @@ def shared_dir() -> Path:
     if not SHARED.is_dir():
         pytest.skip(f"shared folder not found at {SHARED}")
     return SHARED
+
+
+@pytest.fixture(autouse=True, scope="session")
+def _calibration_cache_in_tmp(tmp_path_factory: pytest.TempPathFactory) -> None:
+    """Calibrations cached by the code under test go to a temporary folder, never ~/.cache."""
+    import os
+
+    os.environ["GEARMON_CACHE"] = str(tmp_path_factory.mktemp("gearmon-cache"))

@@ -1,0 +1,416 @@
+"""Airframe definitions: ``aircraft/<name>/gearmon.toml`` loaded, validated and turned into struts.
+
+A definition names the JSBSim model, the default landing mass and approach speed, the hard-landing
+thresholds, the sensors (message names, rates, noise) and, per strut, the JSBSim contact, position,
+tire, strut and damper. Every value is checked against the range in ``_STRUT_KEYS`` /
+``_AIRFRAME_KEYS``; a missing or out-of-range value raises :class:`AirframeError` naming the file,
+the key and the allowed range. The file format is documented in ``docs/airframe.md``.
+
+Definitions are looked up by name among the airframes shipped with gearmon (the repository's
+``aircraft/`` folder, installed as the package ``gearmon.aircraft_data``) or read from a folder or
+file the user gives.
+"""
+
+from __future__ import annotations
+
+import math
+import tomllib
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+from importlib import resources
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from gearmon.errors import AirframeError
+from gearmon.strut import QuarterCar
+
+#: File name of a definition inside an airframe folder.
+DEFINITION_FILE = "gearmon.toml"
+#: The airframe ``gearmon simulate`` uses when none is given.
+DEFAULT_AIRFRAME = "737"
+
+# key: (type, minimum, maximum, required); ranges are inclusive and generous: they catch unit and
+# typing mistakes (a mass in grams, a stiffness in lbf/in), not design choices
+_AIRFRAME_KEYS: dict[str, tuple[type, float, float, bool]] = {
+    "mass": (float, 1.0, 1.0e6, True),  # [kg]
+    "approach_speed": (float, 5.0, 150.0, True),  # [m/s]
+}
+_THRESHOLD_KEYS: dict[str, tuple[type, float, float, bool]] = {
+    "sink_rate": (float, 0.3, 10.0, True),  # [m/s]
+    "load_factor": (float, 1.1, 10.0, True),  # [g]
+    "service_health": (float, 0.05, 1.0, True),  # [-]
+}
+_SENSOR_KEYS: dict[str, tuple[type, float, float, bool]] = {
+    "imu_rate": (float, 1.0, 10000.0, True),  # [Hz]
+    "noise_rms": (float, 0.0, 10.0, True),  # [m/s^2]
+    "gyro_noise_rms": (float, 0.0, 1.0, True),  # [rad/s]
+}
+_STRUT_KEYS: dict[str, tuple[type, float, float, bool]] = {
+    "unsprung_mass": (float, 0.01, 1.0e4, True),  # [kg]
+    "sprung_mass": (float, 0.1, 1.0e6, False),  # [kg]
+    "tire_stiffness": (float, 10.0, 1.0e9, True),  # [N/m]
+    "tire_damping_ratio": (float, 0.0, 1.0, True),  # [-]
+    "strut_stiffness": (float, 1.0, 1.0e9, True),  # [N/m]
+    "damper_a2": (float, 1e-3, 1.0e9, True),  # [N (s/m)^alpha]
+    "damper_alpha": (float, 0.1, 4.0, True),  # [-]
+    "travel": (float, 0.005, 2.0, True),  # [m]
+    "gear_rate": (float, 1.0, 10000.0, True),  # [Hz]
+    "fuselage_rate": (float, 1.0, 10000.0, False),  # [Hz]
+}
+_IMU_MESSAGES = ("SCALED_IMU", "HIGHRES_IMU")
+
+
+@dataclass(frozen=True)
+class StrutDefinition:
+    """One landing-gear leg as the airframe file describes it (SI units).
+
+    Attributes
+    ----------
+    name : str
+        gearmon's name of the strut (``nose``, ``left_main`` ...).
+    contact : str
+        The JSBSim contact it corresponds to.
+    position : tuple of float
+        Contact point relative to the CG, body axes x forward, y right, z down. [m]
+    unsprung_mass : float
+        Wheel, tire, brake, axle and lower strut. [kg]
+    tire_stiffness : float
+        Tire vertical stiffness k1. [N/m]
+    tire_damping_ratio : float
+        Nominal tire damping ratio zeta1. [-]
+    strut_stiffness : float
+        Strut stiffness k2, linearized about the static stroke. [N/m]
+    damper_a2 : float
+        Nominal damper coefficient a2 of ``F = a2 |v|^alpha sgn v``. [N (s/m)^alpha]
+    damper_alpha : float
+        Damper exponent. [-]
+    travel : float
+        Usable stroke from the static position; beyond it the strut bottoms out. [m]
+    gear_stream, gear_rate : str, float
+        Telemetry stream of the gear accelerometer (``SCALED_IMU2.zacc`` or
+        ``NAMED_VALUE_FLOAT:NAME``) and its rate. [-], [Hz]
+    fuselage_stream, fuselage_rate : str or None, float or None
+        Dedicated fuselage accelerometer above the strut, if any (else derived from the CG IMU). [-], [Hz]
+    sprung_mass : float or None
+        Sprung mass carried by the leg; None: from the static load shares. [kg]
+    """
+
+    name: str
+    contact: str
+    position: tuple[float, float, float]
+    unsprung_mass: float
+    tire_stiffness: float
+    tire_damping_ratio: float
+    strut_stiffness: float
+    damper_a2: float
+    damper_alpha: float
+    travel: float
+    gear_stream: str
+    gear_rate: float
+    fuselage_stream: str | None = None
+    fuselage_rate: float | None = None
+    sprung_mass: float | None = None
+
+    def to_dict(self) -> dict[str, Any]:
+        """Plain-Python view, keys as in the airframe file."""
+        return {k: (list(v) if isinstance(v, tuple) else v) for k, v in self.__dict__.items()}
+
+
+@dataclass(frozen=True)
+class Airframe:
+    """An airframe definition (SI units). See ``docs/airframe.md`` for the file format.
+
+    Attributes
+    ----------
+    name : str
+        Folder name, the ``--aircraft`` value.
+    path : pathlib.Path
+        The definition file.
+    description : str
+        One line for listings.
+    jsbsim_model : str
+        JSBSim model name.
+    jsbsim_root : pathlib.Path or None
+        Folder holding ``<model>/<model>.xml``; None for JSBSim's bundled aircraft.
+    mass : float
+        Default landing mass. [kg]
+    approach_speed : float
+        Default approach true airspeed. [m/s]
+    main_contacts : tuple of str
+        JSBSim contacts of the main gear (the first of them to touch defines the touchdown).
+    sink_rate_limit : float
+        Hard landing above this CG sink rate at touchdown. [m/s]
+    load_factor_limit : float
+        Hard landing above this peak vertical load factor at the CG. [g]
+    service_health : float
+        Damper health below which a strut needs service. [-]
+    imu_message : str
+        ``SCALED_IMU`` or ``HIGHRES_IMU``, the CG IMU's MAVLink message.
+    imu_rate : float
+        CG IMU rate. [Hz]
+    noise_rms : float
+        Default accelerometer noise, one standard deviation. [m/s^2]
+    gyro_noise_rms : float
+        Default gyro noise, one standard deviation. [rad/s]
+    calibration_zeta1 : tuple of float
+        Tire damping ratios the calibrations span. [-]
+    calibration_sigma : tuple of float
+        Shock pulse widths (Gaussian sigma) the calibrations span. [s]
+    struts : tuple of StrutDefinition
+        The legs.
+    """
+
+    name: str
+    path: Path
+    description: str
+    jsbsim_model: str
+    jsbsim_root: Path | None
+    mass: float
+    approach_speed: float
+    main_contacts: tuple[str, ...]
+    sink_rate_limit: float
+    load_factor_limit: float
+    service_health: float
+    imu_message: str
+    imu_rate: float
+    noise_rms: float
+    gyro_noise_rms: float
+    calibration_zeta1: tuple[float, ...]
+    calibration_sigma: tuple[float, ...]
+    struts: tuple[StrutDefinition, ...] = field(default_factory=tuple)
+
+    def strut(self, name: str) -> StrutDefinition:
+        """The strut called ``name``; :class:`AirframeError` listing the known names otherwise."""
+        for s in self.struts:
+            if s.name == name:
+                return s
+        raise AirframeError(f"{self.name}: no strut {name!r}; struts are {', '.join(s.name for s in self.struts)}")
+
+    def load_shares(self) -> dict[str, float]:
+        """Fraction of the weight each strut carries at rest, from the positions. [-]
+
+        Least-norm solution of ``sum w = 1``, ``sum w x = 0``, ``sum w y = 0`` (force and moment
+        balance about the CG); exact for three legs not in a line.
+        """
+        xy = np.array([[s.position[0], s.position[1]] for s in self.struts])
+        a = np.vstack([np.ones(len(self.struts)), xy[:, 0], xy[:, 1]])
+        w, *_ = np.linalg.lstsq(a, np.array([1.0, 0.0, 0.0]), rcond=None)
+        if np.any(w <= 0):
+            raise AirframeError(
+                f"{self.path}: the strut positions do not surround the CG (static shares {np.round(w, 3).tolist()})"
+            )
+        return {s.name: float(v) for s, v in zip(self.struts, w, strict=True)}
+
+    def sprung_mass(self, strut: StrutDefinition, mass: float | None = None) -> float:
+        """Sprung mass on ``strut``: the file's value, else its static share of ``mass`` less its unsprung mass. [kg]
+
+        Parameters
+        ----------
+        strut : StrutDefinition
+            The leg.
+        mass : float, optional
+            Gross mass (default: the airframe's landing mass). [kg]
+        """
+        if strut.sprung_mass is not None and mass is None:
+            return strut.sprung_mass
+        total = self.mass if mass is None else mass
+        value = self.load_shares()[strut.name] * total - strut.unsprung_mass
+        if value <= 0:
+            raise AirframeError(f"{self.path}: strut {strut.name} carries no sprung mass at {total:g} kg")
+        return value
+
+    def quarter_car(
+        self, strut: StrutDefinition, *, mass: float | None = None, health: float = 1.0, zeta1: float | None = None
+    ) -> QuarterCar:
+        """The strut's quarter-car model with its damper scaled by ``health`` (1.0 = nominal a2).
+
+        Parameters
+        ----------
+        strut : StrutDefinition
+            The leg.
+        mass : float, optional
+            Gross mass. [kg]
+        health : float
+            Damper coefficient relative to nominal. [-]
+        zeta1 : float, optional
+            Tire damping ratio (default: the strut's nominal). [-]
+        """
+        m = strut.unsprung_mass
+        z1 = strut.tire_damping_ratio if zeta1 is None else zeta1
+        return QuarterCar(
+            m=m,
+            M=self.sprung_mass(strut, mass),
+            k1=strut.tire_stiffness,
+            c1=2.0 * z1 * math.sqrt(strut.tire_stiffness * m),
+            k2=strut.strut_stiffness,
+            a2=strut.damper_a2 * health,
+            alpha=strut.damper_alpha,
+        )
+
+    def to_dict(self) -> dict[str, Any]:
+        """Plain-Python view (JSON-ready)."""
+        out: dict[str, Any] = {}
+        for k, v in self.__dict__.items():
+            if k == "struts":
+                out[k] = [s.to_dict() for s in v]
+            elif isinstance(v, Path):
+                out[k] = str(v)
+            elif isinstance(v, tuple):
+                out[k] = list(v)
+            else:
+                out[k] = v
+        return out
+
+
+def shipped_root() -> Path:
+    """The folder holding the airframes shipped with gearmon."""
+    return Path(str(resources.files("gearmon.aircraft_data")))
+
+
+def list_airframes(root: Path | None = None) -> list[str]:
+    """Names of the airframes in ``root`` (default: those shipped with gearmon), sorted."""
+    base = shipped_root() if root is None else root
+    return sorted(p.name for p in base.iterdir() if (p / DEFINITION_FILE).is_file())
+
+
+def load_airframe(name_or_path: str | Path) -> Airframe:
+    """Load an airframe by shipped name, or from a folder holding ``gearmon.toml``, or from the file.
+
+    Parameters
+    ----------
+    name_or_path : str or pathlib.Path
+        ``"737"``, ``"./my_aircraft/"`` or ``"./my_aircraft/gearmon.toml"``.
+    """
+    text = str(name_or_path)
+    candidate = Path(text).expanduser()
+    if candidate.is_file():
+        path = candidate
+    elif candidate.is_dir() and (candidate / DEFINITION_FILE).is_file():
+        path = candidate / DEFINITION_FILE
+    elif (shipped_root() / text / DEFINITION_FILE).is_file() and "/" not in text:
+        path = shipped_root() / text / DEFINITION_FILE
+    else:
+        known = ", ".join(list_airframes())
+        raise AirframeError(f"unknown aircraft {text!r}: not a shipped airframe ({known}) nor a folder holding {DEFINITION_FILE}")
+    try:
+        doc = tomllib.loads(path.read_text(encoding="utf-8"))
+    except tomllib.TOMLDecodeError as exc:
+        raise AirframeError(f"{path}: not valid TOML: {exc}") from None
+    except OSError as exc:
+        raise AirframeError(f"{path}: cannot read: {exc.strerror}") from None
+    return _parse(doc, path)
+
+
+def _number(path: Path, where: str, table: Mapping[str, Any], key: str, spec: tuple[type, float, float, bool]) -> float | None:
+    _, lo, hi, required = spec
+    if key not in table:
+        if required:
+            raise AirframeError(f"{path}: [{where}] is missing {key!r} (allowed range {lo:g} to {hi:g})")
+        return None
+    value = table[key]
+    if isinstance(value, bool) or not isinstance(value, int | float) or not math.isfinite(value) or not lo <= value <= hi:
+        raise AirframeError(f"{path}: [{where}] {key} = {value!r} is out of range (allowed {lo:g} to {hi:g})")
+    return float(value)
+
+
+def _text(path: Path, where: str, table: Mapping[str, Any], key: str, default: str | None = None) -> str:
+    value = table.get(key, default)
+    if not isinstance(value, str) or not value:
+        raise AirframeError(f"{path}: [{where}] {key!r} must be a non-empty string, got {value!r}")
+    return value
+
+
+def _numbers(
+    path: Path, where: str, table: Mapping[str, Any], key: str, lo: float, hi: float, count: int | None = None
+) -> tuple[float, ...]:
+    value = table.get(key)
+    ok = (
+        isinstance(value, list)
+        and value
+        and all(isinstance(v, int | float) and not isinstance(v, bool) and lo <= v <= hi for v in value)
+    )
+    if not ok or (count is not None and len(value) != count):  # type: ignore[arg-type]
+        size = f"{count} numbers" if count else "a list of numbers"
+        raise AirframeError(f"{path}: [{where}] {key} = {value!r}: expected {size} in {lo:g} to {hi:g}")
+    return tuple(float(v) for v in value)  # type: ignore[union-attr]
+
+
+def _is_number(v: Any) -> bool:
+    return isinstance(v, int | float) and not isinstance(v, bool)
+
+
+def _table(path: Path, doc: Mapping[str, Any], key: str) -> Mapping[str, Any]:
+    value = doc.get(key)
+    if not isinstance(value, dict):
+        raise AirframeError(f"{path}: missing table [{key}]")
+    return value
+
+
+def _parse(doc: Mapping[str, Any], path: Path) -> Airframe:
+    air, thr, sen, cal = (_table(path, doc, k) for k in ("airframe", "thresholds", "sensors", "calibration"))
+    nums = {k: _number(path, "airframe", air, k, s) for k, s in _AIRFRAME_KEYS.items()}
+    limits = {k: _number(path, "thresholds", thr, k, s) for k, s in _THRESHOLD_KEYS.items()}
+    sensors = {k: _number(path, "sensors", sen, k, s) for k, s in _SENSOR_KEYS.items()}
+    imu = _text(path, "sensors", sen, "imu")
+    if imu not in _IMU_MESSAGES:
+        raise AirframeError(f"{path}: [sensors] imu = {imu!r}: expected one of {', '.join(_IMU_MESSAGES)}")
+    root_text = _text(path, "airframe", air, "jsbsim_root", "bundled")
+    jsbsim_root = None if root_text == "bundled" else (path.parent / root_text).resolve()
+    struts_raw = doc.get("struts")
+    if not isinstance(struts_raw, list) or not struts_raw:
+        raise AirframeError(f"{path}: no [[struts]] defined")
+    struts = []
+    for i, raw in enumerate(struts_raw):
+        where = f"struts #{i + 1}"
+        values = {k: _number(path, where, raw, k, s) for k, s in _STRUT_KEYS.items()}
+        fuselage = raw.get("fuselage_stream")
+        if fuselage is not None and values["fuselage_rate"] is None:
+            raise AirframeError(f"{path}: [{where}] fuselage_stream needs fuselage_rate (allowed range 1 to 10000 Hz)")
+        struts.append(
+            StrutDefinition(
+                name=_text(path, where, raw, "name"),
+                contact=_text(path, where, raw, "contact"),
+                position=_numbers(path, where, raw, "position", -200.0, 200.0, 3),  # type: ignore[arg-type]
+                gear_stream=_text(path, where, raw, "gear_stream"),
+                fuselage_stream=None if fuselage is None else _text(path, where, raw, "fuselage_stream"),
+                **values,  # type: ignore[arg-type]
+            )
+        )
+    names = [s.name for s in struts]
+    if len(set(names)) != len(names):
+        raise AirframeError(f"{path}: strut names repeat: {names}")
+    main = _text_list(path, air, "main_contacts")
+    contacts = {s.contact for s in struts}
+    if not set(main) <= contacts:
+        raise AirframeError(f"{path}: [airframe] main_contacts {main} must be contacts of the struts ({sorted(contacts)})")
+    frame = Airframe(
+        name=path.parent.name,
+        path=path,
+        description=_text(path, "airframe", air, "description"),
+        jsbsim_model=_text(path, "airframe", air, "jsbsim_model"),
+        jsbsim_root=jsbsim_root,
+        mass=nums["mass"],  # type: ignore[arg-type]
+        approach_speed=nums["approach_speed"],  # type: ignore[arg-type]
+        main_contacts=tuple(main),
+        sink_rate_limit=limits["sink_rate"],  # type: ignore[arg-type]
+        load_factor_limit=limits["load_factor"],  # type: ignore[arg-type]
+        service_health=limits["service_health"],  # type: ignore[arg-type]
+        imu_message=imu,
+        imu_rate=sensors["imu_rate"],  # type: ignore[arg-type]
+        noise_rms=sensors["noise_rms"],  # type: ignore[arg-type]
+        gyro_noise_rms=sensors["gyro_noise_rms"],  # type: ignore[arg-type]
+        calibration_zeta1=_numbers(path, "calibration", cal, "tire_damping_ratio", 0.0, 1.0),
+        calibration_sigma=_numbers(path, "calibration", cal, "shock_sigma", 1e-4, 1.0),
+        struts=tuple(struts),
+    )
+    frame.load_shares()  # positions must surround the CG
+    return frame
+
+
+def _text_list(path: Path, table: Mapping[str, Any], key: str) -> Sequence[str]:
+    value = table.get(key)
+    if not isinstance(value, list) or not value or not all(isinstance(v, str) and v for v in value):
+        raise AirframeError(f"{path}: [airframe] {key} must be a list of JSBSim contact names, got {value!r}")
+    return value

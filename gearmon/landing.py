@@ -1,0 +1,450 @@
+"""A simulated landing: a JSBSim touchdown drives each strut's oleo model, which yields sensor records.
+
+For each strut of the airframe:
+
+1. **Shock input from the JSBSim run.** ``x0''(t) = V0 p(t; t_c, sigma)``, the paper's G model
+   (eq. 10, ``A0 = 0``), with ``V0`` the strut's own vertical velocity at its first contact in the
+   run (CG sink speed plus pitch and roll rates times the lever arms), ``sigma`` one third of the
+   run's contact-force rise time (first contact to first force peak), the pulse starting at the
+   first contact (``t_c = t_contact + 3 sigma``). The lift deficit after touchdown,
+   ``A0(t) = g (1 - L(t)/W)``, is left out of the shock: it settles the airframe onto its struts over
+   seconds, not as a shock, and with it the JSBSim 737's nose-down rotation (lift falling by half in
+   about 2 s, just as the nose wheel touches at 0.2 m/s) becomes the nose strut's main input,
+   which no shock calibration describes (measured: with ``A0`` the nose's index moves by 0.2 and
+   the mains' by 0.012, see docs/simulate.md). Consistently, lift is taken equal to weight
+   throughout the record in the sensors and the load factor.
+2. **Oleo model.** The strut's quarter-car (gearmon.strut) with its power-law damper scaled by the
+   health (``a2 = health * a2_nominal``), simulated at the JSBSim rate over a record that starts
+   ``PRE_CONTACT`` before the contact and lasts ``duration``.
+3. **Sensor records.** The accelerometers measure specific force: ``x'' + g`` vertically (up
+   positive; 1 g in the steady approach), sampled at the airframe file's rates (every k-th sample
+   of the simulation when the rate divides it, linear interpolation otherwise), with optional white
+   noise of ``noise`` m/s^2 RMS from a seeded generator.
+
+The airframe's heave, pitch and roll accelerations are fitted to the struts' sprung accelerations
+(a rigid airframe; exact for three legs); the vertical load factor at the CG is ``n = 1 + a/g``,
+and a hard landing exceeds the airframe's sink-rate or load-factor limit.
+The true ``zeta2`` of a strut is its equivalent linear damping ratio for this very landing
+(:func:`gearmon.assess.equivalent_damping_ratio`).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping, MutableMapping
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from gearmon import assess, dsp
+from gearmon.airframe import Airframe, StrutDefinition
+from gearmon.assess import PRE_CONTACT, StrutAssessment
+from gearmon.calibration import Calibration
+from gearmon.errors import ParameterError, SimulationError
+from gearmon.shock import GaussianPulse
+from gearmon.strut import QuarterCar, StrutResponse, simulate
+from gearmon.touchdown import TouchdownRun, run_touchdown
+from gearmon.units import STANDARD_GRAVITY
+
+FloatArray = NDArray[np.float64]
+
+#: JSBSim runs this much longer than the record so a nose gear touching later still gets a full one. [s]
+LATE_CONTACT_MARGIN = 10.0
+#: The JSBSim rate. [Hz]
+DEFAULT_RATE = 1000.0
+#: Record length after each contact. [s]
+DEFAULT_DURATION = 15.0
+#: A strut whose health estimate is below the service threshold plus this margin is WATCHed. [-]
+WATCH_MARGIN = 0.1
+
+
+@dataclass(frozen=True)
+class StrutLanding:
+    """One strut in one simulated landing.
+
+    Attributes
+    ----------
+    definition : StrutDefinition
+        The strut as the airframe file gives it.
+    health : float
+        True damper coefficient relative to nominal. [-]
+    contact_time : float
+        First contact, time since release (NaN if it never touched). [s]
+    contact_sink_rate : float
+        The strut's vertical velocity at contact. [m/s]
+    record_start : float
+        Start of the record, ``contact_time - PRE_CONTACT``. [s]
+    shock : GaussianPulse or None
+        The pulse part of the shock input, on the record's time base. [m/s^2]
+    car : QuarterCar or None
+        The true strut model.
+    response : StrutResponse or None
+        The noise-free oleo response at the simulation rate.
+    fs : float
+        Rate of ``gear`` and ``fuselage``. [Hz]
+    gear, fuselage : numpy.ndarray or None
+        Measured vertical specific force of the gear and of the fuselage above the strut, up
+        positive (``x'' + g``), noise included. [m/s^2]
+    damping_index : float
+        Noise-free index at the simulation rate. [-]
+    zeta2_true : float
+        The strut's equivalent linear damping ratio in this landing. [-]
+    peak_force : float
+        Largest strut force, spring plus damper, from the oleo model. [N]
+    max_stroke : float
+        Largest strut compression from its extended position. [m]
+    """
+
+    definition: StrutDefinition
+    health: float
+    contact_time: float
+    contact_sink_rate: float
+    record_start: float = math.nan
+    shock: GaussianPulse | None = None
+    car: QuarterCar | None = None
+    response: StrutResponse | None = None
+    fs: float = math.nan
+    gear: FloatArray | None = None
+    fuselage: FloatArray | None = None
+    damping_index: float = math.nan
+    zeta2_true: float = math.nan
+    peak_force: float = math.nan
+    max_stroke: float = math.nan
+
+    @property
+    def name(self) -> str:
+        """The strut's name."""
+        return self.definition.name
+
+    @property
+    def touched(self) -> bool:
+        """Whether the strut touched the runway during the run."""
+        return math.isfinite(self.contact_time)
+
+
+@dataclass(frozen=True)
+class SimulatedLanding:
+    """A JSBSim touchdown with every strut's oleo response and sensor records.
+
+    Attributes
+    ----------
+    airframe : Airframe
+        The airframe.
+    run : TouchdownRun
+        The JSBSim run (SI).
+    struts : tuple of StrutLanding
+        Per strut, in the airframe file's order.
+    mass : float
+        Gross mass. [kg]
+    noise : float
+        Accelerometer noise RMS applied (0: noise-free). [m/s^2]
+    seed : int
+        Seed of the noise generator.
+    duration : float
+        Record length after each contact. [s]
+    rigid_body : numpy.ndarray, shape (3, N)
+        Heave [m/s^2], pitch and roll accelerations [rad/s^2] the struts imply, on the run's grid
+        (:func:`_rigid_body`).
+    """
+
+    airframe: Airframe
+    run: TouchdownRun
+    struts: tuple[StrutLanding, ...]
+    mass: float
+    noise: float
+    seed: int
+    duration: float
+    rigid_body: FloatArray = field(repr=False)
+
+    @property
+    def load_factor(self) -> FloatArray:
+        """Vertical load factor at the CG over the run, ``1 + a/g`` (lift taken equal to weight). [g]"""
+        return np.asarray(1.0 + self.rigid_body[0] / STANDARD_GRAVITY)
+
+    @property
+    def sink_rate(self) -> float:
+        """CG sink speed at the first main-gear contact. [m/s]"""
+        return float(self.run.sink_rate)
+
+    @property
+    def peak_load_factor(self) -> float:
+        """Largest vertical load factor at the CG after touchdown. [g]"""
+        after = self.run.t >= self.run.touchdown_time
+        return float(np.max(self.load_factor[after]))
+
+    def hard_landing_reasons(self) -> list[str]:
+        """Which airframe limits were exceeded (empty: not a hard landing)."""
+        frame = self.airframe
+        reasons = []
+        if self.sink_rate > frame.sink_rate_limit:
+            reasons.append(f"sink rate {self.sink_rate:.2f} m/s > {frame.sink_rate_limit:g} m/s")
+        if self.peak_load_factor > frame.load_factor_limit:
+            reasons.append(f"peak load factor {self.peak_load_factor:.2f} g > {frame.load_factor_limit:g} g")
+        return reasons
+
+    @property
+    def hard_landing(self) -> bool:
+        """True when a hard-landing threshold of the airframe is exceeded."""
+        return bool(self.hard_landing_reasons())
+
+
+def _resample(x: FloatArray, fs_in: float, fs_out: float) -> FloatArray:
+    """Every k-th sample when ``fs_out`` divides ``fs_in``, else linear interpolation (time on the last axis)."""
+    ratio = fs_in / fs_out
+    if abs(ratio - round(ratio)) < 1e-9:
+        return np.asarray(x[..., :: round(ratio)])
+    t_in = np.arange(x.shape[-1]) / fs_in
+    t_out = np.arange(math.floor((x.shape[-1] - 1) / fs_in * fs_out) + 1) / fs_out
+    return np.asarray(np.interp(t_out, t_in, x))
+
+
+def simulate_landing(
+    frame: Airframe,
+    *,
+    sink_rate: float,
+    speed: float | None = None,
+    mass: float | None = None,
+    health: Mapping[str, float] | None = None,
+    noise: float = 0.0,
+    seed: int = 0,
+    duration: float = DEFAULT_DURATION,
+    rate: float = DEFAULT_RATE,
+) -> SimulatedLanding:
+    """Simulate one landing of ``frame`` (see the module notes for the method).
+
+    Parameters
+    ----------
+    frame : Airframe
+        The airframe.
+    sink_rate : float
+        CG sink speed at touchdown asked of the JSBSim run. [m/s]
+    speed : float, optional
+        Approach true airspeed (default: the airframe's, times ``sqrt(mass / airframe mass)``). [m/s]
+    mass : float, optional
+        Gross mass (default: the airframe's landing mass). [kg]
+    health : mapping of str to float, optional
+        Damper health per strut name (default 1.0). [-]
+    noise : float
+        Accelerometer noise RMS (0 for none). [m/s^2]
+    seed : int
+        Seed of the noise generator.
+    duration : float
+        Record length after each contact. [s]
+    rate : float
+        JSBSim and oleo-model rate. [Hz]
+    """
+    if not (math.isfinite(sink_rate) and sink_rate > 0):
+        raise ParameterError(f"sink rate must be a positive number of m/s, got {sink_rate!r}")
+    if noise < 0 or not math.isfinite(noise):
+        raise ParameterError(f"noise must be a non-negative RMS in m/s^2, got {noise!r}")
+    health = dict(health or {})
+    names = {s.name for s in frame.struts}
+    for name, value in health.items():
+        if name not in names:
+            raise ParameterError(f"{frame.name} has no strut {name!r}; struts are {', '.join(sorted(names))}")
+        if not (math.isfinite(value) and 0 < value <= 3):
+            raise ParameterError(f"health of {name} must be in (0, 3], got {value!r}")
+    gross = frame.mass if mass is None else float(mass)
+    run = run_touchdown(
+        frame.jsbsim_model,
+        sink_rate=sink_rate,
+        # the same lift coefficient at another mass: speed scales with sqrt(mass)
+        speed=frame.approach_speed * math.sqrt(gross / frame.mass) if speed is None else speed,
+        mass=gross,
+        main_contacts=frame.main_contacts,
+        aircraft_path=frame.jsbsim_root,
+        duration=duration + LATE_CONTACT_MARGIN,
+        rate=rate,
+    )
+    n_record = round(duration * run.fs)
+    rng = np.random.default_rng(seed)
+    struts: list[StrutLanding] = []
+    pending: list[tuple[StrutDefinition, float, float, float, QuarterCar, GaussianPulse, FloatArray]] = []
+    for strut in frame.struts:
+        contact = run.contacts.get(strut.contact)
+        if contact is None:
+            raise SimulationError(f"{frame.path}: JSBSim model {frame.jsbsim_model} has no contact {strut.contact!r}")
+        h = float(health.get(strut.name, 1.0))
+        t_contact = float(contact.first_contact_time)
+        # the record may start before the release (the strut at rest, the shock not yet begun)
+        start = round((t_contact - PRE_CONTACT) * run.fs) if math.isfinite(t_contact) else run.t.size
+        if start + n_record > run.t.size:
+            struts.append(StrutLanding(definition=strut, health=h, contact_time=math.nan, contact_sink_rate=math.nan))
+            continue
+        v0 = float(contact.contact_sink_rate)
+        sigma = max(float(contact.force_rise_time) / 3.0, 2.0 / run.fs)
+        pulse = GaussianPulse(V0=v0, sigma=sigma, tc=(t_contact - start / run.fs) + 3.0 * sigma)
+        x0dd = pulse.sample(run.fs, duration)
+        car = frame.quarter_car(strut, mass=gross, health=h)
+        pending.append((strut, h, t_contact, v0, car, pulse, x0dd))
+
+    if pending:
+        batch = QuarterCar.stack([p[4] for p in pending])
+        response = simulate(batch, np.stack([p[6] for p in pending]), run.fs)
+    for i, (strut, h, t_contact, v0, car, pulse, x0dd) in enumerate(pending):
+        resp = StrutResponse(
+            fs=response.fs,
+            x0dd=response.x0dd[i],
+            x1dd=response.x1dd[i],
+            x2dd=response.x2dd[i],
+            stroke=response.stroke[i],
+            stroke_rate=response.stroke_rate[i],
+            damper_force=response.damper_force[i],
+        )
+        max_stroke = float(np.max(resp.stroke))
+        if max_stroke > strut.travel:
+            raise SimulationError(
+                f"strut {strut.name} bottoms out: stroke {max_stroke:.3f} m exceeds its {strut.travel:g} m travel at a "
+                f"contact sink rate of {v0:.2f} m/s (the gear cannot absorb this landing)"
+            )
+        fs_out = strut.gear_rate
+        gear = _resample(resp.x1dd + STANDARD_GRAVITY, run.fs, fs_out)
+        fus = _resample(resp.x2dd + STANDARD_GRAVITY, run.fs, fs_out)
+        if noise > 0:
+            gear = gear + rng.normal(0.0, noise, gear.shape)
+            fus = fus + rng.normal(0.0, noise, fus.shape)
+        index = float(dsp.damping_index(resp.x1dd, resp.x2dd, run.fs, float(car.fc)))
+        strut_force = float(np.asarray(car.k2)) * resp.stroke - resp.damper_force  # upward on the sprung mass
+        struts.append(
+            StrutLanding(
+                definition=strut,
+                health=h,
+                contact_time=t_contact,
+                contact_sink_rate=v0,
+                record_start=round((t_contact - PRE_CONTACT) * run.fs) / run.fs,
+                shock=pulse,
+                car=car,
+                response=resp,
+                fs=fs_out,
+                gear=gear,
+                fuselage=fus,
+                damping_index=index,
+                zeta2_true=assess.equivalent_damping_ratio(car, x0dd, run.fs, index),
+                peak_force=float(np.max(strut_force)),
+                max_stroke=max_stroke,
+            )
+        )
+    order = {s.name: i for i, s in enumerate(frame.struts)}
+    struts.sort(key=lambda s: order[s.name])
+    return SimulatedLanding(
+        airframe=frame,
+        run=run,
+        struts=tuple(struts),
+        mass=gross,
+        noise=float(noise),
+        seed=int(seed),
+        duration=float(duration),
+        rigid_body=_rigid_body(frame, run, struts),
+    )
+
+
+def _rigid_body(frame: Airframe, run: TouchdownRun, struts: list[StrutLanding]) -> FloatArray:
+    """Heave, pitch and roll accelerations of the airframe that the struts' sprung accelerations imply.
+
+    A rigid airframe moves the point above strut i (body x_i forward, y_i right) vertically by
+    ``a + x_i q' - y_i p'``; the three unknowns are fitted (exactly, for three legs) to the struts'
+    ``x2''_i``, taken as zero before a strut's record starts and held after it ends.
+
+    Returns
+    -------
+    numpy.ndarray, shape (3, N)
+        ``a`` (up, [m/s^2]), ``q'`` (pitch up, [rad/s^2]), ``p'`` (right wing down, [rad/s^2]) on the run's grid.
+    """
+    sprung = np.zeros((len(struts), run.t.size))
+    for i, s in enumerate(struts):
+        if s.response is None:
+            continue
+        start = round(s.record_start * run.fs)
+        skip = max(0, -start)  # record samples before the release
+        stop = min(start + s.response.x2dd.size, run.t.size)
+        sprung[i, start + skip : stop] = s.response.x2dd[skip : stop - start]
+        sprung[i, stop:] = s.response.x2dd[stop - start - 1]
+    geometry = np.array([[1.0, s.definition.position[0], -s.definition.position[1]] for s in struts])
+    solution, *_ = np.linalg.lstsq(geometry, sprung, rcond=None)
+    return np.asarray(solution)
+
+
+def assess_landing(landing: SimulatedLanding, cache: MutableMapping[str, Calibration] | None = None) -> list[StrutAssessment]:
+    """Assess every strut of a simulated landing from its sensor records, as ``gearmon analyze`` would.
+
+    Parameters
+    ----------
+    landing : SimulatedLanding
+        The landing.
+    cache : mutable mapping, optional
+        Calibration cache.
+    """
+    frame = landing.airframe
+    out = []
+    for s in landing.struts:
+        if s.gear is None or s.fuselage is None:
+            out.append(StrutAssessment(name=s.name, assessable=False, reason="no contact within the run"))
+            continue
+        nominal = frame.quarter_car(s.definition, mass=landing.mass)
+        out.append(
+            assess.assess_strut(
+                s.name,
+                s.gear,
+                s.fuselage,
+                s.fs,
+                nominal,
+                nominal_a2=s.definition.damper_a2,
+                contact_sink_rate=s.contact_sink_rate,
+                zeta1=frame.calibration_zeta1,
+                sigmas=frame.calibration_sigma,
+                cache=cache,
+            )
+        )
+    return out
+
+
+def verdict(assessment: StrutAssessment, service_health: float) -> str:
+    """``OK``, ``WATCH`` (within ``WATCH_MARGIN`` of the service threshold), ``SERVICE``, or ``NOT ASSESSED``."""
+    if not assessment.assessable or not math.isfinite(assessment.health):
+        return "NOT ASSESSED"
+    if assessment.health < service_health:
+        return "SERVICE"
+    if assessment.health < service_health + WATCH_MARGIN:
+        return "WATCH"
+    return "OK"
+
+
+def to_dict(landing: SimulatedLanding, assessments: list[StrutAssessment]) -> dict[str, Any]:
+    """The ``gearmon simulate --json`` object (keys documented in ``docs/simulate.md``)."""
+    frame = landing.airframe
+    struts = []
+    for s, a in zip(landing.struts, assessments, strict=True):
+        row = a.to_dict()
+        row.update(
+            {
+                "contact_time": s.contact_time if s.touched else None,
+                "contact_sink_rate": s.contact_sink_rate if s.touched else None,
+                "peak_strut_force": s.peak_force if s.touched else None,
+                "max_stroke": s.max_stroke if s.touched else None,
+                "zeta2_true": s.zeta2_true if s.touched else None,
+                "health_true": s.health,
+                "damping_index_true": s.damping_index if s.touched else None,
+                "verdict": verdict(a, frame.service_health),
+            }
+        )
+        struts.append(row)
+    return {
+        "aircraft": frame.name,
+        "jsbsim_model": frame.jsbsim_model,
+        "mass": landing.mass,
+        "sink_rate": landing.sink_rate,
+        "peak_load_factor": landing.peak_load_factor,
+        "hard_landing": landing.hard_landing,
+        "hard_landing_reasons": landing.hard_landing_reasons(),
+        "thresholds": {
+            "sink_rate": frame.sink_rate_limit,
+            "load_factor": frame.load_factor_limit,
+            "service_health": frame.service_health,
+        },
+        "noise": landing.noise,
+        "seed": landing.seed,
+        "duration": landing.duration,
+        "struts": struts,
+    }

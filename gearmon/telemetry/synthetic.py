@@ -1,0 +1,160 @@
+"""A simulated landing as the autopilot would stream it: a :class:`FlightRecord` for the writers.
+
+The autopilot boots ``BOOT_LEAD`` before the JSBSim release, armed and in the air; the JSBSim run
+gives the attitude, position, air data and throttle; the airframe's heave, pitch and roll
+accelerations fitted to the struts (``SimulatedLanding.rigid_body``) give the CG IMU, so that the
+fuselage acceleration above each strut can be recovered from the IMU by rigid-body transfer; each
+strut's gear (and, where the airframe file names one, fuselage) accelerometer is its oleo model's
+record. The land detector reports "on ground" ``LAND_DETECT_DELAY`` after the first main-gear
+contact and the vehicle disarms ``DISARM_BEFORE_END`` before the end of the record, as ArduPilot
+and PX4 do. Noise (when the landing has some) is seeded from the landing's seed.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numpy.typing import NDArray
+from scipy.integrate import cumulative_trapezoid
+
+from gearmon.landing import SimulatedLanding
+from gearmon.telemetry.records import Channel, FlightRecord, StreamSpec
+from gearmon.units import STANDARD_GRAVITY
+
+FloatArray = NDArray[np.float64]
+
+#: The autopilot boots this long before the JSBSim release. [s]
+BOOT_LEAD = 60.0
+#: UTC of the autopilot boot in synthetic logs (2026-01-01T00:00:00Z, fixed: the logs are deterministic). [s]
+BOOT_TIME_UTC = 1767225600.0
+#: Rates of ATTITUDE and of GLOBAL_POSITION_INT / VFR_HUD. [Hz]
+ATTITUDE_RATE = 50.0
+POSITION_RATE = 10.0
+#: Land-detector delay after the first main-gear contact. [s]
+LAND_DETECT_DELAY = 1.5
+#: Disarm this long before the end of the record. [s]
+DISARM_BEFORE_END = 1.0
+#: MAV_LANDED_STATE values and a flight-mode number (ArduPlane AUTO = 10).
+ON_GROUND, IN_AIR = 1, 2
+MODE_AUTO = 10
+#: MAV_TYPE_FIXED_WING.
+FIXED_WING = 1
+
+
+def _every(fs_in: float, fs_out: float) -> int:
+    step = round(fs_in / fs_out)
+    if step < 1 or abs(fs_in / step - fs_out) > 1e-6 * fs_out:
+        raise ValueError(f"{fs_out:g} Hz does not divide the simulation rate {fs_in:g} Hz")
+    return step
+
+
+def flight_record(landing: SimulatedLanding) -> FlightRecord:
+    """The landing as a flight record (SI units, autopilot clock from boot).
+
+    Parameters
+    ----------
+    landing : SimulatedLanding
+        The simulated landing.
+    """
+    run, frame = landing.run, landing.airframe
+    rng = np.random.default_rng(landing.seed + 1)  # the struts' noise used landing.seed itself
+    t_run = np.asarray(run.t)
+
+    def on_clock(fs_out: float) -> tuple[FloatArray, slice]:
+        sl = slice(None, None, _every(run.fs, fs_out))
+        return BOOT_LEAD + t_run[sl], sl
+
+    t_att, sa = on_clock(ATTITUDE_RATE)
+    attitude = Channel(
+        t_att,
+        {
+            "roll": run.roll[sa],
+            "pitch": run.pitch[sa],
+            "yaw": run.heading[sa],
+            "rollspeed": run.p[sa],
+            "pitchspeed": run.q[sa],
+            "yawspeed": run.r[sa],
+        },
+    )
+    t_pos, sp = on_clock(POSITION_RATE)
+    height = np.asarray(run.cg_height)
+    relative = height - height[-1]  # home is the CG height at rest on the runway
+    heading = np.asarray(run.heading)
+    ground = np.asarray(run.groundspeed)
+    position = Channel(
+        t_pos,
+        {
+            "lat": run.latitude[sp],
+            "lon": run.longitude[sp],
+            "alt": run.altitude_msl[sp],
+            "relative_alt": relative[sp],
+            "vx": (ground * np.cos(heading))[sp],
+            "vy": (ground * np.sin(heading))[sp],
+            "vz": run.vertical_speed[sp],
+            "hdg": heading[sp],
+        },
+    )
+    vfr_hud = Channel(
+        t_pos,
+        {
+            "airspeed": run.airspeed[sp],
+            "groundspeed": ground[sp],
+            "heading": np.degrees(heading[sp]) % 360.0,
+            "throttle": np.clip(run.throttle[sp], 0.0, 1.0),
+            "alt": run.altitude_msl[sp],
+            "climb": -np.asarray(run.vertical_speed)[sp],
+        },
+    )
+    # CG IMU: specific force -g n (body z down) and the rates, the struts' pitch and roll
+    # accelerations integrated from the first contact on (JSBSim's own before it)
+    _, qdot, pdot = landing.rigid_body
+    first = int(np.searchsorted(t_run, min((s.record_start for s in landing.struts if s.touched), default=t_run[-1])))
+    p = np.array(run.p, dtype=float)
+    q = np.array(run.q, dtype=float)
+    p[first:] = p[first] + cumulative_trapezoid(pdot[first:], t_run[first:], initial=0.0)
+    q[first:] = q[first] + cumulative_trapezoid(qdot[first:], t_run[first:], initial=0.0)
+    t_imu, si = on_clock(frame.imu_rate)
+    n = t_imu.size
+    acc_noise = landing.noise
+    gyro_noise = frame.gyro_noise_rms if landing.noise > 0 else 0.0
+    imu = Channel(
+        t_imu,
+        {
+            "xacc": rng.normal(0.0, acc_noise, n) if acc_noise else np.zeros(n),
+            "yacc": rng.normal(0.0, acc_noise, n) if acc_noise else np.zeros(n),
+            "zacc": -STANDARD_GRAVITY * landing.load_factor[si] + (rng.normal(0.0, acc_noise, n) if acc_noise else 0.0),
+            "xgyro": p[si] + (rng.normal(0.0, gyro_noise, n) if gyro_noise else 0.0),
+            "ygyro": q[si] + (rng.normal(0.0, gyro_noise, n) if gyro_noise else 0.0),
+            "zgyro": run.r[si] + (rng.normal(0.0, gyro_noise, n) if gyro_noise else 0.0),
+        },
+    )
+    accelerometers: list[tuple[StreamSpec, Channel]] = []
+    for s in landing.struts:
+        if s.gear is None or s.fuselage is None:
+            continue
+        t = BOOT_LEAD + s.record_start + np.arange(s.gear.size) / s.fs
+        accelerometers.append((StreamSpec.parse(s.definition.gear_stream, s.definition.gear_rate), Channel(t, {"acc": -s.gear})))
+        if s.definition.fuselage_stream is not None and s.definition.fuselage_rate is not None:
+            spec = StreamSpec.parse(s.definition.fuselage_stream, s.definition.fuselage_rate)
+            accelerometers.append((spec, Channel(t, {"acc": -s.fuselage})))
+    touchdown = BOOT_LEAD + run.touchdown_time
+    end = BOOT_LEAD + float(t_run[-1])
+    landed = [(0.0, IN_AIR)]
+    if math.isfinite(touchdown) and touchdown + LAND_DETECT_DELAY < end:
+        landed.append((touchdown + LAND_DETECT_DELAY, ON_GROUND))
+    return FlightRecord(
+        boot_time_utc=BOOT_TIME_UTC,
+        system_id=1,
+        component_id=1,
+        vehicle_type=FIXED_WING,
+        attitude=attitude,
+        position=position,
+        vfr_hud=vfr_hud,
+        imu=imu,
+        imu_message=frame.imu_message,
+        accelerometers=accelerometers,
+        armed=[(0.0, True), (end - DISARM_BEFORE_END, False)],
+        mode=[(0.0, MODE_AUTO)],
+        landed_state=landed,
+    )

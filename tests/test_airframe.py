@@ -1,0 +1,162 @@
+"""Airframe definitions: shipped files, their consistency with the JSBSim models, bad files."""
+
+from __future__ import annotations
+
+import math
+import re
+import subprocess
+import sys
+import zipfile
+from pathlib import Path
+
+import jsbsim
+import numpy as np
+import pytest
+from numpy.testing import assert_allclose
+
+from gearmon.airframe import DEFAULT_AIRFRAME, list_airframes, load_airframe, shipped_root
+from gearmon.errors import AirframeError
+from gearmon.units import FT_TO_M
+
+ROOT = Path(__file__).resolve().parents[1]
+INCH = FT_TO_M / 12.0
+
+
+def test_shipped_airframes():
+    assert list_airframes() == ["737", "pa28", "uav20"]
+    assert DEFAULT_AIRFRAME in list_airframes()
+
+
+def _jsbsim_geometry(xml_path: Path) -> tuple[dict[str, np.ndarray], np.ndarray]:
+    """Contact locations and the CG from a JSBSim file, in metres (structural frame: x aft, z up)."""
+    text = xml_path.read_text()
+
+    def location(block: str) -> np.ndarray:
+        m = re.search(
+            r'<location[^>]*unit="(\w+)"[^>]*>\s*<x>\s*([-\d.eE+]+)\s*</x>\s*<y>\s*([-\d.eE+]+)\s*</y>\s*<z>\s*([-\d.eE+]+)',
+            block,
+        )
+        assert m, block[:200]
+        scale = {"IN": INCH, "M": 1.0, "FT": FT_TO_M}[m.group(1).upper()]
+        return np.array([float(m.group(i)) for i in (2, 3, 4)]) * scale
+
+    mass = text[text.index("<mass_balance") : text.index("</mass_balance>")]
+    cg = location(mass[mass.index('name="CG"') - 20 :])
+    contacts = {}
+    for block in re.findall(r"<contact[^>]*>.*?</contact>", text, re.S):
+        name = re.search(r'name="([^"]+)"', block).group(1)
+        contacts[name] = location(block)
+    return contacts, cg
+
+
+@pytest.mark.parametrize("name", ["737", "pa28", "uav20"])
+def test_positions_match_the_jsbsim_model(name):
+    """Each strut's position is its JSBSim contact about the model's CG, in body axes (to 1 mm)."""
+    frame = load_airframe(name)
+    root = Path(jsbsim.get_default_root_dir()) / "aircraft" if frame.jsbsim_root is None else frame.jsbsim_root
+    contacts, cg = _jsbsim_geometry(root / frame.jsbsim_model / f"{frame.jsbsim_model}.xml")
+    for strut in frame.struts:
+        structural = contacts[strut.contact] - cg
+        body = np.array([-structural[0], structural[1], -structural[2]])  # x aft -> forward, z up -> down
+        assert_allclose(strut.position, body, atol=1e-3, err_msg=strut.name)
+
+
+@pytest.mark.parametrize("name", ["737", "pa28", "uav20"])
+def test_static_shares_balance_the_weight(name):
+    """Force and moment balance about the CG: sum w = 1, sum w x = 0, sum w y = 0."""
+    frame = load_airframe(name)
+    w = frame.load_shares()
+    x = {s.name: s.position[0] for s in frame.struts}
+    y = {s.name: s.position[1] for s in frame.struts}
+    assert_allclose(sum(w.values()), 1.0, rtol=1e-12)
+    assert abs(sum(w[k] * x[k] for k in w)) < 1e-12
+    assert abs(sum(w[k] * y[k] for k in w)) < 1e-12
+    for strut in frame.struts:
+        assert_allclose(frame.sprung_mass(strut), w[strut.name] * frame.mass - strut.unsprung_mass, rtol=1e-12)
+
+
+def test_quarter_car_scales_the_damper_with_health():
+    frame = load_airframe("737")
+    strut = frame.strut("left_main")
+    car = frame.quarter_car(strut, health=0.6)
+    assert_allclose(car.a2, 0.6 * strut.damper_a2, rtol=1e-12)
+    # the file's comments: f_c = 1.0 Hz, zeta2 = 0.70 (a linear damper)
+    assert_allclose(float(car.fc), 1.0, atol=0.005)
+    assert_allclose(float(frame.quarter_car(strut).zeta2), 0.70, atol=0.005)
+    assert_allclose(float(car.zeta1), strut.tire_damping_ratio, rtol=1e-12)
+
+
+def _write(tmp_path: Path, text: str) -> Path:
+    folder = tmp_path / "myplane"
+    folder.mkdir(exist_ok=True)
+    (folder / "gearmon.toml").write_text(text)
+    return folder
+
+
+def _shipped_text(name: str = "737") -> str:
+    return (shipped_root() / name / "gearmon.toml").read_text()
+
+
+def test_a_user_folder_loads(tmp_path):
+    folder = _write(tmp_path, _shipped_text())
+    frame = load_airframe(folder)
+    assert frame.name == "myplane" and frame.jsbsim_model == "737"
+    assert load_airframe(folder / "gearmon.toml").path == frame.path
+
+
+def test_missing_value_names_file_key_and_range(tmp_path):
+    text = re.sub(r"^mass = .*$", "", _shipped_text(), count=1, flags=re.M)
+    folder = _write(tmp_path, text)
+    with pytest.raises(AirframeError) as exc:
+        load_airframe(folder)
+    message = str(exc.value)
+    assert str(folder / "gearmon.toml") in message and "'mass'" in message and "1 to 1e+06" in message
+
+
+def test_out_of_range_value_names_file_key_and_range(tmp_path):
+    text = _shipped_text().replace("strut_stiffness = 9.82e5", "strut_stiffness = -9.82e5", 1)
+    folder = _write(tmp_path, text)
+    with pytest.raises(AirframeError, match=r"struts #2\] strut_stiffness = -982000.0 is out of range \(allowed 1 to 1e\+09\)"):
+        load_airframe(folder)
+
+
+@pytest.mark.parametrize(
+    ("change", "message"),
+    [
+        (('imu = "HIGHRES_IMU"', 'imu = "FAST_IMU"'), "expected one of SCALED_IMU, HIGHRES_IMU"),
+        (("[thresholds]", "[thresholdz]"), "missing table \\[thresholds\\]"),
+        (('main_contacts = ["Left Main Gear", "Right Main Gear"]', 'main_contacts = ["Tail"]'), "must be contacts of the struts"),
+        (("position = [12.217, 0.0, 1.118]", "position = [12.217, 0.0]"), "expected 3 numbers"),
+        (("sink_rate = 3.048", 'sink_rate = "fast"'), "sink_rate = 'fast' is out of range"),
+    ],
+)
+def test_bad_values(tmp_path, change, message):
+    old, new = change
+    text = _shipped_text()
+    assert old in text
+    with pytest.raises(AirframeError, match=message):
+        load_airframe(_write(tmp_path, text.replace(old, new, 1)))
+
+
+def test_not_toml_and_unknown_name(tmp_path):
+    with pytest.raises(AirframeError, match="not valid TOML"):
+        load_airframe(_write(tmp_path, "this is [not toml"))
+    with pytest.raises(AirframeError, match=r"unknown aircraft 'a380'.*737, pa28, uav20"):
+        load_airframe("a380")
+
+
+def test_definitions_ship_in_the_wheel(tmp_path):
+    """Installed from a wheel, gearmon still finds its airframes: they are package data."""
+    subprocess.run(
+        [sys.executable, "-m", "pip", "wheel", "--no-deps", "--no-build-isolation", "-q", "-w", str(tmp_path), str(ROOT)],
+        check=True,
+        capture_output=True,
+        timeout=300,
+    )
+    (wheel,) = tmp_path.glob("gearmon-*.whl")
+    names = set(zipfile.ZipFile(wheel).namelist())
+    for name in ("737", "pa28", "uav20"):
+        assert f"gearmon/aircraft_data/{name}/gearmon.toml" in names
+    assert "gearmon/aircraft_data/uav20/uav20.xml" in names
+    assert any(n.startswith("gearmon/aircraft_data/uav20/Engines/") for n in names)
+    assert math.isfinite(load_airframe("uav20").mass)

@@ -5,7 +5,7 @@ BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 FIGURES ?= figures
 
-.PHONY: setup run test lint bench clean
+.PHONY: setup run paper test lint bench clean
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -16,8 +16,12 @@ $(STAMP): pyproject.toml
 ## setup: create .venv and install gearmon with its test and lint tools
 setup: $(STAMP)
 
-## run: the main job — recompute the paper, print it beside the published values, draw the figures
+## run: the main job — a JSBSim landing of the default airframe (737) at 2 m/s, every strut assessed
 run: $(STAMP)
+	$(BIN)/gearmon simulate --sink-rate 2
+
+## paper: recompute the paper beside the published values and draw its figures into figures/
+paper: $(STAMP)
 	$(BIN)/python scripts/reproduce_paper.py --plots $(FIGURES)
 
 ## test: the test suite

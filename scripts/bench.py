@@ -390,6 +390,90 @@ def bench_power_law(repeat: int, baseline_cases: int, max_step: float, log: Call
 
 
 # -- report ---------------------------------------------------------------------------------------
+TOUCHDOWN_TARGET_FACTOR = 20.0  # at least 20x faster than real time
+SIMULATE_TARGET_SECONDS = 10.0  # `gearmon simulate --sink-rate 2` as a whole process
+
+
+def bench_touchdown(repeat: int, log: Callable[[str], None]) -> dict[str, Any]:
+    """The JSBSim touchdown of the default airframe alone: 2 m/s, 15 s after touchdown at 1 kHz.
+
+    The baseline is real time: the simulated span (release to the end of the record).
+    """
+    from gearmon.airframe import DEFAULT_AIRFRAME, load_airframe
+    from gearmon.touchdown import run_touchdown
+
+    frame = load_airframe(DEFAULT_AIRFRAME)
+
+    def once() -> Any:
+        return run_touchdown(
+            frame.jsbsim_model, sink_rate=2.0, speed=frame.approach_speed, mass=frame.mass,
+            main_contacts=frame.main_contacts, aircraft_path=frame.jsbsim_root, duration=DURATION, rate=FS,
+        )  # fmt: skip
+
+    seconds, times, run = time_median(once, repeat)
+    simulated = float(run.t[-1])
+    factor = simulated / seconds
+    log(f"  touchdown {frame.jsbsim_model}: {simulated:.2f} s simulated in {seconds:.3f} s ({factor:.0f}x real time)")
+    return {
+        "seconds": seconds,
+        "baseline_seconds": simulated,
+        "ratio": factor,
+        **verdict(seconds, factor, simulated / TOUCHDOWN_TARGET_FACTOR, TOUCHDOWN_TARGET_FACTOR),
+        "repeat": repeat,
+        "seconds_all": times,
+        "workload": f"run_touchdown({frame.jsbsim_model!r}): sink 2 m/s, {DURATION:g} s after touchdown at {FS:g} Hz",
+        "baseline": "real time: the simulated span from release to the end of the record",
+    }
+
+
+def bench_simulate_process(repeat: int, log: Callable[[str], None]) -> dict[str, Any]:
+    """`gearmon simulate --sink-rate 2` as a whole process, each run with an empty calibration cache.
+
+    The baseline is the bare start-up of a process importing what the command imports
+    (``python -c "import gearmon.landing"``); the JSON also gives the warm-cache median.
+    """
+    import subprocess
+    import tempfile
+
+    command = [sys.executable, "-m", "gearmon.cli", "simulate", "--sink-rate", "2"]
+
+    def run(env_cache: str) -> None:
+        env = dict(os.environ, GEARMON_CACHE=env_cache)
+        subprocess.run(command, check=True, capture_output=True, env=env, timeout=600)
+
+    cold = []
+    for _ in range(repeat):
+        with tempfile.TemporaryDirectory() as folder:
+            t0 = time.perf_counter()
+            run(folder)
+            cold.append(time.perf_counter() - t0)
+    with tempfile.TemporaryDirectory() as folder:
+        run(folder)
+        warm = []
+        for _ in range(repeat):
+            t0 = time.perf_counter()
+            run(folder)
+            warm.append(time.perf_counter() - t0)
+    startup, startup_all, _ = time_median(
+        lambda: subprocess.run([sys.executable, "-c", "import gearmon.landing"], check=True, timeout=120), repeat
+    )
+    seconds = statistics.median(cold)
+    log(f"  simulate process: cold cache {seconds:.2f} s, warm {statistics.median(warm):.2f} s, start-up {startup:.2f} s")
+    return {
+        "seconds": seconds,
+        "baseline_seconds": startup,
+        "ratio": startup / seconds,
+        **verdict(seconds, startup / seconds, SIMULATE_TARGET_SECONDS, 0.0),
+        "repeat": repeat,
+        "seconds_all": cold,
+        "warm_cache_seconds": statistics.median(warm),
+        "warm_cache_seconds_all": warm,
+        "baseline_seconds_all": startup_all,
+        "workload": "python -m gearmon.cli simulate --sink-rate 2 (default airframe), empty calibration cache per run",
+        "baseline": "process start-up: python -c 'import gearmon.landing' (the ratio is the share of start-up)",
+    }
+
+
 def cpu_model() -> str:
     try:
         with open("/proc/cpuinfo", encoding="utf-8") as fh:
@@ -512,7 +596,11 @@ def main(argv: list[str] | None = None) -> int:
     table1 = bench_table1(args.repeat, args.table1_baseline_cases, log)
     log(f"power_law_batch: {args.repeat} repeat(s), solve_ivp baseline on {args.power_baseline_cases} case(s)")
     power = bench_power_law(args.repeat, args.power_baseline_cases, args.ivp_max_step, log)
-    results = {"table1": table1, "power_law_batch": power}
+    log(f"touchdown: {args.repeat} repeat(s)")
+    touchdown = bench_touchdown(args.repeat, log)
+    log(f"simulate_process: {args.repeat} cold and {args.repeat} warm run(s)")
+    process = bench_simulate_process(args.repeat, log)
+    results = {"table1": table1, "power_law_batch": power, "touchdown": touchdown, "simulate_process": process}
 
     if args.json:
         print(json.dumps({"machine": machine_info(), "quick": bool(args.quick), "cases": results}, indent=2))

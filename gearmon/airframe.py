@@ -204,7 +204,8 @@ class Airframe:
         return {s.name: float(v) for s, v in zip(self.struts, w, strict=True)}
 
     def sprung_mass(self, strut: StrutDefinition, mass: float | None = None) -> float:
-        """Sprung mass on ``strut``: the file's value, else its static share of ``mass`` less its unsprung mass. [kg]
+        """Sprung mass on ``strut``: the file's value (scaled with the gross mass), else its static share of
+        ``mass`` less its unsprung mass. [kg]
 
         Parameters
         ----------
@@ -213,9 +214,9 @@ class Airframe:
         mass : float, optional
             Gross mass (default: the airframe's landing mass). [kg]
         """
-        if strut.sprung_mass is not None and mass is None:
-            return strut.sprung_mass
         total = self.mass if mass is None else mass
+        if strut.sprung_mass is not None:
+            return strut.sprung_mass * total / self.mass  # the file's value, at the file's mass
         value = self.load_shares()[strut.name] * total - strut.unsprung_mass
         if value <= 0:
             raise AirframeError(f"{self.path}: strut {strut.name} carries no sprung mass at {total:g} kg")

@@ -18,6 +18,7 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy.integrate import cumulative_trapezoid
 
+from gearmon.errors import TelemetryError
 from gearmon.landing import SimulatedLanding
 from gearmon.telemetry.records import Channel, FlightRecord, StreamSpec
 from gearmon.units import STANDARD_GRAVITY
@@ -45,7 +46,9 @@ FIXED_WING = 1
 def _every(fs_in: float, fs_out: float) -> int:
     step = round(fs_in / fs_out)
     if step < 1 or abs(fs_in / step - fs_out) > 1e-6 * fs_out:
-        raise ValueError(f"{fs_out:g} Hz does not divide the simulation rate {fs_in:g} Hz")
+        raise TelemetryError(
+            f"a {fs_out:g} Hz stream cannot be sampled from the {fs_in:g} Hz simulation: the rate must divide it"
+        )
     return step
 
 

@@ -423,6 +423,7 @@ def to_dict(landing: SimulatedLanding, assessments: list[StrutAssessment]) -> di
                 "contact_sink_rate": s.contact_sink_rate if s.touched else None,
                 "peak_strut_force": s.peak_force if s.touched else None,
                 "max_stroke": s.max_stroke if s.touched else None,
+                "sprung_mass": frame.sprung_mass(s.definition, landing.mass),
                 "zeta2_true": s.zeta2_true if s.touched else None,
                 "health_true": s.health,
                 "damping_index_true": s.damping_index if s.touched else None,

@@ -29,7 +29,16 @@ def test_simulate_default_airframe_json(capsys):
     names = [s["name"] for s in doc["struts"]]
     assert names == ["nose", "left_main", "right_main"]
     for s in doc["struts"]:
-        for key in ("contact_sink_rate", "damping_index", "zeta2", "zeta2_true", "health", "health_true", "verdict"):
+        for key in (
+            "contact_sink_rate",
+            "damping_index",
+            "zeta2",
+            "zeta2_true",
+            "health",
+            "health_true",
+            "verdict",
+            "sprung_mass",
+        ):
             assert s[key] is not None, key
 
 

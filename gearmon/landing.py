@@ -274,16 +274,18 @@ def simulate_landing(
             struts.append(StrutLanding(definition=strut, health=h, contact_time=math.nan, contact_sink_rate=math.nan))
             continue
         v0 = float(contact.contact_sink_rate)
-        sigma = max(float(contact.force_rise_time) / 3.0, 2.0 / run.fs)
+        rise = float(contact.force_rise_time)
+        # no force peak within the run (a strut still loading at the end): the airframe's mid width
+        sigma = max(rise / 3.0, 2.0 / run.fs) if math.isfinite(rise) else float(np.mean(frame.calibration_sigma))
         pulse = GaussianPulse(V0=v0, sigma=sigma, tc=(t_contact - start / run.fs) + 3.0 * sigma)
         x0dd = pulse.sample(run.fs, duration)
         car = frame.quarter_car(strut, mass=gross, health=h)
-        pending.append((strut, h, t_contact, v0, car, pulse, x0dd))
+        pending.append((strut, h, start / run.fs, v0, car, pulse, x0dd))
 
     if pending:
         batch = QuarterCar.stack([p[4] for p in pending])
         response = simulate(batch, np.stack([p[6] for p in pending]), run.fs)
-    for i, (strut, h, t_contact, v0, car, pulse, x0dd) in enumerate(pending):
+    for i, (strut, h, record_start, v0, car, pulse, x0dd) in enumerate(pending):
         resp = StrutResponse(
             fs=response.fs,
             x0dd=response.x0dd[i],
@@ -311,9 +313,9 @@ def simulate_landing(
             StrutLanding(
                 definition=strut,
                 health=h,
-                contact_time=t_contact,
+                contact_time=float(run.contacts[strut.contact].first_contact_time),
                 contact_sink_rate=v0,
-                record_start=round((t_contact - PRE_CONTACT) * run.fs) / run.fs,
+                record_start=record_start,
                 shock=pulse,
                 car=car,
                 response=resp,

@@ -150,3 +150,14 @@ def test_tlog_reads_back_with_the_airframe_rates(frames, tmp_path):
         assert abs(measured - rate) <= 0.01 * rate, (key, measured, rate)
     for kind in ("HEARTBEAT", "SYSTEM_TIME", "ATTITUDE", "GLOBAL_POSITION_INT", "VFR_HUD", "EXTENDED_SYS_STATE"):
         assert kind in times
+
+
+@pytest.mark.parametrize("name", ["pa28", "uav20"])
+def test_power_law_struts_read_back_their_health(frames, name):
+    """The power-law airframes (alpha 1.5 and 0.8) at 2 m/s, noise-free, one main strut at 0.6: the
+    same limits as the transport's (zeta2 0.02, health 0.08), through the time-domain calibrations."""
+    landing = simulate_landing(frames[name], sink_rate=2.0, health={"right_main": 0.6})
+    for strut, est in zip(landing.struts, assess_landing(landing), strict=True):
+        assert est.assessable and est.in_range, (strut.name, est.reason)
+        assert abs(est.zeta2 - strut.zeta2_true) <= 0.02, (strut.name, est.zeta2, strut.zeta2_true)
+        assert abs(est.health - strut.health) <= 0.08, (strut.name, est.health, strut.health)

@@ -29,7 +29,7 @@ from numpy.typing import NDArray
 
 from gearmon import calibration, dsp
 from gearmon.calibration import Calibration
-from gearmon.errors import SamplingError, SignalError
+from gearmon.errors import CalibrationRangeError, SamplingError, SignalError
 from gearmon.shock import GaussianPulse
 from gearmon.strut import QuarterCar
 
@@ -257,24 +257,30 @@ def assess_strut(
         return StrutAssessment(name=name, assessable=False, reason=str(exc).split(": ", 1)[-1], fc=fc)
     except SignalError as exc:
         return StrutAssessment(name=name, assessable=False, reason=str(exc), fc=fc)
-    lin = linear_calibration(car, duration=duration, zeta1=zeta1, sigmas=sigmas, cache=cache)
-    zeta = lin.estimate(index)
-    if float(np.asarray(car.alpha)) == 1.0:
-        # a linear damper: health is zeta2 relative to the nominal zeta2
-        nominal = float(car.zeta2)
-        health, health_sigma, ok = float(zeta.value) / nominal, float(zeta.sigma) / nominal, bool(zeta.in_range)
-    else:
-        hc = health_calibration(
-            car,
-            nominal_a2=nominal_a2,
-            contact_sink_rate=contact_sink_rate,
-            duration=duration,
-            zeta1=zeta1,
-            sigmas=sigmas,
-            cache=cache,
+    try:
+        lin = linear_calibration(car, duration=duration, zeta1=zeta1, sigmas=sigmas, cache=cache)
+        zeta = lin.estimate(index)
+        if float(np.asarray(car.alpha)) == 1.0:
+            # a linear damper: health is zeta2 relative to the nominal zeta2
+            nominal = float(car.zeta2)
+            health, health_sigma, ok = float(zeta.value) / nominal, float(zeta.sigma) / nominal, bool(zeta.in_range)
+        else:
+            hc = health_calibration(
+                car,
+                nominal_a2=nominal_a2,
+                contact_sink_rate=contact_sink_rate,
+                duration=duration,
+                zeta1=zeta1,
+                sigmas=sigmas,
+                cache=cache,
+            )
+            est = hc.estimate(index)
+            health, health_sigma, ok = float(est.value), float(est.sigma), bool(est.in_range and zeta.in_range)
+    except CalibrationRangeError as exc:
+        # e.g. a power-law strut whose index does not rise with health at this sink rate
+        return StrutAssessment(
+            name=name, assessable=False, reason=f"{exc} at a {contact_sink_rate:.2f} m/s contact", damping_index=index, fc=fc
         )
-        est = hc.estimate(index)
-        health, health_sigma, ok = float(est.value), float(est.sigma), bool(est.in_range and zeta.in_range)
     return StrutAssessment(
         name=name,
         assessable=True,

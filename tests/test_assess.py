@@ -21,8 +21,8 @@ def records(fs: float, car: QuarterCar = CAR) -> tuple[np.ndarray, np.ndarray]:
 
 
 def run(gear, fuselage, fs, car=CAR, cache=None):
-    nuisance = {"zeta1": (0.0, 0.1), "sigmas": (0.01, 0.02)}
-    return assess.assess_strut("s", gear, fuselage, fs, car, nominal_a2=float(car.a2), contact_sink_rate=1.5, cache=cache, **nuisance)
+    nuisance = {"zeta1": (0.0, 0.1), "sigmas": (0.01, 0.02), "contact_sink_rate": 1.5}
+    return assess.assess_strut("s", gear, fuselage, fs, car, nominal_a2=float(car.a2), cache=cache, **nuisance)
 
 
 def test_too_slow_a_sampling_rate_is_not_assessable():

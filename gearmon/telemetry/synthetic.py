@@ -4,8 +4,8 @@ The autopilot boots ``BOOT_LEAD`` before the JSBSim release, armed and in the ai
 gives the attitude, position, air data and throttle; the airframe's heave, pitch and roll
 accelerations fitted to the struts (``SimulatedLanding.rigid_body``) give the CG IMU, so that the
 fuselage acceleration above each strut can be recovered from the IMU by rigid-body transfer; each
-strut's gear (and, where the airframe file names one, fuselage) accelerometer is its oleo model's
-record. The land detector reports "on ground" ``LAND_DETECT_DELAY`` after the first main-gear
+strut's gear (and, where the airframe file names one, fuselage) accelerometer streams 1 g from the
+release on, then its oleo model's record. The land detector reports "on ground" ``LAND_DETECT_DELAY`` after the first main-gear
 contact and the vehicle disarms ``DISARM_BEFORE_END`` before the end of the record, as ArduPilot
 and PX4 do. Noise (when the landing has some) is seeded from the landing's seed.
 """
@@ -136,11 +136,20 @@ def flight_record(landing: SimulatedLanding) -> FlightRecord:
     for s in landing.struts:
         if s.gear is None or s.fuselage is None:
             continue
-        t = BOOT_LEAD + s.record_start + np.arange(s.gear.size) / s.fs
-        accelerometers.append((StreamSpec.parse(s.definition.gear_stream, s.definition.gear_rate), Channel(t, {"acc": -s.gear})))
-        if s.definition.fuselage_stream is not None and s.definition.fuselage_rate is not None:
-            spec = StreamSpec.parse(s.definition.fuselage_stream, s.definition.fuselage_rate)
-            accelerometers.append((spec, Channel(t, {"acc": -s.fuselage})))
+        # the accelerometers stream from the release on: 1 g (plus noise) in the steady approach,
+        # then the strut's record, which starts PRE_CONTACT before its contact
+        first = math.floor(s.record_start * s.fs)
+        lead = np.arange(max(first, 0)) / s.fs
+        t = BOOT_LEAD + np.concatenate([lead, s.record_start + np.arange(s.gear.size) / s.fs])
+        for stream, rate, values in (
+            (s.definition.gear_stream, s.definition.gear_rate, s.gear),
+            (s.definition.fuselage_stream, s.definition.fuselage_rate, s.fuselage),
+        ):
+            if stream is None or rate is None:
+                continue
+            approach = STANDARD_GRAVITY + (rng.normal(0.0, acc_noise, lead.size) if acc_noise else np.zeros(lead.size))
+            channel = Channel(t, {"acc": -np.concatenate([approach, values])})
+            accelerometers.append((StreamSpec.parse(stream, rate), channel))
     touchdown = BOOT_LEAD + run.touchdown_time
     end = BOOT_LEAD + float(t_run[-1])
     landed = [(0.0, IN_AIR)]

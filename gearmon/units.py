@@ -41,3 +41,5 @@ CDEG_TO_RAD = 3.141592653589793 / 18000.0
 """Centidegrees (MAVLink GLOBAL_POSITION_INT heading) to radians. [rad/cdeg]"""
 PERCENT_TO_FRACTION = 1e-2
 """Percent (MAVLink VFR_HUD throttle) to a fraction. [1/%]"""
+DEG_TO_RAD = 3.141592653589793 / 180.0
+"""Degrees (DataFlash ATT angles) to radians. [rad/deg]"""

@@ -3,14 +3,17 @@
 * :mod:`gearmon.telemetry.records` -- :class:`Channel`, :class:`StreamSpec`, :class:`FlightRecord`,
   plain dataclasses with no pymavlink import;
 * :mod:`gearmon.telemetry.writer` -- :func:`write_tlog` (MAVLink 2 ``.tlog``, needs pymavlink) and
-  :func:`write_csv` (one SI table).
+  :func:`write_csv` (one SI table);
+* :mod:`gearmon.telemetry.readers` -- :func:`read_log`: ``.tlog``, DataFlash ``.bin``, ULog and our
+  CSV, chosen by content, decoded into numpy streams on the autopilot clock.
 
-Units and message fields: ``docs/telemetry.md``.
+Units and message fields: ``docs/telemetry.md``, ``docs/readers.md``.
 """
 
 from __future__ import annotations
 
+from gearmon.telemetry.readers import LogData, Stream, read_log
 from gearmon.telemetry.records import Channel, FlightRecord, StreamSpec
 from gearmon.telemetry.writer import TlogSummary, write_csv, write_tlog
 
-__all__ = ["Channel", "FlightRecord", "StreamSpec", "TlogSummary", "write_csv", "write_tlog"]
+__all__ = ["Channel", "FlightRecord", "LogData", "Stream", "StreamSpec", "TlogSummary", "read_log", "write_csv", "write_tlog"]

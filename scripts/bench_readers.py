@@ -1,0 +1,123 @@
+"""Time :func:`gearmon.telemetry.readers.read_log` against pymavlink's ``recv_match`` loop.
+
+Usage: ``python scripts/bench_readers.py [LOG ...]`` (default: the .tlog and .bin files in
+``../shared/logs``). For each log, both sides extract the same message types: ``read_log`` with its
+default set, pymavlink with ``mavutil.mavlink_connection(path).recv_match(type=[...])`` over the
+names of those types (DataFlash: also the old ``IMU2``/``IMU3``/``ACC1``.. names). Each side is
+timed as the best of ``repeat`` runs (wall clock, warm file cache).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+from gearmon.errors import GearmonError
+from gearmon.telemetry.readers import DATAFLASH_DEFAULTS, MAVLINK_DEFAULTS, read_log
+
+LOGS = Path(__file__).resolve().parents[1].parent / "shared" / "logs"
+#: DataFlash record names pymavlink needs for the instances read_log gathers under one name.
+OLD_INSTANCES = {"IMU": ("IMU2", "IMU3"), "ACC": ("ACC1", "ACC2", "ACC3")}
+
+
+def _pymavlink_types(fmt: str) -> list[str]:
+    if fmt == "tlog":
+        return list(MAVLINK_DEFAULTS)
+    names = list(DATAFLASH_DEFAULTS)
+    for base, olds in OLD_INSTANCES.items():
+        if base in names:
+            names += olds
+    return names
+
+
+def _recv_match(path: Path, types: list[str]) -> int:
+    from pymavlink import mavutil
+
+    log = mavutil.mavlink_connection(str(path))
+    count = 0
+    while log.recv_match(type=types) is not None:
+        count += 1
+    log.close()
+    return count
+
+
+def _best(repeat: int, fn: Any, *args: Any) -> tuple[float, Any]:
+    best, out = float("inf"), None
+    for _ in range(repeat):
+        start = time.perf_counter()
+        out = fn(*args)
+        best = min(best, time.perf_counter() - start)
+    return best, out
+
+
+def bench_readers(paths: Sequence[str | Path] | None = None, repeat: int = 3) -> list[dict[str, Any]]:
+    """Time read_log and a pymavlink recv_match loop over the same message types on each log.
+
+    Parameters
+    ----------
+    paths
+        Logs to time; None takes every .tlog and .bin in ``../shared/logs``. [-]
+    repeat
+        Runs per side; the fastest counts. [-]
+
+    Returns
+    -------
+    list of dict
+        Per log: ``log``, ``format``, ``read_log_s`` [s], ``recv_match_s`` [s], ``speedup`` [-],
+        ``read_log_records`` and ``recv_match_records`` (records of the types asked for) [-].
+    """
+    if paths is None:
+        paths = sorted(p for p in LOGS.glob("*") if p.suffix in (".tlog", ".bin"))
+    rows = []
+    for path in map(Path, paths):
+        t_ours, data = _best(repeat, read_log, path)
+        types = _pymavlink_types(data.format)
+        t_theirs, count = _best(repeat, _recv_match, path, types)
+        ours = sum(len(s) for s in data.streams.values())
+        rows.append(
+            {
+                "log": path.name,
+                "format": data.format,
+                "read_log_s": t_ours,
+                "recv_match_s": t_theirs,
+                "speedup": t_theirs / t_ours,
+                "read_log_records": ours,
+                "recv_match_records": count,
+            }
+        )
+    return rows
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Print one row per log (or, with ``--json``, one JSON list); exit 1 with a message on a bad log."""
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument(
+        "logs", nargs="*", metavar="LOG", help="logs to time (default: the .tlog and .bin files in ../shared/logs)"
+    )
+    parser.add_argument("--repeat", type=int, default=3, help="runs per side, the fastest counts (default 3)")
+    parser.add_argument("--json", action="store_true", help="print the rows as one JSON list")
+    args = parser.parse_args(argv)
+    try:
+        rows = bench_readers(args.logs or None, args.repeat)
+    except GearmonError as exc:
+        print(f"bench_readers.py: error: {exc}", file=sys.stderr)
+        return 1
+    if args.json:
+        print(json.dumps(rows, indent=2))
+        return 0
+    for row in rows:
+        print(
+            f"{row['log']:45s} {row['format']:9s} read_log {row['read_log_s'] * 1e3:8.1f} ms   "
+            f"recv_match {row['recv_match_s'] * 1e3:8.1f} ms   x{row['speedup']:6.1f}   "
+            f"records {row['read_log_records']} / {row['recv_match_records']}"
+        )
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -18,7 +18,7 @@ import csv
 import io
 import re
 import struct
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -466,6 +466,71 @@ class _Follower:
         return np.asarray(out, dtype=np.int64)
 
 
+def _walk_chain(
+    cand: NDArray[np.int64],
+    ends: NDArray[np.int64],
+    nxt: NDArray[np.int64],
+    resumable: NDArray[np.bool_],
+    n: int,
+    cut_short: Callable[[int], bool],
+) -> tuple[NDArray[np.int64], list[tuple[int, int]], bool]:
+    """Follow the chain of frames or records linked end to start, resynchronising where it breaks.
+
+    Parameters
+    ----------
+    cand, ends : numpy.ndarray
+        Candidate start offsets (sorted) and where each candidate's frame would end. [bytes]
+    nxt : numpy.ndarray
+        Index of the candidate starting where each one ends, -1 if none. [-]
+    resumable : numpy.ndarray of bool
+        Candidates a walk may resume on (they link on, or end the file). [-]
+    n : int
+        File size. [bytes]
+    cut_short : callable
+        Whether the unreadable bytes from an offset to the end are a frame cut short (a truncated
+        file) rather than skipped garbage.
+
+    Returns
+    -------
+    chain, skips, truncated
+        Indices of the candidates on the chain; runs of skipped bytes (offset, count); whether the
+        file ends in a cut frame.
+    """
+    m = cand.size
+    pieces: list[NDArray[np.int64]] = []
+    skips: list[tuple[int, int]] = []
+    truncated = False
+    pos, k = 0, 0  # the byte where the next frame should start, and the next candidate to try
+    follow = _Follower(nxt)
+    while True:
+        # resynchronise: the first candidate at or after pos that links on (or ends the file)
+        hits = np.flatnonzero(resumable[k:] & (cand[k:] >= pos))
+        k = k + int(hits[0]) if hits.size else m
+        start = int(cand[k]) if k < m else n
+        if start > pos:
+            if k >= m and cut_short(pos):
+                truncated = True
+            else:
+                skips.append((pos, start - pos))
+        if k >= m:
+            break
+        piece = follow(k)
+        if ends[piece[-1]] > n:
+            truncated = True
+            piece = piece[:-1]
+            if piece.size:
+                pieces.append(piece)
+            break
+        pieces.append(piece)
+        last = int(piece[-1])
+        pos = int(ends[last])
+        k = last + 1
+        if pos >= n:
+            break
+    chain = np.concatenate(pieces) if pieces else np.zeros(0, dtype=np.int64)
+    return chain, skips, truncated
+
+
 def _walk_tlog(data: bytes) -> tuple[NDArray[np.int64], list[tuple[int, int]], bool]:
     """Offsets of each ``stamp + frame``; runs of skipped bytes (offset, count); whether the end is cut.
 
@@ -490,41 +555,9 @@ def _walk_tlog(data: bytes) -> tuple[NDArray[np.int64], list[tuple[int, int]], b
     link = np.searchsorted(cand, ends)
     linked = (link < cand.size) & (cand[np.minimum(link, cand.size - 1)] == ends)
     nxt = np.where(linked, link, -1)
-    m = cand.size
     resumable = (nxt >= 0) | (ends >= n)
 
-    pieces: list[NDArray[np.int64]] = []
-    skips: list[tuple[int, int]] = []
-    truncated = False
-    pos = 0  # the byte where the next frame should start
-    k = 0
-    follow = _Follower(nxt)
-    while True:
-        # resynchronise: the first candidate at or after pos that links on (or ends the file)
-        hits = np.flatnonzero(resumable[k:] & (cand[k:] >= pos))
-        k = k + int(hits[0]) if hits.size else m
-        start = int(cand[k]) if k < m else n
-        if start > pos:
-            if k >= m and n - pos < 17 + 255:  # a frame cut short at the end
-                truncated = True
-            else:
-                skips.append((pos, start - pos))
-        if k >= m:
-            break
-        piece = follow(k)
-        if ends[piece[-1]] > n:
-            truncated = True
-            piece = piece[:-1]
-            if piece.size:
-                pieces.append(piece)
-            break
-        pieces.append(piece)
-        last = int(piece[-1])
-        pos = int(ends[last])
-        k = last + 1
-        if pos >= n:
-            break
-    chain = np.concatenate(pieces) if pieces else np.zeros(0, dtype=np.int64)
+    chain, skips, truncated = _walk_chain(cand, ends, nxt, resumable, n, lambda pos: n - pos < 17 + 255)
     return cand[chain], skips, truncated
 
 
@@ -785,39 +818,11 @@ def _walk_dataflash(data: bytes) -> tuple[dict[int, NDArray[np.int64]], dict[int
     resumable = (length > 0) & (linked | (ends >= n))
     m = heads.size
 
-    pieces: list[NDArray[np.int64]] = []
-    skips: list[tuple[int, int]] = []
-    truncated = False
-    pos, k = 0, 0
-    follow = _Follower(nxt)
-    while True:
-        hits = np.flatnonzero(resumable[k:] & (heads[k:] >= pos))
-        k = k + int(hits[0]) if hits.size else m
-        start = int(heads[k]) if k < m else n
-        if start > pos:
-            tail = data[pos:]
-            if k >= m and (
-                (len(tail) < 3 and _DF_HEAD.startswith(tail)) or (tail[:2] == _DF_HEAD and length_of[tail[2]] > len(tail))
-            ):
-                truncated = True
-            else:
-                skips.append((pos, start - pos))
-        if k >= m:
-            break
-        piece = follow(k)
-        if ends[piece[-1]] > n:
-            truncated = True
-            piece = piece[:-1]
-            if piece.size:
-                pieces.append(piece)
-            break
-        pieces.append(piece)
-        last = int(piece[-1])
-        pos = int(ends[last])
-        k = last + 1
-        if pos >= n:
-            break
-    chain = np.concatenate(pieces) if pieces else np.zeros(0, dtype=np.int64)
+    def cut_short(pos: int) -> bool:
+        tail = data[pos:]
+        return (len(tail) < 3 and _DF_HEAD.startswith(tail)) or (tail[:2] == _DF_HEAD and length_of[tail[2]] > len(tail))
+
+    chain, skips, truncated = _walk_chain(heads, ends, nxt, resumable, n, cut_short)
     taken = np.zeros(m, dtype=bool)
     taken[chain] = True
     unknown = int(np.sum(~taken & (length == 0))) if skips else 0

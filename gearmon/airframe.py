@@ -25,6 +25,7 @@ import numpy as np
 
 from gearmon.errors import AirframeError
 from gearmon.strut import QuarterCar
+from gearmon.telemetry.records import IMU_MESSAGES
 
 #: File name of a definition inside an airframe folder.
 DEFINITION_FILE = "gearmon.toml"
@@ -59,7 +60,6 @@ _STRUT_KEYS: dict[str, tuple[type, float, float, bool]] = {
     "gear_rate": (float, 1.0, 10000.0, True),  # [Hz]
     "fuselage_rate": (float, 1.0, 10000.0, False),  # [Hz]
 }
-_IMU_MESSAGES = ("SCALED_IMU", "HIGHRES_IMU")
 
 
 @dataclass(frozen=True)
@@ -311,7 +311,7 @@ def _number(path: Path, where: str, table: Mapping[str, Any], key: str, spec: tu
             raise AirframeError(f"{path}: [{where}] is missing {key!r} (allowed range {lo:g} to {hi:g})")
         return None
     value = table[key]
-    if isinstance(value, bool) or not isinstance(value, int | float) or not math.isfinite(value) or not lo <= value <= hi:
+    if not _is_number(value) or not math.isfinite(value) or not lo <= value <= hi:
         raise AirframeError(f"{path}: [{where}] {key} = {value!r} is out of range (allowed {lo:g} to {hi:g})")
     return float(value)
 
@@ -327,11 +327,7 @@ def _numbers(
     path: Path, where: str, table: Mapping[str, Any], key: str, lo: float, hi: float, count: int | None = None
 ) -> tuple[float, ...]:
     value = table.get(key)
-    ok = (
-        isinstance(value, list)
-        and value
-        and all(isinstance(v, int | float) and not isinstance(v, bool) and lo <= v <= hi for v in value)
-    )
+    ok = isinstance(value, list) and value and all(_is_number(v) and lo <= v <= hi for v in value)
     if not ok or (count is not None and len(value) != count):  # type: ignore[arg-type]
         size = f"{count} numbers" if count else "a list of numbers"
         raise AirframeError(f"{path}: [{where}] {key} = {value!r}: expected {size} in {lo:g} to {hi:g}")
@@ -355,8 +351,8 @@ def _parse(doc: Mapping[str, Any], path: Path) -> Airframe:
     limits = {k: _number(path, "thresholds", thr, k, s) for k, s in _THRESHOLD_KEYS.items()}
     sensors = {k: _number(path, "sensors", sen, k, s) for k, s in _SENSOR_KEYS.items()}
     imu = _text(path, "sensors", sen, "imu")
-    if imu not in _IMU_MESSAGES:
-        raise AirframeError(f"{path}: [sensors] imu = {imu!r}: expected one of {', '.join(_IMU_MESSAGES)}")
+    if imu not in IMU_MESSAGES:
+        raise AirframeError(f"{path}: [sensors] imu = {imu!r}: expected one of {', '.join(IMU_MESSAGES)}")
     root_text = _text(path, "airframe", air, "jsbsim_root", "bundled")
     jsbsim_root = None if root_text == "bundled" else (path.parent / root_text).resolve()
     struts_raw = doc.get("struts")

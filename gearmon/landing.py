@@ -338,11 +338,11 @@ def simulate_landing(
         noise=float(noise),
         seed=int(seed),
         duration=float(duration),
-        rigid_body=_rigid_body(frame, run, struts),
+        rigid_body=_rigid_body(run, struts),
     )
 
 
-def _rigid_body(frame: Airframe, run: TouchdownRun, struts: list[StrutLanding]) -> FloatArray:
+def _rigid_body(run: TouchdownRun, struts: list[StrutLanding]) -> FloatArray:
     """Heave, pitch and roll accelerations of the airframe that the struts' sprung accelerations imply.
 
     A rigid airframe moves the point above strut i (body x_i forward, y_i right) vertically by

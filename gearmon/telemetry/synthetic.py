@@ -20,7 +20,7 @@ from scipy.integrate import cumulative_trapezoid
 
 from gearmon.errors import TelemetryError
 from gearmon.landing import SimulatedLanding
-from gearmon.telemetry.records import Channel, FlightRecord, StreamSpec
+from gearmon.telemetry.records import LANDED_STATE_IN_AIR, LANDED_STATE_ON_GROUND, Channel, FlightRecord, StreamSpec
 from gearmon.units import STANDARD_GRAVITY
 
 FloatArray = NDArray[np.float64]
@@ -36,8 +36,7 @@ POSITION_RATE = 10.0
 LAND_DETECT_DELAY = 1.5
 #: Disarm this long before the end of the record. [s]
 DISARM_BEFORE_END = 1.0
-#: MAV_LANDED_STATE values and a flight-mode number (ArduPlane AUTO = 10).
-ON_GROUND, IN_AIR = 1, 2
+#: A flight-mode number (ArduPlane AUTO = 10).
 MODE_AUTO = 10
 #: MAV_TYPE_FIXED_WING.
 FIXED_WING = 1
@@ -152,9 +151,9 @@ def flight_record(landing: SimulatedLanding) -> FlightRecord:
             accelerometers.append((StreamSpec.parse(stream, rate), channel))
     touchdown = BOOT_LEAD + run.touchdown_time
     end = BOOT_LEAD + float(t_run[-1])
-    landed = [(0.0, IN_AIR)]
+    landed = [(0.0, LANDED_STATE_IN_AIR)]
     if math.isfinite(touchdown) and touchdown + LAND_DETECT_DELAY < end:
-        landed.append((touchdown + LAND_DETECT_DELAY, ON_GROUND))
+        landed.append((touchdown + LAND_DETECT_DELAY, LANDED_STATE_ON_GROUND))
     return FlightRecord(
         boot_time_utc=BOOT_TIME_UTC,
         system_id=1,

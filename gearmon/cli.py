@@ -6,6 +6,7 @@ Sub-commands:
 * ``gearmon calibrate``: the ``Id -> zeta2`` calibration of a strut given by its ratios, or of every
   strut of an airframe (``--aircraft``);
 * ``gearmon simulate --sink-rate 2``: a JSBSim landing with every strut assessed;
+* ``gearmon analyze LOG... [--aircraft NAME|PATH] [--json]``: every landing in flight logs, each strut assessed;
 * ``gearmon aircraft list`` / ``gearmon aircraft show NAME``: the airframe definitions.
 
 Every :class:`gearmon.errors.GearmonError` becomes a one-line message on stderr and its class's
@@ -205,6 +206,106 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
     return 0
 
 
+def _analyze_text(doc: dict[str, Any]) -> str:
+    """The human-readable report of one log's ``--json`` entry."""
+    limits = doc["thresholds"]
+    rows = [
+        f"{doc['path']}: {doc['format']}, {doc['duration']:.1f} s of autopilot clock, {doc['segments']} boot segment(s), "
+        f"{doc['bad_packets']} bad packet(s), {len(doc['landings'])} landing(s)"
+    ]
+    rows += [f"  warning: {w}" for w in doc["warnings"]]
+    for i, landing in enumerate(doc["landings"], 1):
+        utc = landing["touchdown_utc"]
+        when = f"t = {landing['touchdown_time']:.2f} s" + (f" ({_utc_text(utc)})" if utc is not None else "")
+        extra = []
+        if landing["bounces"]:
+            extra.append(f"{len(landing['bounces'])} bounce(s)")
+        if landing["touch_and_go"]:
+            extra.append("touch-and-go")
+        extra.append("found by " + ", ".join(landing["confirmed_by"]))
+        rows.append(f"  landing {i}: {when}, {'; '.join(extra)}")
+        rows.append(
+            f"    sink rate {_fmt(landing['sink_rate'], '.2f')} m/s (limit {limits['sink_rate']:g}), peak load factor "
+            f"{_fmt(landing['peak_load_factor'], '.2f')} g (limit {limits['load_factor']:g}), hard landing: "
+            + ("YES - " + "; ".join(landing["hard_landing_reasons"]) if landing["hard_landing"] else "no")
+        )
+        for note in landing["notes"]:
+            rows.append(f"    {note}")
+        if landing["struts"]:
+            rows.append(f"    {'strut':<11} {'V0':>6} {'Id':>7} {'zeta2':>14} {'health':>12} {'f est':>6} {'shift':>6}  verdict")
+            rows.append(f"    {'':<11} {'[m/s]':>6} {'[-]':>7} {'[-]':>14} {'[-]':>12} {'[Hz]':>6} {'[%]':>6}")
+        for s in landing["struts"]:
+            zeta = "-" if s["zeta2"] is None else f"{s['zeta2']:.3f}+-{s['zeta2_sigma']:.3f}"
+            health = "-" if s["health"] is None else f"{s['health']:.2f}+-{s['health_sigma']:.2f}"
+            shift = None if s["frequency_shift"] is None else 100.0 * s["frequency_shift"]
+            verdict = s["verdict"] + ("" if s["assessable"] else f" ({s['reason']})")
+            rows.append(
+                f"    {s['name']:<11} {_fmt(s['contact_sink_rate'], '6.2f')} {_fmt(s['damping_index'], '7.4f')} {zeta:>14} "
+                f"{health:>12} {_fmt(s['frequency'], '6.2f')} {_fmt(shift, '+6.1f')}  {verdict}"
+            )
+    return "\n".join(rows)
+
+
+def _utc_text(unix: float) -> str:
+    import datetime
+
+    return datetime.datetime.fromtimestamp(unix, datetime.UTC).strftime("%Y-%m-%d %H:%M:%S.%f")[:-3] + " UTC"
+
+
+#: Above this size (or with several files) ``analyze`` shows its progress on a terminal. [bytes]
+PROGRESS_BYTES = 20 * 2**20
+
+
+def _cmd_analyze(args: argparse.Namespace) -> int:
+    import os
+
+    from gearmon.airframe import load_airframe
+    from gearmon.analyze import analyze_log
+
+    frame = load_airframe(args.aircraft) if args.aircraft else None
+    cache = _cache(args) if frame else None
+    docs: list[dict[str, Any]] = []
+    failed = 0
+    sizes = [os.path.getsize(p) if os.path.isfile(p) else 0 for p in args.logs]
+    show = not args.quiet and sys.stderr.isatty() and (len(args.logs) > 1 or max(sizes, default=0) > PROGRESS_BYTES)
+    total = sum(sizes) or 1
+    done = 0
+    for i, (path, size) in enumerate(zip(args.logs, sizes, strict=True), 1):
+
+        def step(text: str, path: str = path, i: int = i, done: int = done) -> None:
+            if show:
+                bar = "#" * int(20 * done / total)
+                print(
+                    f"\r[{bar:<20}] {i}/{len(args.logs)} {os.path.basename(path)}: {text:<40}",
+                    end="",
+                    file=sys.stderr,
+                    flush=True,
+                )
+
+        step(f"reading {size / 2**20:.1f} MB")
+        try:
+            doc = analyze_log(path, frame, cache=cache, progress=step).to_dict()
+        except GearmonError as exc:
+            failed += 1
+            doc = {"path": str(path), "error": str(exc)}
+            print(f"gearmon analyze: error: {exc}", file=sys.stderr)
+        done += size
+        docs.append(doc)
+        if show:
+            print("\r" + " " * 90 + "\r", end="", file=sys.stderr)
+        if not args.json and "error" not in doc:
+            print(_analyze_text(doc))
+    if show:
+        print(file=sys.stderr)
+    if args.json:
+        print(json.dumps({"aircraft": frame.name if frame else None, "logs": docs}, indent=2))
+    if failed:
+        from gearmon.errors import TelemetryError
+
+        return TelemetryError.exit_code
+    return 0
+
+
 def _cmd_aircraft_list(args: argparse.Namespace) -> int:
     from gearmon.airframe import DEFAULT_AIRFRAME, list_airframes, load_airframe
 
@@ -324,6 +425,27 @@ def build_parser() -> argparse.ArgumentParser:
     sim.add_argument("--json", action="store_true", help="print one JSON object (docs/simulate.md) instead of the table")
     sim.add_argument("--no-cache", action="store_true", help="neither read nor write the calibration cache")
     sim.set_defaults(func=_cmd_simulate)
+
+    ana = sub.add_parser(
+        "analyze",
+        help="find every landing in flight logs and assess each strut",
+        description="Reads MAVLink .tlog, ArduPilot DataFlash .bin, PX4 .ulg logs and gearmon CSV tables (the format is "
+        "recognised from the content), finds every touchdown (the impact, confirmed by the log's land, arm and disarm "
+        "events), reports its sink rate, peak load factor and hard-landing verdict and, with --aircraft, each strut's "
+        "damping index, zeta2, health and suspension frequency. A log that cannot be read gets one error line; the "
+        "others are still analyzed (exit code 8 when any failed). JSON keys: docs/analyze.md.",
+    )
+    ana.add_argument("logs", nargs="+", metavar="LOG", help="flight log(s)")
+    ana.add_argument(
+        "--aircraft",
+        metavar="NAME|PATH",
+        help="airframe (shipped name or folder holding gearmon.toml): gear streams, strut models, thresholds; "
+        "without it only landings and hard-landing figures (generic thresholds)",
+    )
+    ana.add_argument("--json", action="store_true", help="print one JSON object (docs/analyze.md) instead of the report")
+    ana.add_argument("--quiet", action="store_true", help="no progress bar")
+    ana.add_argument("--no-cache", action="store_true", help="neither read nor write the calibration cache")
+    ana.set_defaults(func=_cmd_analyze)
 
     air = sub.add_parser("aircraft", help="list or show the airframe definitions")
     air_sub = air.add_subparsers(dest="aircraft_command", metavar="ACTION", required=True)

@@ -43,3 +43,5 @@ PERCENT_TO_FRACTION = 1e-2
 """Percent (MAVLink VFR_HUD throttle) to a fraction. [1/%]"""
 DEG_TO_RAD = 3.141592653589793 / 180.0
 """Degrees (DataFlash ATT angles) to radians. [rad/deg]"""
+EARTH_RADIUS = 6371008.8
+"""Mean radius of the Earth (IUGG), for small position offsets. [m]"""

@@ -70,6 +70,7 @@ MAVLINK_DEFAULTS: dict[str, tuple[str, ...]] = {
     "NAMED_VALUE_FLOAT": ("value",),
     "STATUSTEXT": ("severity", "text"),
     "EXTENDED_SYS_STATE": ("vtol_state", "landed_state"),
+    "SYSTEM_TIME": ("time_unix_usec",),
 }
 #: DataFlash record types read by default (``IMU`` and ``ACC`` take in every instance).
 DATAFLASH_DEFAULTS: dict[str, tuple[str, ...]] = {
@@ -78,7 +79,7 @@ DATAFLASH_DEFAULTS: dict[str, tuple[str, ...]] = {
     "ATT": ("Roll", "Pitch", "Yaw"),
     "BARO": ("Alt", "CRt"),
     "CTUN": ("Alt", "BAlt", "BarAlt", "CRt", "CRate"),
-    "GPS": ("Lat", "Lng", "Alt", "Spd", "VZ"),
+    "GPS": ("Lat", "Lng", "Alt", "Spd", "VZ", "GWk", "GMS", "Week", "TimeMS"),
     "VIBE": ("VibeX", "VibeY", "VibeZ", "Clip0", "Clip1", "Clip2"),
     "EV": ("Id",),
     "MODE": ("Mode", "ModeNum"),

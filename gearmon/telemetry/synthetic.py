@@ -1,13 +1,16 @@
 """A simulated landing as the autopilot would stream it: a :class:`FlightRecord` for the writers.
 
-The autopilot boots ``BOOT_LEAD`` before the JSBSim release, armed and in the air; the JSBSim run
-gives the attitude, position, air data and throttle; the airframe's heave, pitch and roll
-accelerations fitted to the struts (``SimulatedLanding.rigid_body``) give the CG IMU, so that the
-fuselage acceleration above each strut can be recovered from the IMU by rigid-body transfer; each
-strut's gear (and, where the airframe file names one, fuselage) accelerometer streams 1 g from the
-release on, then its oleo model's record. The land detector reports "on ground" ``LAND_DETECT_DELAY`` after the first main-gear
-contact and the vehicle disarms ``DISARM_BEFORE_END`` before the end of the record, as ArduPilot
-and PX4 do. Noise (when the landing has some) is seeded from the landing's seed.
+The autopilot boots ``BOOT_LEAD`` before the JSBSim release, armed and in the air, and flies a
+steady approach until the release (the released state held: attitude, rates zero, 1 g, the
+position extrapolated back along the release velocity, so that the log shows the descent from
+about ``BOOT_LEAD`` x sink rate); the JSBSim run then gives the attitude, position, air data and
+throttle; the airframe's heave, pitch and roll accelerations fitted to the struts
+(``SimulatedLanding.rigid_body``) give the CG IMU, so that the fuselage acceleration above each
+strut can be recovered from the IMU by rigid-body transfer; each strut's gear (and, where the
+airframe file names one, fuselage) accelerometer streams 1 g from the release on, then its oleo
+model's record. The land detector reports "on ground" ``LAND_DETECT_DELAY`` after the first
+main-gear contact and the vehicle disarms ``DISARM_BEFORE_END`` before the end of the record, as
+ArduPilot and PX4 do. Noise (when the landing has some) is seeded from the landing's seed.
 """
 
 from __future__ import annotations
@@ -21,7 +24,7 @@ from scipy.integrate import cumulative_trapezoid
 from gearmon.errors import TelemetryError
 from gearmon.landing import SimulatedLanding
 from gearmon.telemetry.records import LANDED_STATE_IN_AIR, LANDED_STATE_ON_GROUND, Channel, FlightRecord, StreamSpec
-from gearmon.units import STANDARD_GRAVITY
+from gearmon.units import EARTH_RADIUS, STANDARD_GRAVITY
 
 FloatArray = NDArray[np.float64]
 
@@ -67,6 +70,18 @@ def flight_record(landing: SimulatedLanding) -> FlightRecord:
         sl = slice(None, None, _every(run.fs, fs_out))
         return BOOT_LEAD + t_run[sl], sl
 
+    def with_approach(channel: Channel, fs_out: float, slopes: dict[str, float] | None = None) -> Channel:
+        """The channel preceded by the steady approach from boot: each value held at its release
+        value, or moved back along ``slopes`` (value per second) from it."""
+        lead = np.arange(math.ceil(BOOT_LEAD * fs_out)) / fs_out
+        lead = lead[lead < channel.t[0] - 0.5 / fs_out]
+        back = channel.t[0] - lead
+        values = {}
+        for k, v in channel.values.items():
+            rate = (slopes or {}).get(k, 0.0)
+            values[k] = np.concatenate([v[0] - rate * back, v])
+        return Channel(np.concatenate([lead, channel.t]), values)
+
     t_att, sa = on_clock(ATTITUDE_RATE)
     attitude = Channel(
         t_att,
@@ -79,6 +94,7 @@ def flight_record(landing: SimulatedLanding) -> FlightRecord:
             "yawspeed": run.r[sa],
         },
     )
+    attitude = with_approach(attitude, ATTITUDE_RATE)
     t_pos, sp = on_clock(POSITION_RATE)
     height = np.asarray(run.cg_height)
     relative = height - height[-1]  # home is the CG height at rest on the runway
@@ -97,6 +113,16 @@ def flight_record(landing: SimulatedLanding) -> FlightRecord:
             "hdg": heading[sp],
         },
     )
+    # steady approach: the release velocity (north, east, down) carried back
+    north, east, down = float(position.values["vx"][0]), float(position.values["vy"][0]), float(position.values["vz"][0])
+    lat0 = math.radians(float(position.values["lat"][0]))
+    slopes = {
+        "lat": math.degrees(north / EARTH_RADIUS),
+        "lon": math.degrees(east / (EARTH_RADIUS * math.cos(lat0))),
+        "alt": -down,
+        "relative_alt": -down,
+    }
+    position = with_approach(position, POSITION_RATE, slopes)
     vfr_hud = Channel(
         t_pos,
         {
@@ -108,6 +134,7 @@ def flight_record(landing: SimulatedLanding) -> FlightRecord:
             "climb": -np.asarray(run.vertical_speed)[sp],
         },
     )
+    vfr_hud = with_approach(vfr_hud, POSITION_RATE, {"alt": -down})
     # CG IMU: specific force -g n (body z down) and the rates, the struts' pitch and roll
     # accelerations integrated from the first contact on (JSBSim's own before it)
     _, qdot, pdot = landing.rigid_body
@@ -149,6 +176,28 @@ def flight_record(landing: SimulatedLanding) -> FlightRecord:
             approach = STANDARD_GRAVITY + (rng.normal(0.0, acc_noise, lead.size) if acc_noise else np.zeros(lead.size))
             channel = Channel(t, {"acc": -np.concatenate([approach, values])})
             accelerometers.append((StreamSpec.parse(stream, rate), channel))
+    # the CG IMU in the steady approach: 1 g and the release rates, with noise
+    lead = np.arange(math.ceil(BOOT_LEAD * frame.imu_rate)) / frame.imu_rate
+    lead = lead[lead < t_imu[0] - 0.5 / frame.imu_rate]
+    k = lead.size
+    steady = {
+        "xacc": 0.0,
+        "yacc": 0.0,
+        "zacc": float(imu.values["zacc"][0]) if not acc_noise else -STANDARD_GRAVITY * float(landing.load_factor[0]),
+        "xgyro": float(p[0]),
+        "ygyro": float(q[0]),
+        "zgyro": float(run.r[0]),
+    }
+    imu = Channel(
+        np.concatenate([lead, t_imu]),
+        {
+            key: np.concatenate(
+                [value + (rng.normal(0.0, acc_noise if key.endswith("acc") else gyro_noise, k) if acc_noise else np.zeros(k)),
+                 imu.values[key]]
+            )
+            for key, value in steady.items()
+        },
+    )  # fmt: skip
     touchdown = BOOT_LEAD + run.touchdown_time
     end = BOOT_LEAD + float(t_run[-1])
     landed = [(0.0, LANDED_STATE_IN_AIR)]

@@ -1,0 +1,765 @@
+"""Post-flight analysis of a log: every landing, its hard-landing figures, each strut's damping.
+
+``analyze_log(path, airframe)`` reads the log (:mod:`gearmon.telemetry.readers`), builds each boot
+segment's :class:`gearmon.detect.FlightSignals` (CG load factor, height, events, armed spans), finds
+the touchdowns (:func:`gearmon.detect.find_touchdowns`) and, per landing:
+
+* the sink rate at touchdown: the height's fall over ``SINK_WINDOW`` before it (at least two
+  samples; the window widens to ``SINK_WINDOW_MAX`` on slow logs);
+* the peak vertical load factor at the CG from the first contact to ``PEAK_AFTER`` after the last;
+* the hard-landing verdict against the airframe's thresholds, or ``GENERIC_SINK_RATE`` /
+  ``GENERIC_LOAD_FACTOR`` without an airframe;
+* per strut (with an airframe whose gear streams are in the log): the contact in the gear
+  accelerometer (:mod:`gearmon.impact`), the record from ``PRE_CONTACT`` before it, the fuselage
+  acceleration above the strut (its own stream, or the CG IMU moved to the strut by rigid-body
+  transfer, :mod:`gearmon.kinematics`), the shock fitted to the gear record (its ``V0`` sets the
+  power-law calibration), then :func:`gearmon.assess.assess_strut`; plus the suspension frequency
+  estimated from the two records (:func:`suspension_frequency`).
+
+Units: SI inside (s, m, m/s, m/s^2, Hz); load factors in g.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, MutableMapping
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from gearmon import damping, dsp
+from gearmon.airframe import Airframe, StrutDefinition
+from gearmon.assess import PRE_CONTACT, SINK_RATE_STEP, StrutAssessment, assess_strut
+from gearmon.calibration import Calibration
+from gearmon.detect import Event, FlightSignals, Touchdown, find_touchdowns
+from gearmon.errors import GearmonError, SamplingError, SignalError
+from gearmon.impact import ShockFit, find_contact, fit_shock
+from gearmon.kinematics import vertical_at_point
+from gearmon.landing import DEFAULT_DURATION, LATE_CONTACT_MARGIN, verdict
+from gearmon.strut import simulate
+from gearmon.telemetry.readers import LogData, Stream, read_log
+from gearmon.telemetry.records import LANDED_STATE_ON_GROUND, StreamSpec
+from gearmon.units import STANDARD_GRAVITY
+
+FloatArray = NDArray[np.float64]
+
+#: Hard-landing thresholds without an airframe: 10 ft/s, the limit descent velocity of
+#: 14 CFR 25.473(a)(2), and 2.6 g, the usual airline hard-landing criterion. [m/s], [g]
+GENERIC_SINK_RATE = 3.048
+GENERIC_LOAD_FACTOR = 2.6
+#: Sink rate: the height's fall over this span before the touchdown, widened up to the max. [s]
+SINK_WINDOW = 0.6
+SINK_WINDOW_MAX = 2.0
+#: Peak load factor: from 0.2 s before the first contact to this long after the last. [s]
+PEAK_AFTER = 3.0
+#: A strut's gear contact is searched from this long before the touchdown ... [s]
+CONTACT_BEFORE = 1.0
+#: Records are shortened to a multiple of this (so that landings share calibrations). [s]
+RECORD_STEP = 0.5
+#: GPS time starts 1980-01-06T00:00:00Z; GPS - UTC leap seconds from the given UNIX time on. [s]
+GPS_EPOCH_UNIX = 315964800.0
+_LEAP = ((1341100800.0, 16.0), (1435708800.0, 17.0), (1483228800.0, 18.0))
+#: CG IMU streams in order of preference (field of the vertical specific force, body z down).
+_TLOG_IMUS = ("HIGHRES_IMU", "SCALED_IMU", "SCALED_IMU2", "SCALED_IMU3")
+
+#: Event streams and the field each needs.
+_EVENT_FIELDS = (
+    ("EV", "Id"),
+    ("MSG", "Message"),
+    ("STATUSTEXT", "text"),
+    ("EXTENDED_SYS_STATE", "landed_state"),
+    ("vehicle_land_detected", "landed"),
+    ("vehicle_status", "arming_state"),
+)
+
+NO_AIRFRAME = "no --aircraft given: damping needs the airframe's gear streams and strut models"
+
+
+# ============================================================================================
+# results
+
+
+@dataclass(frozen=True)
+class StrutResult:
+    """One strut in one landing: the assessment and what led to it.
+
+    Attributes
+    ----------
+    assessment : StrutAssessment
+        Index, zeta2, health (see :class:`gearmon.assess.StrutAssessment`).
+    verdict : str
+        OK / WATCH / SERVICE / NOT ASSESSED.
+    contact_time : float
+        The strut's first contact, autopilot clock (NaN when not found). [s]
+    shock : ShockFit or None
+        The fitted shock (``V0`` = the strut's contact sink rate). [m/s]
+    linearization_velocity : float
+        Power-law damper: the stroke velocity at which the linear equivalent ``zeta2`` holds (eq. 20). [m/s]
+    frequency, frequency_nominal : float
+        Suspension frequency estimated from the records, and the airframe's. [Hz]
+    frequency_expected : float
+        What the estimate gives on the strut's model (at the estimated health) driven by the fitted
+        shock; ``frequency_shift`` is ``frequency / frequency_expected - 1``. [Hz]
+    rate : float
+        Rate of the records (the slower of gear and fuselage source). [Hz]
+    fuselage_source : str
+        The fuselage stream, or ``"CG IMU transfer (<stream>)"``.
+    """
+
+    assessment: StrutAssessment
+    verdict: str
+    contact_time: float = math.nan
+    shock: ShockFit | None = None
+    linearization_velocity: float = math.nan
+    frequency: float = math.nan
+    frequency_nominal: float = math.nan
+    frequency_expected: float = math.nan
+    rate: float = math.nan
+    fuselage_source: str | None = None
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready view (keys in ``docs/analyze.md``; NaN becomes None)."""
+        out = self.assessment.to_dict()
+        ref = self.frequency_expected
+        shift = self.frequency / ref - 1.0 if math.isfinite(self.frequency) and math.isfinite(ref) else math.nan
+        out.update(
+            {
+                "verdict": self.verdict,
+                "contact_time": self.contact_time,
+                "contact_sink_rate": self.shock.sink_rate if self.shock else math.nan,
+                "shock_sigma": float(np.asarray(self.shock.pulse.sigma)) if self.shock else math.nan,
+                "shock_fit_residual": self.shock.residual if self.shock else math.nan,
+                "linearization_velocity": self.linearization_velocity,
+                "frequency": self.frequency,
+                "frequency_nominal": self.frequency_nominal,
+                "frequency_expected": self.frequency_expected,
+                "frequency_shift": shift,
+                "rate": self.rate,
+                "fuselage_source": self.fuselage_source,
+            }
+        )
+        return _clean(out)
+
+
+@dataclass(frozen=True)
+class LandingResult:
+    """One landing.
+
+    Attributes
+    ----------
+    touchdown : Touchdown
+        Time (autopilot clock), segment, method, confirming events, bounces, touch-and-go.
+    touchdown_utc : float
+        UNIX time of the touchdown when the log carries UTC (NaN otherwise). [s]
+    sink_rate : float
+        CG sink speed at touchdown. [m/s]
+    peak_load_factor : float
+        Largest CG vertical load factor of the landing. [g]
+    hard_landing_reasons : tuple of str
+        Thresholds exceeded (empty: not a hard landing).
+    struts : tuple of StrutResult
+        Per strut of the airframe (empty without one).
+    notes : tuple of str
+        Why no damping was assessed, when it was not.
+    """
+
+    touchdown: Touchdown
+    touchdown_utc: float
+    sink_rate: float
+    peak_load_factor: float
+    hard_landing_reasons: tuple[str, ...]
+    struts: tuple[StrutResult, ...] = ()
+    notes: tuple[str, ...] = ()
+
+    @property
+    def hard_landing(self) -> bool:
+        """True when a threshold was exceeded."""
+        return bool(self.hard_landing_reasons)
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready view (keys in ``docs/analyze.md``)."""
+        td = self.touchdown
+        return _clean(
+            {
+                "touchdown_time": td.time,
+                "touchdown_utc": self.touchdown_utc,
+                "segment": td.segment,
+                "method": td.method,
+                "confirmed_by": list(td.confirmed_by),
+                "bounces": list(td.bounces),
+                "touch_and_go": td.touch_and_go,
+                "sink_rate": self.sink_rate,
+                "peak_load_factor": self.peak_load_factor,
+                "hard_landing": self.hard_landing,
+                "hard_landing_reasons": list(self.hard_landing_reasons),
+                "struts": [s.to_dict() for s in self.struts],
+                "notes": list(self.notes),
+            }
+        )
+
+
+@dataclass(frozen=True)
+class LogAnalysis:
+    """The analysis of one log.
+
+    Attributes
+    ----------
+    path : pathlib.Path
+        The log.
+    log : LogData
+        What the reader found (format, duration, bad packets, warnings).
+    landings : tuple of LandingResult
+        In time order.
+    airframe : Airframe or None
+        The airframe the struts were assessed with.
+    thresholds : dict
+        Hard-landing thresholds used: ``sink_rate`` [m/s], ``load_factor`` [g], ``source``.
+    warnings : tuple of str
+        The reader's warnings, then the analysis's own.
+    """
+
+    path: Path
+    log: LogData
+    landings: tuple[LandingResult, ...]
+    airframe: Airframe | None
+    thresholds: dict[str, Any]
+    warnings: tuple[str, ...] = field(default_factory=tuple)
+
+    def to_dict(self) -> dict[str, Any]:
+        """The ``gearmon analyze --json`` entry of this log (keys in ``docs/analyze.md``)."""
+        return _clean(
+            {
+                "path": str(self.path),
+                "format": self.log.format,
+                "duration": self.log.duration,
+                "bad_packets": self.log.bad_packets,
+                "segments": self.log.segments,
+                "warnings": list(self.warnings),
+                "aircraft": self.airframe.name if self.airframe else None,
+                "thresholds": self.thresholds,
+                "landings": [landing.to_dict() for landing in self.landings],
+            }
+        )
+
+
+def _clean(value: Any) -> Any:
+    """NaN and infinities become None, numpy scalars plain Python, recursively."""
+    if isinstance(value, dict):
+        return {k: _clean(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_clean(v) for v in value]
+    if isinstance(value, (np.floating, float)):
+        return float(value) if math.isfinite(value) else None
+    if isinstance(value, np.integer):
+        return int(value)
+    if isinstance(value, np.bool_):
+        return bool(value)
+    return value
+
+
+# ============================================================================================
+# from the log's streams to signals
+
+
+def _segment(stream: Stream, segment: int) -> tuple[FloatArray, dict[str, NDArray[Any]]]:
+    m = (stream.segment == segment) & np.isfinite(stream.t)
+    return stream.t[m], {k: v[m] for k, v in stream.fields.items()}
+
+
+@dataclass(frozen=True)
+class _Imu:
+    """The CG IMU of one segment: vertical specific force up [m/s^2], roll and pitch rates [rad/s]."""
+
+    name: str
+    t: FloatArray
+    f_up: FloatArray
+    p: FloatArray | None
+    q: FloatArray | None
+
+
+def _cg_imu(log: LogData, segment: int, airframe: Airframe | None) -> _Imu | None:
+    """The CG IMU: the airframe's message, else the first IMU stream the log has (gear streams excluded)."""
+    gear = {StreamSpec.parse(s.gear_stream, s.gear_rate).message for s in airframe.struts} if airframe else set()
+    gear |= (
+        {StreamSpec.parse(s.fuselage_stream, 1.0).message for s in airframe.struts if s.fuselage_stream} if airframe else set()
+    )
+    order: list[tuple[str, str, str, str]] = []
+    if log.format == "tlog":
+        names = ([airframe.imu_message] if airframe else []) + [n for n in _TLOG_IMUS if n not in gear]
+        order = [(n, "zacc", "xgyro", "ygyro") for n in dict.fromkeys(names)]
+    elif log.format == "dataflash":
+        order = [("IMU[0]", "AccZ", "GyrX", "GyrY"), ("ACC[0]", "AccZ", "", "")]
+    elif log.format == "ulog":
+        order = [("sensor_combined", "accelerometer_m_s2[2]", "gyro_rad[0]", "gyro_rad[1]")]
+    elif log.format == "csv":
+        order = [("IMU", "zacc", "xgyro", "ygyro")]
+    for name, acc, gx, gy in order:
+        stream = log.streams.get(name)
+        if stream is None or acc not in stream.fields:
+            continue
+        t, f = _segment(stream, segment)
+        if t.size < 3:
+            continue
+        order_t = np.argsort(t, kind="stable")
+        t = t[order_t]
+        keep = np.concatenate([[True], np.diff(t) > 0])
+        sel = order_t[keep]
+        t = t[keep]
+        p = f[gx][sel].astype(float) if gx in f else None
+        q = f[gy][sel].astype(float) if gy in f else None
+        return _Imu(name, t, -f[acc][sel].astype(float), p, q)
+    return None
+
+
+def _height(log: LogData, segment: int) -> tuple[str, FloatArray, FloatArray] | None:
+    """Height above home, up positive: (source, t, h)."""
+    choices: list[tuple[str, str, float]] = {
+        "tlog": [("GLOBAL_POSITION_INT", "relative_alt", 1.0), ("VFR_HUD", "alt", 1.0)],
+        "dataflash": [("CTUN", "Alt", 1.0), ("BARO", "Alt", 1.0), ("BARO[0]", "Alt", 1.0)],
+        "ulog": [("vehicle_local_position", "z", -1.0)],
+        "csv": [("GLOBAL_POSITION_INT", "relative_alt", 1.0)],
+    }.get(log.format, [])
+    for name, key, sign in choices:
+        stream = log.streams.get(name)
+        if stream is None or key not in stream.fields:
+            continue
+        t, f = _segment(stream, segment)
+        ok = np.isfinite(f[key])
+        if np.count_nonzero(ok) < 2:
+            continue
+        t, h = t[ok], sign * f[key][ok].astype(float)
+        order = np.argsort(t, kind="stable")
+        return f"{name}.{key}", t[order], h[order]
+    return None
+
+
+def _transitions(t: FloatArray, state: NDArray[Any]) -> list[tuple[float, Any, Any]]:
+    """(time, old, new) at each change of a state stream; the first sample is a change from None."""
+    if t.size == 0:
+        return []
+    idx = np.flatnonzero(state[1:] != state[:-1]) + 1
+    return [(float(t[0]), None, state[0])] + [(float(t[i]), state[i - 1], state[i]) for i in idx]
+
+
+def _events(log: LogData, segment: int, start: float) -> tuple[list[Event], bool]:
+    """Land, arm and disarm events of a segment; and whether the log reports arming at all."""
+    events: list[Event] = []
+    arming = False
+    S = log.streams
+
+    def at(t: float) -> float:
+        return t if math.isfinite(t) else start
+
+    if "EV" in S and "Id" in S["EV"].fields:
+        t, f = _segment_all(S["EV"], segment)
+        for time, ident in zip(t, f["Id"], strict=True):
+            kind = {10: "arm", 11: "disarm", 17: "land", 18: "land"}.get(int(ident))
+            if kind:
+                arming |= kind != "land"
+                events.append(Event(at(float(time)), kind, f"EV {int(ident)}"))
+    for name, key in (("MSG", "Message"), ("STATUSTEXT", "text")):
+        if name in S and key in S[name].fields:
+            t, f = _segment_all(S[name], segment)
+            for time, text in zip(t, f[key], strict=True):
+                if "land complete" in str(text).lower():
+                    events.append(Event(at(float(time)), "land", f"{name} '{str(text).strip()}'"))
+    if "HEARTBEAT" in S and "armed" in S["HEARTBEAT"].fields:
+        t, f = _segment(S["HEARTBEAT"], segment)
+        arming = True
+        for time, old, new in _transitions(t, f["armed"]):
+            if new == 1 or (old is not None and new == 0):
+                events.append(Event(time, "arm" if new == 1 else "disarm", "HEARTBEAT"))
+    if "EXTENDED_SYS_STATE" in S and "landed_state" in S["EXTENDED_SYS_STATE"].fields:
+        t, f = _segment(S["EXTENDED_SYS_STATE"], segment)
+        for time, old, new in _transitions(t, f["landed_state"]):
+            if old is not None and new == LANDED_STATE_ON_GROUND:
+                events.append(Event(time, "land", "EXTENDED_SYS_STATE"))
+    if "vehicle_land_detected" in S and "landed" in S["vehicle_land_detected"].fields:
+        t, f = _segment(S["vehicle_land_detected"], segment)
+        for time, old, new in _transitions(t, f["landed"]):
+            if old == 0 and new == 1:
+                events.append(Event(time, "land", "vehicle_land_detected"))
+    if "vehicle_status" in S and "arming_state" in S["vehicle_status"].fields:
+        t, f = _segment(S["vehicle_status"], segment)
+        arming = True
+        armed_state = 2  # PX4 vehicle_status.ARMING_STATE_ARMED
+        for time, old, new in _transitions(t, f["arming_state"]):
+            if new == armed_state or (old == armed_state):
+                events.append(Event(time, "arm" if new == armed_state else "disarm", "vehicle_status"))
+    if "STATE" in S and {"armed", "landed_state"} <= set(S["STATE"].fields):
+        t, f = _segment(S["STATE"], segment)
+        arming = True
+        for time, old, new in _transitions(t, f["armed"]):
+            if new == 1 or (old is not None and new == 0):
+                events.append(Event(time, "arm" if new == 1 else "disarm", "CSV armed"))
+        for time, old, new in _transitions(t, f["landed_state"]):
+            if old is not None and new == LANDED_STATE_ON_GROUND:
+                events.append(Event(time, "land", "CSV landed_state"))
+    events.sort(key=lambda e: e.time)
+    return events, arming
+
+
+def _segment_all(stream: Stream, segment: int) -> tuple[FloatArray, dict[str, NDArray[Any]]]:
+    """Like :func:`_segment` but keeps records without a clock of their own yet (NaN time)."""
+    m = stream.segment == segment
+    return stream.t[m], {k: v[m] for k, v in stream.fields.items()}
+
+
+def _armed_spans(events: list[Event], start: float, end: float) -> tuple[tuple[float, float], ...]:
+    spans: list[tuple[float, float]] = []
+    since: float | None = None
+    first = True
+    for e in events:
+        if e.kind == "arm" and since is None:
+            since = e.time
+        elif e.kind == "disarm":
+            if since is not None:
+                spans.append((since, e.time))
+            elif first:
+                spans.append((start, e.time))  # armed before the log's first record
+            since = None
+        if e.kind in ("arm", "disarm"):
+            first = False
+    if since is not None:
+        spans.append((since, end))
+    return tuple(spans)
+
+
+def flight_signals(log: LogData, airframe: Airframe | None = None) -> list[FlightSignals]:
+    """Each boot segment's signals for the touchdown detector.
+
+    Parameters
+    ----------
+    log : LogData
+        The log as read.
+    airframe : Airframe, optional
+        Names the CG IMU (tlog) and the streams that are not the CG IMU.
+    """
+    out = []
+    for seg in range(log.segments):
+        times = [s.t[(s.segment == seg) & np.isfinite(s.t)] for s in log.streams.values()]
+        times = [t for t in times if t.size]
+        if not times:
+            continue
+        start = float(min(t.min() for t in times))
+        end = float(max(t.max() for t in times))
+        imu = _cg_imu(log, seg, airframe)
+        height = _height(log, seg)
+        events, arming = _events(log, seg, start)
+        out.append(
+            FlightSignals(
+                segment=seg,
+                start=start,
+                end=end,
+                t_load=imu.t if imu else np.zeros(0),
+                load_factor=imu.f_up / STANDARD_GRAVITY if imu else np.zeros(0),
+                t_height=height[1] if height else np.zeros(0),
+                height=height[2] if height else np.zeros(0),
+                events=tuple(events),
+                armed=_armed_spans(events, start, end) if arming else None,
+                sources=tuple(s for s in (imu.name if imu else None, height[0] if height else None) if s),
+            )
+        )
+    return out
+
+
+# ============================================================================================
+# per landing
+
+
+def _utc_offset(log: LogData, segment: int) -> float:
+    """UNIX time minus autopilot time in a segment, from SYSTEM_TIME or DataFlash GPS (NaN if unknown). [s]"""
+    S = log.streams
+    if "SYSTEM_TIME" in S and "time_unix_usec" in S["SYSTEM_TIME"].fields:
+        t, f = _segment(S["SYSTEM_TIME"], segment)
+        unix = f["time_unix_usec"].astype(float) * 1e-6
+        ok = unix > GPS_EPOCH_UNIX
+        if np.any(ok):
+            return float(np.median(unix[ok] - t[ok]))
+    for name in ("GPS", "GPS[0]"):
+        if name not in S:
+            continue
+        t, f = _segment(S[name], segment)
+        week, ms = (f.get("GWk"), f.get("GMS")) if "GWk" in f else (f.get("Week"), f.get("TimeMS"))
+        if week is None or ms is None:
+            continue
+        gps = GPS_EPOCH_UNIX + week.astype(float) * 604800.0 + ms.astype(float) * 1e-3
+        ok = (week > 0) & np.isfinite(t)
+        if np.any(ok):
+            unix = gps[ok]
+            leap = max((s for since, s in _LEAP if float(np.median(unix)) >= since), default=15.0)
+            return float(np.median(unix - leap - t[ok]))
+    return math.nan
+
+
+def _sink_rate(sig: FlightSignals, t: float) -> float:
+    """CG sink speed before ``t`` from the height samples (NaN without two samples). [m/s]"""
+    for window in (SINK_WINDOW, SINK_WINDOW_MAX):
+        m = (sig.t_height >= t - window) & (sig.t_height <= t)
+        if np.count_nonzero(m) >= 2:
+            tt, hh = sig.t_height[m], sig.height[m]
+            if tt[-1] > tt[0]:
+                return float(-np.polyfit(tt - tt[0], hh, 1)[0])
+    return math.nan
+
+
+def _peak_load(sig: FlightSignals, td: Touchdown) -> float:
+    last = td.bounces[-1] if td.bounces else td.time
+    m = (sig.t_load >= td.time - 0.2) & (sig.t_load <= last + PEAK_AFTER)
+    return float(np.max(sig.load_factor[m])) if np.any(m) else math.nan
+
+
+def suspension_frequency(gear: FloatArray, fuselage: FloatArray, fs: float, fc: float) -> float:
+    """Suspension frequency from the fuselage/gear transmissibility. [Hz]
+
+    For the strut alone (base excitation of the sprung mass by the gear), ``|X2/X1| = 1`` exactly at
+    ``sqrt(2) f_c`` whatever the damping; the crossing of the spectra's ratio through 1 between
+    ``f_c / 2`` and ``2 sqrt(2) f_c`` (nominal) is found by linear interpolation of the ratio
+    smoothed over 5 bins, and divided by ``sqrt(2)``. NaN when the ratio does not cross.
+
+    Parameters
+    ----------
+    gear, fuselage : numpy.ndarray
+        The records. [m/s^2]
+    fs : float
+        Rate. [Hz]
+    fc : float
+        Nominal suspension frequency (where to look). [Hz]
+    """
+    x1 = np.abs(np.fft.rfft(gear - np.mean(gear)))
+    x2 = np.abs(np.fft.rfft(fuselage - np.mean(fuselage)))
+    f = np.fft.rfftfreq(gear.size, 1.0 / fs)
+    kernel = np.ones(5) / 5.0
+    ratio = np.convolve(x2, kernel, "same") / np.maximum(np.convolve(x1, kernel, "same"), 1e-300)
+    m = np.flatnonzero((f >= 0.5 * fc) & (f <= 2.0 * math.sqrt(2.0) * fc))
+    if m.size < 2:
+        return math.nan
+    r = ratio[m] - 1.0
+    cross = np.flatnonzero((r[:-1] > 0) & (r[1:] <= 0))
+    if cross.size == 0:
+        return math.nan
+    i = cross[np.argmin(np.abs(f[m][cross] - math.sqrt(2.0) * fc))]
+    f0, f1, r0, r1 = f[m][i], f[m][i + 1], r[i], r[i + 1]
+    return float((f0 + (f1 - f0) * r0 / (r0 - r1)) / math.sqrt(2.0))
+
+
+def _on_grid(t: FloatArray, x: FloatArray, t0: float, fs: float, n: int) -> FloatArray:
+    return np.asarray(np.interp(t0 + np.arange(n) / fs, t, x))
+
+
+def _gear_stream(log: LogData, spec: StreamSpec, segment: int) -> tuple[FloatArray, FloatArray, float] | None:
+    """(t, up specific force [m/s^2], rate [Hz]) of an accelerometer stream in a segment."""
+    if log.format == "csv":  # gearmon CSV tables: one `gear:<label>` stream per accelerometer (docs/readers.md)
+        name, key = f"gear:{spec.label}", "acc"
+    elif spec.message == StreamSpec.NAMED:
+        name, key = f"{spec.message}:{spec.field}", "value"
+    else:
+        name, key = spec.message, spec.field
+    stream = log.streams.get(name)
+    if stream is None or key not in stream.fields:
+        return None
+    t, f = _segment(stream, segment)
+    if t.size < 3:
+        return None
+    order = np.argsort(t, kind="stable")
+    t, v = t[order], f[key][order].astype(float)
+    keep = np.concatenate([[True], np.diff(t) > 0])
+    t, v = t[keep], v[keep]
+    rate = 1.0 / float(np.median(np.diff(t)))
+    return t, -v, rate
+
+
+def _assess_strut(
+    log: LogData,
+    airframe: Airframe,
+    strut: StrutDefinition,
+    td: Touchdown,
+    until: float,
+    imu: _Imu | None,
+    cache: MutableMapping[str, Calibration] | None,
+) -> StrutResult:
+    car = airframe.quarter_car(strut)
+    fc = float(car.fc)
+
+    def refuse(reason: str, **kw: Any) -> StrutResult:
+        return StrutResult(
+            StrutAssessment(name=strut.name, assessable=False, reason=reason, fc=fc), "NOT ASSESSED", frequency_nominal=fc, **kw
+        )
+
+    gear_spec = StreamSpec.parse(strut.gear_stream, strut.gear_rate)
+    gear = _gear_stream(log, gear_spec, td.segment)
+    if gear is None:
+        return refuse(f"gear stream {gear_spec} is not in the log")
+    t_g, up_g, rate_g = gear
+    if strut.fuselage_stream:
+        fus_spec = StreamSpec.parse(strut.fuselage_stream, strut.fuselage_rate or strut.gear_rate)
+        fus = _gear_stream(log, fus_spec, td.segment)
+        if fus is None:
+            return refuse(f"fuselage stream {fus_spec} is not in the log")
+        t_f, up_f, rate_f = fus
+        source = str(fus_spec)
+    else:
+        if imu is None or imu.p is None or imu.q is None:
+            return refuse("no fuselage stream and no CG IMU with gyros to derive it from")
+        t_f = imu.t
+        rate_f = 1.0 / float(np.median(np.diff(imu.t)))
+        try:
+            up_f = vertical_at_point(imu.t, imu.f_up, imu.p, imu.q, strut.position)
+        except SignalError as exc:
+            return refuse(f"cannot move the CG IMU to the strut: {exc}")
+        source = f"CG IMU transfer ({imu.name})"
+    rate = min(rate_g, rate_f)
+    for what, r in (("gear stream " + str(gear_spec), rate_g), (source, rate_f)):
+        try:
+            dsp.check_sampling(r, 10**9, fc, name=what)
+        except SamplingError as exc:
+            return refuse(str(exc).split(": ", 1)[-1] + f" ({what})", rate=r, fuselage_source=source)
+    fs = rate_g
+    contact = find_contact(t_g, up_g, td.time - CONTACT_BEFORE, min(td.time + LATE_CONTACT_MARGIN, until))
+    if contact is None:
+        return refuse("no impact in the gear accelerometer near the touchdown", rate=rate, fuselage_source=source)
+    stop = min(float(t_g[-1]), float(t_f[-1]), until)
+    try:
+        start = contact - PRE_CONTACT
+        head = _on_grid(t_g, up_g, start, fs, round(fs * (PRE_CONTACT + 1.0)))
+        fit = fit_shock(car, head, fs, pre_contact=PRE_CONTACT, sigmas=airframe.calibration_sigma)
+        contact = start + float(np.asarray(fit.pulse.tc)) - 3.0 * float(np.asarray(fit.pulse.sigma))
+        start = contact - PRE_CONTACT
+        available = min(DEFAULT_DURATION, stop - start)
+        duration = math.floor(available / RECORD_STEP + 1e-9) * RECORD_STEP
+        n = round(duration * fs)
+        dsp.check_sampling(fs, n, fc, name=strut.name)
+    except (SignalError, SamplingError) as exc:
+        return refuse(str(exc), contact_time=contact, rate=rate, fuselage_source=source)
+    g = _on_grid(t_g, up_g, start, fs, n)
+    f = _on_grid(t_f, up_f, start, fs, n)
+    a = assess_strut(
+        strut.name,
+        g,
+        f,
+        fs,
+        car,
+        nominal_a2=strut.damper_a2,
+        # rounded so that landings at nearly the same sink rate share one power-law calibration
+        contact_sink_rate=max(SINK_RATE_STEP, round(fit.sink_rate / SINK_RATE_STEP) * SINK_RATE_STEP),
+        zeta1=airframe.calibration_zeta1,
+        sigmas=airframe.calibration_sigma,
+        cache=cache,
+    )
+    # the frequency the strut's model gives for this very shock (power-law struts shift the
+    # transmissibility crossing a little): the reference of the measured one
+    expected = math.nan
+    if a.assessable and math.isfinite(a.health) and a.health > 0:
+        model = airframe.quarter_car(strut, health=a.health)
+        sim = simulate(model, fit.pulse.sample(fs, n / fs)[:n], fs)
+        expected = suspension_frequency(sim.x1dd, sim.x2dd, fs, fc)
+    v_lin = math.nan
+    if a.assessable and strut.damper_alpha != 1.0 and math.isfinite(a.a2) and a.a2 > 0:
+        omega2, mass = float(np.asarray(car.omega2)), float(np.asarray(car.M))
+        v_lin = float(damping.linearization_velocity(a.zeta2, a.a2, strut.damper_alpha, omega2, mass))
+    return StrutResult(
+        a,
+        verdict(a, airframe.service_health),
+        contact_time=contact,
+        shock=fit,
+        linearization_velocity=v_lin,
+        frequency=suspension_frequency(g, f, fs, fc),
+        frequency_nominal=fc,
+        frequency_expected=expected,
+        rate=rate,
+        fuselage_source=source,
+    )
+
+
+def analyze_data(
+    log: LogData,
+    airframe: Airframe | None = None,
+    *,
+    cache: MutableMapping[str, Calibration] | None = None,
+    progress: Callable[[str], None] | None = None,
+) -> LogAnalysis:
+    """Analyze a log already read (see the module notes).
+
+    Parameters
+    ----------
+    log : LogData
+        The log.
+    airframe : Airframe, optional
+        Thresholds, streams and strut models; without it no damping is assessed.
+    cache : mutable mapping, optional
+        Calibration cache.
+    progress : callable, optional
+        Called with a short text before each landing's assessment.
+    """
+    if airframe is None:
+        limit_sink, limit_load, source = GENERIC_SINK_RATE, GENERIC_LOAD_FACTOR, "generic"
+    else:
+        limit_sink, limit_load, source = airframe.sink_rate_limit, airframe.load_factor_limit, airframe.name
+    thresholds: dict[str, Any] = {"sink_rate": limit_sink, "load_factor": limit_load, "source": source}
+    warnings = list(log.warnings)
+    for name, key in _EVENT_FIELDS:
+        if name in log.streams and key not in log.streams[name].fields:
+            warnings.append(f"{name} records carry no {key} field (damaged format definition?): their events are ignored")
+    landings: list[LandingResult] = []
+    for sig in flight_signals(log, airframe):
+        if sig.t_load.size == 0 and sig.t_height.size == 0:
+            warnings.append(f"segment {sig.segment}: no IMU and no height stream: no landing can be found")
+            continue
+        touchdowns = find_touchdowns(sig)
+        imu = _cg_imu(log, sig.segment, airframe) if airframe and touchdowns else None
+        offset = _utc_offset(log, sig.segment) if touchdowns else math.nan
+        for k, td in enumerate(touchdowns):
+            if progress:
+                progress(f"landing at {td.time:.1f} s")
+            sink = _sink_rate(sig, td.time)
+            peak = _peak_load(sig, td)
+            reasons = []
+            if sink > limit_sink:
+                reasons.append(f"sink rate {sink:.2f} m/s > {limit_sink:g} m/s")
+            if peak > limit_load:
+                reasons.append(f"peak load factor {peak:.2f} g > {limit_load:g} g")
+            until = touchdowns[k + 1].time - PRE_CONTACT if k + 1 < len(touchdowns) else sig.end
+            struts: tuple[StrutResult, ...] = ()
+            notes: tuple[str, ...] = ()
+            if airframe is None:
+                notes = (NO_AIRFRAME,)
+            else:
+                struts = tuple(_assess_strut(log, airframe, s, td, until, imu, cache) for s in airframe.struts)
+                if not any(s.assessment.assessable for s in struts):
+                    notes = (
+                        "no strut could be assessed: " + "; ".join(f"{s.assessment.name}: {s.assessment.reason}" for s in struts),
+                    )
+            landings.append(LandingResult(td, td.time + offset, sink, peak, tuple(reasons), struts, notes))
+    return LogAnalysis(Path(log.path), log, tuple(landings), airframe, thresholds, tuple(warnings))
+
+
+def analyze_log(
+    path: str | Path,
+    airframe: Airframe | None = None,
+    *,
+    cache: MutableMapping[str, Calibration] | None = None,
+    progress: Callable[[str], None] | None = None,
+) -> LogAnalysis:
+    """Read and analyze one log (see :func:`analyze_data`).
+
+    Raises
+    ------
+    TelemetryError
+        If the log cannot be read at all (one line naming the file and what was expected).
+    """
+    return analyze_data(read_log(path), airframe, cache=cache, progress=progress)
+
+
+__all__ = [
+    "GearmonError",
+    "LandingResult",
+    "LogAnalysis",
+    "StrutResult",
+    "analyze_data",
+    "analyze_log",
+    "flight_signals",
+    "suspension_frequency",
+]

@@ -38,6 +38,8 @@ lint: $(STAMP)
 ## bench: the speed benchmark (prints a table; BENCHMARKS.md records the figures)
 bench: $(STAMP)
 	$(BIN)/python scripts/bench.py
+	$(BIN)/python scripts/bench_readers.py
+	$(BIN)/python scripts/bench_analyze.py
 
 clean:
 	rm -rf $(VENV) $(FIGURES) .pytest_cache .mypy_cache .ruff_cache .hypothesis

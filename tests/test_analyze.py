@@ -324,3 +324,20 @@ def test_ulog_one_landing() -> None:
     rise = float(t[np.flatnonzero((landed[1:] == 1) & (landed[:-1] == 0))[0] + 1])
     (landing,) = analyze_log(LOGS / "pyulog_sample_px4_events.ulg").landings
     assert landing.touchdown.time == pytest.approx(rise - 2.0, abs=0.5)
+
+
+def test_closed_loop_csv(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    """The same loop through the CSV table (gear columns matched to the airframe's streams by label)."""
+    table = tmp_path / "landing.csv"
+    rc, sim = run_json(
+        capsys, ["simulate", "--sink-rate", "2", "--aircraft", "pa28", "--health", "left_main=0.6", "--csv", str(table), "--json"]
+    )
+    assert rc == 0
+    rc, doc = run_json(capsys, ["analyze", str(table), "--aircraft", "pa28", "--json"])
+    assert rc == 0
+    (landing,) = doc["logs"][0]["landings"]
+    truth = {s["name"]: s for s in sim["struts"]}
+    dz, dh = LIMITS[False]
+    for strut in landing["struts"]:
+        assert abs(strut["zeta2"] - truth[strut["name"]]["zeta2_true"]) <= dz
+        assert abs(strut["health"] - truth[strut["name"]]["health_true"]) <= dh

@@ -341,3 +341,28 @@ def test_closed_loop_csv(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> 
     for strut in landing["struts"]:
         assert abs(strut["zeta2"] - truth[strut["name"]]["zeta2_true"]) <= dz
         assert abs(strut["health"] - truth[strut["name"]]["health_true"]) <= dh
+
+
+def test_slow_gear_stream_is_not_assessable(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    """The 737's nose gear accelerometer at 10 Hz cannot resolve its band (f_c = 2.1 Hz, band top
+    1.35 f_c, 4 samples per top period: dsp.required_sampling_rate): analyze says so with both rates,
+    and still assesses the mains (their 1.0 Hz band needs 5.4 Hz)."""
+    from gearmon.dsp import required_sampling_rate
+
+    frame = tmp_path / "slow737"
+    frame.mkdir()
+    text = (Path(__file__).resolve().parents[1] / "aircraft" / "737" / "gearmon.toml").read_text()
+    head, nose, rest = text.split("[[struts]]", 2)
+    (frame / "gearmon.toml").write_text(
+        head + "[[struts]]" + nose.replace("gear_rate = 200.0", "gear_rate = 10.0") + "[[struts]]" + rest
+    )
+    tlog = tmp_path / "slow.tlog"
+    rc, _ = run_json(capsys, ["simulate", "--sink-rate", "2", "--aircraft", str(frame), "--tlog", str(tlog), "--json"])
+    assert rc == 0
+    rc, doc = run_json(capsys, ["analyze", str(tlog), "--aircraft", str(frame), "--json"])
+    assert rc == 0
+    struts = {s["name"]: s for s in doc["logs"][0]["landings"][0]["struts"]}
+    need = required_sampling_rate(struts["nose"]["fc"])
+    assert not struts["nose"]["assessable"] and struts["nose"]["verdict"] == "NOT ASSESSED"
+    assert f"not assessable at 10 Hz, needs {need:g} Hz" in struts["nose"]["reason"]
+    assert struts["left_main"]["assessable"] and struts["right_main"]["assessable"]

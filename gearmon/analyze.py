@@ -269,6 +269,13 @@ def _segment(stream: Stream, segment: int) -> tuple[FloatArray, dict[str, NDArra
     return stream.t[m], {k: v[m] for k, v in stream.fields.items()}
 
 
+def _time_order(t: FloatArray) -> NDArray[np.intp]:
+    """Indices that put samples in time order, keeping the first of repeated times."""
+    order = np.argsort(t, kind="stable")
+    keep = np.concatenate([[True], np.diff(t[order]) > 0])
+    return order[keep]
+
+
 @dataclass(frozen=True)
 class _Imu:
     """The CG IMU of one segment: vertical specific force up [m/s^2], roll and pitch rates [rad/s]."""
@@ -303,11 +310,8 @@ def _cg_imu(log: LogData, segment: int, airframe: Airframe | None) -> _Imu | Non
         t, f = _segment(stream, segment)
         if t.size < 3:
             continue
-        order_t = np.argsort(t, kind="stable")
-        t = t[order_t]
-        keep = np.concatenate([[True], np.diff(t) > 0])
-        sel = order_t[keep]
-        t = t[keep]
+        sel = _time_order(t)
+        t = t[sel]
         p = f[gx][sel].astype(float) if gx in f else None
         q = f[gy][sel].astype(float) if gy in f else None
         return _Imu(name, t, -f[acc][sel].astype(float), p, q)
@@ -344,6 +348,15 @@ def _transitions(t: FloatArray, state: NDArray[Any]) -> list[tuple[float, Any, A
     return [(float(t[0]), None, state[0])] + [(float(t[i]), state[i - 1], state[i]) for i in idx]
 
 
+def _arm_events(t: FloatArray, armed: NDArray[Any], source: str) -> list[Event]:
+    """Arm and disarm events of a 0/1 armed-state stream (an initial 0 is no disarm)."""
+    return [
+        Event(time, "arm" if new == 1 else "disarm", source)
+        for time, old, new in _transitions(t, armed)
+        if new == 1 or (old is not None and new == 0)
+    ]
+
+
 def _events(log: LogData, segment: int, start: float) -> tuple[list[Event], bool]:
     """Land, arm and disarm events of a segment; and whether the log reports arming at all."""
     events: list[Event] = []
@@ -369,9 +382,7 @@ def _events(log: LogData, segment: int, start: float) -> tuple[list[Event], bool
     if "HEARTBEAT" in S and "armed" in S["HEARTBEAT"].fields:
         t, f = _segment(S["HEARTBEAT"], segment)
         arming = True
-        for time, old, new in _transitions(t, f["armed"]):
-            if new == 1 or (old is not None and new == 0):
-                events.append(Event(time, "arm" if new == 1 else "disarm", "HEARTBEAT"))
+        events += _arm_events(t, f["armed"], "HEARTBEAT")
     if "EXTENDED_SYS_STATE" in S and "landed_state" in S["EXTENDED_SYS_STATE"].fields:
         t, f = _segment(S["EXTENDED_SYS_STATE"], segment)
         for time, old, new in _transitions(t, f["landed_state"]):
@@ -392,9 +403,7 @@ def _events(log: LogData, segment: int, start: float) -> tuple[list[Event], bool
     if "STATE" in S and {"armed", "landed_state"} <= set(S["STATE"].fields):
         t, f = _segment(S["STATE"], segment)
         arming = True
-        for time, old, new in _transitions(t, f["armed"]):
-            if new == 1 or (old is not None and new == 0):
-                events.append(Event(time, "arm" if new == 1 else "disarm", "CSV armed"))
+        events += _arm_events(t, f["armed"], "CSV armed")
         for time, old, new in _transitions(t, f["landed_state"]):
             if old is not None and new == LANDED_STATE_ON_GROUND:
                 events.append(Event(time, "land", "CSV landed_state"))
@@ -438,6 +447,11 @@ def flight_signals(log: LogData, airframe: Airframe | None = None) -> list[Fligh
     airframe : Airframe, optional
         Names the CG IMU (tlog) and the streams that are not the CG IMU.
     """
+    return [sig for sig, _ in _segments(log, airframe)]
+
+
+def _segments(log: LogData, airframe: Airframe | None) -> list[tuple[FlightSignals, _Imu | None]]:
+    """Each boot segment's detector signals, with the CG IMU they came from (for the struts)."""
     out = []
     for seg in range(log.segments):
         times = [s.t[(s.segment == seg) & np.isfinite(s.t)] for s in log.streams.values()]
@@ -449,20 +463,19 @@ def flight_signals(log: LogData, airframe: Airframe | None = None) -> list[Fligh
         imu = _cg_imu(log, seg, airframe)
         height = _height(log, seg)
         events, arming = _events(log, seg, start)
-        out.append(
-            FlightSignals(
-                segment=seg,
-                start=start,
-                end=end,
-                t_load=imu.t if imu else np.zeros(0),
-                load_factor=imu.f_up / STANDARD_GRAVITY if imu else np.zeros(0),
-                t_height=height[1] if height else np.zeros(0),
-                height=height[2] if height else np.zeros(0),
-                events=tuple(events),
-                armed=_armed_spans(events, start, end) if arming else None,
-                sources=tuple(s for s in (imu.name if imu else None, height[0] if height else None) if s),
-            )
+        signals = FlightSignals(
+            segment=seg,
+            start=start,
+            end=end,
+            t_load=imu.t if imu else np.zeros(0),
+            load_factor=imu.f_up / STANDARD_GRAVITY if imu else np.zeros(0),
+            t_height=height[1] if height else np.zeros(0),
+            height=height[2] if height else np.zeros(0),
+            events=tuple(events),
+            armed=_armed_spans(events, start, end) if arming else None,
+            sources=tuple(s for s in (imu.name if imu else None, height[0] if height else None) if s),
         )
+        out.append((signals, imu))
     return out
 
 
@@ -564,10 +577,8 @@ def _gear_stream(log: LogData, spec: StreamSpec, segment: int) -> tuple[FloatArr
     t, f = _segment(stream, segment)
     if t.size < 3:
         return None
-    order = np.argsort(t, kind="stable")
-    t, v = t[order], f[key][order].astype(float)
-    keep = np.concatenate([[True], np.diff(t) > 0])
-    t, v = t[keep], v[keep]
+    sel = _time_order(t)
+    t, v = t[sel], f[key][sel].astype(float)
     rate = 1.0 / float(np.median(np.diff(t)))
     return t, -v, rate
 
@@ -704,12 +715,11 @@ def analyze_data(
         if name in log.streams and key not in log.streams[name].fields:
             warnings.append(f"{name} records carry no {key} field (damaged format definition?): their events are ignored")
     landings: list[LandingResult] = []
-    for sig in flight_signals(log, airframe):
+    for sig, imu in _segments(log, airframe):
         if sig.t_load.size == 0 and sig.t_height.size == 0:
             warnings.append(f"segment {sig.segment}: no IMU and no height stream: no landing can be found")
             continue
         touchdowns = find_touchdowns(sig)
-        imu = _cg_imu(log, sig.segment, airframe) if airframe and touchdowns else None
         offset = _utc_offset(log, sig.segment) if touchdowns else math.nan
         for k, td in enumerate(touchdowns):
             if progress:

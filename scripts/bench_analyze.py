@@ -34,11 +34,9 @@ Usage::
 from __future__ import annotations
 
 import argparse
-import datetime as dt
 import json
 import math
 import os
-import platform
 import statistics
 import sys
 import tempfile
@@ -50,9 +48,11 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-import gearmon
 from gearmon.errors import GearmonError
 from gearmon.telemetry.readers import _DF_FMT_LENGTH, _DF_FMT_TYPE, _df_column, _df_time_column, _walk_dataflash, read_log
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+import bench  # scripts/bench.py, beside this file: the shared machine block
 
 LOGS = Path(__file__).resolve().parents[1].parent / "shared" / "logs"
 SOURCE = LOGS / "beastayyg_sample.bin"
@@ -232,33 +232,14 @@ def recv_match_loop(path: Path, types: Sequence[str]) -> tuple[int, int]:
 
 
 def machine_info() -> dict[str, Any]:
-    try:
-        affinity: int | None = len(os.sched_getaffinity(0))
-    except AttributeError:
-        affinity = None
-    cpu = platform.processor() or "unknown"
-    try:
-        with open("/proc/cpuinfo", encoding="utf-8") as fh:
-            cpu = next((line.split(":", 1)[1].strip() for line in fh if line.lower().startswith("model name")), cpu)
-    except OSError:
-        pass
+    """``scripts/bench.py``'s machine block, plus the pymavlink version (the baseline's library)."""
     try:
         from importlib.metadata import version
 
         pymavlink_version: str | None = version("pymavlink")
     except Exception:  # pragma: no cover - pymavlink is a dependency
         pymavlink_version = None
-    return {
-        "date_utc": dt.datetime.now(dt.UTC).isoformat(timespec="seconds"),
-        "cpu_count": os.cpu_count(),
-        "cpus_usable": affinity,
-        "cpu_model": cpu,
-        "platform": platform.platform(),
-        "python": platform.python_version(),
-        "numpy": np.__version__,
-        "pymavlink": pymavlink_version,
-        "gearmon": gearmon.__version__,
-    }
+    return bench.machine_info() | {"pymavlink": pymavlink_version}
 
 
 # -- the benchmark --------------------------------------------------------------------------------

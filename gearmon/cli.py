@@ -7,6 +7,7 @@ Sub-commands:
   strut of an airframe (``--aircraft``);
 * ``gearmon simulate --sink-rate 2``: a JSBSim landing with every strut assessed;
 * ``gearmon analyze LOG... [--aircraft NAME|PATH] [--json]``: every landing in flight logs, each strut assessed;
+* ``gearmon watch CONNECTION [--aircraft NAME|PATH] [--json]``: every landing of a live MAVLink link, as it happens;
 * ``gearmon aircraft list`` / ``gearmon aircraft show NAME``: the airframe definitions.
 
 Every :class:`gearmon.errors.GearmonError` becomes a one-line message on stderr and its class's
@@ -306,6 +307,39 @@ def _cmd_analyze(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_watch(args: argparse.Namespace) -> int:
+    from gearmon.airframe import load_airframe
+    from gearmon.watch import watch
+
+    if args.tail or args.db:
+        raise GearmonError("--tail/--db need the fleet store (gearmon.store), which this version does not have yet")
+    frame = load_airframe(args.aircraft) if args.aircraft else None
+    events = watch(
+        args.connection,
+        frame,
+        silence=args.silence,
+        timeout=args.timeout,
+        max_landings=args.max_landings,
+        cache=_cache(args) if frame else None,
+        buffer_span=args.buffer,
+    )
+    try:
+        for event in events:
+            if event.kind in ("connected", "link_lost", "link_back", "error"):
+                print(f"gearmon watch: {event.message}", file=sys.stderr, flush=True)
+            elif event.kind == "end" and not args.json:
+                print(f"gearmon watch: {event.message}", file=sys.stderr, flush=True)
+            if args.json:
+                print(json.dumps(event.to_dict()), flush=True)
+            elif event.kind == "landing":
+                print(event.message, flush=True)
+    except KeyboardInterrupt:
+        events.close()
+        print("gearmon watch: interrupted", file=sys.stderr)
+        return 130
+    return 0
+
+
 def _cmd_aircraft_list(args: argparse.Namespace) -> int:
     from gearmon.airframe import DEFAULT_AIRFRAME, list_airframes, load_airframe
 
@@ -446,6 +480,37 @@ def build_parser() -> argparse.ArgumentParser:
     ana.add_argument("--quiet", action="store_true", help="no progress bar")
     ana.add_argument("--no-cache", action="store_true", help="neither read nor write the calibration cache")
     ana.set_defaults(func=_cmd_analyze)
+
+    wat = sub.add_parser(
+        "watch",
+        help="assess every landing of a live MAVLink link as it happens",
+        description="Listens to a MAVLink link (pymavlink connection string), keeps the frames of the current boot of "
+        "the autopilot and, one record length after each touchdown (land event, disarm or CG impact), prints the "
+        "landing's assessment: the numbers gearmon analyze gives for the same frames. Link loss (no frame for "
+        "--silence s) and its return are said on stderr; the link is reopened. Rejected frames are counted. "
+        "Ctrl-C stops (exit 130). JSON lines: docs/watch.md.",
+    )
+    wat.add_argument("connection", metavar="CONNECTION", help="udpin:HOST:PORT, udp:HOST:PORT, tcp:HOST:PORT or a serial device")
+    wat.add_argument(
+        "--aircraft",
+        metavar="NAME|PATH",
+        help="airframe (shipped name or folder holding gearmon.toml), as for analyze; without it no strut is assessed",
+    )
+    wat.add_argument("--json", action="store_true", help="print one JSON object per line and event (docs/watch.md)")
+    wat.add_argument("--max-landings", type=int, metavar="N", help="stop after N landings")
+    wat.add_argument(
+        "--timeout", type=_positive_float, metavar="S", help="stop after S seconds [s], analysing what is pending first"
+    )
+    wat.add_argument(
+        "--silence", type=_positive_float, default=5.0, metavar="S", help="no frame for S s: link lost [s] (default 5)"
+    )
+    wat.add_argument(
+        "--buffer", type=_positive_float, default=600.0, metavar="S", help="autopilot clock kept per boot [s] (default 600)"
+    )
+    wat.add_argument("--tail", metavar="ID", help="ingest each landing into the fleet store under this tail number")
+    wat.add_argument("--db", metavar="PATH", help="fleet store for --tail")
+    wat.add_argument("--no-cache", action="store_true", help="neither read nor write the calibration cache")
+    wat.set_defaults(func=_cmd_watch)
 
     air = sub.add_parser("aircraft", help="list or show the airframe definitions")
     air_sub = air.add_subparsers(dest="aircraft_command", metavar="ACTION", required=True)

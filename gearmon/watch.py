@@ -1,0 +1,598 @@
+"""Live monitoring: every landing of a MAVLink stream, assessed one record length after it happens.
+
+Two layers (``docs/watch.md``):
+
+* :class:`LiveMonitor` takes decoded MAVLink messages one by one (from a pymavlink connection, or
+  from MAVProxy's ``mavlink_packet``), keeps the raw frames of each boot of the autopilot (at most
+  ``buffer_span`` of its clock), and watches for cheap triggers: a land event, a disarm, an impact
+  on the CG IMU. ``HOLD`` after a trigger on the autopilot clock (or at once after a disarm, a
+  reboot or a link loss) it hands a copy of the boot's frames, as a ``.tlog``, to a worker thread
+  that runs the very analysis of ``gearmon analyze`` (:func:`gearmon.analyze.analyze_data` of
+  :func:`gearmon.telemetry.readers.read_log`) and reports each landing once. Receiving never waits on
+  the analysis.
+* :func:`watch` runs a monitor on a pymavlink connection (``udpin:``, ``udp:``, ``tcp:``, serial):
+  it counts the frames pymavlink rejects (``BAD_DATA``: runs of bytes without a frame, CRC
+  failures), notices silence (no frame for ``silence`` seconds), says so, reopens the link and says
+  when frames flow again.
+
+Units: SI (s, m/s^2), load factors in g; the autopilot clock is ``time_boot_ms`` [s].
+"""
+
+from __future__ import annotations
+
+import hashlib
+import math
+import os
+import queue
+import struct
+import tempfile
+import threading
+import time
+from collections import deque
+from collections.abc import Generator, MutableMapping
+from concurrent.futures import Future
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from gearmon.airframe import Airframe
+from gearmon.analyze import LandingResult, LogAnalysis, analyze_data
+from gearmon.calibration import Calibration
+from gearmon.detect import BOUNCE_GAP, REFERENCE_SPAN, SIGNATURE_MIN
+from gearmon.errors import GearmonError, TelemetryError
+from gearmon.landing import DEFAULT_DURATION, LATE_CONTACT_MARGIN
+from gearmon.telemetry.readers import REBOOT_CONFIRM, REBOOT_DROP, read_log
+from gearmon.telemetry.records import LANDED_STATE_ON_GROUND
+from gearmon.units import MG_TO_MPS2, MS_TO_S, STANDARD_GRAVITY
+
+#: An analysis runs this long (autopilot clock) after a trigger: a strut may touch down up to
+#: ``LATE_CONTACT_MARGIN`` after the first, and its record lasts ``DEFAULT_DURATION``; 1 s margin. [s]
+HOLD = LATE_CONTACT_MARGIN + DEFAULT_DURATION + 1.0
+#: Frames kept per boot: at most this span of the autopilot clock ... [s]
+BUFFER_SPAN = 600.0
+#: ... and at most this many bytes. [bytes]
+BUFFER_BYTES = 256 * 2**20
+#: Default silence after which the link counts as lost, and the pause between reopening attempts. [s]
+SILENCE = 5.0
+RETRY = 1.0
+#: CG IMU streams watched for impacts, with the factor of their ``zacc`` to m/s^2 (body z down).
+_IMU_SCALE = {"HIGHRES_IMU": 1.0, "SCALED_IMU": MG_TO_MPS2, "SCALED_IMU2": MG_TO_MPS2, "SCALED_IMU3": MG_TO_MPS2}
+#: HEARTBEAT of a ground station or of no autopilot (not the vehicle's), and the armed bit.
+_GCS_TYPE = 6
+_AUTOPILOT_INVALID = 8
+_ARMED_FLAG = 128
+
+
+# ============================================================================================
+# results
+
+
+@dataclass(frozen=True)
+class LandingReport:
+    """One landing seen live.
+
+    Attributes
+    ----------
+    landing : LandingResult
+        The landing as ``gearmon analyze`` reports it.
+    analysis : LogAnalysis
+        The analysis of the frames it was found in (its ``path`` names the link).
+    data : bytes
+        Those frames as a ``.tlog`` (8-byte big-endian receive time [us], then the frame). [bytes]
+    boot : int
+        Boot of the autopilot since the monitor started (0, then 1 after a reboot, ...). [-]
+    bad_packets : int
+        Frames rejected on the link so far. [-]
+    """
+
+    landing: LandingResult
+    analysis: LogAnalysis
+    data: bytes
+    boot: int
+    bad_packets: int
+
+    @property
+    def digest(self) -> str:
+        """SHA-256 (hex) of :attr:`data`."""
+        return hashlib.sha256(self.data).hexdigest()
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready view (keys in ``docs/watch.md``; the landing's as in ``docs/analyze.md``)."""
+        return {
+            "event": "landing",
+            "source": str(self.analysis.path),
+            "aircraft": self.analysis.airframe.name if self.analysis.airframe else None,
+            "boot": self.boot,
+            "bad_packets": self.bad_packets,
+            "analysed_bytes": len(self.data),
+            "sha256": self.digest,
+            "thresholds": self.analysis.thresholds,
+            "landing": self.landing.to_dict(),
+        }
+
+
+@dataclass(frozen=True)
+class WatchEvent:
+    """Something :func:`watch` reports: ``connected``, ``link_lost``, ``link_back``, ``landing``, ``error``, ``end``.
+
+    Attributes
+    ----------
+    kind : str
+        What happened.
+    message : str
+        One line for a person.
+    report : LandingReport or None
+        The landing (``landing`` events only).
+    data : dict
+        Machine-readable details (counts, times).
+    """
+
+    kind: str
+    message: str
+    report: LandingReport | None = None
+    data: dict[str, Any] = field(default_factory=dict)
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready view: the report's for ``landing``, else ``event``, ``message`` and the details."""
+        if self.report is not None:
+            return self.report.to_dict()
+        return {"event": self.kind, "message": self.message, **self.data}
+
+
+# ============================================================================================
+# the monitor
+
+
+@dataclass
+class _Boot:
+    """The frames of one boot of the autopilot, oldest first, with the autopilot clock of each. [s]"""
+
+    index: int
+    frames: deque[tuple[float, bytes]] = field(default_factory=deque)
+    size: int = 0
+    peak: float = -math.inf
+    now: float = -math.inf
+
+    def tick(self, t: float) -> None:
+        """The clock reads ``t``: frames kept before the first clocked one take its time."""
+        if not math.isfinite(self.now):
+            self.frames = deque((t, f) for _, f in self.frames)
+        self.now, self.peak = t, max(self.peak, t)
+
+    def add(self, t: float, frame: bytes, span: float, limit: int) -> None:
+        self.frames.append((t, frame))
+        self.size += len(frame)
+        while self.frames and (self.frames[0][0] < self.now - span or self.size > limit):
+            self.size -= len(self.frames.popleft()[1])
+
+
+@dataclass
+class _Job:
+    boot: int
+    final: bool
+    end: float
+    future: Future[tuple[LogAnalysis, bytes]]
+
+
+class LiveMonitor:
+    """Landings of one MAVLink stream, from its messages as they arrive (see the module notes).
+
+    Parameters
+    ----------
+    airframe : Airframe, optional
+        Streams, strut models and thresholds, as ``gearmon analyze --aircraft``; without it the
+        landings are reported without strut assessment.
+    source : str
+        Names the stream in the reports (``path`` of the analyses). [-]
+    cache : mutable mapping, optional
+        Calibration cache shared by the analyses.
+    buffer_span : float
+        Frames kept per boot: this span of the autopilot clock. [s]
+    buffer_bytes : int
+        ... and at most this many bytes. [bytes]
+    """
+
+    def __init__(
+        self,
+        airframe: Airframe | None = None,
+        *,
+        source: str = "mavlink",
+        cache: MutableMapping[str, Calibration] | None = None,
+        buffer_span: float = BUFFER_SPAN,
+        buffer_bytes: int = BUFFER_BYTES,
+    ) -> None:
+        self.airframe = airframe
+        self.source = source
+        self.cache: MutableMapping[str, Calibration] = cache if cache is not None else {}
+        self.buffer_span = buffer_span
+        self.buffer_bytes = buffer_bytes
+        self.packets = 0
+        self.bad_packets = 0
+        self.reports: list[LandingReport] = []
+        self.errors: list[str] = []
+        self._boot = _Boot(0)
+        self._candidate: _Boot | None = None  # frames after a clock drop, until the reboot is confirmed
+        self._below = 0
+        self._deadlines: list[float] = []
+        self._dirty = False  # a trigger since the last final analysis
+        self._armed: bool | None = None
+        self._landed: int | None = None
+        self._imu = airframe.imu_message if airframe else None
+        self._imu_window: deque[tuple[float, float]] = deque()
+        self._imu_sum = 0.0
+        self._last_impact = -math.inf
+        self._jobs: deque[_Job] = deque()
+        self._reported: list[tuple[int, int, float]] = []
+        # one daemon thread runs the analyses in turn: receiving never waits on them, and an
+        # interrupted watch does not wait for one at exit
+        self._queue: queue.Queue[tuple[Future[tuple[LogAnalysis, bytes]], list[bytes]] | None] = queue.Queue()
+        self._worker = threading.Thread(target=self._work, name="gearmon-analysis", daemon=True)
+        self._worker.start()
+
+    # ---------------------------------------------------------------------------------------
+    # input
+
+    def feed(self, msg: Any) -> None:
+        """Take one decoded message (a pymavlink ``MAVLink_message``); ``BAD_DATA`` is counted.
+
+        Parameters
+        ----------
+        msg : pymavlink MAVLink_message
+            As received (its ``get_msgbuf()`` is the frame as sent).
+        """
+        kind = msg.get_type()
+        if kind == "BAD_DATA":
+            self.bad_packets += 1
+            return
+        self.packets += 1
+        frame = struct.pack(">Q", int(time.time() * 1e6)) + bytes(msg.get_msgbuf())
+        ms = getattr(msg, "time_boot_ms", None)
+        if ms is not None:
+            self._clock(float(ms) * MS_TO_S)
+        boot = self._candidate or self._boot
+        boot.add(boot.now, frame, self.buffer_span, self.buffer_bytes)
+        if self._candidate is None:  # frames after a clock drop trigger nothing until the reboot is confirmed
+            self._triggers(kind, msg, boot.now)
+        if self._deadlines and self._boot.now >= min(self._deadlines):
+            self._deadlines = [d for d in self._deadlines if d > self._boot.now]
+            self._submit(final=False)
+
+    def _clock(self, t: float) -> None:
+        """Follow the autopilot clock; a drop of ``REBOOT_DROP`` held for ``REBOOT_CONFIRM`` frames is a reboot."""
+        if not math.isfinite(t):
+            return
+        boot = self._boot
+        if t >= boot.peak - REBOOT_DROP:
+            if self._candidate is not None:  # a stray frame, not a reboot: its frames go back
+                for item in self._candidate.frames:
+                    boot.add(item[0], item[1], self.buffer_span, self.buffer_bytes)
+                self._candidate, self._below = None, 0
+            boot.tick(t)
+            return
+        if self._candidate is None:
+            self._candidate = _Boot(boot.index + 1)
+        self._candidate.tick(t)
+        self._below += 1
+        if self._below >= REBOOT_CONFIRM:
+            if self._dirty or self._deadlines:
+                self._submit(final=True)
+            self._boot, self._candidate, self._below = self._candidate, None, 0
+            self._deadlines, self._dirty, self._armed, self._landed = [], False, None, None
+            self._imu_window.clear()
+            self._imu_sum = 0.0
+
+    def _trigger(self, t: float) -> None:
+        self._dirty = True
+        self._deadlines.append(t + HOLD)
+
+    def _triggers(self, kind: str, msg: Any, t: float) -> None:
+        """Land events, disarms and CG impacts: when to analyse (cheap, per message)."""
+        if kind == "HEARTBEAT":
+            if msg.type == _GCS_TYPE or msg.autopilot == _AUTOPILOT_INVALID:
+                return
+            armed = bool(msg.base_mode & _ARMED_FLAG)
+            if self._armed and not armed:  # disarmed: the flight is over, analyse it now
+                self._dirty = True
+                self._deadlines = []
+                self._submit(final=True)
+            self._armed = armed
+        elif kind == "EXTENDED_SYS_STATE":
+            if msg.landed_state == LANDED_STATE_ON_GROUND and self._landed not in (None, LANDED_STATE_ON_GROUND):
+                self._trigger(t)
+            self._landed = msg.landed_state
+        elif kind == "STATUSTEXT":
+            text = msg.text if isinstance(msg.text, str) else bytes(msg.text).decode("latin-1")
+            if "land complete" in text.lower():
+                self._trigger(t)
+        elif kind in _IMU_SCALE and (self._imu is None or kind == self._imu):
+            self._imu = kind
+            n = -float(msg.zacc) * _IMU_SCALE[kind] / STANDARD_GRAVITY
+            window = self._imu_window
+            while window and window[0][0] < t - REFERENCE_SPAN:
+                self._imu_sum -= window.popleft()[1]
+            if window and window[-1][0] - window[0][0] > 0.5 * REFERENCE_SPAN:
+                if abs(n - self._imu_sum / len(window)) >= SIGNATURE_MIN and t - self._last_impact > BOUNCE_GAP:
+                    self._last_impact = t
+                    self._trigger(t)
+            window.append((t, n))
+            self._imu_sum += n
+
+    def link_lost(self) -> None:
+        """The link went silent: analyse now what a trigger was waiting for."""
+        if self._dirty or self._deadlines:
+            self._deadlines = []
+            self._submit(final=True)
+
+    def finish(self, wait: bool = True) -> list[LandingReport]:
+        """End of the stream: analyse what is pending, wait for the worker, return the new reports.
+
+        Parameters
+        ----------
+        wait : bool
+            Wait for the analyses running (else drop them).
+        """
+        if not self._worker.is_alive():
+            return []
+        if wait:
+            self.link_lost()
+        self._queue.put(None)
+        if not wait:
+            return []
+        self._worker.join()
+        return self.poll()
+
+    # ---------------------------------------------------------------------------------------
+    # analysis
+
+    def _submit(self, final: bool) -> None:
+        boot = self._boot
+        if not boot.frames:
+            return
+        if final:
+            self._dirty = False
+        future: Future[tuple[LogAnalysis, bytes]] = Future()
+        self._queue.put((future, [f for _, f in boot.frames]))
+        self._jobs.append(_Job(boot.index, final, boot.now, future))
+
+    def _work(self) -> None:
+        while (job := self._queue.get()) is not None:
+            future, frames = job
+            try:
+                future.set_result(self._analyse(frames))
+            except BaseException as exc:  # handed to poll(), raised there
+                future.set_exception(exc)
+
+    def _analyse(self, frames: list[bytes]) -> tuple[LogAnalysis, bytes]:
+        """Worker thread: the frames as a tlog, read and analysed as ``gearmon analyze`` does."""
+        data = b"".join(frames)
+        fd, name = tempfile.mkstemp(prefix="gearmon-watch-", suffix=".tlog")
+        try:
+            with os.fdopen(fd, "wb") as fh:
+                fh.write(data)
+            log = read_log(name)
+        finally:
+            os.unlink(name)
+        log.path = Path(self.source)
+        return analyze_data(log, self.airframe, cache=self.cache), data
+
+    @property
+    def busy(self) -> bool:
+        """An analysis is queued or running."""
+        return bool(self._jobs)
+
+    def poll(self) -> list[LandingReport]:
+        """The landings of the analyses finished since the last call, each reported once.
+
+        A landing is reported when its records are complete: ``HOLD`` of the autopilot clock
+        after its touchdown is in the frames analysed, or the analysis was final (disarm, link
+        lost, reboot, end). A landing is known by its boot, segment and touchdown time (within
+        ``BOUNCE_GAP``).
+
+        An analysis that failed (a :class:`gearmon.errors.GearmonError`) reports nothing; its
+        message is appended to :attr:`errors`.
+        """
+        out: list[LandingReport] = []
+        while self._jobs and self._jobs[0].future.done():
+            job = self._jobs.popleft()
+            try:
+                analysis, data = job.future.result()
+            except GearmonError as exc:
+                self.errors.append(f"analysis of boot {job.boot} failed: {exc}")
+                continue
+            for landing in analysis.landings:
+                td = landing.touchdown
+                if not job.final and td.time + HOLD > job.end:
+                    continue
+                if any(b == job.boot and s == td.segment and abs(t - td.time) < BOUNCE_GAP for b, s, t in self._reported):
+                    continue
+                self._reported.append((job.boot, td.segment, td.time))
+                report = LandingReport(landing, analysis, data, job.boot, self.bad_packets)
+                self.reports.append(report)
+                out.append(report)
+        return out
+
+    def status(self) -> dict[str, Any]:
+        """Counts and state: frames, bad frames, boot, frames kept, analyses pending, landings reported."""
+        boot = self._boot
+        return {
+            "packets": self.packets,
+            "bad_packets": self.bad_packets,
+            "boot": boot.index,
+            "autopilot_time": boot.now if math.isfinite(boot.now) else None,
+            "buffer_bytes": boot.size,
+            "buffer_span": (boot.now - boot.frames[0][0]) if boot.frames and math.isfinite(boot.frames[0][0]) else 0.0,
+            "armed": self._armed,
+            "analyses_pending": len(self._jobs) + (1 if self._deadlines else 0),
+            "landings": len(self.reports),
+        }
+
+
+# ============================================================================================
+# a pymavlink link
+
+
+def _open(connection: str) -> Any:
+    """The pymavlink connection (receive buffer of UDP sockets raised to 4 MiB where allowed)."""
+    import socket
+
+    from pymavlink import mavutil
+
+    try:
+        conn = mavutil.mavlink_connection(connection, autoreconnect=False, retries=0)
+    except (OSError, ValueError) as exc:
+        raise TelemetryError(f"cannot open the MAVLink link {connection!r}: {exc}") from exc
+    port = getattr(conn, "port", None)
+    if isinstance(port, socket.socket) and port.type == socket.SOCK_DGRAM:
+        try:
+            port.setsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF, 4 * 2**20)
+        except OSError:
+            pass
+    return conn
+
+
+def _close(conn: Any) -> None:
+    try:
+        conn.close()
+    except Exception:  # closing a broken link must not end the watch
+        pass
+
+
+def watch(
+    connection: str,
+    airframe: Airframe | None = None,
+    *,
+    silence: float = SILENCE,
+    retry: float = RETRY,
+    timeout: float | None = None,
+    max_landings: int | None = None,
+    cache: MutableMapping[str, Calibration] | None = None,
+    buffer_span: float = BUFFER_SPAN,
+) -> Generator[WatchEvent, None, None]:
+    """Watch a MAVLink link and yield what happens on it (see the module notes).
+
+    Parameters
+    ----------
+    connection : str
+        pymavlink connection string: ``udpin:HOST:PORT``, ``udp:HOST:PORT``, ``tcp:HOST:PORT``,
+        a serial device (``/dev/ttyUSB0,57600``). [-]
+    airframe : Airframe, optional
+        As ``gearmon analyze --aircraft``.
+    silence : float
+        No frame for this long: the link is lost (said, pending analyses run, the link reopened). [s]
+    retry : float
+        Pause between attempts to reopen a link that cannot be opened. [s]
+    timeout : float, optional
+        Stop after this long (wall clock), analysing what is pending. [s]
+    max_landings : int, optional
+        Stop after this many landings. [-]
+    cache : mutable mapping, optional
+        Calibration cache.
+    buffer_span : float
+        Autopilot clock kept per boot. [s]
+
+    Yields
+    ------
+    WatchEvent
+        ``connected``, ``link_lost``, ``link_back``, ``landing``, then ``end`` (with the counts).
+
+    Raises
+    ------
+    TelemetryError
+        If the connection string cannot be opened at all the first time.
+    """
+    monitor = LiveMonitor(airframe, source=f"watch:{connection}", cache=cache, buffer_span=buffer_span)
+    conn: Any = _open(connection)
+    yield WatchEvent("connected", f"listening on {connection}", data={"connection": connection})
+    started = last = time.monotonic()
+    up = False  # frames are flowing
+    landings = errors = 0
+    try:
+        while max_landings is None or landings < max_landings:
+            now = time.monotonic()
+            if timeout is not None and now - started >= timeout:
+                # the end: what a trigger waits for is analysed now
+                for report in monitor.finish(wait=True)[: None if max_landings is None else max_landings - landings]:
+                    landings += 1
+                    yield _landing_event(report)
+                break
+            if conn is None:  # lost: reopen (a socket rebinds at once; a TCP peer or a device may take a while)
+                try:
+                    conn = _open(connection)
+                except TelemetryError:
+                    time.sleep(retry)
+                    continue
+            try:
+                msg = conn.recv_match(blocking=True, timeout=0.05)
+            except Exception as exc:  # a broken link (socket error, device gone): reopen it
+                msg = None
+                _close(conn)
+                conn = None
+                if up:
+                    up = False
+                    monitor.link_lost()
+                    yield WatchEvent("link_lost", f"link lost on {connection}: {exc}; reopening", data={"connection": connection})
+            if msg is not None:
+                last = time.monotonic()
+                if not up and msg.get_type() != "BAD_DATA":
+                    up = True
+                    if monitor.packets:
+                        yield WatchEvent("link_back", f"link back on {connection}", data={"connection": connection})
+                monitor.feed(msg)
+            elif up and time.monotonic() - last > silence:
+                up = False
+                monitor.link_lost()
+                yield WatchEvent(
+                    "link_lost",
+                    f"link lost: no frame for {silence:g} s on {connection}; reopening",
+                    data={"connection": connection, "silence": silence},
+                )
+                _close(conn)
+                conn = None
+            for report in monitor.poll():
+                if max_landings is None or landings < max_landings:
+                    landings += 1
+                    yield _landing_event(report)
+            while errors < len(monitor.errors):
+                yield WatchEvent("error", monitor.errors[errors])
+                errors += 1
+    finally:
+        monitor.finish(wait=False)
+        if conn is not None:
+            _close(conn)
+    status = monitor.status()
+    yield WatchEvent(
+        "end", f"{status['landings']} landing(s), {status['packets']} frames, {status['bad_packets']} bad frame(s)", data=status
+    )
+
+
+def _landing_event(report: LandingReport) -> WatchEvent:
+    return WatchEvent("landing", format_landing(report), report=report)
+
+
+def format_landing(report: LandingReport) -> str:
+    """A few lines on one landing: time, sink rate, load factor, hard landing, each strut's verdict."""
+    doc = report.landing.to_dict()
+    limits = report.analysis.thresholds
+
+    def fmt(value: Any, spec: str) -> str:
+        return "-" if value is None else format(value, spec)
+
+    rows = [
+        f"landing at t = {doc['touchdown_time']:.2f} s (boot {report.boot}), found by {', '.join(doc['confirmed_by'])}: "
+        f"sink rate {fmt(doc['sink_rate'], '.2f')} m/s (limit {limits['sink_rate']:g}), peak load factor "
+        f"{fmt(doc['peak_load_factor'], '.2f')} g (limit {limits['load_factor']:g}), hard landing: "
+        + ("YES - " + "; ".join(doc["hard_landing_reasons"]) if doc["hard_landing"] else "no")
+    ]
+    rows += [f"  {note}" for note in doc["notes"]]
+    for s in doc["struts"]:
+        if s["assessable"]:
+            rows.append(
+                f"  {s['name']:<11} Id {s['damping_index']:.4f}  zeta2 {s['zeta2']:.3f}+-{s['zeta2_sigma']:.3f}  "
+                f"health {fmt(s['health'], '.2f')}  {s['verdict']}"
+            )
+        else:
+            rows.append(f"  {s['name']:<11} {s['verdict']} ({s['reason']})")
+    return "\n".join(rows)
+
+
+__all__ = ["HOLD", "LandingReport", "LiveMonitor", "WatchEvent", "format_landing", "watch"]

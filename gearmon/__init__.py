@@ -20,6 +20,23 @@ from gearmon.errors import (
     TelemetryError,
 )
 
+
+def init(mpstate: object) -> object:
+    """MAVProxy's entry point: ``module load gearmon`` imports this package and calls ``init``.
+
+    The module itself is :mod:`gearmon.mavproxy` (imported here only when MAVProxy asks, so that
+    gearmon does not need MAVProxy); ``docs/watch.md`` tells how MAVProxy finds it.
+
+    Parameters
+    ----------
+    mpstate : MAVProxy MPState
+        MAVProxy's state.
+    """
+    from gearmon.mavproxy import init as _init
+
+    return _init(mpstate)
+
+
 __all__ = [
     "AirframeError",
     "CalibrationRangeError",

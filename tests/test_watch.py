@@ -1,0 +1,306 @@
+"""Tests of ``gearmon watch`` and of the MAVProxy module, on a live link over loopback UDP.
+
+The link carries a synthetic flight (``gearmon simulate --sink-rate 2 --tlog``, 737) replayed
+from its tlog faster than real time: the frames as pymavlink reads them from the file (not
+gearmon's reader), paced by their tlog stamps, packed a few to a datagram as autopilots do over
+UDP. The truth is ``gearmon analyze --aircraft 737 --json`` of the same file.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import io
+import json
+import os
+import queue
+import signal
+import socket
+import subprocess
+import sys
+import threading
+import time
+from collections.abc import Callable, Iterator
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pytest
+
+from gearmon.cli import main
+
+#: Replay speed over the tlog's own stamps (MAVProxy's per-frame work keeps up at 10x on this
+#: 2-core machine, not at 20x: frames are then lost in the socket's buffer). [-]
+SPEED = 20.0
+MAVPROXY_SPEED = 10.0
+#: Equality of the live and the post-flight numbers. [-]
+EXACT = 1e-6
+#: Longest wait for any one event before a test fails. [s]
+WAIT = 60.0
+#: Autopilot time at which the interrupted replay of the reconnect test stops (before the 60 s touchdown). [s]
+CUT = 40.0
+
+
+# --------------------------------------------------------------------------------------------
+# fixtures: the flight, its post-flight analysis, its frames
+
+
+def _run_main(argv: list[str]) -> dict[str, Any]:
+    out = io.StringIO()
+    with contextlib.redirect_stdout(out):
+        rc = main(argv)
+    assert rc == 0, argv
+    return dict(json.loads(out.getvalue()))
+
+
+@pytest.fixture(scope="session")
+def flight_tlog(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """``gearmon simulate --sink-rate 2 --aircraft 737 --tlog``: one landing at about 60 s, 85 s of log."""
+    path = tmp_path_factory.mktemp("watch") / "landing_737.tlog"
+    _run_main(["simulate", "--sink-rate", "2", "--aircraft", "737", "--tlog", str(path), "--json"])
+    return path
+
+
+@pytest.fixture(scope="session")
+def analyzed(flight_tlog: Path) -> dict[str, Any]:
+    """The landing as ``gearmon analyze --aircraft 737 --json`` reports it from the file."""
+    doc = _run_main(["analyze", str(flight_tlog), "--aircraft", "737", "--json"])
+    (landing,) = doc["logs"][0]["landings"]
+    return dict(landing)
+
+
+@pytest.fixture(scope="session")
+def frames(flight_tlog: Path) -> list[tuple[float, bytes]]:
+    """(tlog stamp [s], frame) of every frame, read by pymavlink."""
+    from pymavlink import mavutil
+
+    log = mavutil.mavlink_connection(str(flight_tlog))
+    out = []
+    while (msg := log.recv_match()) is not None:
+        assert msg.get_type() != "BAD_DATA"
+        out.append((float(msg._timestamp), bytes(msg.get_msgbuf())))
+    log.close()
+    return out
+
+
+# --------------------------------------------------------------------------------------------
+# helpers: free port, replayer, event reader
+
+
+def free_udp_port() -> int:
+    with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as s:
+        s.bind(("127.0.0.1", 0))
+        return int(s.getsockname()[1])
+
+
+def datagrams(frames: list[tuple[float, bytes]], limit: int = 1024, tick: float = 0.1) -> list[tuple[float, bytes]]:
+    """Frames packed into datagrams of at most ``limit`` bytes, one per ``tick`` of the stamps at most. [s, bytes]"""
+    out: list[tuple[float, bytes]] = []
+    t0 = frames[0][0]
+    due, buf = t0, b""
+    for stamp, frame in frames:
+        if buf and (len(buf) + len(frame) > limit or stamp - due >= tick):
+            out.append((due - t0, buf))
+            buf = b""
+        if not buf:
+            due = stamp
+        buf += frame
+    out.append((due - t0, buf))
+    return out
+
+
+def replay(port: int, packets: list[tuple[float, bytes]], speed: float) -> None:
+    """Send the datagrams to 127.0.0.1:port from a fresh socket, at ``speed`` times their pace."""
+    with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as s:
+        start = time.monotonic()
+        for when, data in packets:
+            delay = start + when / speed - time.monotonic()
+            if delay > 0:
+                time.sleep(delay)
+            s.sendto(data, ("127.0.0.1", port))
+
+
+class Process:
+    """A child process whose stdout lines are read in a thread; waits have a timeout and say what failed."""
+
+    def __init__(self, argv: list[str], cwd: Path, env: dict[str, str] | None = None) -> None:
+        full_env = dict(os.environ, PYTHONUNBUFFERED="1", **(env or {}))
+        self.proc = subprocess.Popen(
+            argv, cwd=cwd, env=full_env, stdin=subprocess.DEVNULL, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True
+        )
+        self.lines: queue.Queue[str | None] = queue.Queue()
+        self.seen: list[str] = []
+        self.err: list[str] = []
+        self.err_done = threading.Event()
+        threading.Thread(target=self._pump, args=(self.proc.stdout, self.lines.put), daemon=True).start()
+        threading.Thread(target=self._pump, args=(self.proc.stderr, self.err.append, self.err_done), daemon=True).start()
+
+    @staticmethod
+    def _pump(stream: Any, put: Callable[[Any], None], done: threading.Event | None = None) -> None:
+        for line in stream:
+            put(line.rstrip("\n"))
+        put(None)
+        if done is not None:
+            done.set()
+
+    def wait_line(self, pred: Callable[[str], bool], what: str, timeout: float = WAIT) -> str:
+        deadline = time.monotonic() + timeout
+        while True:
+            try:
+                line = self.lines.get(timeout=max(0.0, deadline - time.monotonic()))
+            except queue.Empty:
+                pytest.fail(f"no {what} within {timeout:g} s; stdout: {self.seen[-20:]}, stderr: {self.err[-20:]}")
+            if line is None:
+                self.proc.wait(5)
+                pytest.fail(f"exited ({self.proc.returncode}) before {what}; stdout: {self.seen[-20:]}, stderr: {self.err[-20:]}")
+            self.seen.append(line)
+            if pred(line):
+                return line
+
+    def wait_event(self, kind: str, timeout: float = WAIT) -> dict[str, Any]:
+        def is_kind(line: str) -> bool:
+            return line.startswith("{") and json.loads(line).get("event") == kind
+
+        return dict(json.loads(self.wait_line(is_kind, f"{kind!r} event", timeout)))
+
+    def stop(self) -> None:
+        if self.proc.poll() is None:
+            self.proc.terminate()
+            try:
+                self.proc.wait(10)
+            except subprocess.TimeoutExpired:
+                self.proc.kill()
+                self.proc.wait(5)
+
+
+@contextlib.contextmanager
+def watching(tmp_path: Path, port: int, *extra: str) -> Iterator[Process]:
+    argv = [sys.executable, "-m", "gearmon.cli", "watch", f"udpin:127.0.0.1:{port}", "--aircraft", "737", "--json"]
+    p = Process([*argv, "--timeout", str(2 * WAIT), *extra], cwd=tmp_path)
+    try:
+        p.wait_event("connected")
+        yield p
+    finally:
+        p.stop()
+
+
+def assert_same_landing(live: dict[str, Any], post: dict[str, Any]) -> None:
+    """Touchdown, sink rate, load factor, and each strut's Id and zeta2 equal within ``EXACT``."""
+    for key in ("touchdown_time", "sink_rate", "peak_load_factor"):
+        np.testing.assert_allclose(live[key], post[key], rtol=0, atol=EXACT, err_msg=key)
+    assert [s["name"] for s in live["struts"]] == [s["name"] for s in post["struts"]]
+    for a, b in zip(live["struts"], post["struts"], strict=True):
+        assert a["assessable"] and b["assessable"], (a["reason"], b["reason"])
+        for key in ("damping_index", "zeta2"):
+            np.testing.assert_allclose(a[key], b[key], rtol=0, atol=EXACT, err_msg=f"{a['name']} {key}")
+        assert a["verdict"] == b["verdict"]
+
+
+# --------------------------------------------------------------------------------------------
+# acceptance
+
+
+def test_watch_reports_the_landing_as_analyze_does(tmp_path: Path, frames: list[tuple[float, bytes]], analyzed: dict) -> None:
+    port = free_udp_port()
+    with watching(tmp_path, port, "--max-landings", "1") as w:
+        replay(port, datagrams(frames), SPEED)
+        report = w.wait_event("landing")
+        end = w.wait_event("end")
+        assert w.proc.wait(10) == 0
+    assert_same_landing(report["landing"], analyzed)
+    assert report["aircraft"] == "737" and report["boot"] == 0
+    # every frame sent was received and none was rejected
+    assert end["packets"] == len(frames) and end["bad_packets"] == 0
+
+
+def test_watch_reconnects_and_reports_the_next_landing(tmp_path: Path, frames: list[tuple[float, bytes]], analyzed: dict) -> None:
+    """The replay stops at 40 s (before the touchdown) and falls silent; a new sender then
+    replays the flight from its boot: a lost link, its return, a reboot, the landing."""
+    port = free_udp_port()
+    packets = datagrams(frames)
+    with watching(tmp_path, port, "--max-landings", "1", "--silence", "1") as w:
+        replay(port, [p for p in packets if p[0] < CUT], SPEED)
+        lost = w.wait_event("link_lost", timeout=10)
+        replay(port, packets, SPEED)
+        back = w.wait_event("link_back", timeout=10)
+        report = w.wait_event("landing")
+        assert w.proc.wait(10) == 0
+    assert lost["silence"] == 1.0 and back["connection"] == f"udpin:127.0.0.1:{port}"
+    assert report["boot"] == 1  # the clock restarted: a new boot of the autopilot
+    assert_same_landing(report["landing"], analyzed)
+    assert any("link lost" in (line or "") for line in w.err) and any("link back" in (line or "") for line in w.err)
+
+
+def test_garbage_datagrams_are_counted_and_ignored(tmp_path: Path, frames: list[tuple[float, bytes]], analyzed: dict) -> None:
+    """Random datagrams without a frame magic (pymavlink: one bad-prefix run each) and copies of
+    frames with one payload byte flipped (a CRC failure each), never two in a row."""
+    rng = np.random.default_rng(7)
+    packets = datagrams(frames)
+    before_disarm = [i for i, p in enumerate(packets) if p[0] < 80.0]  # all received before the landing's report
+    at = sorted(rng.choice(before_disarm, size=40, replace=False).tolist())
+    allowed = np.array([b for b in range(256) if b not in (0xFD, 0xFE)], dtype=np.uint8)
+    mixed, garbage, corrupted = [], 0, 0
+    for i, (when, data) in enumerate(packets):
+        mixed.append((when, data))
+        if i in at:
+            if rng.random() < 0.6:
+                noise = rng.choice(allowed, size=int(rng.integers(1, 300))).tobytes()
+                mixed.append((when, noise))
+                garbage += 1
+            else:
+                frame = bytearray(frames[int(rng.integers(len(frames)))][1])
+                assert frame[0] == 0xFD and frame[1] > 0  # MAVLink 2, payload at bytes 10 .. 10 + len
+                k = 10 + int(rng.integers(frame[1]))
+                frame[k] ^= 1 << int(rng.integers(8))
+                mixed.append((when, bytes(frame)))
+                corrupted += 1
+    assert garbage > 0 and corrupted > 0
+    port = free_udp_port()
+    with watching(tmp_path, port, "--max-landings", "1") as w:
+        replay(port, mixed, SPEED)
+        report = w.wait_event("landing")
+        end = w.wait_event("end")
+    assert end["bad_packets"] == garbage + corrupted
+    assert end["packets"] == len(frames)
+    assert_same_landing(report["landing"], analyzed)
+
+
+def test_ctrl_c_stops_cleanly(tmp_path: Path) -> None:
+    port = free_udp_port()
+    with watching(tmp_path, port) as w:
+        w.proc.send_signal(signal.SIGINT)
+        rc = w.proc.wait(10)
+        assert w.err_done.wait(5), "stderr not closed"
+    assert rc == 130
+    assert "gearmon watch: interrupted" in w.err
+    assert not any("Traceback" in line for line in w.err if line), w.err
+
+
+def test_tail_without_store_is_a_clear_error(capsys: pytest.CaptureFixture[str]) -> None:
+    rc = main(["watch", "udpin:127.0.0.1:9", "--tail", "N123"])
+    assert rc != 0
+    assert "fleet store" in capsys.readouterr().err
+
+
+# --------------------------------------------------------------------------------------------
+# the MAVProxy module
+
+
+def test_mavproxy_module_reports_the_landing(tmp_path: Path, frames: list[tuple[float, bytes]], analyzed: dict) -> None:
+    pytest.importorskip("MAVProxy", reason="MAVProxy is not installed (pip install gearmon[mavproxy])")
+    port = free_udp_port()
+    out = tmp_path / "landings.jsonl"
+    cmds = f"module load gearmon; gearmon aircraft 737; gearmon jsonl {out}"
+    argv = [sys.executable, "-m", "MAVProxy.mavproxy", f"--master=udpin:127.0.0.1:{port}", "--non-interactive"]
+    argv += ["--no-state", "--default-modules=", f"--cmd={cmds}"]
+    p = Process(argv, cwd=tmp_path, env={"HOME": str(tmp_path)})
+    try:
+        p.wait_line(lambda line: "landings also go to" in line, "the gearmon module's start")
+        replay(port, datagrams(frames), MAVPROXY_SPEED)
+        # the module writes the JSON line, then prints the landing
+        p.wait_line(lambda line: line.startswith("gearmon: landing at"), "a landing on MAVProxy's console")
+        (line,) = out.read_text().splitlines()
+    finally:
+        p.stop()
+    report = json.loads(line)
+    assert report["aircraft"] == "737" and report["bad_packets"] == 0
+    assert_same_landing(report["landing"], analyzed)

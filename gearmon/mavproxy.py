@@ -12,12 +12,14 @@ assessed. Console command ``gearmon``:
 * ``gearmon last``: the last landing in full;
 * ``gearmon aircraft NAME|PATH``: the airframe (default ``$GEARMON_AIRCRAFT``, else none: landings
   without strut assessment);
-* ``gearmon jsonl PATH``: also append each landing as one JSON line (``docs/watch.md``) to PATH.
+* ``gearmon jsonl PATH``: also append each landing as one JSON line (``docs/watch.md``) to PATH;
+* ``gearmon silence SECONDS``: no frame for this long: analyse what waits (default ``SILENCE``).
 """
 
 from __future__ import annotations
 
 import json
+import math
 import os
 import time
 from typing import Any
@@ -28,7 +30,7 @@ from gearmon.airframe import Airframe, load_airframe
 from gearmon.errors import GearmonError
 from gearmon.watch import SILENCE, LandingReport, LiveMonitor, format_landing
 
-USAGE = "usage: gearmon [status | last | aircraft NAME|PATH | jsonl PATH]"
+USAGE = "usage: gearmon [status | last | aircraft NAME|PATH | jsonl PATH | silence SECONDS]"
 
 
 class GearmonModule(mp_module.MPModule):
@@ -45,6 +47,7 @@ class GearmonModule(mp_module.MPModule):
         self.airframe: Airframe | None = None
         self.jsonl: str | None = None
         self.last_packet = 0.0
+        self.silence = SILENCE
         self.silent = False
         self.monitor = LiveMonitor(source="mavproxy", cache=self._cache())
         self.add_command("gearmon", self.cmd_gearmon, "landing-gear damping: last landing, airframe status", ["<status|last>"])
@@ -80,10 +83,10 @@ class GearmonModule(mp_module.MPModule):
         self.monitor.feed(m)
 
     def idle_task(self) -> None:
-        """Report the landings assessed meanwhile; after ``SILENCE`` without frames, analyse what waits."""
-        if self.last_packet and not self.silent and time.monotonic() - self.last_packet > SILENCE:
+        """Report the landings assessed meanwhile; after ``silence`` without frames, analyse what waits."""
+        if self.last_packet and not self.silent and time.monotonic() - self.last_packet > self.silence:
             self.silent = True
-            print(f"gearmon: no frame for {SILENCE:g} s: analysing what is pending", flush=True)
+            print(f"gearmon: no frame for {self.silence:g} s: analysing what is pending", flush=True)
             self.monitor.link_lost()
         for report in self.monitor.poll():
             self._report(report)
@@ -113,7 +116,7 @@ class GearmonModule(mp_module.MPModule):
     # the console command
 
     def cmd_gearmon(self, args: list[str]) -> None:
-        """``gearmon [status | last | aircraft NAME|PATH | jsonl PATH]``."""
+        """``gearmon [status | last | aircraft NAME|PATH | jsonl PATH | silence SECONDS]``."""
         if not args or args[0] == "status":
             print(self.status_text(), flush=True)
         elif args[0] == "last":
@@ -123,6 +126,16 @@ class GearmonModule(mp_module.MPModule):
         elif args[0] == "jsonl" and len(args) == 2:
             self.jsonl = args[1]
             print(f"gearmon: landings also go to {self.jsonl} (JSON lines)", flush=True)
+        elif args[0] == "silence" and len(args) == 2:
+            try:
+                value = float(args[1])
+            except ValueError:
+                value = math.nan
+            if not (math.isfinite(value) and value > 0):
+                print(f"gearmon: silence must be a positive number of seconds, got {args[1]!r}", flush=True)
+                return
+            self.silence = value
+            print(f"gearmon: no frame for {value:g} s counts as silence", flush=True)
         else:
             print(USAGE, flush=True)
 

@@ -38,12 +38,12 @@ from typing import Any
 from gearmon.airframe import Airframe
 from gearmon.analyze import LandingResult, LogAnalysis, analyze_data
 from gearmon.calibration import Calibration
-from gearmon.detect import BOUNCE_GAP, REFERENCE_SPAN, SIGNATURE_MIN
+from gearmon.detect import BOUNCE_GAP, REFERENCE_SPAN, SIGNATURE_HEIGHT, SIGNATURE_MIN
 from gearmon.errors import GearmonError, TelemetryError
 from gearmon.landing import DEFAULT_DURATION, LATE_CONTACT_MARGIN
 from gearmon.telemetry.readers import REBOOT_CONFIRM, REBOOT_DROP, read_log
 from gearmon.telemetry.records import LANDED_STATE_ON_GROUND
-from gearmon.units import MG_TO_MPS2, MS_TO_S, STANDARD_GRAVITY
+from gearmon.units import MG_TO_MPS2, MM_TO_M, MS_TO_S, STANDARD_GRAVITY
 
 #: An analysis runs this long (autopilot clock) after a trigger: a strut may touch down up to
 #: ``LATE_CONTACT_MARGIN`` after the first, and its record lasts ``DEFAULT_DURATION``; 1 s margin. [s]
@@ -55,8 +55,9 @@ BUFFER_BYTES = 256 * 2**20
 #: Default silence after which the link counts as lost, and the pause between reopening attempts. [s]
 SILENCE = 5.0
 RETRY = 1.0
-#: CG IMU streams watched for impacts, with the factor of their ``zacc`` to m/s^2 (body z down).
-_IMU_SCALE = {"HIGHRES_IMU": 1.0, "SCALED_IMU": MG_TO_MPS2, "SCALED_IMU2": MG_TO_MPS2, "SCALED_IMU3": MG_TO_MPS2}
+#: CG IMU streams watched for impacts (the airframe's ``imu``, else HIGHRES_IMU), with the factor
+#: of their ``zacc`` to m/s^2 (body z down).
+_IMU_SCALE = {"HIGHRES_IMU": 1.0, "SCALED_IMU": MG_TO_MPS2}
 #: HEARTBEAT of a ground station or of no autopilot (not the vehicle's), and the armed bit.
 _GCS_TYPE = 6
 _AUTOPILOT_INVALID = 8
@@ -221,6 +222,8 @@ class LiveMonitor:
         self._imu_window: deque[tuple[float, float]] = deque()
         self._imu_sum = 0.0
         self._last_impact = -math.inf
+        self._height = math.nan  # GLOBAL_POSITION_INT.relative_alt, and its lowest in this boot [m]
+        self._lowest = math.inf
         self._jobs: deque[_Job] = deque()
         self._reported: list[tuple[int, int, float]] = []
         # one daemon thread runs the analyses in turn: receiving never waits on them, and an
@@ -228,6 +231,19 @@ class LiveMonitor:
         self._queue: queue.Queue[tuple[Future[tuple[LogAnalysis, bytes]], list[bytes]] | None] = queue.Queue()
         self._worker = threading.Thread(target=self._work, name="gearmon-analysis", daemon=True)
         self._worker.start()
+
+    def set_airframe(self, airframe: Airframe | None) -> None:
+        """Use this airframe from the next analysis on (its CG IMU for the impact trigger too).
+
+        Parameters
+        ----------
+        airframe : Airframe or None
+            The airframe, or none (landings without strut assessment).
+        """
+        self.airframe = airframe
+        self._imu = airframe.imu_message if airframe else None
+        self._imu_window.clear()
+        self._imu_sum = 0.0
 
     # ---------------------------------------------------------------------------------------
     # input
@@ -253,7 +269,7 @@ class LiveMonitor:
         boot.add(boot.now, frame, self.buffer_span, self.buffer_bytes)
         if self._candidate is None:  # frames after a clock drop trigger nothing until the reboot is confirmed
             self._triggers(kind, msg, boot.now)
-        if self._deadlines and self._boot.now >= min(self._deadlines):
+        if self._deadlines and self._boot.now >= min(self._deadlines) and self._backlog() < 2:
             self._deadlines = [d for d in self._deadlines if d > self._boot.now]
             self._submit(final=False)
 
@@ -278,6 +294,7 @@ class LiveMonitor:
                 self._submit(final=True)
             self._boot, self._candidate, self._below = self._candidate, None, 0
             self._deadlines, self._dirty, self._armed, self._landed = [], False, None, None
+            self._height, self._lowest = math.nan, math.inf
             self._imu_window.clear()
             self._imu_sum = 0.0
 
@@ -291,9 +308,10 @@ class LiveMonitor:
             if msg.type == _GCS_TYPE or msg.autopilot == _AUTOPILOT_INVALID:
                 return
             armed = bool(msg.base_mode & _ARMED_FLAG)
-            if self._armed and not armed:  # disarmed: the flight is over, analyse it now
+            if self._armed and not armed and not self._deadlines:
+                # disarmed with no trigger waiting (a landing the triggers missed?): analyse the flight
+                # now; a waiting trigger keeps its time (the gear accelerometers go on after a disarm)
                 self._dirty = True
-                self._deadlines = []
                 self._submit(final=True)
             self._armed = armed
         elif kind == "EXTENDED_SYS_STATE":
@@ -304,14 +322,21 @@ class LiveMonitor:
             text = msg.text if isinstance(msg.text, str) else bytes(msg.text).decode("latin-1")
             if "land complete" in text.lower():
                 self._trigger(t)
-        elif kind in _IMU_SCALE and (self._imu is None or kind == self._imu):
-            self._imu = kind
-            n = -float(msg.zacc) * _IMU_SCALE[kind] / STANDARD_GRAVITY
+        elif kind == "GLOBAL_POSITION_INT":
+            self._height = msg.relative_alt * MM_TO_M
+            self._lowest = min(self._lowest, self._height)
+        elif kind == (self._imu or "HIGHRES_IMU"):
+            n = -float(msg.zacc) * _IMU_SCALE.get(kind, MG_TO_MPS2) / STANDARD_GRAVITY
             window = self._imu_window
             while window and window[0][0] < t - REFERENCE_SPAN:
                 self._imu_sum -= window.popleft()[1]
             if window and window[-1][0] - window[0][0] > 0.5 * REFERENCE_SPAN:
-                if abs(n - self._imu_sum / len(window)) >= SIGNATURE_MIN and t - self._last_impact > BOUNCE_GAP:
+                near_ground = self._height - self._lowest <= SIGNATURE_HEIGHT  # NaN (no height yet): no
+                if (
+                    abs(n - self._imu_sum / len(window)) >= SIGNATURE_MIN
+                    and t - self._last_impact > BOUNCE_GAP
+                    and (near_ground or not math.isfinite(self._height))
+                ):
                     self._last_impact = t
                     self._trigger(t)
             window.append((t, n))
@@ -375,10 +400,9 @@ class LiveMonitor:
         log.path = Path(self.source)
         return analyze_data(log, self.airframe, cache=self.cache), data
 
-    @property
-    def busy(self) -> bool:
-        """An analysis is queued or running."""
-        return bool(self._jobs)
+    def _backlog(self) -> int:
+        """Analyses queued or running."""
+        return sum(not job.future.done() for job in self._jobs)
 
     def poll(self) -> list[LandingReport]:
         """The landings of the analyses finished since the last call, each reported once.
@@ -450,6 +474,14 @@ def _open(connection: str) -> Any:
     return conn
 
 
+def _reopen(connection: str) -> Any:
+    """The connection opened again, None if it cannot be now."""
+    try:
+        return _open(connection)
+    except TelemetryError:
+        return None
+
+
 def _close(conn: Any) -> None:
     try:
         conn.close()
@@ -516,9 +548,8 @@ def watch(
                     yield _landing_event(report)
                 break
             if conn is None:  # lost: reopen (a socket rebinds at once; a TCP peer or a device may take a while)
-                try:
-                    conn = _open(connection)
-                except TelemetryError:
+                conn = _reopen(connection)
+                if conn is None:
                     time.sleep(retry)
                     continue
             try:
@@ -526,7 +557,7 @@ def watch(
             except Exception as exc:  # a broken link (socket error, device gone): reopen it
                 msg = None
                 _close(conn)
-                conn = None
+                conn = _reopen(connection)
                 if up:
                     up = False
                     monitor.link_lost()
@@ -541,13 +572,13 @@ def watch(
             elif up and time.monotonic() - last > silence:
                 up = False
                 monitor.link_lost()
+                _close(conn)  # reopened before it is said, so that a sender told of it finds the link open
+                conn = _reopen(connection)
                 yield WatchEvent(
                     "link_lost",
-                    f"link lost: no frame for {silence:g} s on {connection}; reopening",
+                    f"link lost: no frame for {silence:g} s on {connection}; reopened, waiting for frames",
                     data={"connection": connection, "silence": silence},
                 )
-                _close(conn)
-                conn = None
             for report in monitor.poll():
                 if max_landings is None or landings < max_landings:
                     landings += 1

@@ -175,7 +175,7 @@ class Process:
 @contextlib.contextmanager
 def watching(tmp_path: Path, port: int, *extra: str) -> Iterator[Process]:
     argv = [sys.executable, "-m", "gearmon.cli", "watch", f"udpin:127.0.0.1:{port}", "--aircraft", "737", "--json"]
-    p = Process([*argv, "--timeout", str(2 * WAIT), *extra], cwd=tmp_path)
+    p = Process([*argv, "--timeout", str(2 * WAIT), "--silence", "1", *extra], cwd=tmp_path)
     try:
         p.wait_event("connected")
         yield p
@@ -199,7 +199,9 @@ def assert_same_landing(live: dict[str, Any], post: dict[str, Any]) -> None:
 # acceptance
 
 
-def test_watch_reports_the_landing_as_analyze_does(tmp_path: Path, frames: list[tuple[float, bytes]], analyzed: dict) -> None:
+def test_watch_reports_the_landing_as_analyze_does(
+    tmp_path: Path, flight_tlog: Path, frames: list[tuple[float, bytes]], analyzed: dict
+) -> None:
     port = free_udp_port()
     with watching(tmp_path, port, "--max-landings", "1") as w:
         replay(port, datagrams(frames), SPEED)
@@ -208,8 +210,10 @@ def test_watch_reports_the_landing_as_analyze_does(tmp_path: Path, frames: list[
         assert w.proc.wait(10) == 0
     assert_same_landing(report["landing"], analyzed)
     assert report["aircraft"] == "737" and report["boot"] == 0
-    # every frame sent was received and none was rejected
+    # every frame sent was received and none was rejected; the landing's HOLD reaches past the
+    # log's end, so the analysis ran at the silence on every frame: as many bytes as the file
     assert end["packets"] == len(frames) and end["bad_packets"] == 0
+    assert report["analysed_bytes"] == flight_tlog.stat().st_size
 
 
 def test_watch_reconnects_and_reports_the_next_landing(tmp_path: Path, frames: list[tuple[float, bytes]], analyzed: dict) -> None:
@@ -217,7 +221,7 @@ def test_watch_reconnects_and_reports_the_next_landing(tmp_path: Path, frames: l
     replays the flight from its boot: a lost link, its return, a reboot, the landing."""
     port = free_udp_port()
     packets = datagrams(frames)
-    with watching(tmp_path, port, "--max-landings", "1", "--silence", "1") as w:
+    with watching(tmp_path, port, "--max-landings", "1") as w:
         replay(port, [p for p in packets if p[0] < CUT], SPEED)
         lost = w.wait_event("link_lost", timeout=10)
         replay(port, packets, SPEED)
@@ -289,7 +293,7 @@ def test_mavproxy_module_reports_the_landing(tmp_path: Path, frames: list[tuple[
     pytest.importorskip("MAVProxy", reason="MAVProxy is not installed (pip install gearmon[mavproxy])")
     port = free_udp_port()
     out = tmp_path / "landings.jsonl"
-    cmds = f"module load gearmon; gearmon aircraft 737; gearmon jsonl {out}"
+    cmds = f"module load gearmon; gearmon aircraft 737; gearmon silence 1; gearmon jsonl {out}"
     argv = [sys.executable, "-m", "MAVProxy.mavproxy", f"--master=udpin:127.0.0.1:{port}", "--non-interactive"]
     argv += ["--no-state", "--default-modules=", f"--cmd={cmds}"]
     p = Process(argv, cwd=tmp_path, env={"HOME": str(tmp_path)})

@@ -7,6 +7,8 @@ Sub-commands:
   strut of an airframe (``--aircraft``);
 * ``gearmon simulate --sink-rate 2``: a JSBSim landing with every strut assessed;
 * ``gearmon analyze LOG... [--aircraft NAME|PATH] [--json]``: every landing in flight logs, each strut assessed;
+* ``gearmon ingest LOG... --tail ID``, ``gearmon status [TAIL]``, ``gearmon history TAIL``, ``gearmon ack TAIL``:
+  the fleet history (``gearmon.store``) and each strut's tracked health (``gearmon.health``);
 * ``gearmon aircraft list`` / ``gearmon aircraft show NAME``: the airframe definitions.
 
 Every :class:`gearmon.errors.GearmonError` becomes a one-line message on stderr and its class's
@@ -256,9 +258,48 @@ def _utc_text(unix: float) -> str:
 PROGRESS_BYTES = 20 * 2**20
 
 
-def _cmd_analyze(args: argparse.Namespace) -> int:
-    import os
+class _FileProgress:
+    """A one-line progress bar over files on stderr, shown only on a terminal and when worth it."""
 
+    def __init__(self, args: argparse.Namespace, paths: Sequence[str]) -> None:
+        import os
+
+        self.paths = list(paths)
+        self.sizes = [os.path.getsize(p) if os.path.isfile(p) else 0 for p in self.paths]
+        self.show = (
+            not getattr(args, "quiet", False)
+            and sys.stderr.isatty()
+            and (len(self.paths) > 1 or max(self.sizes, default=0) > PROGRESS_BYTES)
+        )
+        self.total = sum(self.sizes) or 1
+        self.done = 0
+        self.index = 0
+
+    def __iter__(self) -> Any:
+        for index, (path, size) in enumerate(zip(self.paths, self.sizes, strict=True), 1):
+            self.index = index
+            self(f"reading {size / 2**20:.1f} MB")
+            yield path
+            self.done += size
+            self.clear()
+        if self.show:
+            print(file=sys.stderr)
+
+    def __call__(self, text: str) -> None:
+        import os
+
+        if self.show:
+            bar = "#" * int(20 * self.done / self.total)
+            name = os.path.basename(self.paths[self.index - 1])
+            print(f"\r[{bar:<20}] {self.index}/{len(self.paths)} {name}: {text:<40}", end="", file=sys.stderr, flush=True)
+
+    def clear(self) -> None:
+        """Erase the bar before a line of output."""
+        if self.show:
+            print("\r" + " " * 90 + "\r", end="", file=sys.stderr)
+
+
+def _cmd_analyze(args: argparse.Namespace) -> int:
     from gearmon.airframe import load_airframe
     from gearmon.analyze import analyze_log
 
@@ -266,43 +307,176 @@ def _cmd_analyze(args: argparse.Namespace) -> int:
     cache = _cache(args) if frame else None
     docs: list[dict[str, Any]] = []
     failed = 0
-    sizes = [os.path.getsize(p) if os.path.isfile(p) else 0 for p in args.logs]
-    show = not args.quiet and sys.stderr.isatty() and (len(args.logs) > 1 or max(sizes, default=0) > PROGRESS_BYTES)
-    total = sum(sizes) or 1
-    done = 0
-    for i, (path, size) in enumerate(zip(args.logs, sizes, strict=True), 1):
-
-        def step(text: str, path: str = path, i: int = i, done: int = done) -> None:
-            if show:
-                bar = "#" * int(20 * done / total)
-                print(
-                    f"\r[{bar:<20}] {i}/{len(args.logs)} {os.path.basename(path)}: {text:<40}",
-                    end="",
-                    file=sys.stderr,
-                    flush=True,
-                )
-
-        step(f"reading {size / 2**20:.1f} MB")
+    progress = _FileProgress(args, args.logs)
+    for path in progress:
         try:
-            doc = analyze_log(path, frame, cache=cache, progress=step).to_dict()
+            doc = analyze_log(path, frame, cache=cache, progress=progress).to_dict()
         except GearmonError as exc:
             failed += 1
             doc = {"path": str(path), "error": str(exc)}
+            progress.clear()
             print(f"gearmon analyze: error: {exc}", file=sys.stderr)
-        done += size
         docs.append(doc)
-        if show:
-            print("\r" + " " * 90 + "\r", end="", file=sys.stderr)
         if not args.json and "error" not in doc:
+            progress.clear()
             print(_analyze_text(doc))
-    if show:
-        print(file=sys.stderr)
     if args.json:
         print(json.dumps({"aircraft": frame.name if frame else None, "logs": docs}, indent=2))
     if failed:
         from gearmon.errors import TelemetryError
 
         return TelemetryError.exit_code
+    return 0
+
+
+def _utc_minutes(unix: float | None) -> str:
+    import datetime
+
+    if unix is None or not math.isfinite(unix):
+        return "-"
+    return datetime.datetime.fromtimestamp(unix, datetime.UTC).strftime("%Y-%m-%d %H:%M")
+
+
+def _cmd_ingest(args: argparse.Namespace) -> int:
+    from gearmon.airframe import load_airframe
+    from gearmon.analyze import analyze_log
+    from gearmon.errors import StoreError, TelemetryError
+    from gearmon.store import file_digest, open_store
+
+    with open_store(args.db) as store:
+        stored = store.aircraft_of(args.tail)
+        if stored is not None and args.aircraft is not None and args.aircraft != stored:
+            raise StoreError(f"tail {args.tail} is a {stored} in {store.path}, not a {args.aircraft}")
+        aircraft = args.aircraft or stored
+        if aircraft is None:
+            raise StoreError(f"tail {args.tail} is not in {store.path} yet: give its type with --aircraft NAME|PATH")
+        frame = load_airframe(aircraft)
+        cache = _cache(args)
+        new = duplicate = failed = landings = hard = 0
+        progress = _FileProgress(args, args.logs)
+        for path in progress:
+            try:
+                digest, size = file_digest(path)
+            except OSError as exc:
+                failed += 1
+                progress.clear()
+                print(f"gearmon ingest: error: cannot read the log {path}: {exc.strerror or exc}", file=sys.stderr)
+                continue
+            owner = store.find_log(digest)
+            if owner is None:
+                try:
+                    analysis = analyze_log(path, frame, cache=cache, progress=progress)
+                except GearmonError as exc:
+                    failed += 1
+                    progress.clear()
+                    print(f"gearmon ingest: error: {exc}", file=sys.stderr)
+                    continue
+                progress("storing")
+                result = store.ingest(analysis, tail=args.tail, aircraft=aircraft, digest=digest, size=size)
+            else:
+                from gearmon.store import IngestResult
+
+                result = IngestResult("duplicate", owner)
+            progress.clear()
+            if result.status == "duplicate":
+                duplicate += 1
+                print(f"{path}: already ingested for {result.tail} (same SHA-256); nothing added")
+                continue
+            new += 1
+            landings += result.landings
+            hard += result.hard_landings
+            flag = f", {result.hard_landings} hard: {args.tail} needs INSPECT" if result.hard_landings else ""
+            print(f"{path}: {result.landings} landing(s){flag}")
+        print(
+            f"gearmon ingest: {args.tail} ({aircraft}): {new} new log(s) with {landings} landing(s), "
+            f"{duplicate} duplicate(s), {failed} failed; database {store.path}"
+        )
+        if new:
+            print(_status_text(store.status(args.tail)))
+    return TelemetryError.exit_code if failed else 0
+
+
+def _status_text(st: Any) -> str:
+    lines = [
+        f"{st.tail} ({st.aircraft}): {st.status}, {st.landings} landing(s) in {st.logs} log(s), "
+        f"{_utc_minutes(st.first_utc)} to {_utc_minutes(st.last_utc)}; service below health {st.service_health:g}",
+    ]
+    lines += [f"  ! {a}" for a in st.actions()]
+    lines.append(f"  {'strut':<11} {'status':<8} {'health':>14} {'drift/100':>15} {'service in (90 %)':>22} {'assessed':>9}")
+    for s in st.struts:
+        fc = s.forecast
+        when = "-" if not math.isfinite(fc.landings) else f"{fc.landings:.0f} ({_fmt(fc.low, '.0f')}-{_fmt(fc.high, '.0f')})"
+        if fc.landings == 0:
+            when = "now"
+        lines.append(
+            f"  {s.strut:<11} {s.status:<8} {s.state.health:>7.3f} +- {s.state.health_sigma:.3f} "
+            f"{s.drift_per_100:>+7.3f} +- {100 * s.state.drift_sigma:.3f} {when:>22} {s.state.assessed:>4}/{s.state.landings:<4}"
+        )
+    if not st.struts:
+        lines.append("  no landings stored")
+    return "\n".join(lines)
+
+
+def _cmd_status(args: argparse.Namespace) -> int:
+    from gearmon.store import open_store
+
+    with open_store(args.db, create=False) as store:
+        if args.tail:
+            st = store.status(args.tail)
+            print(json.dumps(st.to_dict(), indent=2) if args.json else _status_text(st))
+            return 0
+        fleet = store.fleet()
+        if args.json:
+            print(json.dumps({"database": str(store.path), "airframes": [a.to_dict() for a in fleet]}, indent=2))
+            return 0
+        print(f"{'tail':<10} {'type':<8} {'status':<8} {'landings':>8} {'last landing (UTC)':>18}  worst strut / action")
+        for a in fleet:
+            actions = a.actions()
+            print(
+                f"{a.tail:<10} {a.aircraft:<8} {a.status:<8} {a.landings:>8} {_utc_minutes(a.last_utc):>18}  "
+                f"{actions[0] if actions else 'no action'}"
+            )
+        if not fleet:
+            print(f"no airframes in {store.path} yet")
+    return 0
+
+
+def _cmd_history(args: argparse.Namespace) -> int:
+    from gearmon.store import open_store
+
+    with open_store(args.db, create=False) as store:
+        doc = store.history(args.tail, args.strut)
+    if args.json:
+        print(json.dumps(doc, indent=2))
+        return 0
+    names = [args.strut] if args.strut else doc["struts"]
+    print(f"{doc['tail']} ({doc['aircraft']}): {len(doc['landings'])} landing(s); health measured / tracked +- 1 sigma")
+    head = f"{'#':>4} {'time (UTC)':<16} {'sink':>5} {'load':>5} {'hard':<4}"
+    print(head + "".join(f" {n:>24}" for n in names))
+    print(f"{'':>4} {'':<16} {'[m/s]':>5} {'[g]':>5} {'':<4}" + "".join(f" {'meas   tracked':>24}" for _ in names))
+    for i, landing in enumerate(doc["landings"], 1):
+        cells = []
+        for n in names:
+            s = landing["struts"].get(n)
+            if s is None:
+                cells.append(f" {'':>24}")
+                continue
+            tracked = f"{_fmt(s['tracked_health'], '.3f'):>7} +- {_fmt(s['tracked_health_sigma'], '.3f'):>5}"
+            cells.append(f" {_fmt(s['health'], '6.3f'):>6} {tracked}")
+        print(
+            f"{i:>4} {_utc_minutes(landing['order_utc']):<16} {_fmt(landing['sink_rate'], '5.2f'):>5} "
+            f"{_fmt(landing['peak_load_factor'], '5.2f'):>5} {'yes' if landing['hard_landing'] else '':<4}" + "".join(cells)
+        )
+    return 0
+
+
+def _cmd_ack(args: argparse.Namespace) -> int:
+    from gearmon.store import open_store
+
+    with open_store(args.db, create=False) as store:
+        count = store.ack(args.tail, args.note)
+        print(f"{args.tail}: inspection recorded; {count} hard landing(s) acknowledged")
+        print(_status_text(store.status(args.tail)))
     return 0
 
 
@@ -446,6 +620,55 @@ def build_parser() -> argparse.ArgumentParser:
     ana.add_argument("--quiet", action="store_true", help="no progress bar")
     ana.add_argument("--no-cache", action="store_true", help="neither read nor write the calibration cache")
     ana.set_defaults(func=_cmd_analyze)
+
+    db = argparse.ArgumentParser(add_help=False)
+    db.add_argument(
+        "--db", metavar="PATH", help="fleet database (default $GEARMON_DB, else ~/.local/share/gearmon/fleet.db; docs/fleet.md)"
+    )
+    ing = sub.add_parser(
+        "ingest",
+        parents=[db],
+        help="analyze flight logs and store their landings in the fleet history of a tail number",
+        description="Analyzes each log as `gearmon analyze --aircraft` does and stores its landings and per-strut "
+        "assessments under the tail number, one transaction per log, then advances each strut's tracked health "
+        "(Kalman filter). A log already stored (same SHA-256) is skipped and said so; a log that cannot be read gets "
+        "one error line and the others are still ingested (exit code 8 when any failed).",
+    )
+    ing.add_argument("logs", nargs="+", metavar="LOG", help="flight log(s): .tlog, .bin, .ulg or gearmon CSV")
+    ing.add_argument("--tail", required=True, metavar="ID", help="tail number (airframe identity) the logs belong to")
+    ing.add_argument(
+        "--aircraft", metavar="NAME|PATH", help="type of a new tail (shipped name or folder); a stored tail keeps its type"
+    )
+    ing.add_argument("--quiet", action="store_true", help="no progress bar")
+    ing.add_argument("--no-cache", action="store_true", help="neither read nor write the calibration cache")
+    ing.set_defaults(func=_cmd_ingest)
+
+    sta = sub.add_parser(
+        "status",
+        parents=[db],
+        help="fleet table worst first, or one airframe's struts",
+        description="Without TAIL: every airframe, worst first (INSPECT, SERVICE, WATCH, OK, NO DATA). With TAIL: each "
+        "strut's tracked health +- 1 sigma, drift per 100 landings, the landings left until the service threshold "
+        "(90 % interval) and its status. JSON keys: docs/fleet.md.",
+    )
+    sta.add_argument("tail", nargs="?", metavar="TAIL", help="one airframe")
+    sta.add_argument("--json", action="store_true", help="print JSON (docs/fleet.md)")
+    sta.set_defaults(func=_cmd_status)
+
+    his = sub.add_parser(
+        "history", parents=[db], help="every stored landing of an airframe with measured and tracked health per strut"
+    )
+    his.add_argument("tail", metavar="TAIL", help="the airframe")
+    his.add_argument("--strut", metavar="NAME", help="only this strut")
+    his.add_argument("--json", action="store_true", help="print JSON (docs/fleet.md)")
+    his.set_defaults(func=_cmd_history)
+
+    ack = sub.add_parser(
+        "ack", parents=[db], help="record that the airframe was inspected after its hard landing(s): clears INSPECT"
+    )
+    ack.add_argument("tail", metavar="TAIL", help="the airframe")
+    ack.add_argument("--note", help="what the inspection found (stored with it)")
+    ack.set_defaults(func=_cmd_ack)
 
     air = sub.add_parser("aircraft", help="list or show the airframe definitions")
     air_sub = air.add_subparsers(dest="aircraft_command", metavar="ACTION", required=True)

@@ -49,6 +49,12 @@ class TelemetryError(GearmonError):
     exit_code = 8
 
 
+class StoreError(GearmonError):
+    """The fleet database cannot be opened, read or written as asked, or holds no such tail or strut."""
+
+    exit_code = 9
+
+
 class CalibrationRangeError(GearmonError, ValueError):
     """A damping index lies outside the range a calibration curve covers."""
 

@@ -33,7 +33,9 @@ def shared_dir() -> Path:
 
 @pytest.fixture(autouse=True, scope="session")
 def _calibration_cache_in_tmp(tmp_path_factory: pytest.TempPathFactory) -> None:
-    """Calibrations cached by the code under test go to a temporary folder, never ~/.cache."""
+    """Calibrations cached by the code under test go to a temporary folder, never ~/.cache; a fleet
+    database opened without ``--db`` goes to a temporary file, never ~/.local/share."""
     import os
 
     os.environ["GEARMON_CACHE"] = str(tmp_path_factory.mktemp("gearmon-cache"))
+    os.environ["GEARMON_DB"] = str(tmp_path_factory.mktemp("gearmon-db") / "fleet.db")

@@ -1,0 +1,195 @@
+"""Tests of gearmon.health: the Kalman step against the filter equations written out, the forecast
+against its closed form, the status rules, and the issue's degradation scenario (200 JSBSim landings
+of the 737 with the left main strut's damper wearing linearly from 1.0 to 0.5)."""
+
+from __future__ import annotations
+
+import math
+from concurrent.futures import ProcessPoolExecutor
+from multiprocessing import get_context
+
+import numpy as np
+import pytest
+from numpy.testing import assert_allclose
+
+from gearmon import health as hl
+from gearmon.errors import ParameterError
+
+# ============================================================================================
+# the filter step, written out by hand (independent of filterpy)
+
+
+def _kalman_by_hand(state: hl.TrackState, z: float | None, sigma: float) -> tuple[np.ndarray, np.ndarray]:
+    """x = F x, P = F P F' + Q; then the textbook update with R = sigma^2 + floor^2."""
+    q = hl.PROCESS_VARIANCE
+    big_q = q * np.array([[0.25, 0.5], [0.5, 1.0]])  # white-noise acceleration, dt = 1 (Bar-Shalom eq. 6.3.2-4)
+    f = np.array([[1.0, 1.0], [0.0, 1.0]])
+    x = f @ np.array([state.health, state.drift])
+    p = f @ np.array([[state.p_hh, state.p_hd], [state.p_hd, state.p_dd]]) @ f.T + big_q
+    if z is None:
+        return x, p
+    h = np.array([[1.0, 0.0]])
+    s = (h @ p @ h.T)[0, 0] + sigma**2 + hl.MEASUREMENT_FLOOR**2
+    k = (p @ h.T)[:, 0] / s
+    x = x + k * (z - x[0])
+    p = (np.eye(2) - np.outer(k, h[0])) @ p
+    return x, p
+
+
+@pytest.mark.parametrize(("z", "sigma"), [(0.8, 0.02), (1.1, 0.0), (None, 0.0)])
+def test_step_matches_the_filter_equations(z: float | None, sigma: float) -> None:
+    state = hl.TrackState(0.93, -0.001, 0.004, -1e-5, 2e-6, landings=10, assessed=9)
+    x, p = _kalman_by_hand(state, z, sigma)
+    out = hl.step(state, z, sigma)
+    # filterpy uses the Joseph form, algebraically equal: agreement to rounding
+    assert_allclose([out.health, out.drift], x, rtol=0, atol=1e-12)
+    assert_allclose([out.p_hh, out.p_hd, out.p_dd], [p[0, 0], 0.5 * (p[0, 1] + p[1, 0]), p[1, 1]], rtol=1e-9, atol=1e-15)
+    assert (out.landings, out.assessed) == (11, 9 + (z is not None))
+
+
+def test_nan_measurement_is_a_landing_without_update() -> None:
+    state = hl.TrackState.prior()
+    assert hl.step(state, math.nan, math.nan) == hl.step(state, None, None)
+
+
+def test_noise_free_linear_wear_is_followed_exactly_in_the_limit() -> None:
+    # the model is exact for a linear decline: after 300 noise-free landings the drift is the slope
+    truth = 1.0 - 0.002 * np.arange(300)
+    last = hl.track((float(h), 0.0) for h in truth)[-1]
+    assert abs(last.drift - (-0.002)) < 2e-5  # 1 % of the slope, far below the drift's 1-sigma at 300 landings
+    assert abs(last.health - truth[-1]) < 5e-3
+
+
+# ============================================================================================
+# forecast and status
+
+
+def test_forecast_closed_form() -> None:
+    state = hl.TrackState(0.9, -0.004, 1e-4, -2e-7, 1e-8, landings=100, assessed=100)
+    fc = hl.forecast(state, 0.7)
+    n = (0.7 - 0.9) / -0.004  # 50 landings
+    sd = math.sqrt(1e-4 + 2 * n * -2e-7 + n * n * 1e-8) / 0.004
+    assert fc.landings == pytest.approx(n, rel=1e-12)
+    assert (fc.low, fc.high) == pytest.approx((n - 1.6449 * sd, n + 1.6449 * sd), rel=1e-12)
+
+
+def test_forecast_needs_a_significant_decline() -> None:
+    # drift -0.001 +- 0.001: 1 sigma from zero, below the 2-sigma bar
+    state = hl.TrackState(0.9, -0.001, 1e-4, 0.0, 1e-6, landings=50, assessed=50)
+    assert math.isnan(hl.forecast(state, 0.7).landings)
+    below = hl.TrackState(0.65, -0.001, 1e-4, 0.0, 1e-6, landings=50, assessed=50)
+    assert hl.forecast(below, 0.7).landings == 0.0
+
+
+@pytest.mark.parametrize(
+    ("health", "drift", "expected"),
+    [(0.95, 0.0, "OK"), (0.75, 0.0, "WATCH"), (0.69, 0.0, "SERVICE"), (0.95, -0.005, "WATCH")],
+)
+def test_status_rules(health: float, drift: float, expected: str) -> None:
+    # (0.95, -0.005): the forecast is (0.95 - 0.7) / 0.005 = 50 landings, at WATCH_LANDINGS
+    state = hl.TrackState(health, drift, 1e-4, 0.0, 1e-8, landings=30, assessed=30)
+    assert hl.summarize("nose", state, 0.7).status == expected
+
+
+def test_no_data_and_worst() -> None:
+    assert hl.summarize("nose", hl.TrackState.prior(), 0.7).status == "NO DATA"
+    assert hl.worst(["OK", "SERVICE", "WATCH"]) == "SERVICE"
+    assert hl.worst([]) == "NO DATA"
+    with pytest.raises(ParameterError, match="service threshold"):
+        hl.summarize("nose", hl.TrackState.prior(), 1.5)
+
+
+# ============================================================================================
+# the degradation scenario of issue 5
+
+LANDINGS = 200
+SCENARIO_SEED = 2026
+
+
+def _scenario_truth() -> tuple[np.ndarray, np.ndarray]:
+    """Sink rates drawn from U(1, 3) m/s (seeded) and the left main's health, 1.0 to 0.5 linearly."""
+    rng = np.random.default_rng(SCENARIO_SEED)
+    return rng.uniform(1.0, 3.0, LANDINGS), 1.0 - 0.5 * np.arange(LANDINGS) / (LANDINGS - 1)
+
+
+def _one_landing(i: int) -> dict[str, tuple[float, float]]:
+    """Simulate landing ``i`` of the scenario with the 737's default noise and assess every strut."""
+    from gearmon.airframe import load_airframe
+    from gearmon.landing import assess_landing, simulate_landing
+
+    frame = load_airframe("737")
+    sink, truth = _scenario_truth()
+    landing = simulate_landing(
+        frame, sink_rate=float(sink[i]), health={"left_main": float(truth[i])}, noise=frame.noise_rms, seed=SCENARIO_SEED + i
+    )
+    return {a.name: (a.health, a.health_sigma) for a in assess_landing(landing)}
+
+
+@pytest.fixture(scope="session")
+def degradation() -> list[dict[str, tuple[float, float]]]:
+    """The 200 landings' per-strut health estimates (JSBSim + oleo models + noise, two processes)."""
+    from gearmon.assess import linear_calibration  # noqa: F401  (imported here so the workers find it warm)
+
+    with ProcessPoolExecutor(max_workers=2, mp_context=get_context("spawn")) as pool:
+        return list(pool.map(_one_landing, range(LANDINGS), chunksize=10))
+
+
+def _tracked(measured: list[dict[str, tuple[float, float]]], strut: str) -> list[hl.StrutHealth]:
+    states = hl.track(m[strut] for m in measured)
+    return [hl.summarize(strut, s, 0.7) for s in states]
+
+
+def test_degradation_health_follows_the_truth(degradation: list[dict[str, tuple[float, float]]]) -> None:
+    _, truth = _scenario_truth()
+    tracked = _tracked(degradation, "left_main")
+    error = np.abs([t.state.health for t in tracked] - truth)
+    # issue 5: after landing 20 the tracked health stays within 0.05 of the truth
+    assert error[20:].max() < 0.05, f"worst error {error[20:].max():.3f} at landing {20 + int(error[20:].argmax()) + 1}"
+
+
+def test_degradation_service_is_raised_near_the_crossing(degradation: list[dict[str, tuple[float, float]]]) -> None:
+    from gearmon.airframe import load_airframe
+
+    threshold = load_airframe("737").service_health
+    _, truth = _scenario_truth()
+    crossing = int(np.argmax(truth < threshold))  # first landing (0-based) whose true health is below the threshold
+    statuses = [t.status for t in _tracked(degradation, "left_main")]
+    raised = statuses.index("SERVICE")
+    # issue 5: within 10 landings after the true crossing and not earlier than 10 before it
+    assert crossing - 10 <= raised <= crossing + 10, f"SERVICE at landing {raised + 1}, true crossing at {crossing + 1}"
+    assert all(s == "SERVICE" for s in statuses[raised:]), "SERVICE, once raised, holds while the strut keeps wearing"
+
+
+def test_degradation_forecast_50_landings_ahead(degradation: list[dict[str, tuple[float, float]]]) -> None:
+    from gearmon.airframe import load_airframe
+
+    threshold = load_airframe("737").service_health
+    # the true crossing, continuous: 1 - 0.5 i / 199 = threshold
+    crossing = (1.0 - threshold) / 0.5 * (LANDINGS - 1)
+    at = round(crossing) - 50
+    fc = _tracked(degradation, "left_main")[at].forecast
+    remaining = crossing - at
+    # issue 5: 50 landings ahead of the crossing the forecast is within 15 % of the true remaining landings
+    assert fc.landings == pytest.approx(remaining, rel=0.15), f"forecast {fc.landings:.1f} vs {remaining:.1f} remaining"
+    assert fc.low <= remaining <= fc.high, "the 90 % interval holds the true remaining landings"
+
+
+def test_degradation_healthy_struts_stay_ok(degradation: list[dict[str, tuple[float, float]]]) -> None:
+    for strut in ("nose", "right_main"):
+        statuses = {t.status for t in _tracked(degradation, strut)}
+        assert statuses == {"OK"}, f"{strut}: {statuses}"
+
+
+def test_power_law_health_does_not_move_with_severity() -> None:
+    """What the filter tracks: for the pa28's alpha = 1.5 dampers the equivalent zeta2 grows with the
+    stroke velocity (eq. 20) while the damper health a2 / a2_nominal stays that of the strut.
+    Noise-free landings at 1 and 3 m/s of a healthy pa28."""
+    from gearmon.airframe import load_airframe
+    from gearmon.landing import assess_landing, simulate_landing
+
+    frame = load_airframe("pa28")
+    soft, hard = (assess_landing(simulate_landing(frame, sink_rate=v)) for v in (1.0, 3.0))
+    for a, b in zip(soft, hard, strict=True):
+        # the estimates' limits of tests/test_landing.py: zeta2 0.02, health 0.08
+        assert abs(a.health - 1.0) <= 0.08 and abs(b.health - 1.0) <= 0.08, (a.name, a.health, b.health)
+        assert b.zeta2 - a.zeta2 > 3 * 0.02, (a.name, a.zeta2, b.zeta2)

@@ -6,6 +6,7 @@ import atexit
 import shutil
 import tempfile
 from pathlib import Path
+from typing import Any
 
 import pytest
 from hypothesis import settings
@@ -39,3 +40,11 @@ def _calibration_cache_in_tmp(tmp_path_factory: pytest.TempPathFactory) -> None:
 
     os.environ["GEARMON_CACHE"] = str(tmp_path_factory.mktemp("gearmon-cache"))
     os.environ["GEARMON_DB"] = str(tmp_path_factory.mktemp("gearmon-db") / "fleet.db")
+
+
+@pytest.fixture(scope="session")
+def degradation() -> list[dict[str, Any]]:
+    """Issue 5's degradation scenario, 200 simulated landings of the 737 (``tests/scenario.py``)."""
+    from scenario import run_scenario
+
+    return run_scenario()

@@ -5,12 +5,12 @@ of the 737 with the left main strut's damper wearing linearly from 1.0 to 0.5)."
 from __future__ import annotations
 
 import math
-from concurrent.futures import ProcessPoolExecutor
-from multiprocessing import get_context
+from typing import Any
 
 import numpy as np
 import pytest
 from numpy.testing import assert_allclose
+from scenario import LANDINGS, scenario_truth
 
 from gearmon import health as hl
 from gearmon.errors import ParameterError
@@ -102,56 +102,25 @@ def test_no_data_and_worst() -> None:
 # ============================================================================================
 # the degradation scenario of issue 5
 
-LANDINGS = 200
-SCENARIO_SEED = 2026
 
-
-def _scenario_truth() -> tuple[np.ndarray, np.ndarray]:
-    """Sink rates drawn from U(1, 3) m/s (seeded) and the left main's health, 1.0 to 0.5 linearly."""
-    rng = np.random.default_rng(SCENARIO_SEED)
-    return rng.uniform(1.0, 3.0, LANDINGS), 1.0 - 0.5 * np.arange(LANDINGS) / (LANDINGS - 1)
-
-
-def _one_landing(i: int) -> dict[str, tuple[float, float]]:
-    """Simulate landing ``i`` of the scenario with the 737's default noise and assess every strut."""
-    from gearmon.airframe import load_airframe
-    from gearmon.landing import assess_landing, simulate_landing
-
-    frame = load_airframe("737")
-    sink, truth = _scenario_truth()
-    landing = simulate_landing(
-        frame, sink_rate=float(sink[i]), health={"left_main": float(truth[i])}, noise=frame.noise_rms, seed=SCENARIO_SEED + i
-    )
-    return {a.name: (a.health, a.health_sigma) for a in assess_landing(landing)}
-
-
-@pytest.fixture(scope="session")
-def degradation() -> list[dict[str, tuple[float, float]]]:
-    """The 200 landings' per-strut health estimates (JSBSim + oleo models + noise, two processes)."""
-    from gearmon.assess import linear_calibration  # noqa: F401  (imported here so the workers find it warm)
-
-    with ProcessPoolExecutor(max_workers=2, mp_context=get_context("spawn")) as pool:
-        return list(pool.map(_one_landing, range(LANDINGS), chunksize=10))
-
-
-def _tracked(measured: list[dict[str, tuple[float, float]]], strut: str) -> list[hl.StrutHealth]:
-    states = hl.track(m[strut] for m in measured)
+def _tracked(measured: list[dict[str, Any]], strut: str) -> list[hl.StrutHealth]:
+    states = hl.track((m["struts"][strut]["health"], m["struts"][strut]["health_sigma"]) for m in measured)
     return [hl.summarize(strut, s, 0.7) for s in states]
 
 
-def test_degradation_health_follows_the_truth(degradation: list[dict[str, tuple[float, float]]]) -> None:
-    _, truth = _scenario_truth()
+def test_degradation_health_follows_the_truth(degradation: list[dict[str, Any]]) -> None:
+    _, truth = scenario_truth()
     tracked = _tracked(degradation, "left_main")
     error = np.abs([t.state.health for t in tracked] - truth)
     # issue 5: after landing 20 the tracked health stays within 0.05 of the truth
     assert error[20:].max() < 0.05, f"worst error {error[20:].max():.3f} at landing {20 + int(error[20:].argmax()) + 1}"
 
 
-def test_degradation_service_is_raised_near_the_crossing(degradation: list[dict[str, tuple[float, float]]]) -> None:
+def test_degradation_service_is_raised_near_the_crossing(degradation: list[dict[str, Any]]) -> None:
     from gearmon.airframe import load_airframe
 
     threshold = load_airframe("737").service_health
-    _, truth = _scenario_truth()
+    _, truth = scenario_truth()
     crossing = int(np.argmax(truth < threshold))  # first landing (0-based) whose true health is below the threshold
     statuses = [t.status for t in _tracked(degradation, "left_main")]
     raised = statuses.index("SERVICE")
@@ -160,7 +129,7 @@ def test_degradation_service_is_raised_near_the_crossing(degradation: list[dict[
     assert all(s == "SERVICE" for s in statuses[raised:]), "SERVICE, once raised, holds while the strut keeps wearing"
 
 
-def test_degradation_forecast_50_landings_ahead(degradation: list[dict[str, tuple[float, float]]]) -> None:
+def test_degradation_forecast_50_landings_ahead(degradation: list[dict[str, Any]]) -> None:
     from gearmon.airframe import load_airframe
 
     threshold = load_airframe("737").service_health
@@ -174,7 +143,7 @@ def test_degradation_forecast_50_landings_ahead(degradation: list[dict[str, tupl
     assert fc.low <= remaining <= fc.high, "the 90 % interval holds the true remaining landings"
 
 
-def test_degradation_healthy_struts_stay_ok(degradation: list[dict[str, tuple[float, float]]]) -> None:
+def test_degradation_healthy_struts_stay_ok(degradation: list[dict[str, Any]]) -> None:
     for strut in ("nose", "right_main"):
         statuses = {t.status for t in _tracked(degradation, strut)}
         assert statuses == {"OK"}, f"{strut}: {statuses}"

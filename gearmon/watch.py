@@ -20,6 +20,7 @@ Units: SI (s, m/s^2), load factors in g; the autopilot clock is ``time_boot_ms``
 
 from __future__ import annotations
 
+import dataclasses
 import hashlib
 import math
 import os
@@ -29,7 +30,7 @@ import tempfile
 import threading
 import time
 from collections import deque
-from collections.abc import Generator, MutableMapping
+from collections.abc import Generator, MutableMapping, Sequence
 from concurrent.futures import Future
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -134,9 +135,9 @@ class WatchEvent:
     data: dict[str, Any] = field(default_factory=dict)
 
     def to_dict(self) -> dict[str, Any]:
-        """JSON-ready view: the report's for ``landing``, else ``event``, ``message`` and the details."""
+        """JSON-ready view: the report's for ``landing`` (and ``ingest``), else ``event``, ``message`` and the details."""
         if self.report is not None:
-            return self.report.to_dict()
+            return {**self.report.to_dict(), **self.data}
         return {"event": self.kind, "message": self.message, **self.data}
 
 
@@ -452,6 +453,50 @@ class LiveMonitor:
 
 
 # ============================================================================================
+# the fleet store
+
+
+def ingest_reports(store: Any, reports: Sequence[LandingReport], *, tail: str, aircraft: str) -> list[dict[str, Any]]:
+    """Store reported landings in the fleet store: one stored log per analysis they came from.
+
+    The landings of one analysis go in together, as one log whose identity is the SHA-256 of the
+    frames analysed (:attr:`LandingReport.digest`), with only those landings (the ones reported
+    before from the same boot are already stored with their own analysis).
+
+    Parameters
+    ----------
+    store : gearmon.store.Store
+        The open fleet store.
+    reports : sequence of LandingReport
+        As :meth:`LiveMonitor.poll` returns them.
+    tail : str
+        Tail number. [-]
+    aircraft : str
+        Aircraft type (the name or folder of the airframe), as ``gearmon ingest --aircraft``. [-]
+
+    Returns
+    -------
+    list of dict
+        Per report: ``status`` (``new`` / ``duplicate``), ``tail``, ``log_id``, ``landings`` (of its log).
+    """
+    out: list[dict[str, Any]] = []
+    groups: dict[int, list[LandingReport]] = {}
+    for r in reports:
+        groups.setdefault(id(r.analysis), []).append(r)
+    done: dict[int, dict[str, Any]] = {}
+    for key, group in groups.items():
+        first = group[0]
+        analysis = dataclasses.replace(first.analysis, landings=tuple(r.landing for r in group))
+        result = store.ingest(
+            analysis, tail=tail, aircraft=aircraft, digest=first.digest, size=len(first.data), source=str(first.analysis.path)
+        )
+        done[key] = {"status": result.status, "tail": result.tail, "log_id": result.log_id, "landings": result.landings}
+    for r in reports:
+        out.append(done[id(r.analysis)])
+    return out
+
+
+# ============================================================================================
 # a pymavlink link
 
 
@@ -499,6 +544,9 @@ def watch(
     max_landings: int | None = None,
     cache: MutableMapping[str, Calibration] | None = None,
     buffer_span: float = BUFFER_SPAN,
+    store: Any = None,
+    tail: str | None = None,
+    aircraft: str | None = None,
 ) -> Generator[WatchEvent, None, None]:
     """Watch a MAVLink link and yield what happens on it (see the module notes).
 
@@ -521,6 +569,11 @@ def watch(
         Calibration cache.
     buffer_span : float
         Autopilot clock kept per boot. [s]
+    store : gearmon.store.Store, optional
+        Fleet store: each landing is ingested (:func:`ingest_reports`) under ``tail`` as ``aircraft``
+        before it is yielded; its event then carries ``ingest``.
+    tail, aircraft : str, optional
+        Tail number and aircraft type for ``store``. [-]
 
     Yields
     ------
@@ -543,9 +596,10 @@ def watch(
             now = time.monotonic()
             if timeout is not None and now - started >= timeout:
                 # the end: what a trigger waits for is analysed now
-                for report in monitor.finish(wait=True)[: None if max_landings is None else max_landings - landings]:
-                    landings += 1
-                    yield _landing_event(report)
+                for event in _landings(monitor.finish(wait=True), store, tail, aircraft):
+                    if max_landings is None or landings < max_landings:
+                        landings += 1
+                        yield event
                 break
             if conn is None:  # lost: reopen (a socket rebinds at once; a TCP peer or a device may take a while)
                 conn = _reopen(connection)
@@ -579,10 +633,10 @@ def watch(
                     f"link lost: no frame for {silence:g} s on {connection}; reopened, waiting for frames",
                     data={"connection": connection, "silence": silence},
                 )
-            for report in monitor.poll():
+            for event in _landings(monitor.poll(), store, tail, aircraft):
                 if max_landings is None or landings < max_landings:
                     landings += 1
-                    yield _landing_event(report)
+                    yield event
             while errors < len(monitor.errors):
                 yield WatchEvent("error", monitor.errors[errors])
                 errors += 1
@@ -596,8 +650,23 @@ def watch(
     )
 
 
-def _landing_event(report: LandingReport) -> WatchEvent:
-    return WatchEvent("landing", format_landing(report), report=report)
+def _landings(reports: list[LandingReport], store: Any, tail: str | None, aircraft: str | None) -> list[WatchEvent]:
+    """The ``landing`` events of new reports, ingested first when there is a store (a failed ingest: an ``error`` event)."""
+    if not reports:
+        return []
+    if store is None or tail is None or aircraft is None:
+        return [WatchEvent("landing", format_landing(r), report=r) for r in reports]
+    try:
+        results = ingest_reports(store, reports, tail=tail, aircraft=aircraft)
+    except GearmonError as exc:
+        events = [WatchEvent("landing", format_landing(r), report=r) for r in reports]
+        return [*events, WatchEvent("error", f"cannot store the landing(s) under {tail}: {exc}")]
+    return [
+        WatchEvent(
+            "landing", format_landing(r) + f"\n  stored under {res['tail']} ({res['status']})", report=r, data={"ingest": res}
+        )
+        for r, res in zip(reports, results, strict=True)
+    ]
 
 
 def format_landing(report: LandingReport) -> str:
@@ -626,4 +695,4 @@ def format_landing(report: LandingReport) -> str:
     return "\n".join(rows)
 
 
-__all__ = ["HOLD", "LandingReport", "LiveMonitor", "WatchEvent", "format_landing", "watch"]
+__all__ = ["HOLD", "LandingReport", "LiveMonitor", "WatchEvent", "format_landing", "ingest_reports", "watch"]

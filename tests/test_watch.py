@@ -199,11 +199,12 @@ def assert_same_landing(live: dict[str, Any], post: dict[str, Any]) -> None:
 # acceptance
 
 
-def test_watch_reports_the_landing_as_analyze_does(
+def test_watch_reports_the_landing_as_analyze_does_and_stores_it(
     tmp_path: Path, flight_tlog: Path, frames: list[tuple[float, bytes]], analyzed: dict
 ) -> None:
     port = free_udp_port()
-    with watching(tmp_path, port, "--max-landings", "1") as w:
+    db = tmp_path / "fleet.db"
+    with watching(tmp_path, port, "--max-landings", "1", "--tail", "N737GM", "--db", str(db)) as w:
         replay(port, datagrams(frames), SPEED)
         report = w.wait_event("landing")
         end = w.wait_event("end")
@@ -214,6 +215,18 @@ def test_watch_reports_the_landing_as_analyze_does(
     # log's end, so the analysis ran at the silence on every frame: as many bytes as the file
     assert end["packets"] == len(frames) and end["bad_packets"] == 0
     assert report["analysed_bytes"] == flight_tlog.stat().st_size
+    # the fleet store holds the landing (read back through the store, not the watch's output)
+    assert report["ingest"]["status"] == "new" and report["ingest"]["landings"] == 1
+    from gearmon.store import open_store
+
+    with open_store(db, create=False) as store:
+        history = store.history("N737GM")
+    assert history["aircraft"] == "737"
+    (stored,) = history["landings"]
+    assert stored["log"] == f"watch:udpin:127.0.0.1:{port}"
+    np.testing.assert_allclose(stored["touchdown_time"], analyzed["touchdown_time"], rtol=0, atol=EXACT)
+    for strut in analyzed["struts"]:
+        np.testing.assert_allclose(stored["struts"][strut["name"]]["zeta2"], strut["zeta2"], rtol=0, atol=EXACT)
 
 
 def test_watch_reconnects_and_reports_the_next_landing(tmp_path: Path, frames: list[tuple[float, bytes]], analyzed: dict) -> None:
@@ -279,10 +292,23 @@ def test_ctrl_c_stops_cleanly(tmp_path: Path) -> None:
     assert not any("Traceback" in line for line in w.err if line), w.err
 
 
-def test_tail_without_store_is_a_clear_error(capsys: pytest.CaptureFixture[str]) -> None:
-    rc = main(["watch", "udpin:127.0.0.1:9", "--tail", "N123"])
-    assert rc != 0
-    assert "fleet store" in capsys.readouterr().err
+@pytest.mark.parametrize(
+    ("extra", "message"),
+    [
+        (["--db", "DB"], "--db is the fleet database for --tail"),
+        (["--tail", "N1", "--db", "DB"], "give its type with --aircraft"),
+    ],
+    ids=["db-without-tail", "new-tail-without-aircraft"],
+)
+def test_store_options_are_checked_before_listening(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], extra: list[str], message: str
+) -> None:
+    from gearmon.errors import StoreError
+
+    argv = ["watch", "udpin:127.0.0.1:9", *[str(tmp_path / "fleet.db") if a == "DB" else a for a in extra]]
+    assert main(argv) == StoreError.exit_code
+    err = capsys.readouterr().err
+    assert message in err and "listening" not in err
 
 
 # --------------------------------------------------------------------------------------------

@@ -13,7 +13,9 @@ assessed. Console command ``gearmon``:
 * ``gearmon aircraft NAME|PATH``: the airframe (default ``$GEARMON_AIRCRAFT``, else none: landings
   without strut assessment);
 * ``gearmon jsonl PATH``: also append each landing as one JSON line (``docs/watch.md``) to PATH;
-* ``gearmon silence SECONDS``: no frame for this long: analyse what waits (default ``SILENCE``).
+* ``gearmon silence SECONDS``: no frame for this long: analyse what waits (default ``SILENCE``);
+* ``gearmon tail ID [DB]``: also store each landing in the fleet database (default
+  :func:`gearmon.store.default_path`) under this tail number, as ``gearmon watch --tail``.
 """
 
 from __future__ import annotations
@@ -28,9 +30,9 @@ from MAVProxy.modules.lib import mp_module
 
 from gearmon.airframe import Airframe, load_airframe
 from gearmon.errors import GearmonError
-from gearmon.watch import SILENCE, LandingReport, LiveMonitor, format_landing
+from gearmon.watch import SILENCE, LandingReport, LiveMonitor, format_landing, ingest_reports
 
-USAGE = "usage: gearmon [status | last | aircraft NAME|PATH | jsonl PATH | silence SECONDS]"
+USAGE = "usage: gearmon [status | last | aircraft NAME|PATH | jsonl PATH | silence SECONDS | tail ID [DB]]"
 
 
 class GearmonModule(mp_module.MPModule):
@@ -45,7 +47,10 @@ class GearmonModule(mp_module.MPModule):
     def __init__(self, mpstate: Any) -> None:
         super().__init__(mpstate, "gearmon", "landing-gear damping of each landing (gearmon watch)")
         self.airframe: Airframe | None = None
+        self._aircraft = ""  # the name or folder the airframe was given by (the store's aircraft type)
         self.jsonl: str | None = None
+        self.tail: str | None = None
+        self.db: str | None = None
         self.last_packet = 0.0
         self.silence = SILENCE
         self.silent = False
@@ -65,6 +70,7 @@ class GearmonModule(mp_module.MPModule):
     def _set_airframe(self, name: str) -> None:
         try:
             self.airframe = load_airframe(name)
+            self._aircraft = name
         except GearmonError as exc:
             print(f"gearmon: {exc}", flush=True)
             return
@@ -98,9 +104,17 @@ class GearmonModule(mp_module.MPModule):
         self.monitor.finish(wait=False)
 
     def _report(self, report: LandingReport) -> None:
+        doc = report.to_dict()
+        doc["bad_packets"] = self._bad_packets()
+        if self.tail and self.airframe is not None:
+            from gearmon.store import open_store
+
+            try:
+                with open_store(self.db) as store:
+                    (doc["ingest"],) = ingest_reports(store, [report], tail=self.tail, aircraft=self._aircraft)
+            except GearmonError as exc:
+                print(f"gearmon: cannot store the landing under {self.tail}: {exc}", flush=True)
         if self.jsonl:  # first the file, then the console: a reader who saw the line finds the record
-            doc = report.to_dict()
-            doc["bad_packets"] = self._bad_packets()
             with open(self.jsonl, "a", encoding="utf-8") as fh:
                 fh.write(json.dumps(doc) + "\n")
         print("gearmon: " + format_landing(report), flush=True)
@@ -116,7 +130,7 @@ class GearmonModule(mp_module.MPModule):
     # the console command
 
     def cmd_gearmon(self, args: list[str]) -> None:
-        """``gearmon [status | last | aircraft NAME|PATH | jsonl PATH | silence SECONDS]``."""
+        """``gearmon [status | last | aircraft NAME|PATH | jsonl PATH | silence SECONDS | tail ID [DB]]``."""
         if not args or args[0] == "status":
             print(self.status_text(), flush=True)
         elif args[0] == "last":
@@ -136,6 +150,12 @@ class GearmonModule(mp_module.MPModule):
                 return
             self.silence = value
             print(f"gearmon: no frame for {value:g} s counts as silence", flush=True)
+        elif args[0] == "tail" and len(args) in (2, 3):
+            if self.airframe is None:
+                print("gearmon: the fleet store needs the airframe first: gearmon aircraft NAME|PATH", flush=True)
+                return
+            self.tail, self.db = args[1], args[2] if len(args) == 3 else None
+            print(f"gearmon: landings are stored under {self.tail}", flush=True)
         else:
             print(USAGE, flush=True)
 

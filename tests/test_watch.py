@@ -334,3 +334,49 @@ def test_mavproxy_module_reports_the_landing(tmp_path: Path, frames: list[tuple[
     report = json.loads(line)
     assert report["aircraft"] == "737" and report["bad_packets"] == 0
     assert_same_landing(report["landing"], analyzed)
+
+
+def test_mavproxy_console_command(tmp_path: Path, flight_tlog: Path, analyzed: dict, capsys: pytest.CaptureFixture[str]) -> None:
+    """The module in-process on a stand-in for MAVProxy's state: fed the flight's messages, it
+    reports the landing, ``gearmon`` prints each strut's verdict and zeta2 and the counts, and
+    ``gearmon tail`` stores it."""
+    pytest.importorskip("MAVProxy", reason="MAVProxy is not installed (pip install gearmon[mavproxy])")
+    from types import SimpleNamespace
+
+    from pymavlink import mavutil
+
+    import gearmon
+    from gearmon.store import open_store
+
+    mpstate = SimpleNamespace(command_map={}, completions={}, public_modules={}, master=lambda: None)
+    module = gearmon.init(mpstate)  # what `module load gearmon` calls
+    assert "gearmon" in mpstate.command_map
+    command = mpstate.command_map["gearmon"][0]
+    command(["aircraft", "737"])
+    command(["tail", "N737MP", str(tmp_path / "fleet.db")])
+    command(["last"])
+    assert "no landing yet" in capsys.readouterr().out
+    log = mavutil.mavlink_connection(str(flight_tlog))
+    count = 0
+    while (msg := log.recv_match()) is not None:
+        module.mavlink_packet(msg)
+        count += 1
+    log.close()
+    module.monitor.link_lost()  # what the idle task does after `silence` without frames
+    deadline = time.monotonic() + WAIT
+    while not module.monitor.reports and time.monotonic() < deadline:
+        module.idle_task()
+        time.sleep(0.05)
+    assert module.monitor.reports, "no landing within the wait"
+    capsys.readouterr()
+    command([])
+    status = capsys.readouterr().out
+    assert f"{count} frames" in status and "1 landing(s)" in status
+    for strut in analyzed["struts"]:
+        assert f"{strut['name']:<11} {strut['verdict']:<8} zeta2 {strut['zeta2']:.3f}" in status, status
+    command(["last"])
+    assert f"landing at t = {analyzed['touchdown_time']:.2f} s" in capsys.readouterr().out
+    module.unload()
+    with open_store(tmp_path / "fleet.db", create=False) as store:
+        (stored,) = store.history("N737MP")["landings"]
+    np.testing.assert_allclose(stored["touchdown_time"], analyzed["touchdown_time"], rtol=0, atol=EXACT)

@@ -510,6 +510,8 @@ def _open(connection: str) -> Any:
         conn = mavutil.mavlink_connection(connection, autoreconnect=False, retries=0)
     except (OSError, ValueError) as exc:
         raise TelemetryError(f"cannot open the MAVLink link {connection!r}: {exc}") from exc
+    if hasattr(conn, "handle_eof"):  # TCP: pymavlink prints and spins on a closed peer; make it an error
+        conn.handle_eof = conn.handle_disconnect = _peer_closed
     port = getattr(conn, "port", None)
     if isinstance(port, socket.socket) and port.type == socket.SOCK_DGRAM:
         try:
@@ -517,6 +519,10 @@ def _open(connection: str) -> Any:
         except OSError:
             pass
     return conn
+
+
+def _peer_closed() -> None:
+    raise TelemetryError("the peer closed the connection")
 
 
 def _reopen(connection: str) -> Any:
@@ -590,6 +596,7 @@ def watch(
     yield WatchEvent("connected", f"listening on {connection}", data={"connection": connection})
     started = last = time.monotonic()
     up = False  # frames are flowing
+    retry_at = started
     landings = errors = 0
     try:
         while max_landings is None or landings < max_landings:
@@ -601,21 +608,24 @@ def watch(
                         landings += 1
                         yield event
                 break
-            if conn is None:  # lost: reopen (a socket rebinds at once; a TCP peer or a device may take a while)
+            msg = None
+            # lost: reopen, every `retry` s (a socket rebinds at once; a TCP peer or a device may take a while)
+            if conn is None and now >= retry_at:
                 conn = _reopen(connection)
-                if conn is None:
-                    time.sleep(retry)
-                    continue
-            try:
-                msg = conn.recv_match(blocking=True, timeout=0.05)
-            except Exception as exc:  # a broken link (socket error, device gone): reopen it
-                msg = None
-                _close(conn)
-                conn = _reopen(connection)
-                if up:
-                    up = False
-                    monitor.link_lost()
-                    yield WatchEvent("link_lost", f"link lost on {connection}: {exc}; reopening", data={"connection": connection})
+                retry_at = now + retry
+            if conn is None:
+                time.sleep(0.05)
+            else:
+                try:
+                    msg = conn.recv_match(blocking=True, timeout=0.05)
+                except Exception as exc:  # a broken link (peer gone, socket error, device unplugged): reopen it
+                    _close(conn)
+                    conn = None
+                    if up:
+                        up = False
+                        monitor.link_lost()
+                        text = f"link lost on {connection}: {exc}; reopening"
+                        yield WatchEvent("link_lost", text, data={"connection": connection})
             if msg is not None:
                 last = time.monotonic()
                 if not up and msg.get_type() != "BAD_DATA":
@@ -628,9 +638,11 @@ def watch(
                 monitor.link_lost()
                 _close(conn)  # reopened before it is said, so that a sender told of it finds the link open
                 conn = _reopen(connection)
+                retry_at = time.monotonic() + retry
+                state = "reopened, waiting for frames" if conn is not None else "reopening"
                 yield WatchEvent(
                     "link_lost",
-                    f"link lost: no frame for {silence:g} s on {connection}; reopened, waiting for frames",
+                    f"link lost: no frame for {silence:g} s on {connection}; {state}",
                     data={"connection": connection, "silence": silence},
                 )
             for event in _landings(monitor.poll(), store, tail, aircraft):

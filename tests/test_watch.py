@@ -247,6 +247,54 @@ def test_watch_reconnects_and_reports_the_next_landing(tmp_path: Path, frames: l
     assert any("link lost" in (line or "") for line in w.err) and any("link back" in (line or "") for line in w.err)
 
 
+def test_watch_over_tcp_reconnects_when_the_peer_closes(
+    tmp_path: Path, frames: list[tuple[float, bytes]], analyzed: dict
+) -> None:
+    """``tcp:``: the vehicle end (a server here) closes after 40 s of the flight and listens again
+    a moment later; the watch says the peer closed, connects again, and reports the landing."""
+    listener = socket.socket(socket.AF_INET, socket.SOCK_STREAM)
+    listener.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
+    listener.bind(("127.0.0.1", 0))
+    port = int(listener.getsockname()[1])
+    listener.listen(1)
+    listener.settimeout(WAIT)
+    first = [f for f in frames if f[0] - frames[0][0] < CUT]
+
+    def serve(server: socket.socket, part: list[tuple[float, bytes]]) -> None:
+        peer, _ = server.accept()
+        with peer:
+            start, t0 = time.monotonic(), part[0][0]
+            for stamp, frame in part:
+                delay = start + (stamp - t0) / SPEED - time.monotonic()
+                if delay > 0.002:
+                    time.sleep(delay)
+                peer.sendall(frame)
+        server.close()
+
+    sender = threading.Thread(target=serve, args=(listener, first), daemon=True)
+    sender.start()
+    argv = [sys.executable, "-m", "gearmon.cli", "watch", f"tcp:127.0.0.1:{port}", "--aircraft", "737", "--json"]
+    w = Process([*argv, "--timeout", str(2 * WAIT), "--silence", "1", "--max-landings", "1"], cwd=tmp_path)
+    try:
+        w.wait_event("connected")
+        lost = w.wait_event("link_lost", timeout=20)
+        again = socket.socket(socket.AF_INET, socket.SOCK_STREAM)
+        again.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
+        again.bind(("127.0.0.1", port))
+        again.listen(1)
+        again.settimeout(WAIT)
+        sender = threading.Thread(target=serve, args=(again, frames), daemon=True)
+        sender.start()
+        w.wait_event("link_back", timeout=20)
+        report = w.wait_event("landing")
+        assert w.proc.wait(10) == 0
+    finally:
+        w.stop()
+    assert "peer closed the connection" in lost["message"]
+    assert report["boot"] == 1
+    assert_same_landing(report["landing"], analyzed)
+
+
 def test_garbage_datagrams_are_counted_and_ignored(tmp_path: Path, frames: list[tuple[float, bytes]], analyzed: dict) -> None:
     """Random datagrams without a frame magic (pymavlink: one bad-prefix run each) and copies of
     frames with one payload byte flipped (a CRC failure each), never two in a row."""

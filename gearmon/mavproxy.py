@@ -134,7 +134,8 @@ class GearmonModule(mp_module.MPModule):
         if not args or args[0] == "status":
             print(self.status_text(), flush=True)
         elif args[0] == "last":
-            print(format_landing(self.monitor.reports[-1]) if self.monitor.reports else "gearmon: no landing yet", flush=True)
+            last = self.monitor.last_report
+            print(format_landing(last) if last else "gearmon: no landing yet", flush=True)
         elif args[0] == "aircraft" and len(args) == 2:
             self._set_airframe(args[1])
         elif args[0] == "jsonl" and len(args) == 2:
@@ -168,7 +169,7 @@ class GearmonModule(mp_module.MPModule):
             f"({s['buffer_bytes'] / 2**20:.1f} MiB), armed {s['armed']}, analyses pending {s['analyses_pending']}, "
             f"{s['landings']} landing(s)"
         ]
-        last = self.monitor.reports[-1] if self.monitor.reports else None
+        last = self.monitor.last_report
         if self.airframe is not None:
             struts = {r.assessment.name: r for r in last.landing.struts} if last else {}
             for strut in self.airframe.struts:

@@ -5,8 +5,9 @@ Two layers (``docs/watch.md``):
 * :class:`LiveMonitor` takes decoded MAVLink messages one by one (from a pymavlink connection, or
   from MAVProxy's ``mavlink_packet``), keeps the raw frames of each boot of the autopilot (at most
   ``buffer_span`` of its clock), and watches for cheap triggers: a land event, a disarm, an impact
-  on the CG IMU. ``HOLD`` after a trigger on the autopilot clock (or at once after a disarm, a
-  reboot or a link loss) it hands a copy of the boot's frames, as a ``.tlog``, to a worker thread
+  on the CG IMU. ``HOLD`` after a trigger on the autopilot clock (sooner when the link falls
+  silent, at a reboot, at the end, or at a disarm with no trigger waiting) it hands a copy of the
+  boot's frames, as a ``.tlog``, to a worker thread
   that runs the very analysis of ``gearmon analyze`` (:func:`gearmon.analyze.analyze_data` of
   :func:`gearmon.telemetry.readers.read_log`) and reports each landing once. Receiving never waits on
   the analysis.
@@ -79,8 +80,11 @@ class LandingReport:
         The landing as ``gearmon analyze`` reports it.
     analysis : LogAnalysis
         The analysis of the frames it was found in (its ``path`` names the link).
-    data : bytes
-        Those frames as a ``.tlog`` (8-byte big-endian receive time [us], then the frame). [bytes]
+    digest : str
+        SHA-256 (hex) of those frames as a ``.tlog`` (8-byte big-endian receive time [us], then the
+        frame, as sent).
+    size : int
+        Their size. [bytes]
     boot : int
         Boot of the autopilot since the monitor started (0, then 1 after a reboot, ...). [-]
     bad_packets : int
@@ -89,14 +93,10 @@ class LandingReport:
 
     landing: LandingResult
     analysis: LogAnalysis
-    data: bytes
+    digest: str
+    size: int
     boot: int
     bad_packets: int
-
-    @property
-    def digest(self) -> str:
-        """SHA-256 (hex) of :attr:`data`."""
-        return hashlib.sha256(self.data).hexdigest()
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready view (keys in ``docs/watch.md``; the landing's as in ``docs/analyze.md``)."""
@@ -106,7 +106,7 @@ class LandingReport:
             "aircraft": self.analysis.airframe.name if self.analysis.airframe else None,
             "boot": self.boot,
             "bad_packets": self.bad_packets,
-            "analysed_bytes": len(self.data),
+            "analysed_bytes": self.size,
             "sha256": self.digest,
             "thresholds": self.analysis.thresholds,
             "landing": self.landing.to_dict(),
@@ -173,7 +173,7 @@ class _Job:
     boot: int
     final: bool
     end: float
-    future: Future[tuple[LogAnalysis, bytes]]
+    future: Future[tuple[LogAnalysis, str, int]]
 
 
 class LiveMonitor:
@@ -210,7 +210,8 @@ class LiveMonitor:
         self.buffer_bytes = buffer_bytes
         self.packets = 0
         self.bad_packets = 0
-        self.reports: list[LandingReport] = []
+        self.landings = 0
+        self.last_report: LandingReport | None = None  # the latest only: a report holds its analysis
         self.errors: list[str] = []
         self._boot = _Boot(0)
         self._candidate: _Boot | None = None  # frames after a clock drop, until the reboot is confirmed
@@ -229,7 +230,7 @@ class LiveMonitor:
         self._reported: list[tuple[int, int, float]] = []
         # one daemon thread runs the analyses in turn: receiving never waits on them, and an
         # interrupted watch does not wait for one at exit
-        self._queue: queue.Queue[tuple[Future[tuple[LogAnalysis, bytes]], list[bytes]] | None] = queue.Queue()
+        self._queue: queue.Queue[tuple[Future[tuple[LogAnalysis, str, int]], list[bytes]] | None] = queue.Queue()
         self._worker = threading.Thread(target=self._work, name="gearmon-analysis", daemon=True)
         self._worker.start()
 
@@ -376,7 +377,7 @@ class LiveMonitor:
             return
         if final:
             self._dirty = False
-        future: Future[tuple[LogAnalysis, bytes]] = Future()
+        future: Future[tuple[LogAnalysis, str, int]] = Future()
         self._queue.put((future, [f for _, f in boot.frames]))
         self._jobs.append(_Job(boot.index, final, boot.now, future))
 
@@ -388,8 +389,8 @@ class LiveMonitor:
             except BaseException as exc:  # handed to poll(), raised there
                 future.set_exception(exc)
 
-    def _analyse(self, frames: list[bytes]) -> tuple[LogAnalysis, bytes]:
-        """Worker thread: the frames as a tlog, read and analysed as ``gearmon analyze`` does."""
+    def _analyse(self, frames: list[bytes]) -> tuple[LogAnalysis, str, int]:
+        """Worker thread: the frames as a tlog, read and analysed as ``gearmon analyze`` does; their SHA-256 and size."""
         data = b"".join(frames)
         fd, name = tempfile.mkstemp(prefix="gearmon-watch-", suffix=".tlog")
         try:
@@ -399,7 +400,7 @@ class LiveMonitor:
         finally:
             os.unlink(name)
         log.path = Path(self.source)
-        return analyze_data(log, self.airframe, cache=self.cache), data
+        return analyze_data(log, self.airframe, cache=self.cache), hashlib.sha256(data).hexdigest(), len(data)
 
     def _backlog(self) -> int:
         """Analyses queued or running."""
@@ -420,7 +421,7 @@ class LiveMonitor:
         while self._jobs and self._jobs[0].future.done():
             job = self._jobs.popleft()
             try:
-                analysis, data = job.future.result()
+                analysis, digest, size = job.future.result()
             except GearmonError as exc:
                 self.errors.append(f"analysis of boot {job.boot} failed: {exc}")
                 continue
@@ -431,8 +432,9 @@ class LiveMonitor:
                 if any(b == job.boot and s == td.segment and abs(t - td.time) < BOUNCE_GAP for b, s, t in self._reported):
                     continue
                 self._reported.append((job.boot, td.segment, td.time))
-                report = LandingReport(landing, analysis, data, job.boot, self.bad_packets)
-                self.reports.append(report)
+                report = LandingReport(landing, analysis, digest, size, job.boot, self.bad_packets)
+                self.landings += 1
+                self.last_report = report
                 out.append(report)
         return out
 
@@ -448,7 +450,7 @@ class LiveMonitor:
             "buffer_span": (boot.now - boot.frames[0][0]) if boot.frames and math.isfinite(boot.frames[0][0]) else 0.0,
             "armed": self._armed,
             "analyses_pending": len(self._jobs) + (1 if self._deadlines else 0),
-            "landings": len(self.reports),
+            "landings": self.landings,
         }
 
 
@@ -488,7 +490,7 @@ def ingest_reports(store: Any, reports: Sequence[LandingReport], *, tail: str, a
         first = group[0]
         analysis = dataclasses.replace(first.analysis, landings=tuple(r.landing for r in group))
         result = store.ingest(
-            analysis, tail=tail, aircraft=aircraft, digest=first.digest, size=len(first.data), source=str(first.analysis.path)
+            analysis, tail=tail, aircraft=aircraft, digest=first.digest, size=first.size, source=str(first.analysis.path)
         )
         done[key] = {"status": result.status, "tail": result.tail, "log_id": result.log_id, "landings": result.landings}
     for r in reports:

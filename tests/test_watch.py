@@ -412,10 +412,10 @@ def test_mavproxy_console_command(tmp_path: Path, flight_tlog: Path, analyzed: d
     log.close()
     module.monitor.link_lost()  # what the idle task does after `silence` without frames
     deadline = time.monotonic() + WAIT
-    while not module.monitor.reports and time.monotonic() < deadline:
+    while module.monitor.last_report is None and time.monotonic() < deadline:
         module.idle_task()
         time.sleep(0.05)
-    assert module.monitor.reports, "no landing within the wait"
+    assert module.monitor.last_report is not None, "no landing within the wait"
     capsys.readouterr()
     command([])
     status = capsys.readouterr().out

@@ -41,6 +41,16 @@ def _positive_float(text: str) -> float:
     return value
 
 
+def _positive_int(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a whole number, got {text!r}") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"expected a positive whole number, got {text!r}")
+    return value
+
+
 def _cmd_reproduce(args: argparse.Namespace) -> int:
     from gearmon.reproduce import format_report, reproduce
 
@@ -743,7 +753,7 @@ def build_parser() -> argparse.ArgumentParser:
         help="airframe (shipped name or folder holding gearmon.toml), as for analyze; without it no strut is assessed",
     )
     wat.add_argument("--json", action="store_true", help="print one JSON object per line and event (docs/watch.md)")
-    wat.add_argument("--max-landings", type=int, metavar="N", help="stop after N landings")
+    wat.add_argument("--max-landings", type=_positive_int, metavar="N", help="stop after N landings")
     wat.add_argument(
         "--timeout", type=_positive_float, metavar="S", help="stop after S seconds [s], analysing what is pending first"
     )

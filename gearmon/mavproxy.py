@@ -6,7 +6,8 @@ here, so an installed gearmon is found without a file inside MAVProxy (``docs/wa
 
 The module feeds every message MAVProxy receives from the vehicle (``mavlink_packet``) to a
 :class:`gearmon.watch.LiveMonitor` and, from MAVProxy's idle loop, prints each landing once it is
-assessed. Console command ``gearmon``:
+assessed. At the first frame it asks for a larger receive buffer on MAVProxy's UDP links
+(:func:`gearmon.watch.raise_receive_buffer`): a burst then waits instead of being dropped. Console command ``gearmon``:
 
 * ``gearmon`` / ``gearmon status``: the airframe, its struts' last verdicts, the monitor's counts;
 * ``gearmon last``: the last landing in full;
@@ -30,7 +31,7 @@ from MAVProxy.modules.lib import mp_module
 
 from gearmon.airframe import Airframe, load_airframe
 from gearmon.errors import GearmonError
-from gearmon.watch import SILENCE, LandingReport, LiveMonitor, format_landing, ingest_reports
+from gearmon.watch import SILENCE, LandingReport, LiveMonitor, format_landing, ingest_reports, raise_receive_buffer
 
 USAGE = "usage: gearmon [status | last | aircraft NAME|PATH | jsonl PATH | silence SECONDS | tail ID [DB]]"
 
@@ -82,6 +83,9 @@ class GearmonModule(mp_module.MPModule):
 
     def mavlink_packet(self, m: Any) -> None:
         """Every message from the vehicle (MAVProxy passes no BAD_DATA)."""
+        if not self.last_packet:  # the first frame: the links are open; let UDP ones hold bursts
+            for link in getattr(self.mpstate, "mav_master", []):
+                raise_receive_buffer(link)
         self.last_packet = time.monotonic()
         if self.silent:
             self.silent = False

@@ -57,6 +57,8 @@ BUFFER_BYTES = 256 * 2**20
 #: Default silence after which the link counts as lost, and the pause between reopening attempts. [s]
 SILENCE = 5.0
 RETRY = 1.0
+#: Receive buffer asked for on UDP links (Linux caps it at ``net.core.rmem_max``). [bytes]
+RECEIVE_BUFFER = 4 * 2**20
 #: CG IMU streams watched for impacts (the airframe's ``imu``, else HIGHRES_IMU), with the factor
 #: of their ``zacc`` to m/s^2 (body z down).
 _IMU_SCALE = {"HIGHRES_IMU": 1.0, "SCALED_IMU": MG_TO_MPS2}
@@ -503,9 +505,7 @@ def ingest_reports(store: Any, reports: Sequence[LandingReport], *, tail: str, a
 
 
 def _open(connection: str) -> Any:
-    """The pymavlink connection (receive buffer of UDP sockets raised to 4 MiB where allowed)."""
-    import socket
-
+    """The pymavlink connection (receive buffer of UDP sockets raised, see :func:`raise_receive_buffer`)."""
     from pymavlink import mavutil
 
     try:
@@ -514,13 +514,31 @@ def _open(connection: str) -> Any:
         raise TelemetryError(f"cannot open the MAVLink link {connection!r}: {exc}") from exc
     if hasattr(conn, "handle_eof"):  # TCP: pymavlink prints and spins on a closed peer; make it an error
         conn.handle_eof = conn.handle_disconnect = _peer_closed
+    raise_receive_buffer(conn)
+    return conn
+
+
+def raise_receive_buffer(conn: Any, size: int = RECEIVE_BUFFER) -> None:
+    """Ask for a receive buffer of ``size`` on a pymavlink UDP connection (the system may cap it).
+
+    A burst of frames that the receiver cannot take at once then waits in the kernel instead of
+    being dropped. Other connections are left as they are.
+
+    Parameters
+    ----------
+    conn : pymavlink mavfile
+        The connection.
+    size : int
+        Buffer asked for. [bytes]
+    """
+    import socket
+
     port = getattr(conn, "port", None)
     if isinstance(port, socket.socket) and port.type == socket.SOCK_DGRAM:
         try:
-            port.setsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF, 4 * 2**20)
+            port.setsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF, size)
         except OSError:
             pass
-    return conn
 
 
 def _peer_closed() -> None:
@@ -709,4 +727,13 @@ def format_landing(report: LandingReport) -> str:
     return "\n".join(rows)
 
 
-__all__ = ["HOLD", "LandingReport", "LiveMonitor", "WatchEvent", "format_landing", "ingest_reports", "watch"]
+__all__ = [
+    "HOLD",
+    "LandingReport",
+    "LiveMonitor",
+    "WatchEvent",
+    "format_landing",
+    "ingest_reports",
+    "raise_receive_buffer",
+    "watch",
+]

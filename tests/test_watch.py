@@ -28,10 +28,9 @@ import pytest
 
 from gearmon.cli import main
 
-#: Replay speed over the tlog's own stamps (MAVProxy's per-frame work keeps up at 10x on this
-#: 2-core machine, not at 20x: frames are then lost in the socket's buffer). [-]
+#: Replay speed over the tlog's own stamps (about 8000 frames/s; MAVProxy, slower per frame,
+#: keeps up because the module enlarges its socket's receive buffer). [-]
 SPEED = 20.0
-MAVPROXY_SPEED = 10.0
 #: Equality of the live and the post-flight numbers. [-]
 EXACT = 1e-6
 #: Longest wait for any one event before a test fails. [s]
@@ -373,7 +372,7 @@ def test_mavproxy_module_reports_the_landing(tmp_path: Path, frames: list[tuple[
     p = Process(argv, cwd=tmp_path, env={"HOME": str(tmp_path)})
     try:
         p.wait_line(lambda line: "landings also go to" in line, "the gearmon module's start")
-        replay(port, datagrams(frames), MAVPROXY_SPEED)
+        replay(port, datagrams(frames), SPEED)
         # the module writes the JSON line, then prints the landing
         p.wait_line(lambda line: line.startswith("gearmon: landing at"), "a landing on MAVProxy's console")
         (line,) = out.read_text().splitlines()

@@ -22,6 +22,7 @@ import json
 import math
 import sys
 from collections.abc import Sequence
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -341,9 +342,13 @@ def _cmd_ingest(args: argparse.Namespace) -> int:
     from gearmon.airframe import load_airframe
     from gearmon.analyze import analyze_log
     from gearmon.errors import StoreError, TelemetryError
-    from gearmon.store import file_digest, open_store
+    from gearmon.store import default_path, file_digest, open_store
 
-    with open_store(args.db) as store:
+    db_path = Path(args.db) if args.db else default_path()
+    if args.aircraft is None and not db_path.exists():
+        raise StoreError(f"tail {args.tail} is not in {db_path} (no database yet): give its type with --aircraft NAME|PATH")
+    with open_store(db_path) as store:
+        store.check_writable()
         stored = store.aircraft_of(args.tail)
         if stored is not None and args.aircraft is not None and args.aircraft != stored:
             raise StoreError(f"tail {args.tail} is a {stored} in {store.path}, not a {args.aircraft}")

@@ -31,11 +31,13 @@ from collections.abc import Callable, Iterator, Sequence
 from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from gearmon import health as hl
-from gearmon.analyze import LogAnalysis
 from gearmon.errors import StoreError
+
+if TYPE_CHECKING:  # gearmon.analyze imports scipy.signal (about 0.8 s), which `gearmon status` never needs
+    from gearmon.analyze import LogAnalysis
 
 #: Seconds a writer waits for another writer's transaction before giving up. [s]
 BUSY_TIMEOUT = 60.0
@@ -410,8 +412,11 @@ class Store:
             raise _store_error(self.path, exc, "cannot write") from exc
         try:
             yield self.db
-        except BaseException:
-            self.db.execute("ROLLBACK")
+        except BaseException as exc:
+            if self.db.in_transaction:
+                self.db.execute("ROLLBACK")
+            if isinstance(exc, sqlite3.Error):
+                raise _store_error(self.path, exc, "cannot write") from exc
             raise
         try:
             self.db.execute("COMMIT")
@@ -533,6 +538,11 @@ class Store:
         return _clean(doc | {"landings": list(landings.values())})
 
     # ------------------------------------------------------------------ writing
+
+    def check_writable(self) -> None:
+        """Raise :class:`StoreError` now if the database cannot be written (before any slow analysis)."""
+        with self.transaction():
+            pass
 
     def ingest(
         self, analysis: LogAnalysis, *, tail: str, aircraft: str, digest: str, size: int, source: str | None = None
@@ -752,9 +762,24 @@ def open_store(path: str | Path | None = None, *, create: bool = True) -> Store:
     store = Store(path, db)
     try:
         db.execute("PRAGMA foreign_keys = ON")
-        mode = db.execute("PRAGMA journal_mode").fetchone()[0]
-        if mode != "wal" and os.access(path, os.W_OK):
+        try:
+            mode = db.execute("PRAGMA journal_mode").fetchone()[0]
+        except sqlite3.OperationalError as exc:
+            # a WAL database in a folder this user cannot write, its -wal and -shm gone with its last
+            # writer: SQLite reads it only as immutable (https://sqlite.org/wal.html#readonly)
+            if "readonly" not in str(exc) or os.path.exists(f"{path}-wal") or os.access(path.parent, os.W_OK):
+                raise
+            db.close()
+            db = store.db = sqlite3.connect(f"{path.resolve().as_uri()}?mode=ro&immutable=1", uri=True, isolation_level=None)
+            db.execute("PRAGMA foreign_keys = ON")
+            mode = db.execute("PRAGMA journal_mode").fetchone()[0]
+        newer = int(db.execute("PRAGMA user_version").fetchone()[0]) > SCHEMA_VERSION  # refused, left as it is
+        if mode != "wal" and os.access(path, os.W_OK) and not newer:
             db.execute("PRAGMA journal_mode = WAL")
+        # in WAL mode, NORMAL syncs at checkpoints only: a killed process loses nothing committed, a
+        # power cut may lose the last commits (a rerun of the ingest restores them, logs being
+        # de-duplicated) and never corrupts; FULL costs one disk sync per log (docs/fleet.md)
+        db.execute("PRAGMA synchronous = NORMAL")
         _migrate(store)
     except sqlite3.Error as exc:
         db.close()

@@ -343,6 +343,21 @@ def test_closed_loop_csv(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> 
         assert abs(strut["health"] - truth[strut["name"]]["health_true"]) <= dh
 
 
+def test_noisy_csv_and_tlog_of_one_landing_agree(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    """The 737 (its nose 12 m ahead of the CG IMU, whose gyro is differentiated for the transfer) with
+    the default noise, written both ways: the table's streams hold only their own samples, so the two
+    assessments differ only by the tlog's quantisation (HIGHRES_IMU is float32, the gear mG)."""
+    table, tlog = tmp_path / "landing.csv", tmp_path / "landing.tlog"
+    argv = ["simulate", "--sink-rate", "2", "--aircraft", "737", "--noise", "--seed", "3"]
+    assert run_json(capsys, [*argv, "--csv", str(table), "--tlog", str(tlog), "--json"])[0] == 0
+    (via_csv,), (via_tlog,) = (
+        run_json(capsys, ["analyze", str(p), "--aircraft", "737", "--json"])[1]["logs"][0]["landings"] for p in (table, tlog)
+    )
+    for a, b in zip(via_csv["struts"], via_tlog["struts"], strict=True):
+        # 0.005: a tenth of the noisy closed loop's health limit; seen 0.0006 on the nose
+        assert abs(a["health"] - b["health"]) <= 0.005, (a["name"], a["health"], b["health"])
+
+
 def test_slow_gear_stream_is_not_assessable(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     """The 737's nose gear accelerometer at 10 Hz cannot resolve its band (f_c = 2.1 Hz, band top
     1.35 f_c, 4 samples per top period: dsp.required_sampling_rate): analyze says so with both rates,

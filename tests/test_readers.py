@@ -273,10 +273,9 @@ def test_csv_round_trip(record: FlightRecord, tmp_path: Path) -> None:
     path = write_csv(tmp_path / "flight.csv", record)
     log = read_log(path)
     assert log.format == "csv"
-    att = log.streams["ATTITUDE"]  # on the table's rows (sample-and-hold), every sample in its own row
-    rows = np.searchsorted(att.t, record.attitude.t)
-    assert_array_equal(att.t[rows], record.attitude.t)
-    assert_array_equal(att.fields["roll"][rows], record.attitude.values["roll"])
+    att = log.streams["ATTITUDE"]  # exactly its own samples, from the rows of their times
+    assert_array_equal(att.t, record.attitude.t)
+    assert_array_equal(att.fields["roll"], record.attitude.values["roll"])
     assert "gear:GEAR_N" in log.streams
 
 

@@ -629,15 +629,16 @@ def test_csv_columns_and_values(tmp_path: Path) -> None:
     _, gear = record.accelerometers[1]
     rows = np.searchsorted(t, gear.t)
     assert_array_equal(col["gear_SCALED_IMU3_mps2"][rows], gear.values["acc"])
-    assert col["gear_SCALED_IMU2_mps2"].max() == IMPACT  # no clipping in the CSV: SI floats
+    assert np.nanmax(col["gear_SCALED_IMU2_mps2"]) == IMPACT  # no clipping in the CSV: SI floats
 
-    # between samples the latest sample holds; before a channel's first sample, NaN
-    between = (t > gear.t[10]) & (t < gear.t[11])
-    assert between.any()
-    assert np.all(col["gear_SCALED_IMU3_mps2"][between] == gear.values["acc"][10])
-    before = t < record.position.t[0]
-    assert before.any() and np.all(np.isnan(col["pos_lat_deg"][before]))
-    assert not np.isnan(col["pos_lat_deg"][~before]).any()
+    # a channel's column is NaN in every other row: no held copies that would read back as samples
+    own = np.zeros(t.size, dtype=bool)
+    own[np.searchsorted(t, gear.t)] = True
+    assert (~own).any()
+    assert np.all(np.isnan(col["gear_SCALED_IMU3_mps2"][~own]))
+    assert np.isfinite(col["gear_SCALED_IMU3_mps2"][own]).all()
+    own_pos = np.isin(t, record.position.t)
+    assert np.all(np.isnan(col["pos_lat_deg"][~own_pos])) and np.isfinite(col["pos_lat_deg"][own_pos]).all()
 
 
 def test_csv_replaces_atomically(tmp_path: Path) -> None:
@@ -646,5 +647,5 @@ def test_csv_replaces_atomically(tmp_path: Path) -> None:
     write_csv(target, make_record("highres"))
     header, col = read_csv(target)
     assert "gear_GEAR_L_mps2" in header and "imu_zacc_mps2" in header
-    assert col["gear_GEAR_L_mps2"].max() == IMPACT
+    assert np.nanmax(col["gear_GEAR_L_mps2"]) == IMPACT
     assert [p.name for p in tmp_path.iterdir()] == ["flight.csv"]

@@ -456,11 +456,16 @@ _CSV_UNITS = {
 }
 
 
-def _held(channel: Channel, key: str, t: FloatArray) -> FloatArray:
-    """Sample-and-hold: the channel's latest sample at or before each ``t``, NaN before the first."""
-    index = np.searchsorted(channel.t, t, side="right") - 1
-    out = channel.values[key][np.clip(index, 0, None)] if channel.t.size else np.full(t.shape, np.nan)
-    return np.where(index >= 0, out, np.nan)
+def _own_rows(channel: Channel, key: str, t: FloatArray) -> FloatArray:
+    """The channel's samples in the rows of their own times (``t`` holds every ``channel.t``), NaN elsewhere.
+
+    Not sample-and-hold: a held copy in another stream's row would read back as a sample of its own,
+    a staircase whose derivative (the CG IMU's gyro, differentiated for the rigid-body transfer) is
+    all spikes.
+    """
+    out = np.full(t.shape, np.nan)
+    out[np.searchsorted(t, channel.t)] = channel.values[key]
+    return out
 
 
 def write_csv(path: str | os.PathLike[str], record: FlightRecord) -> Path:
@@ -486,8 +491,8 @@ def write_csv(path: str | os.PathLike[str], record: FlightRecord) -> Path:
     Notes
     -----
     One row per distinct sample time of any channel, in order. Each column holds its channel's
-    latest sample at or before the row's time (sample-and-hold), NaN before its first sample, so
-    every sample appears unchanged in the row of its own time. Columns: ``t_s``, ``utc_s``
+    sample in the row of the sample's time, unchanged, and ``nan`` in the other rows (the states
+    ``armed``, ``mode``, ``landed_state`` are given in every row). Columns: ``t_s``, ``utc_s``
     (``boot_time_utc + t``), ``armed`` (0/1), ``mode``, ``landed_state``, then ``att_*``, ``pos_*``,
     ``hud_*``, ``imu_*`` and ``gear_<label>_mps2`` with the unit as the name's suffix; floats are
     written with the shortest repr that reads back exactly. docs/telemetry.md lists every column.
@@ -505,9 +510,9 @@ def write_csv(path: str | os.PathLike[str], record: FlightRecord) -> Path:
     for name, (prefix, units) in _CSV_UNITS.items():
         channel: Channel = getattr(record, name)
         for key, unit in units.items():
-            columns[f"{prefix}_{key}_{unit}"] = _held(channel, key, t).tolist()
+            columns[f"{prefix}_{key}_{unit}"] = _own_rows(channel, key, t).tolist()
     for spec, channel in record.accelerometers:
-        columns[f"gear_{spec.label}_mps2"] = _held(channel, ACCELEROMETER_KEY, t).tolist()
+        columns[f"gear_{spec.label}_mps2"] = _own_rows(channel, ACCELEROMETER_KEY, t).tolist()
 
     with _atomic(path, "CSV table") as handle:
         text = io.TextIOWrapper(handle, encoding="utf-8", newline="")

@@ -351,9 +351,15 @@ def _cmd_watch(args: argparse.Namespace) -> int:
     with contextlib.ExitStack() as stack:
         store, aircraft = None, args.aircraft
         if args.tail:
-            from gearmon.store import open_store
+            from gearmon.store import default_path, open_store
 
-            store = stack.enter_context(open_store(args.db))
+            db_path = Path(args.db) if args.db else default_path()
+            if aircraft is None and not db_path.exists():  # as ingest: no database for a tail of unknown type
+                raise StoreError(
+                    f"tail {args.tail} is not in {db_path} (no database yet): give its type with --aircraft NAME|PATH"
+                )
+            store = stack.enter_context(open_store(db_path))
+            store.check_writable()  # before listening, not at the first landing
             stored = store.aircraft_of(args.tail)
             if stored is not None and aircraft is not None and aircraft != stored:
                 raise StoreError(f"tail {args.tail} is a {stored} in {store.path}, not a {aircraft}")

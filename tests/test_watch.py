@@ -356,6 +356,7 @@ def test_store_options_are_checked_before_listening(
     assert main(argv) == StoreError.exit_code
     err = capsys.readouterr().err
     assert message in err and "listening" not in err
+    assert not (tmp_path / "fleet.db").exists()
 
 
 # --------------------------------------------------------------------------------------------

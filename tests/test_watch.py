@@ -240,6 +240,7 @@ def test_watch_reconnects_and_reports_the_next_landing(tmp_path: Path, frames: l
         back = w.wait_event("link_back", timeout=10)
         report = w.wait_event("landing")
         assert w.proc.wait(10) == 0
+        assert w.err_done.wait(5), "stderr not closed"
     assert lost["silence"] == 1.0 and back["connection"] == f"udpin:127.0.0.1:{port}"
     assert report["boot"] == 1  # the clock restarted: a new boot of the autopilot
     assert_same_landing(report["landing"], analyzed)

@@ -9,6 +9,7 @@ Sub-commands:
 * ``gearmon analyze LOG... [--aircraft NAME|PATH] [--json]``: every landing in flight logs, each strut assessed;
 * ``gearmon ingest LOG... --tail ID``, ``gearmon status [TAIL]``, ``gearmon history TAIL``, ``gearmon ack TAIL``:
   the fleet history (``gearmon.store``) and each strut's tracked health (``gearmon.health``);
+* ``gearmon watch CONNECTION [--aircraft NAME|PATH] [--json]``: every landing of a live MAVLink link, as it happens;
 * ``gearmon aircraft list`` / ``gearmon aircraft show NAME``: the airframe definitions.
 
 Every :class:`gearmon.errors.GearmonError` becomes a one-line message on stderr and its class's
@@ -38,6 +39,16 @@ def _positive_float(text: str) -> float:
         raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
     if not (math.isfinite(value) and value > 0):
         raise argparse.ArgumentTypeError(f"expected a positive number, got {text!r}")
+    return value
+
+
+def _positive_int(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a whole number, got {text!r}") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"expected a positive whole number, got {text!r}")
     return value
 
 
@@ -327,6 +338,67 @@ def _cmd_analyze(args: argparse.Namespace) -> int:
         from gearmon.errors import TelemetryError
 
         return TelemetryError.exit_code
+    return 0
+
+
+def _cmd_watch(args: argparse.Namespace) -> int:
+    import contextlib
+
+    from gearmon.airframe import load_airframe
+    from gearmon.errors import StoreError
+    from gearmon.watch import watch
+
+    with contextlib.ExitStack() as stack:
+        store, aircraft = None, args.aircraft
+        if args.tail:
+            from gearmon.store import default_path, open_store
+
+            db_path = Path(args.db) if args.db else default_path()
+            if aircraft is None and not db_path.exists():  # as ingest: no database for a tail of unknown type
+                raise StoreError(
+                    f"tail {args.tail} is not in {db_path} (no database yet): give its type with --aircraft NAME|PATH"
+                )
+            store = stack.enter_context(open_store(db_path))
+            store.check_writable()  # before listening, not at the first landing
+            stored = store.aircraft_of(args.tail)
+            if stored is not None and aircraft is not None and aircraft != stored:
+                raise StoreError(f"tail {args.tail} is a {stored} in {store.path}, not a {aircraft}")
+            aircraft = aircraft or stored
+            if aircraft is None:
+                raise StoreError(f"tail {args.tail} is not in {store.path} yet: give its type with --aircraft NAME|PATH")
+        elif args.db:
+            raise StoreError("--db is the fleet database for --tail: give --tail ID too")
+        frame = load_airframe(aircraft) if aircraft else None
+        events = watch(
+            args.connection,
+            frame,
+            silence=args.silence,
+            timeout=args.timeout,
+            max_landings=args.max_landings,
+            cache=_cache(args) if frame else None,
+            buffer_span=args.buffer,
+            store=store,
+            tail=args.tail,
+            aircraft=aircraft,
+        )
+        return _watch_output(args, events)
+
+
+def _watch_output(args: argparse.Namespace, events: Any) -> int:
+    try:
+        for event in events:
+            if event.kind in ("connected", "link_lost", "link_back", "error"):
+                print(f"gearmon watch: {event.message}", file=sys.stderr, flush=True)
+            elif event.kind == "end" and not args.json:
+                print(f"gearmon watch: {event.message}", file=sys.stderr, flush=True)
+            if args.json:
+                print(json.dumps(event.to_dict()), flush=True)
+            elif event.kind == "landing":
+                print(event.message, flush=True)
+    except KeyboardInterrupt:
+        events.close()
+        print("gearmon watch: interrupted", file=sys.stderr)
+        return 130
     return 0
 
 
@@ -674,6 +746,37 @@ def build_parser() -> argparse.ArgumentParser:
     ack.add_argument("tail", metavar="TAIL", help="the airframe")
     ack.add_argument("--note", help="what the inspection found (stored with it)")
     ack.set_defaults(func=_cmd_ack)
+
+    wat = sub.add_parser(
+        "watch",
+        parents=[db],
+        help="assess every landing of a live MAVLink link as it happens",
+        description="Listens to a MAVLink link (pymavlink connection string), keeps the frames of the current boot of "
+        "the autopilot and, one record length after each touchdown (land event, disarm or CG impact), prints the "
+        "landing's assessment: the numbers gearmon analyze gives for the same frames. Link loss (no frame for "
+        "--silence s) and its return are said on stderr; the link is reopened. Rejected frames are counted. "
+        "Ctrl-C stops (exit 130). JSON lines: docs/watch.md.",
+    )
+    wat.add_argument("connection", metavar="CONNECTION", help="udpin:HOST:PORT, udp:HOST:PORT, tcp:HOST:PORT or a serial device")
+    wat.add_argument(
+        "--aircraft",
+        metavar="NAME|PATH",
+        help="airframe (shipped name or folder holding gearmon.toml), as for analyze; without it no strut is assessed",
+    )
+    wat.add_argument("--json", action="store_true", help="print one JSON object per line and event (docs/watch.md)")
+    wat.add_argument("--max-landings", type=_positive_int, metavar="N", help="stop after N landings")
+    wat.add_argument(
+        "--timeout", type=_positive_float, metavar="S", help="stop after S seconds [s], analysing what is pending first"
+    )
+    wat.add_argument(
+        "--silence", type=_positive_float, default=5.0, metavar="S", help="no frame for S s: link lost [s] (default 5)"
+    )
+    wat.add_argument(
+        "--buffer", type=_positive_float, default=600.0, metavar="S", help="autopilot clock kept per boot [s] (default 600)"
+    )
+    wat.add_argument("--tail", metavar="ID", help="ingest each landing into the fleet store under this tail number")
+    wat.add_argument("--no-cache", action="store_true", help="neither read nor write the calibration cache")
+    wat.set_defaults(func=_cmd_watch)
 
     air = sub.add_parser("aircraft", help="list or show the airframe definitions")
     air_sub = air.add_subparsers(dest="aircraft_command", metavar="ACTION", required=True)

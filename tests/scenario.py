@@ -37,7 +37,7 @@ def one_landing(i: int) -> dict[str, Any]:
     return {
         "sink_rate": landing.sink_rate,
         "peak_load_factor": landing.peak_load_factor,
-        "hard_landing_reasons": list(landing.hard_landing_reasons),
+        "hard_landing_reasons": landing.hard_landing_reasons(),
         "struts": {a.name: a.to_dict() for a in assess_landing(landing)},
     }
 

@@ -9,6 +9,8 @@ Sub-commands:
 * ``gearmon analyze LOG... [--aircraft NAME|PATH] [--json]``: every landing in flight logs, each strut assessed;
 * ``gearmon ingest LOG... --tail ID``, ``gearmon status [TAIL]``, ``gearmon history TAIL``, ``gearmon ack TAIL``:
   the fleet history (``gearmon.store``) and each strut's tracked health (``gearmon.health``);
+* ``gearmon report TAIL --out FILE.html [--pdf FILE.pdf]``, ``gearmon report --fleet``: the maintenance report
+  (``gearmon.report``);
 * ``gearmon aircraft list`` / ``gearmon aircraft show NAME``: the airframe definitions.
 
 Every :class:`gearmon.errors.GearmonError` becomes a one-line message on stderr and its class's
@@ -480,6 +482,26 @@ def _cmd_ack(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_report(args: argparse.Namespace) -> int:
+    try:
+        from gearmon.report import airframe_report, fleet_report
+    except ImportError as exc:
+        raise GearmonError(f"gearmon report needs its plotting extra ({exc}); pip install 'gearmon[report]'") from None
+    from gearmon.store import open_store
+
+    if not args.out and not args.pdf:
+        raise GearmonError("nothing to write: give --out FILE.html and/or --pdf FILE.pdf")
+    with open_store(args.db, create=False) as store:
+        if args.fleet:
+            fleet = fleet_report(store, html=args.out, pdf=args.pdf, page_size=args.paper)
+            what = f"fleet overview of {len(fleet.airframes)} airframe(s)"
+        else:
+            data = airframe_report(store, args.tail, html=args.out, pdf=args.pdf, page_size=args.paper, cache=_cache(args))
+            what = f"{args.tail}: {data.status.status}, {data.status.landings} landing(s)"
+    print(f"{what} -> {', '.join(str(p) for p in (args.out, args.pdf) if p)}")
+    return 0
+
+
 def _cmd_aircraft_list(args: argparse.Namespace) -> int:
     from gearmon.airframe import DEFAULT_AIRFRAME, list_airframes, load_airframe
 
@@ -669,6 +691,26 @@ def build_parser() -> argparse.ArgumentParser:
     ack.add_argument("tail", metavar="TAIL", help="the airframe")
     ack.add_argument("--note", help="what the inspection found (stored with it)")
     ack.set_defaults(func=_cmd_ack)
+
+    rpt = sub.add_parser(
+        "report",
+        parents=[db],
+        help="maintenance report of an airframe (or the fleet) as a self-contained HTML file and/or PDF",
+        description="One airframe's maintenance report: status and recommended action per strut, the health trend with "
+        "the Kalman 1-sigma band, service threshold and forecast, the latest landing's raw and band-pass filtered "
+        "accelerations (re-read from its log), the calibration curve with the airframe's landings, the landings "
+        "table, hard landings and data-quality notes. Plots are embedded: the HTML needs no network and prints on "
+        "A4 and Letter. With --fleet: every airframe, worst first. Exit 9 for an unknown tail or a missing "
+        "database (docs/report.md).",
+    )
+    which = rpt.add_mutually_exclusive_group(required=True)
+    which.add_argument("tail", nargs="?", metavar="TAIL", help="the airframe")
+    which.add_argument("--fleet", action="store_true", help="an overview of every airframe instead of one")
+    rpt.add_argument("--out", metavar="FILE.html", help="write the HTML report to FILE.html")
+    rpt.add_argument("--pdf", metavar="FILE.pdf", help="also (or only) write it as a PDF (needs WeasyPrint: gearmon[report])")
+    rpt.add_argument("--paper", choices=("a4", "letter"), default="a4", help="page size of the PDF (default a4)")
+    rpt.add_argument("--no-cache", action="store_true", help="neither read nor write the calibration cache")
+    rpt.set_defaults(func=_cmd_report)
 
     air = sub.add_parser("aircraft", help="list or show the airframe definitions")
     air_sub = air.add_subparsers(dest="aircraft_command", metavar="ACTION", required=True)

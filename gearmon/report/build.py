@@ -1,0 +1,338 @@
+"""Render the maintenance report: Jinja2 templates (autoescaped) to one self-contained HTML file, and PDF.
+
+:func:`render_report` turns a :class:`gearmon.report.data.ReportData` into HTML: plots embedded as
+base64 PNG data URIs, CSS inline, no script and no external resource, so the file shows the same
+offline and prints on A4 or Letter (``@page`` margins, page-break rules). :func:`write_pdf` prints
+that HTML with WeasyPrint (optional dependency, ``pip install 'gearmon[report]'``).
+:func:`airframe_report` and :func:`fleet_report` are the entry points of ``gearmon report``.
+"""
+
+from __future__ import annotations
+
+import datetime as dt
+import math
+from collections.abc import MutableMapping
+from pathlib import Path
+from typing import Any
+
+import jinja2
+
+from gearmon import __version__
+from gearmon.calibration import Calibration
+from gearmon.errors import GearmonError
+from gearmon.health import STATUS_ORDER
+from gearmon.landing import DEFAULT_DURATION
+from gearmon.report import figures
+from gearmon.report.data import PAPER_REFERENCE, FleetData, ReportData, StrutSummary, collect, collect_fleet
+from gearmon.store import Store
+
+#: Paper sizes ``write_pdf`` accepts (CSS ``@page size``).
+PAGE_SIZES = {"a4": "A4", "letter": "letter"}
+#: Landings whose reasons are listed one by one in the data-quality notes; beyond, a count. [-]
+LISTED_LANDINGS = 12
+
+
+def _fmt(value: Any, spec: str = ".3f") -> str:
+    """A number formatted, or an en dash for None / NaN."""
+    if value is None or (isinstance(value, float) and not math.isfinite(value)):
+        return "\u2013"
+    return format(value, spec)
+
+
+def _utc(unix: Any, seconds: bool = False) -> str:
+    """UNIX time as ``YYYY-MM-DD HH:MM`` UTC, or an en dash."""
+    if unix is None or not math.isfinite(float(unix)):
+        return "\u2013"
+    return dt.datetime.fromtimestamp(float(unix), dt.UTC).strftime("%Y-%m-%d %H:%M" + (":%S" if seconds else ""))
+
+
+def _numbers(numbers: list[int]) -> str:
+    """``3, 7, 9`` or, past ``LISTED_LANDINGS``, ``3, 7, 9, ...``."""
+    shown = ", ".join(str(n) for n in numbers[:LISTED_LANDINGS])
+    return shown + (", \u2026" if len(numbers) > LISTED_LANDINGS else "")
+
+
+def _environment() -> jinja2.Environment:
+    env = jinja2.Environment(
+        loader=jinja2.PackageLoader("gearmon.report", "templates"),
+        autoescape=True,
+        undefined=jinja2.StrictUndefined,
+        trim_blocks=True,
+        lstrip_blocks=True,
+    )
+    env.filters["num"] = _fmt
+    env.filters["utc"] = _utc
+    env.filters["numbers"] = _numbers
+    env.filters["basename"] = lambda path: Path(str(path)).name
+    return env
+
+
+def _below_since(summary: StrutSummary, threshold: float) -> int | None:
+    """The landing from which the tracked health stays below the threshold (None: it is not below)."""
+    since = None
+    for number, health in zip(summary.number, summary.tracked, strict=True):
+        if health < threshold:
+            since = number if since is None else since
+        else:
+            since = None
+    return since
+
+
+def _forecast_text(strut: Any, summary: StrutSummary | None) -> str:
+    fc = strut.forecast
+    if strut.status == "NO DATA":
+        return "not assessed yet"
+    if fc.landings == 0:
+        since = _below_since(summary, strut.threshold) if summary is not None else None
+        return f"now: below the threshold since landing {since}" if since else "now: below the threshold"
+    if not math.isfinite(fc.landings):
+        return "no significant decline"
+    high = f"{fc.high:.0f}" if math.isfinite(fc.high) else "\u221e"
+    return f"about {fc.landings:.0f} landings (90 %: {fc.low:.0f}\u2013{high})"
+
+
+def _strut_sections(data: ReportData) -> list[dict[str, Any]]:
+    status = {s.strut: s for s in data.status.struts}
+    hard = [e["number"] for e in data.landings if e["hard_landing"]]
+    out = []
+    for sm in data.struts:
+        st = status.get(sm.name)
+        section: dict[str, Any] = {"name": sm.name, "summary": sm, "status": st.status if st else "NO DATA"}
+        section["trend"] = None
+        if st is not None and sm.assessed:
+            section["trend"] = figures.data_uri(
+                figures.trend_figure(
+                    sm.name, sm.number, sm.measured, sm.measured_sigma, sm.tracked, sm.tracked_sigma, st.threshold,
+                    st.state.drift, st.forecast, hard,
+                )
+            )  # fmt: skip
+        section["records"], section["records_note"], section["index_stored"] = None, None, None
+        latest = data.latest
+        if latest is not None and sm.name in latest.struts:
+            rec = latest.struts[sm.name]
+            section["records"] = figures.data_uri(figures.records_figure(rec))
+            section["records_rate"] = rec.fs
+            section["records_source"] = rec.fuselage_source
+            section["index_recomputed"] = rec.index
+            section["index_stored"] = data.landings[-1]["struts"].get(sm.name, {}).get("damping_index")
+        elif latest is not None:
+            section["records_note"] = latest.note or latest.missing.get(sm.name, "no records")
+        elif data.landings:
+            section["records_note"] = data.airframe_note or "no records"
+        cal: Calibration | None = data.calibrations.get(sm.name)
+        section["calibration"] = None
+        if cal is not None and sm.assessed:
+            section["calibration"] = figures.data_uri(
+                figures.calibration_figure(sm.name, cal, sm.damping_index, sm.zeta2, sm.measured)
+            )
+            section["calibration_range"] = cal.valid_index_range
+        out.append(section)
+    return out
+
+
+def _quality_notes(data: ReportData) -> list[str]:
+    notes = []
+    if data.airframe_note:
+        notes.append(data.airframe_note)
+    for sm in data.struts:
+        for reason, numbers in sm.not_assessed.items():
+            notes.append(f"{sm.name} not assessed in {len(numbers)} landing(s) ({_numbers(numbers)}): {reason}")
+        if sm.out_of_range:
+            notes.append(
+                f"{sm.name}: index outside a calibration's range in {len(sm.out_of_range)} landing(s) "
+                f"({_numbers(sm.out_of_range)}); the value is clipped to the range"
+            )
+    for entry in data.landings:
+        for note in entry["notes"]:
+            notes.append(f"landing {entry['number']}: {note}")
+    return notes
+
+
+def _rates(data: ReportData) -> list[str]:
+    return [
+        f"{sm.name}: records at {', '.join(f'{r:g}' for r in sm.rates)} Hz; fuselage from {', '.join(sm.fuselage_sources)}"
+        for sm in data.struts
+        if sm.rates
+    ]
+
+
+def _count(items: Any) -> dict[str, int]:
+    out: dict[str, int] = {}
+    for item in items:
+        out[item] = out.get(item, 0) + 1
+    return out
+
+
+def render_report(data: ReportData) -> str:
+    """One airframe's report as a self-contained HTML document.
+
+    Parameters
+    ----------
+    data : ReportData
+        What :func:`gearmon.report.data.collect` gathered.
+    """
+    st = data.status
+    actions = st.actions()
+    landings_fig = None
+    if data.landings and data.airframe is not None:
+        landings_fig = figures.data_uri(
+            figures.landings_figure(
+                [e["number"] for e in data.landings],
+                [math.nan if e["sink_rate"] is None else e["sink_rate"] for e in data.landings],
+                [math.nan if e["peak_load_factor"] is None else e["peak_load_factor"] for e in data.landings],
+                [e["hard_landing"] for e in data.landings],
+                data.airframe.sink_rate_limit,
+                data.airframe.load_factor_limit,
+            )
+        )
+    frame = data.airframe
+    calibration_used = None
+    if frame is not None:
+        calibration_used = (
+            f"linear Id -> zeta2 per strut over {DEFAULT_DURATION:g} s records (frequency domain, brick-wall band f_c +- 35 %), "
+            f"nuisance: tire damping ratio {', '.join(f'{z:g}' for z in frame.calibration_zeta1)}, tire stiffness "
+            f"0.9/1.0/1.1, shock widths {', '.join(f'{s:g}' for s in frame.calibration_sigma)} s; health from "
+            "the power-law calibration at each landing's contact sink rate; definition " + str(frame.path)
+        )
+    summaries = {sm.name: sm for sm in data.struts}
+    context = {
+        "d": data,
+        "st": st,
+        "actions": actions,
+        "status_order": STATUS_ORDER,
+        "struts_status": {s.strut: s for s in st.struts},
+        "forecast_text": {s.strut: _forecast_text(s, summaries.get(s.strut)) for s in st.struts},
+        "sections": _strut_sections(data),
+        "landings_fig": landings_fig,
+        "quality": _quality_notes(data),
+        "rates": _rates(data),
+        "calibration_used": calibration_used,
+        "paper": PAPER_REFERENCE,
+        "version": __version__,
+        "strut_names": [sm.name for sm in data.struts],
+        "log_formats": _count(g["format"] for g in data.logs),
+        "log_issues": [g for g in data.logs if g["warnings"] or g["bad_packets"]],
+    }
+    return _environment().get_template("report.html.j2").render(context)
+
+
+def render_fleet(data: FleetData) -> str:
+    """The fleet overview as a self-contained HTML document.
+
+    Parameters
+    ----------
+    data : FleetData
+        What :func:`gearmon.report.data.collect_fleet` gathered.
+    """
+    rows = []
+    for a in data.airframes:
+        actions = a.actions()
+        rows.append({"a": a, "action": actions[0] if actions else "no action", "more": len(actions) - 1 if actions else 0})
+    context = {"d": data, "rows": rows, "status_order": STATUS_ORDER, "paper": PAPER_REFERENCE, "version": __version__}
+    return _environment().get_template("fleet.html.j2").render(context)
+
+
+def write_pdf(html: str, path: str | Path, page_size: str = "a4") -> Path:
+    """Print report HTML to a PDF with WeasyPrint.
+
+    Parameters
+    ----------
+    html : str
+        A document from :func:`render_report` or :func:`render_fleet`.
+    path : str or pathlib.Path
+        The PDF to write.
+    page_size : str
+        A key of ``PAGE_SIZES``: ``a4`` or ``letter``.
+
+    Raises
+    ------
+    GearmonError
+        WeasyPrint is not installed, the page size is unknown, or the file cannot be written.
+    """
+    try:
+        size = PAGE_SIZES[page_size.lower()]
+    except KeyError:
+        raise GearmonError(f"unknown page size {page_size!r}; choose one of {', '.join(PAGE_SIZES)}") from None
+    try:
+        import weasyprint
+    except ImportError as exc:  # also OSError-like failures to load pango surface as ImportError subclasses
+        raise GearmonError(f"the PDF needs WeasyPrint ({exc}); pip install 'gearmon[report]'") from None
+    out = Path(path)
+    try:
+        weasyprint.HTML(string=html).write_pdf(out, stylesheets=[weasyprint.CSS(string=f"@page {{ size: {size}; }}")])
+    except OSError as exc:
+        raise GearmonError(f"cannot write the PDF {out}: {exc.strerror or exc}") from exc
+    return out
+
+
+def _write_html(html: str, path: str | Path) -> Path:
+    out = Path(path)
+    try:
+        out.write_text(html, encoding="utf-8")
+    except OSError as exc:
+        raise GearmonError(f"cannot write the report {out}: {exc.strerror or exc}") from exc
+    return out
+
+
+def airframe_report(
+    store: Store,
+    tail: str,
+    *,
+    html: str | Path | None = None,
+    pdf: str | Path | None = None,
+    page_size: str = "a4",
+    cache: MutableMapping[str, Calibration] | None = None,
+) -> ReportData:
+    """Collect, render and write one airframe's report.
+
+    Parameters
+    ----------
+    store : Store
+        The open fleet store.
+    tail : str
+        Tail number.
+    html, pdf : str or pathlib.Path, optional
+        Files to write.
+    page_size : str
+        PDF page size (``a4`` or ``letter``).
+    cache : mutable mapping, optional
+        Calibration cache.
+
+    Raises
+    ------
+    StoreError
+        Unknown tail.
+    GearmonError
+        A file cannot be written, or WeasyPrint is missing for ``pdf``.
+    """
+    data = collect(store, tail, cache=cache)
+    doc = render_report(data)
+    if html is not None:
+        _write_html(doc, html)
+    if pdf is not None:
+        write_pdf(doc, pdf, page_size)
+    return data
+
+
+def fleet_report(
+    store: Store, *, html: str | Path | None = None, pdf: str | Path | None = None, page_size: str = "a4"
+) -> FleetData:
+    """Collect, render and write the fleet overview (see :func:`airframe_report`)."""
+    data = collect_fleet(store)
+    doc = render_fleet(data)
+    if html is not None:
+        _write_html(doc, html)
+    if pdf is not None:
+        write_pdf(doc, pdf, page_size)
+    return data
+
+
+__all__ = [
+    "PAGE_SIZES",
+    "StrutSummary",
+    "airframe_report",
+    "fleet_report",
+    "render_fleet",
+    "render_report",
+    "write_pdf",
+]

@@ -1,0 +1,374 @@
+"""What a maintenance report shows, read from the fleet store (no plotting, no HTML here).
+
+:func:`collect` gathers one airframe's status (:meth:`gearmon.store.Store.status`), its landings in
+order with each strut's measured and tracked health (:meth:`gearmon.store.Store.history`), the
+stored JSON ``detail`` of every landing and assessment (reasons a strut was not assessed, sampling
+rates, fuselage sources, calibration range), its logs (format, duration, bad packets, warnings such
+as clock gaps), its inspections, the airframe definition and each strut's linear calibration, and
+the latest landing's records re-read from its log (:mod:`gearmon.report.records`).
+
+Nothing is written to the store; the schema is read as ``docs/fleet.md`` documents it.
+"""
+
+from __future__ import annotations
+
+import datetime as dt
+import json
+import math
+from collections.abc import MutableMapping
+from dataclasses import dataclass, field
+from typing import Any
+
+from gearmon import __version__
+from gearmon.airframe import Airframe, load_airframe
+from gearmon.calibration import Calibration
+from gearmon.errors import GearmonError
+from gearmon.landing import DEFAULT_DURATION
+from gearmon.report.records import LatestRecords, latest_records
+from gearmon.store import AirframeStatus, Store
+
+#: The method's reference, printed in every report's footer.
+PAPER_REFERENCE = (
+    "T. Sireteanu, A.-M. Mitu, G. Ghita, Condition monitoring of vehicle dampers using shock excitation: "
+    "damping efficiency index (eq. 16), Id -> zeta2 calibration (eq. 19, Fig. 10)"
+)
+
+
+@dataclass(frozen=True)
+class StrutSummary:
+    """One strut over the airframe's landings.
+
+    Attributes
+    ----------
+    name : str
+        Strut name.
+    number : list of int
+        Landing number (1 = the airframe's first stored landing) of each stored assessment. [-]
+    measured, measured_sigma : list of float
+        Health measured at each landing (NaN where not assessed) and its spread. [-]
+    tracked, tracked_sigma : list of float
+        Kalman estimate after each landing and its 1-sigma. [-]
+    damping_index, zeta2 : list of float
+        ``Id`` and ``zeta2`` of each landing (NaN where not assessed). [-]
+    assessed : int
+        Landings where the strut was assessed. [-]
+    not_assessed : dict of str to list of int
+        Why the strut was not assessed, with the landing numbers. [-]
+    out_of_range : list of int
+        Landings whose index fell outside a calibration's range (value clipped). [-]
+    rates : list of float
+        Distinct record rates seen. [Hz]
+    fuselage_sources : list of str
+        Distinct fuselage sources seen.
+    """
+
+    name: str
+    number: list[int] = field(default_factory=list)
+    measured: list[float] = field(default_factory=list)
+    measured_sigma: list[float] = field(default_factory=list)
+    tracked: list[float] = field(default_factory=list)
+    tracked_sigma: list[float] = field(default_factory=list)
+    damping_index: list[float] = field(default_factory=list)
+    zeta2: list[float] = field(default_factory=list)
+    assessed: int = 0
+    not_assessed: dict[str, list[int]] = field(default_factory=dict)
+    out_of_range: list[int] = field(default_factory=list)
+    rates: list[float] = field(default_factory=list)
+    fuselage_sources: list[str] = field(default_factory=list)
+
+
+@dataclass(frozen=True)
+class ReportData:
+    """Everything one airframe's report shows.
+
+    Attributes
+    ----------
+    status : AirframeStatus
+        Status and actions after the latest landing.
+    landings : list of dict
+        :meth:`Store.history` landings in order, each with ``number``, ``log_id``, ``notes``, and per
+        strut ``reason`` and ``in_range`` from the stored detail.
+    struts : list of StrutSummary
+        Per strut, in the airframe definition's order.
+    logs : list of dict
+        Stored logs: ``id``, ``path``, ``format``, ``duration_s`` [s], ``bad_packets``, ``segments``,
+        ``warnings``, ``ingested_utc``, ``landings``.
+    inspections : list of dict
+        ``utc``, ``note``, ``landing_upto``.
+    hard_landings : list of dict
+        Every hard landing: the landing entry plus ``acknowledged`` (bool).
+    airframe : Airframe or None
+        The definition, when it still loads.
+    airframe_note : str or None
+        Why it does not.
+    calibrations : dict of str to Calibration
+        Per strut, the linear ``Id -> zeta2`` calibration for ``DEFAULT_DURATION`` records.
+    latest : LatestRecords or None
+        The latest landing's records (None without landings or airframe).
+    database : str
+        The store's file.
+    generated_utc : str
+        When the report was made (ISO 8601).
+    version : str
+        gearmon's version.
+    """
+
+    status: AirframeStatus
+    landings: list[dict[str, Any]]
+    struts: list[StrutSummary]
+    logs: list[dict[str, Any]]
+    inspections: list[dict[str, Any]]
+    hard_landings: list[dict[str, Any]]
+    airframe: Airframe | None
+    airframe_note: str | None
+    calibrations: dict[str, Calibration]
+    latest: LatestRecords | None
+    database: str
+    generated_utc: str
+    version: str = __version__
+
+    @property
+    def assessed_landings(self) -> int:
+        """Landings where at least one strut was assessed. [-]"""
+        return sum(1 for entry in self.landings if any(s["health"] is not None for s in entry["struts"].values()))
+
+
+def _nan(value: Any) -> float:
+    return math.nan if value is None else float(value)
+
+
+def _strut_order(names: list[str], frame: Airframe | None) -> list[str]:
+    defined = [s.name for s in frame.struts] if frame else []
+    return [n for n in defined if n in names] + sorted(n for n in names if n not in defined)
+
+
+def collect(
+    store: Store,
+    tail: str,
+    *,
+    cache: MutableMapping[str, Calibration] | None = None,
+    records: bool = True,
+) -> ReportData:
+    """Gather one airframe's report from the store (see the module notes).
+
+    Parameters
+    ----------
+    store : Store
+        The open fleet store.
+    tail : str
+        Tail number.
+    cache : mutable mapping, optional
+        Calibration cache (e.g. :class:`gearmon.cache.CalibrationCache`).
+    records : bool
+        Re-read the latest landing's log for its records.
+
+    Raises
+    ------
+    StoreError
+        For an unknown tail (the stored tails are listed).
+    """
+    from gearmon import assess
+
+    status = store.status(tail)
+    history = store.history(tail)
+    db = store.db
+    (airframe_id,) = db.execute("SELECT id FROM airframes WHERE tail = ?", (tail,)).fetchone()
+
+    frame: Airframe | None = None
+    frame_note: str | None = None
+    try:
+        frame = load_airframe(status.aircraft)
+    except GearmonError as exc:
+        frame_note = f"the airframe definition {status.aircraft!r} no longer loads ({exc}): no calibration curves or records"
+
+    landing_detail: dict[int, tuple[int, dict[str, Any]]] = {}
+    strut_detail: dict[tuple[int, str], dict[str, Any]] = {}
+    for lid, log_id, ldoc, strut, sdoc in db.execute(
+        "SELECT l.id, l.log_id, l.detail, a.strut, a.detail FROM landings l LEFT JOIN assessments a ON a.landing_id = l.id "
+        "WHERE l.airframe_id = ?",
+        (airframe_id,),
+    ):
+        if lid not in landing_detail:
+            landing_detail[lid] = (log_id, json.loads(ldoc))
+        if strut is not None:
+            strut_detail[(lid, strut)] = json.loads(sdoc)
+
+    names = _strut_order(list(history["struts"]), frame)
+    summaries = {n: StrutSummary(n) for n in names}
+    landings = history["landings"]
+    # landings without any assessment row (an airframe without gear streams) are not in the history
+    listed = {entry["landing_id"] for entry in landings}
+    extra = [
+        lid
+        for (lid,) in db.execute("SELECT id FROM landings WHERE airframe_id = ? ORDER BY order_utc, id", (airframe_id,))
+        if lid not in listed
+    ]
+    if extra:
+        landings = _with_bare_landings(db, landings, extra)
+    for number, entry in enumerate(landings, 1):
+        log_id, ldoc = landing_detail[entry["landing_id"]]
+        entry["number"] = number
+        entry["log_id"] = log_id
+        entry["notes"] = ldoc.get("notes", [])
+        entry["segment"] = ldoc.get("segment", 0)
+        entry["confirmed_by"] = ldoc.get("confirmed_by", [])
+        for name, s in entry["struts"].items():
+            sdoc = strut_detail.get((entry["landing_id"], name), {})
+            s["reason"] = sdoc.get("reason")
+            s["in_range"] = sdoc.get("in_range")
+            s["contact_time"] = sdoc.get("contact_time")
+            sm = summaries[name]
+            sm.number.append(number)
+            sm.measured.append(_nan(s["health"]))
+            sm.measured_sigma.append(_nan(s["health_sigma"]))
+            sm.tracked.append(_nan(s["tracked_health"]))
+            sm.tracked_sigma.append(_nan(s["tracked_health_sigma"]))
+            sm.damping_index.append(_nan(s["damping_index"]) if s["health"] is not None else math.nan)
+            sm.zeta2.append(_nan(s["zeta2"]) if s["health"] is not None else math.nan)
+            if s["health"] is None:
+                sm.not_assessed.setdefault(s["reason"] or "not assessed (no reason stored)", []).append(number)
+            else:
+                if s["in_range"] is False:
+                    sm.out_of_range.append(number)
+            rate = sdoc.get("rate")
+            if rate is not None and round(rate, 1) not in sm.rates:
+                sm.rates.append(round(rate, 1))
+            source = sdoc.get("fuselage_source")
+            if source and source not in sm.fuselage_sources:
+                sm.fuselage_sources.append(source)
+    struts = [
+        StrutSummary(**{**sm.__dict__, "assessed": sum(1 for h in sm.measured if math.isfinite(h))}) for sm in summaries.values()
+    ]
+
+    per_log: dict[int, int] = {}
+    for entry in landings:
+        per_log[entry["log_id"]] = per_log.get(entry["log_id"], 0) + 1
+    logs = [
+        {
+            "id": i,
+            "path": path,
+            "sha256": sha,
+            "format": fmt,
+            "duration_s": duration,
+            "bad_packets": bad,
+            "segments": segments,
+            "warnings": json.loads(warnings),
+            "ingested_utc": ingested,
+            "landings": per_log.get(i, 0),
+        }
+        for i, path, sha, fmt, duration, bad, segments, warnings, ingested in db.execute(
+            "SELECT id, path, sha256, format, duration_s, bad_packets, segments, warnings, ingested_utc FROM logs "
+            "WHERE airframe_id = ? ORDER BY id",
+            (airframe_id,),
+        )
+    ]
+    inspections = [
+        {"utc": utc, "note": note, "landing_upto": upto}
+        for utc, note, upto in db.execute(
+            "SELECT utc, note, landing_upto FROM inspections WHERE airframe_id = ? ORDER BY id", (airframe_id,)
+        )
+    ]
+    open_ids = {event["landing_id"] for event in status.inspect}
+    hard = [entry | {"acknowledged": entry["landing_id"] not in open_ids} for entry in landings if entry["hard_landing"]]
+
+    calibrations: dict[str, Calibration] = {}
+    if frame is not None and any(s.assessed for s in struts):
+        for definition in frame.struts:
+            calibrations[definition.name] = assess.linear_calibration(
+                frame.quarter_car(definition),
+                duration=DEFAULT_DURATION,
+                zeta1=frame.calibration_zeta1,
+                sigmas=frame.calibration_sigma,
+                cache=cache,
+            )
+
+    latest = None
+    if records and frame is not None and landings:
+        last = landings[-1]
+        log = next(g for g in logs if g["id"] == last["log_id"])
+        same_log = [
+            float(t)
+            for (t,) in db.execute(
+                "SELECT touchdown_time_s FROM landings WHERE log_id = ? AND id != ?", (last["log_id"], last["landing_id"])
+            )
+        ]
+        contacts = {name: s.get("contact_time") for name, s in last["struts"].items()}
+        latest = latest_records(
+            log["path"], log["sha256"], frame, int(last["segment"] or 0), float(last["touchdown_time"]), same_log, contacts
+        )
+
+    return ReportData(
+        status=status,
+        landings=landings,
+        struts=struts,
+        logs=logs,
+        inspections=inspections,
+        hard_landings=hard,
+        airframe=frame,
+        airframe_note=frame_note,
+        calibrations=calibrations,
+        latest=latest,
+        database=str(store.path),
+        generated_utc=dt.datetime.now(dt.UTC).isoformat(timespec="seconds"),
+    )
+
+
+def _with_bare_landings(db: Any, landings: list[dict[str, Any]], extra: list[int]) -> list[dict[str, Any]]:
+    """Add the landings that have no assessment rows (so :meth:`Store.history` skips them), in order."""
+    marks = ",".join("?" * len(extra))
+    rows = db.execute(
+        "SELECT l.id, l.order_utc, l.touchdown_utc, l.touchdown_time_s, g.path, l.sink_rate, l.peak_load_factor, "
+        f"l.hard_landing, l.detail FROM landings l JOIN logs g ON g.id = l.log_id WHERE l.id IN ({marks})",
+        extra,
+    ).fetchall()
+    bare = [
+        {
+            "landing_id": lid,
+            "order_utc": order,
+            "touchdown_utc": utc,
+            "touchdown_time": t,
+            "log": path,
+            "sink_rate": sink,
+            "peak_load_factor": peak,
+            "hard_landing": bool(hard),
+            "hard_landing_reasons": json.loads(detail).get("hard_landing_reasons", []),
+            "struts": {},
+        }
+        for lid, order, utc, t, path, sink, peak, hard, detail in rows
+    ]
+    return sorted(landings + bare, key=lambda e: (e["order_utc"], e["landing_id"]))
+
+
+@dataclass(frozen=True)
+class FleetData:
+    """The fleet overview: every airframe's status, worst first.
+
+    Attributes
+    ----------
+    airframes : list of AirframeStatus
+        Worst first (:meth:`Store.fleet`).
+    database : str
+        The store's file.
+    generated_utc : str
+        When the report was made (ISO 8601).
+    version : str
+        gearmon's version.
+    """
+
+    airframes: list[AirframeStatus]
+    database: str
+    generated_utc: str
+    version: str = __version__
+
+    @property
+    def counts(self) -> dict[str, int]:
+        """Airframes per status."""
+        out: dict[str, int] = {}
+        for a in self.airframes:
+            out[a.status] = out.get(a.status, 0) + 1
+        return out
+
+
+def collect_fleet(store: Store) -> FleetData:
+    """Every airframe's status, worst first."""
+    return FleetData(store.fleet(), str(store.path), dt.datetime.now(dt.UTC).isoformat(timespec="seconds"))

@@ -1,0 +1,268 @@
+"""The report's plots, as PNG bytes (matplotlib, Agg canvas, no pyplot state).
+
+* :func:`trend_figure`: one strut's health over landings, measured points, the Kalman estimate
+  with its 1-sigma band, the service threshold and the forecast crossing with its 90 % interval;
+* :func:`records_figure`: the latest landing's raw and band-pass filtered gear and fuselage
+  accelerations of one strut (the paper's Fig. 9);
+* :func:`calibration_figure`: the strut's ``Id -> zeta2`` calibration with the airframe's landings
+  placed on it, coloured by health (the paper's Fig. 10);
+* :func:`landings_figure`: sink rate and peak load factor per landing against the hard-landing limits.
+
+Every function only reads what it is given and returns PNG bytes; :func:`data_uri` embeds them.
+
+References
+----------
+T. Sireteanu, A.-M. Mitu, G. Ghita, *Condition monitoring of vehicle dampers using shock
+excitation*, Figs. 9 and 10.
+"""
+
+from __future__ import annotations
+
+import base64
+import io
+import math
+from collections.abc import Sequence
+
+import numpy as np
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.figure import Figure
+
+from gearmon.calibration import Calibration
+from gearmon.health import Forecast
+from gearmon.plots import FIG9_WINDOW
+from gearmon.report.records import StrutRecords
+
+#: Resolution of the embedded PNGs (a 7.2 in wide figure is about 790 px). [dots per inch]
+DPI = 110
+#: Width of every figure, the printable width of A4 and Letter with 12 mm margins. [in]
+WIDTH = 7.2
+#: The forecast is drawn at most this far past the latest landing, relative to the landings shown. [-]
+FORECAST_SPAN = 0.6
+
+
+def _png(fig: Figure) -> bytes:
+    FigureCanvasAgg(fig)
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", dpi=DPI)
+    return buf.getvalue()
+
+
+def data_uri(png: bytes) -> str:
+    """A ``data:image/png;base64,...`` URI of PNG bytes."""
+    return "data:image/png;base64," + base64.b64encode(png).decode("ascii")
+
+
+def trend_figure(
+    strut: str,
+    number: Sequence[int],
+    measured: Sequence[float],
+    measured_sigma: Sequence[float],
+    tracked: Sequence[float],
+    tracked_sigma: Sequence[float],
+    threshold: float,
+    drift: float,
+    forecast: Forecast,
+    hard: Sequence[int] = (),
+) -> bytes:
+    """One strut's health over the airframe's landings.
+
+    Parameters
+    ----------
+    strut : str
+        Strut name (title).
+    number : sequence of int
+        Landing numbers. [-]
+    measured, measured_sigma : sequence of float
+        Measured health and spread per landing (NaN where not assessed). [-]
+    tracked, tracked_sigma : sequence of float
+        Kalman estimate after each landing and its 1-sigma. [-]
+    threshold : float
+        Service threshold. [-]
+    drift : float
+        Drift of the latest estimate. [1/landing]
+    forecast : Forecast
+        Landings from the latest one to the threshold (NaN: no significant decline). [landings]
+    hard : sequence of int
+        Numbers of hard landings (marked). [-]
+    """
+    n = np.asarray(number, dtype=float)
+    h, hs = np.asarray(measured, dtype=float), np.asarray(measured_sigma, dtype=float)
+    th, ts = np.asarray(tracked, dtype=float), np.asarray(tracked_sigma, dtype=float)
+    fig = Figure(figsize=(WIDTH, 3.1))
+    fig.subplots_adjust(left=0.09, right=0.985, bottom=0.15, top=0.86)
+    ax = fig.subplots()
+    ok = np.isfinite(h)
+    small = 2.5 if ok.sum() <= 300 else 1.6
+    ax.errorbar(
+        n[ok], h[ok], yerr=np.nan_to_num(hs[ok]), fmt="o", ms=small, color="0.55", ecolor="0.8", elinewidth=0.5,
+        zorder=1, label="measured",
+    )  # fmt: skip
+    ax.fill_between(n, th - ts, th + ts, color="tab:blue", alpha=0.3, lw=0, zorder=2, label="Kalman 1-sigma band")
+    ax.plot(n, th, color="tab:blue", lw=1.6, zorder=3, label="tracked health")
+    ax.axhline(threshold, color="tab:red", ls="--", lw=1.2, label=f"service threshold {threshold:g}")
+    last = float(n[-1]) if n.size else 0.0
+    right = max(last, 1.0) * 1.02 + 1.0
+    if math.isfinite(forecast.landings) and forecast.landings > 0 and th.size:
+        cross = last + forecast.landings
+        span = FORECAST_SPAN * max(last, 50.0)
+        end = min(cross, last + span)
+        ax.plot([last, end], [th[-1], th[-1] + drift * (end - last)], color="tab:purple", ls=":", lw=1.6, label="forecast")
+        if cross <= last + span:
+            hi = forecast.high if math.isfinite(forecast.high) else last + span - last
+            lo_x, hi_x = last + forecast.low, min(last + hi, last + span)
+            ax.plot([cross], [threshold], "D", color="tab:purple", ms=6)
+            ax.hlines(threshold, lo_x, hi_x, color="tab:purple", lw=3, alpha=0.5, label="90 % interval of the crossing")
+            ax.annotate(
+                f"about {forecast.landings:.0f} landings", (cross, threshold), textcoords="offset points", xytext=(0, -14),
+                ha="center", color="tab:purple", fontsize=8,
+            )  # fmt: skip
+            right = max(right, hi_x * 1.02)
+        else:
+            ax.annotate(
+                f"crossing in about {forecast.landings:.0f} landings (off the plot)", (end, th[-1] + drift * (end - last)),
+                textcoords="offset points", xytext=(-4, 8), ha="right", color="tab:purple", fontsize=8,
+            )  # fmt: skip
+            right = max(right, end * 1.01)
+    for k in hard:
+        ax.axvline(k, color="tab:orange", lw=1.0, alpha=0.8)
+    if len(hard):
+        ax.plot([], [], color="tab:orange", lw=1.0, label="hard landing")
+    finite = np.concatenate([h[ok], th[np.isfinite(th)], [threshold]])
+    lo, hi = float(np.min(finite)), float(np.max(finite))
+    pad = 0.08 * max(hi - lo, 0.2)
+    ax.set_ylim(max(lo - pad, 0.0), hi + pad)
+    ax.set_xlim(0.0, right)
+    ax.set_xlabel("landing of the airframe [-]")
+    ax.set_ylabel("damper health a2/a2,nom [-]")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=7, loc="lower left", bbox_to_anchor=(0.0, 1.0), ncol=4, frameon=False, borderaxespad=0.2)
+    return _png(fig)
+
+
+def records_figure(rec: StrutRecords, window: float = FIG9_WINDOW) -> bytes:
+    """Raw and band-pass filtered gear and fuselage accelerations of one strut (Fig. 9 style).
+
+    Parameters
+    ----------
+    rec : StrutRecords
+        The strut's records in the latest landing.
+    window : float
+        Time shown from the record's start. [s]
+    """
+    shown = rec.t <= window
+    t = rec.t[shown]
+    fig = Figure(figsize=(WIDTH, 4.6))
+    fig.subplots_adjust(left=0.11, right=0.985, bottom=0.1, top=0.93, hspace=0.12)
+    ax1, ax2, ax3 = fig.subplots(3, 1, sharex=True)
+    ax1.plot(t, rec.gear[shown], color="tab:blue", lw=0.7)
+    ax1.set_ylabel("gear x1''\nraw [m/s$^2$]", fontsize=8)
+    ax2.plot(t, rec.fuselage[shown], color="tab:orange", lw=0.9)
+    ax2.set_ylabel("fuselage x2''\nraw [m/s$^2$]", fontsize=8)
+    ax3.plot(t, rec.gear_filtered[shown], color="tab:blue", lw=1.0, label="gear x1f''")
+    ax3.plot(t, rec.fuselage_filtered[shown], color="tab:orange", lw=1.0, label="fuselage x2f''")
+    ax3.set_ylabel("band-pass\n[m/s$^2$]", fontsize=8)
+    ax3.set_xlabel("time from the record's start (0.1 s before contact) [s]")
+    ax3.legend(fontsize=7, loc="upper right")
+    for ax in (ax1, ax2, ax3):
+        ax.grid(alpha=0.3)
+        ax.set_xlim(0.0, min(window, float(rec.t[-1])))
+        ax.tick_params(labelsize=8)
+    fig.suptitle(
+        f"{rec.strut}: latest landing at {rec.fs:.0f} Hz, band {rec.band[0]:.2f}-{rec.band[1]:.2f} Hz "
+        f"(brick-wall, whole {rec.t.size / rec.fs:g} s record), Id = {rec.index:.4f}",
+        fontsize=9,
+    )
+    return _png(fig)
+
+
+def calibration_figure(
+    strut: str,
+    cal: Calibration,
+    damping_index: Sequence[float],
+    zeta2: Sequence[float],
+    health: Sequence[float],
+) -> bytes:
+    """The strut's ``Id -> zeta2`` calibration with the airframe's landings on it (Fig. 10 style).
+
+    Parameters
+    ----------
+    strut : str
+        Strut name (title).
+    cal : Calibration
+        The strut's linear calibration.
+    damping_index, zeta2, health : sequence of float
+        Per landing (NaN where not assessed), in order; the last finite one is the latest. [-]
+    """
+    start, stop = cal.branch
+    grid = cal.grid[start:stop]
+    idx, z, hh = (np.asarray(a, dtype=float) for a in (damping_index, zeta2, health))
+    ok = np.isfinite(idx) & np.isfinite(z)
+    fig = Figure(figsize=(WIDTH, 3.4))
+    fig.subplots_adjust(left=0.09, right=0.99, bottom=0.14, top=0.91)
+    ax = fig.subplots()
+    ax.fill_betweenx(
+        grid, cal.index[:, start:stop].min(axis=0), cal.index[:, start:stop].max(axis=0), color="0.6", alpha=0.3,
+        lw=0, label="nuisance spread (tire, shock width)",
+    )  # fmt: skip
+    ax.plot(cal.mean_index[start:stop], grid, color="0.15", lw=1.6, label="calibration Id -> zeta2 (mean)")
+    if np.any(ok):
+        order = np.flatnonzero(ok)
+        sc = ax.scatter(idx[ok], z[ok], c=hh[ok], cmap="viridis", s=14, zorder=3, edgecolors="none", label="landings")
+        bar = fig.colorbar(sc, ax=ax, pad=0.01)
+        bar.set_label("health [-]", fontsize=8)
+        bar.ax.tick_params(labelsize=7)
+        k = order[-1]
+        ax.plot([idx[k]], [z[k]], "*", ms=13, mfc="none", mec="tab:red", mew=1.4, zorder=4, label="latest landing")
+        lo_i, hi_i = float(np.min(idx[ok])), float(np.max(idx[ok]))
+        lo_z, hi_z = float(np.min(z[ok])), float(np.max(z[ok]))
+        span_i, span_z = max(hi_i - lo_i, 0.05), max(hi_z - lo_z, 0.1)
+        ax.set_xlim(max(lo_i - 0.6 * span_i, float(cal.mean_index[start]) - 0.01), hi_i + 0.6 * span_i)
+        ax.set_ylim(max(lo_z - 0.6 * span_z, float(grid[0])), hi_z + 0.6 * span_z)
+    ax.set_xlabel("damping efficiency index Id [-]")
+    ax.set_ylabel("strut damping ratio zeta2 [-]")
+    ax.set_title(f"{strut}: calibration (f_c {cal.omega2 / (2 * math.pi):.2f} Hz, mu {cal.mu:.1f}) and landings", fontsize=10)
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=7, loc="upper left")
+    return _png(fig)
+
+
+def landings_figure(
+    number: Sequence[int],
+    sink_rate: Sequence[float],
+    peak_load_factor: Sequence[float],
+    hard: Sequence[bool],
+    sink_limit: float,
+    load_limit: float,
+) -> bytes:
+    """Sink rate and peak load factor per landing against the hard-landing limits.
+
+    Parameters
+    ----------
+    number : sequence of int
+        Landing numbers. [-]
+    sink_rate : sequence of float
+        Sink rate at touchdown (NaN: unknown). [m/s]
+    peak_load_factor : sequence of float
+        Peak CG load factor. [g]
+    hard : sequence of bool
+        Hard landing per landing.
+    sink_limit, load_limit : float
+        The airframe's limits. [m/s], [g]
+    """
+    n = np.asarray(number, dtype=float)
+    v, g = np.asarray(sink_rate, dtype=float), np.asarray(peak_load_factor, dtype=float)
+    bad = np.asarray(hard, dtype=bool)
+    fig = Figure(figsize=(WIDTH, 3.2))
+    fig.subplots_adjust(left=0.09, right=0.985, bottom=0.14, top=0.91, hspace=0.1)
+    ax1, ax2 = fig.subplots(2, 1, sharex=True)
+    for ax, y, limit, label in ((ax1, v, sink_limit, "sink rate [m/s]"), (ax2, g, load_limit, "peak load [g]")):
+        ax.plot(n[~bad], y[~bad], "o", ms=2.5, color="tab:blue")
+        ax.plot(n[bad], y[bad], "o", ms=5, color="tab:red", label="hard landing")
+        ax.axhline(limit, color="tab:red", ls="--", lw=1.0, label=f"limit {limit:g}")
+        ax.set_ylabel(label, fontsize=8)
+        ax.grid(alpha=0.3)
+        ax.tick_params(labelsize=8)
+    ax1.legend(fontsize=7, loc="upper left", ncol=2)
+    ax2.set_xlabel("landing of the airframe [-]")
+    ax1.set_title("Touchdown figures per landing", fontsize=10)
+    return _png(fig)

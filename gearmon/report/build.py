@@ -156,6 +156,22 @@ def _rates(data: ReportData) -> list[str]:
     ]
 
 
+#: More open hard landings than this are one action in the headline (each is in the hard-landings table). [-]
+LISTED_INSPECTIONS = 3
+
+
+def _headline_actions(st: Any) -> list[str]:
+    """``AirframeStatus.actions()``, with many open hard landings folded into one inspection."""
+    actions = st.actions()
+    if len(st.inspect) <= LISTED_INSPECTIONS:
+        return actions
+    folded = (
+        f"inspect the gear: {len(st.inspect)} hard landings not yet acknowledged (listed under Hard landings), "
+        f"then `gearmon ack {st.tail}`"
+    )
+    return [folded, *actions[len(st.inspect) :]]
+
+
 def _count(items: Any) -> dict[str, int]:
     out: dict[str, int] = {}
     for item in items:
@@ -172,7 +188,7 @@ def render_report(data: ReportData) -> str:
         What :func:`gearmon.report.data.collect` gathered.
     """
     st = data.status
-    actions = st.actions()
+    actions = _headline_actions(st)
     landings_fig = None
     if data.landings and data.airframe is not None:
         landings_fig = figures.data_uri(

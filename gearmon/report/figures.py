@@ -36,8 +36,10 @@ from gearmon.report.records import StrutRecords
 DPI = 110
 #: Width of every figure, the printable width of A4 and Letter with 12 mm margins. [in]
 WIDTH = 7.2
-#: The forecast is drawn at most this far past the latest landing, relative to the landings shown. [-]
-FORECAST_SPAN = 0.6
+#: The forecast is drawn at most this far past the latest landing, relative to the landings shown
+#: (at least ``FORECAST_MIN``): a crossing further away is said, not drawn. [-], [landings]
+FORECAST_SPAN = 1.0
+FORECAST_MIN = 100.0
 
 
 def _png(fig: Figure) -> bytes:
@@ -104,36 +106,39 @@ def trend_figure(
     right = max(last, 1.0) * 1.02 + 1.0
     if math.isfinite(forecast.landings) and forecast.landings > 0 and th.size:
         cross = last + forecast.landings
-        span = FORECAST_SPAN * max(last, 50.0)
-        end = min(cross, last + span)
-        ax.plot([last, end], [th[-1], th[-1] + drift * (end - last)], color="tab:purple", ls=":", lw=1.6, label="forecast")
-        if cross <= last + span:
-            hi = forecast.high if math.isfinite(forecast.high) else last + span - last
-            lo_x, hi_x = last + forecast.low, min(last + hi, last + span)
-            ax.plot([cross], [threshold], "D", color="tab:purple", ms=6)
-            ax.hlines(threshold, lo_x, hi_x, color="tab:purple", lw=3, alpha=0.5, label="90 % interval of the crossing")
+        span = FORECAST_SPAN * max(last, FORECAST_MIN)
+        reach = last + span
+        if cross <= reach:
+            # draw to the crossing, the interval up to the plot's edge (its upper end may be unbounded)
+            edge = last + min(forecast.high, 1.5 * forecast.landings + 10.0)
+            ax.plot([last, cross], [th[-1], threshold], color="tab:purple", ls=":", lw=1.8, label="forecast")
+            ax.plot([cross], [threshold], "D", color="tab:purple", ms=6, zorder=4)
+            ax.hlines(threshold, last + forecast.low, edge, color="tab:purple", lw=4, alpha=0.45, label="90 % interval")
             ax.annotate(
-                f"about {forecast.landings:.0f} landings", (cross, threshold), textcoords="offset points", xytext=(0, -14),
-                ha="center", color="tab:purple", fontsize=8,
+                f"about {forecast.landings:.0f} landings", (cross, threshold), textcoords="offset points", xytext=(7, 5),
+                ha="left", color="tab:purple", fontsize=8,
             )  # fmt: skip
-            right = max(right, hi_x * 1.02)
+            right = max(right, edge * 1.02)
         else:
+            ax.plot([last, reach], [th[-1], th[-1] + drift * span], color="tab:purple", ls=":", lw=1.8, label="forecast")
             ax.annotate(
-                f"crossing in about {forecast.landings:.0f} landings (off the plot)", (end, th[-1] + drift * (end - last)),
-                textcoords="offset points", xytext=(-4, 8), ha="right", color="tab:purple", fontsize=8,
+                f"crossing in about {forecast.landings:.0f} landings (beyond the plot)", (reach, th[-1] + drift * span),
+                textcoords="offset points", xytext=(-4, 6), ha="right", color="tab:purple", fontsize=8,
             )  # fmt: skip
-            right = max(right, end * 1.01)
-    for k in hard:
-        ax.axvline(k, color="tab:orange", lw=1.0, alpha=0.8)
+            right = max(right, reach * 1.01)
     if len(hard):
-        ax.plot([], [], color="tab:orange", lw=1.0, label="hard landing")
+        # ticks along the top edge (axes coordinates in y): visible without hiding the trend
+        ax.plot(
+            list(hard), [0.97] * len(hard), "v", color="tab:orange", ms=5, transform=ax.get_xaxis_transform(), clip_on=False,
+            ls="none", label="hard landing",
+        )  # fmt: skip
     finite = np.concatenate([h[ok], th[np.isfinite(th)], [threshold]])
     lo, hi = float(np.min(finite)), float(np.max(finite))
     pad = 0.08 * max(hi - lo, 0.2)
     ax.set_ylim(max(lo - pad, 0.0), hi + pad)
     ax.set_xlim(0.0, right)
     ax.set_xlabel("landing of the airframe [-]")
-    ax.set_ylabel("damper health a2/a2,nom [-]")
+    ax.set_ylabel(f"{strut} health a2/a2,nom [-]")
     ax.grid(alpha=0.3)
     ax.legend(fontsize=7, loc="lower left", bbox_to_anchor=(0.0, 1.0), ncol=4, frameon=False, borderaxespad=0.2)
     return _png(fig)
@@ -258,11 +263,11 @@ def landings_figure(
     for ax, y, limit, label in ((ax1, v, sink_limit, "sink rate [m/s]"), (ax2, g, load_limit, "peak load [g]")):
         ax.plot(n[~bad], y[~bad], "o", ms=2.5, color="tab:blue")
         ax.plot(n[bad], y[bad], "o", ms=5, color="tab:red", label="hard landing")
-        ax.axhline(limit, color="tab:red", ls="--", lw=1.0, label=f"limit {limit:g}")
+        ax.axhline(limit, color="tab:red", ls="--", lw=1.0, label=f"limits {sink_limit:g} m/s, {load_limit:g} g")
         ax.set_ylabel(label, fontsize=8)
         ax.grid(alpha=0.3)
         ax.tick_params(labelsize=8)
-    ax1.legend(fontsize=7, loc="upper left", ncol=2)
+    ax1.legend(fontsize=7, loc="lower right", bbox_to_anchor=(1.0, 1.0), ncol=2, frameon=False, borderaxespad=0.2)
     ax2.set_xlabel("landing of the airframe [-]")
-    ax1.set_title("Touchdown figures per landing", fontsize=10)
+    ax1.set_title("Touchdown figures per landing", fontsize=10, loc="left")
     return _png(fig)

@@ -35,7 +35,9 @@ from __future__ import annotations
 import argparse
 import hashlib
 import json
+import math
 import os
+import resource
 import statistics
 import subprocess
 import sys
@@ -118,18 +120,31 @@ def real_landing(folder: Path, frame: Airframe) -> Path:
     return path
 
 
+def _children_cpu() -> float:
+    usage = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return usage.ru_utime + usage.ru_stime
+
+
 def _timed(cmd: Sequence[str], repeat: int, env: dict[str, str]) -> dict[str, Any]:
-    times = []
+    """Wall time (and the child's CPU time, user + system) of ``repeat`` runs of a command."""
+    times, cpu = [], []
     for _ in range(repeat):
-        t0 = time.perf_counter()
+        c0, t0 = _children_cpu(), time.perf_counter()
         proc = subprocess.run(list(cmd), capture_output=True, text=True, check=False, env=env)
         times.append(time.perf_counter() - t0)
+        cpu.append(_children_cpu() - c0)
         if proc.returncode != 0:
             raise RuntimeError(f"{' '.join(cmd)} exited {proc.returncode}: {proc.stderr.strip()}")
-    return {"seconds": statistics.median(times), "seconds_max": max(times), "seconds_all": times, "command": " ".join(cmd)}
+    return {
+        "seconds": statistics.median(times),
+        "seconds_max": max(times),
+        "seconds_all": times,
+        "cpu_seconds": statistics.median(cpu),
+        "command": " ".join(cmd),
+    }
 
 
-def run(landings: int, repeat: int, log: Any) -> dict[str, Any]:
+def run(landings: int, repeat: int, log: Any, pdf: bool = True) -> dict[str, Any]:
     from gearmon.report import collect, render_report, write_pdf
 
     frame = load_airframe(AIRCRAFT)
@@ -172,11 +187,13 @@ def run(landings: int, repeat: int, log: Any) -> dict[str, Any]:
                 t3 = time.perf_counter()
                 collect_s.append(t2 - t1)
                 render_s.append(t3 - t2)
-        log("pdf: WeasyPrint, one run")
-        t1 = time.perf_counter()
-        write_pdf(doc, folder / "report.pdf")
-        pdf_s = time.perf_counter() - t1
-        size_pdf = (folder / "report.pdf").stat().st_size
+        pdf_s = pdf_cpu = size_pdf = math.nan
+        if pdf:
+            log("pdf: WeasyPrint, one run")
+            c1, t1 = time.process_time(), time.perf_counter()
+            write_pdf(doc, folder / "report.pdf")
+            pdf_s, pdf_cpu = time.perf_counter() - t1, time.process_time() - c1
+            size_pdf = (folder / "report.pdf").stat().st_size
         rows = doc.count('<tr data-landing="')
         images = doc.count("<img ")
 
@@ -190,9 +207,10 @@ def run(landings: int, repeat: int, log: Any) -> dict[str, Any]:
             "meets_target": report["seconds"] <= target,
             "bytes": size_html,
             "baseline_status_seconds": baseline["seconds"],
+            "baseline_status_cpu_seconds": baseline["cpu_seconds"],
         },
         "in_process": {"collect_seconds": statistics.median(collect_s), "render_seconds": statistics.median(render_s)},
-        "pdf": {"seconds": pdf_s, "bytes": size_pdf},
+        "pdf": {"seconds": pdf_s, "cpu_seconds": pdf_cpu, "bytes": size_pdf},
         "checks": {"table_rows": rows, "rows_ok": rows >= stored, "images": images},
     }
 
@@ -202,17 +220,22 @@ def print_report(r: dict[str, Any], machine: dict[str, Any]) -> None:
     print()
     print(f"{machine['date_utc']}  {machine['cpu_model']}  cpus={machine['cpu_count']}  python {machine['python']}")
     print(f"airframe {w['tail']} ({w['aircraft']}), {w['landings']} landings; built in {w['build_seconds']:.1f} s (not timed)")
-    header = f"{'case':<28} {'median_s':>9} {'max_s':>8} {'ratio':>7} {'target':>8} {'result':>6}"
+    header = f"{'case':<28} {'median_s':>9} {'max_s':>8} {'cpu_s':>7} {'ratio':>7} {'target':>8} {'result':>6}"
     print(header)
     print("-" * len(header))
     print(
-        f"{'gearmon report --out html':<28} {h['seconds']:>9.2f} {h['seconds_max']:>8.2f} {h['ratio_to_target']:>7.2f} "
-        f"{'<=' + format(h['target_seconds'], 'g') + ' s':>8} {'pass' if h['meets_target'] else 'FAIL':>6}"
+        f"{'gearmon report --out html':<28} {h['seconds']:>9.2f} {h['seconds_max']:>8.2f} {h['cpu_seconds']:>7.2f} "
+        f"{h['ratio_to_target']:>7.2f} {'<=' + format(h['target_seconds'], 'g') + ' s':>8} "
+        f"{'pass' if h['meets_target'] else 'FAIL':>6}"
     )
-    print(f"{'  baseline: gearmon status':<28} {h['baseline_status_seconds']:>9.2f}")
+    print(
+        f"{'  baseline: gearmon status':<28} {h['baseline_status_seconds']:>9.2f} {'':>8} "
+        f"{h['baseline_status_cpu_seconds']:>7.2f}"
+    )
     print(f"{'  in-process collect':<28} {ip['collect_seconds']:>9.2f}")
     print(f"{'  in-process render':<28} {ip['render_seconds']:>9.2f}")
-    print(f"{'WeasyPrint PDF (1 run)':<28} {p['seconds']:>9.2f}")
+    print(f"{'WeasyPrint PDF (1 run)':<28} {p['seconds']:>9.2f} {'':>8} {p['cpu_seconds']:>7.2f}")
+    print("wall times on a shared machine can exceed the CPU times; cpu_s = the child's user + system time")
     print(
         f"html {h['bytes'] / 1e6:.2f} MB, pdf {p['bytes'] / 1e6:.2f} MB; landings table rows {c['table_rows']} "
         f"({'ok' if c['rows_ok'] else 'MISMATCH'}), {c['images']} images"
@@ -228,6 +251,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--landings", type=int, default=DEFAULT_LANDINGS, help=f"landings in all (default {DEFAULT_LANDINGS})")
     parser.add_argument("--repeat", type=int, default=DEFAULT_REPEAT, help=f"timed runs (default {DEFAULT_REPEAT})")
     parser.add_argument("--json", metavar="OUT", help="also write the JSON summary (with the machine) to OUT")
+    parser.add_argument("--no-pdf", dest="pdf", action="store_false", help="skip the WeasyPrint PDF (about 20 s CPU)")
     args = parser.parse_args(argv)
     if args.landings < 2 or args.repeat < 1:
         parser.error("--landings must be at least 2 and --repeat at least 1")
@@ -235,7 +259,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     def log(text: str) -> None:
         print(text, file=sys.stderr, flush=True)
 
-    result = run(args.landings, args.repeat, log)
+    result = run(args.landings, args.repeat, log, args.pdf)
     machine = bench.machine_info()
     if args.json:
         Path(args.json).write_text(json.dumps({"machine": machine} | result, indent=2) + "\n")

@@ -51,8 +51,12 @@ PLOTS_PER_STRUT = 3
 # building the store
 
 
-def _landing(frame: Airframe, m: dict[str, Any], utc: float, reasons: tuple[str, ...] | None = None) -> LandingResult:
-    """A stored-style landing from one scenario entry (``tests/scenario.py``)."""
+def _landing(
+    frame: Airframe, m: dict[str, Any], utc: float, reasons: tuple[str, ...] | None = None, **figures: float
+) -> LandingResult:
+    """A stored-style landing from one scenario entry (``tests/scenario.py``); ``figures`` replace its
+    ``sink_rate`` [m/s] or ``peak_load_factor`` [g], ``reasons`` its hard-landing reasons."""
+    m = m | figures
     struts = []
     for strut in frame.struts:
         a = StrutAssessment(**m["struts"][strut.name])
@@ -102,9 +106,14 @@ def fleet(degradation: list[dict[str, Any]], tmp_path_factory: pytest.TempPathFa
         digest, size = file_digest(tlog)
         store.ingest(analysis, tail=TAILS["scenario"], aircraft="737", digest=digest, size=size)
         _ingest(store, frame, TAILS["early"], landings[:EARLY], folder)
-        # the scenario's own hard landings (peak load factor over 2.6 g) left out: one hard landing, the 31st
-        hard = [_landing(frame, m, START_UTC + i * DAY, ()) for i, m in enumerate(degradation[:30])]
-        hard.append(_landing(frame, degradation[30], START_UTC + 30 * DAY, ("sink rate 3.31 m/s > 3.048 m/s",)))
+        # one hard landing, the 31st at 3.31 m/s; the scenario's own (peak load factor over the 737's 2.6 g)
+        # are made soft here: their peak load factor is capped at 2.55 g
+        hard = [
+            _landing(frame, m, START_UTC + i * DAY, (), peak_load_factor=min(m["peak_load_factor"], 2.55))
+            for i, m in enumerate(degradation[:30])
+        ]
+        reasons = ("sink rate 3.31 m/s > 3.048 m/s",)
+        hard.append(_landing(frame, degradation[30], START_UTC + 30 * DAY, reasons, sink_rate=3.31))
         _ingest(store, frame, TAILS["hard"], hard, folder)
         empty = folder / "empty.tlog"
         thresholds = {"sink_rate": frame.sink_rate_limit, "load_factor": frame.load_factor_limit, "source": frame.name}

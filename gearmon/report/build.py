@@ -271,8 +271,11 @@ def write_pdf(html: str, path: str | Path, page_size: str = "a4") -> Path:
         raise GearmonError(f"unknown page size {page_size!r}; choose one of {', '.join(PAGE_SIZES)}") from None
     try:
         import weasyprint
-    except ImportError as exc:  # also OSError-like failures to load pango surface as ImportError subclasses
-        raise GearmonError(f"the PDF needs WeasyPrint ({exc}); pip install 'gearmon[report]'") from None
+    except (ImportError, OSError) as exc:  # OSError: WeasyPrint is there but the pango libraries are not
+        raise GearmonError(
+            f"the PDF needs WeasyPrint and the pango libraries ({exc}); pip install 'gearmon[report]' "
+            "(Debian: apt-get install libpango-1.0-0 libpangoft2-1.0-0)"
+        ) from None
     out = Path(path)
     try:
         weasyprint.HTML(string=html).write_pdf(out, stylesheets=[weasyprint.CSS(string=f"@page {{ size: {size}; }}")])

@@ -242,8 +242,9 @@ def render_fleet(data: FleetData) -> str:
     """
     rows = []
     for a in data.airframes:
-        actions = a.actions()
-        rows.append({"a": a, "action": actions[0] if actions else "no action", "more": len(actions) - 1 if actions else 0})
+        actions = _headline_actions(a)
+        idle = "no landings stored" if not a.landings else "no strut assessed yet" if a.status == "NO DATA" else "no action"
+        rows.append({"a": a, "action": actions[0] if actions else idle, "more": len(actions) - 1 if actions else 0})
     context = {"d": data, "rows": rows, "status_order": STATUS_ORDER, "paper": PAPER_REFERENCE, "version": __version__}
     return _environment().get_template("fleet.html.j2").render(context)
 

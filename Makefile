@@ -41,6 +41,7 @@ bench: $(STAMP)
 	$(BIN)/python scripts/bench_readers.py
 	$(BIN)/python scripts/bench_analyze.py
 	$(BIN)/python scripts/bench_fleet.py
+	$(BIN)/python scripts/bench_report.py
 
 clean:
 	rm -rf $(VENV) $(FIGURES) .pytest_cache .mypy_cache .ruff_cache .hypothesis

@@ -501,7 +501,7 @@ class Store:
             "SELECT l.id, l.order_utc, l.touchdown_utc, l.touchdown_time_s, g.path, l.sink_rate, l.peak_load_factor, "
             "l.hard_landing, l.detail, a.strut, a.verdict, a.damping_index, a.zeta2, a.zeta2_sigma, a.health, "
             "a.health_sigma, t.health, t.p_hh, t.drift, t.p_dd "
-            "FROM landings l JOIN logs g ON g.id = l.log_id JOIN assessments a ON a.landing_id = l.id "
+            "FROM landings l JOIN logs g ON g.id = l.log_id LEFT JOIN assessments a ON a.landing_id = l.id "
             "LEFT JOIN tracks t ON t.assessment_id = a.id WHERE l.airframe_id = ? ORDER BY l.order_utc, l.id, a.strut",
             (airframe_id,),
         ):
@@ -521,7 +521,7 @@ class Store:
                     "hard_landing_reasons": extra.get("hard_landing_reasons", []),
                     "struts": {},
                 }
-            if strut is None or name == strut:
+            if name is not None and (strut is None or name == strut):
                 entry["struts"][name] = {
                     "verdict": verdict,
                     "damping_index": index,

@@ -196,15 +196,6 @@ def collect(
     names = _strut_order(list(history["struts"]), frame)
     summaries = {n: StrutSummary(n) for n in names}
     landings = history["landings"]
-    # landings without any assessment row (an airframe without gear streams) are not in the history
-    listed = {entry["landing_id"] for entry in landings}
-    extra = [
-        lid
-        for (lid,) in db.execute("SELECT id FROM landings WHERE airframe_id = ? ORDER BY order_utc, id", (airframe_id,))
-        if lid not in listed
-    ]
-    if extra:
-        landings = _with_bare_landings(db, landings, extra)
     for number, entry in enumerate(landings, 1):
         log_id, ldoc = landing_detail[entry["landing_id"]]
         entry["number"] = number
@@ -311,32 +302,6 @@ def collect(
         database=str(store.path),
         generated_utc=dt.datetime.now(dt.UTC).isoformat(timespec="seconds"),
     )
-
-
-def _with_bare_landings(db: Any, landings: list[dict[str, Any]], extra: list[int]) -> list[dict[str, Any]]:
-    """Add the landings that have no assessment rows (so :meth:`Store.history` skips them), in order."""
-    marks = ",".join("?" * len(extra))
-    rows = db.execute(
-        "SELECT l.id, l.order_utc, l.touchdown_utc, l.touchdown_time_s, g.path, l.sink_rate, l.peak_load_factor, "
-        f"l.hard_landing, l.detail FROM landings l JOIN logs g ON g.id = l.log_id WHERE l.id IN ({marks})",
-        extra,
-    ).fetchall()
-    bare = [
-        {
-            "landing_id": lid,
-            "order_utc": order,
-            "touchdown_utc": utc,
-            "touchdown_time": t,
-            "log": path,
-            "sink_rate": sink,
-            "peak_load_factor": peak,
-            "hard_landing": bool(hard),
-            "hard_landing_reasons": json.loads(detail).get("hard_landing_reasons", []),
-            "struts": {},
-        }
-        for lid, order, utc, t, path, sink, peak, hard, detail in rows
-    ]
-    return sorted(landings + bare, key=lambda e: (e["order_utc"], e["landing_id"]))
 
 
 @dataclass(frozen=True)

@@ -484,8 +484,13 @@ def _segments(log: LogData, airframe: Airframe | None) -> list[tuple[FlightSigna
 
 
 def _utc_offset(log: LogData, segment: int) -> float:
-    """UNIX time minus autopilot time in a segment, from SYSTEM_TIME or DataFlash GPS (NaN if unknown). [s]"""
+    """UNIX time minus autopilot time in a segment, from SYSTEM_TIME, DataFlash GPS or the CSV ``utc_s`` (NaN if unknown). [s]"""
     S = log.streams
+    if "UTC" in S:
+        t, f = _segment(S["UTC"], segment)
+        ok = f["unix"] > GPS_EPOCH_UNIX
+        if np.any(ok):
+            return float(np.median(f["unix"][ok] - t[ok]))
     if "SYSTEM_TIME" in S and "time_unix_usec" in S["SYSTEM_TIME"].fields:
         t, f = _segment(S["SYSTEM_TIME"], segment)
         unix = f["time_unix_usec"].astype(float) * 1e-6

@@ -1015,6 +1015,8 @@ def _read_csv(path: Path, data: bytes, wanted: dict[str, tuple[str, ...]], expli
     cols = {name: table[:, i] for i, name in enumerate(header)}
     t = cols["t_s"]
     groups: dict[str, dict[str, FloatArray]] = {"STATE": {k: cols[k] for k in _CSV_STATE if k in cols}}
+    if "utc_s" in cols:
+        groups["UTC"] = {"unix": cols["utc_s"]}
     for name, values in cols.items():
         prefix, _, rest = name.partition("_")
         if prefix in _CSV_STREAMS:

@@ -277,7 +277,7 @@ def _time_order(t: FloatArray) -> NDArray[np.intp]:
 
 
 @dataclass(frozen=True)
-class _Imu:
+class CgImu:
     """The CG IMU of one segment: vertical specific force up [m/s^2], roll and pitch rates [rad/s]."""
 
     name: str
@@ -287,7 +287,7 @@ class _Imu:
     q: FloatArray | None
 
 
-def _cg_imu(log: LogData, segment: int, airframe: Airframe | None) -> _Imu | None:
+def cg_imu(log: LogData, segment: int, airframe: Airframe | None) -> CgImu | None:
     """The CG IMU: the airframe's message, else the first IMU stream the log has (gear streams excluded)."""
     gear = {StreamSpec.parse(s.gear_stream, s.gear_rate).message for s in airframe.struts} if airframe else set()
     gear |= (
@@ -314,7 +314,7 @@ def _cg_imu(log: LogData, segment: int, airframe: Airframe | None) -> _Imu | Non
         t = t[sel]
         p = f[gx][sel].astype(float) if gx in f else None
         q = f[gy][sel].astype(float) if gy in f else None
-        return _Imu(name, t, -f[acc][sel].astype(float), p, q)
+        return CgImu(name, t, -f[acc][sel].astype(float), p, q)
     return None
 
 
@@ -450,7 +450,7 @@ def flight_signals(log: LogData, airframe: Airframe | None = None) -> list[Fligh
     return [sig for sig, _ in _segments(log, airframe)]
 
 
-def _segments(log: LogData, airframe: Airframe | None) -> list[tuple[FlightSignals, _Imu | None]]:
+def _segments(log: LogData, airframe: Airframe | None) -> list[tuple[FlightSignals, CgImu | None]]:
     """Each boot segment's detector signals, with the CG IMU they came from (for the struts)."""
     out = []
     for seg in range(log.segments):
@@ -460,7 +460,7 @@ def _segments(log: LogData, airframe: Airframe | None) -> list[tuple[FlightSigna
             continue
         start = float(min(t.min() for t in times))
         end = float(max(t.max() for t in times))
-        imu = _cg_imu(log, seg, airframe)
+        imu = cg_imu(log, seg, airframe)
         height = _height(log, seg)
         events, arming = _events(log, seg, start)
         signals = FlightSignals(
@@ -564,11 +564,12 @@ def suspension_frequency(gear: FloatArray, fuselage: FloatArray, fs: float, fc: 
     return float((f0 + (f1 - f0) * r0 / (r0 - r1)) / math.sqrt(2.0))
 
 
-def _on_grid(t: FloatArray, x: FloatArray, t0: float, fs: float, n: int) -> FloatArray:
+def on_grid(t: FloatArray, x: FloatArray, t0: float, fs: float, n: int) -> FloatArray:
+    """``x(t)`` linearly interpolated onto ``n`` samples at ``fs`` from ``t0`` (the grid the struts are assessed on). [-]"""
     return np.asarray(np.interp(t0 + np.arange(n) / fs, t, x))
 
 
-def _gear_stream(log: LogData, spec: StreamSpec, segment: int) -> tuple[FloatArray, FloatArray, float] | None:
+def gear_stream(log: LogData, spec: StreamSpec, segment: int) -> tuple[FloatArray, FloatArray, float] | None:
     """(t, up specific force [m/s^2], rate [Hz]) of an accelerometer stream in a segment."""
     if log.format == "csv":  # gearmon CSV tables: one `gear:<label>` stream per accelerometer (docs/readers.md)
         name, key = f"gear:{spec.label}", "acc"
@@ -594,7 +595,7 @@ def _assess_strut(
     strut: StrutDefinition,
     td: Touchdown,
     until: float,
-    imu: _Imu | None,
+    imu: CgImu | None,
     cache: MutableMapping[str, Calibration] | None,
 ) -> StrutResult:
     car = airframe.quarter_car(strut)
@@ -606,13 +607,13 @@ def _assess_strut(
         )
 
     gear_spec = StreamSpec.parse(strut.gear_stream, strut.gear_rate)
-    gear = _gear_stream(log, gear_spec, td.segment)
+    gear = gear_stream(log, gear_spec, td.segment)
     if gear is None:
         return refuse(f"gear stream {gear_spec} is not in the log")
     t_g, up_g, rate_g = gear
     if strut.fuselage_stream:
         fus_spec = StreamSpec.parse(strut.fuselage_stream, strut.fuselage_rate or strut.gear_rate)
-        fus = _gear_stream(log, fus_spec, td.segment)
+        fus = gear_stream(log, fus_spec, td.segment)
         if fus is None:
             return refuse(f"fuselage stream {fus_spec} is not in the log")
         t_f, up_f, rate_f = fus
@@ -640,7 +641,7 @@ def _assess_strut(
     stop = min(float(t_g[-1]), float(t_f[-1]), until)
     try:
         start = contact - PRE_CONTACT
-        head = _on_grid(t_g, up_g, start, fs, round(fs * (PRE_CONTACT + 1.0)))
+        head = on_grid(t_g, up_g, start, fs, round(fs * (PRE_CONTACT + 1.0)))
         fit = fit_shock(car, head, fs, pre_contact=PRE_CONTACT, sigmas=airframe.calibration_sigma)
         contact = start + float(np.asarray(fit.pulse.tc)) - 3.0 * float(np.asarray(fit.pulse.sigma))
         start = contact - PRE_CONTACT
@@ -650,8 +651,8 @@ def _assess_strut(
         dsp.check_sampling(fs, n, fc, name=strut.name)
     except (SignalError, SamplingError) as exc:
         return refuse(str(exc), contact_time=contact, rate=rate, fuselage_source=source)
-    g = _on_grid(t_g, up_g, start, fs, n)
-    f = _on_grid(t_f, up_f, start, fs, n)
+    g = on_grid(t_g, up_g, start, fs, n)
+    f = on_grid(t_f, up_f, start, fs, n)
     a = assess_strut(
         strut.name,
         g,
@@ -769,12 +770,16 @@ def analyze_log(
 
 
 __all__ = [
+    "CgImu",
     "GearmonError",
     "LandingResult",
     "LogAnalysis",
     "StrutResult",
     "analyze_data",
     "analyze_log",
+    "cg_imu",
     "flight_signals",
+    "gear_stream",
+    "on_grid",
     "suspension_frequency",
 ]

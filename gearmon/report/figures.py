@@ -203,7 +203,7 @@ def calibration_figure(
     idx, z, hh = (np.asarray(a, dtype=float) for a in (damping_index, zeta2, health))
     ok = np.isfinite(idx) & np.isfinite(z)
     fig = Figure(figsize=(WIDTH, 3.4))
-    fig.subplots_adjust(left=0.09, right=0.99, bottom=0.14, top=0.91)
+    fig.subplots_adjust(left=0.105, right=0.99, bottom=0.14, top=0.91)
     ax = fig.subplots()
     ax.fill_betweenx(
         grid, cal.index[:, start:stop].min(axis=0), cal.index[:, start:stop].max(axis=0), color="0.6", alpha=0.3,

@@ -24,7 +24,7 @@ from gearmon import dsp
 from gearmon.airframe import Airframe, StrutDefinition
 
 # analyze's own record cutting, reused so that the plotted records are the assessed ones
-from gearmon.analyze import RECORD_STEP, _cg_imu, _gear_stream, _on_grid
+from gearmon.analyze import RECORD_STEP, cg_imu, gear_stream, on_grid
 from gearmon.assess import PRE_CONTACT
 from gearmon.errors import GearmonError
 from gearmon.kinematics import vertical_at_point
@@ -100,11 +100,11 @@ def _fuselage(log: LogData, frame: Airframe, strut: StrutDefinition, segment: in
     """(t, up acceleration [m/s^2], source) of the fuselage above the strut, or why not."""
     if strut.fuselage_stream:
         spec = StreamSpec.parse(strut.fuselage_stream, strut.fuselage_rate or strut.gear_rate)
-        found = _gear_stream(log, spec, segment)
+        found = gear_stream(log, spec, segment)
         if found is None:
             return f"fuselage stream {spec} is not in the log"
         return found[0], found[1], str(spec)
-    imu = _cg_imu(log, segment, frame)
+    imu = cg_imu(log, segment, frame)
     if imu is None or imu.p is None or imu.q is None:
         return "no fuselage stream and no CG IMU with gyros to derive it from"
     try:
@@ -137,7 +137,7 @@ def cut_records(
     if not math.isfinite(contact_time):
         return "no contact time stored (the strut was not assessed)"
     spec = StreamSpec.parse(strut.gear_stream, strut.gear_rate)
-    gear = _gear_stream(log, spec, segment)
+    gear = gear_stream(log, spec, segment)
     if gear is None:
         return f"gear stream {spec} is not in the log"
     t_g, up_g, fs = gear
@@ -152,8 +152,8 @@ def cut_records(
     n = round(duration * fs)
     try:
         dsp.check_sampling(fs, n, fc, name=strut.name)
-        g = _on_grid(t_g, up_g, start, fs, n)
-        f = _on_grid(t_f, up_f, start, fs, n)
+        g = on_grid(t_g, up_g, start, fs, n)
+        f = on_grid(t_f, up_f, start, fs, n)
         index = float(dsp.damping_index(g, f, fs, fc))
         g_f, f_f = dsp.bandpass(g, fs, fc), dsp.bandpass(f, fs, fc)
     except GearmonError as exc:

@@ -37,11 +37,12 @@ from gearmon.calibration import Calibration
 from gearmon.detect import Event, FlightSignals, Touchdown, find_touchdowns
 from gearmon.errors import GearmonError, SamplingError, SignalError
 from gearmon.impact import ShockFit, find_contact, fit_shock
+from gearmon.jsonable import clean
 from gearmon.kinematics import vertical_at_point
 from gearmon.landing import DEFAULT_DURATION, LATE_CONTACT_MARGIN, verdict
 from gearmon.strut import simulate
 from gearmon.telemetry.readers import LogData, Stream, read_log
-from gearmon.telemetry.records import LANDED_STATE_ON_GROUND, StreamSpec
+from gearmon.telemetry.records import LAND_COMPLETE_TEXT, LANDED_STATE_ON_GROUND, StreamSpec
 from gearmon.units import STANDARD_GRAVITY
 
 FloatArray = NDArray[np.float64]
@@ -141,7 +142,7 @@ class StrutResult:
                 "fuselage_source": self.fuselage_source,
             }
         )
-        return _clean(out)
+        return clean(out)
 
 
 @dataclass(frozen=True)
@@ -182,7 +183,7 @@ class LandingResult:
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready view (keys in ``docs/analyze.md``)."""
         td = self.touchdown
-        return _clean(
+        return clean(
             {
                 "touchdown_time": td.time,
                 "touchdown_utc": self.touchdown_utc,
@@ -230,7 +231,7 @@ class LogAnalysis:
 
     def to_dict(self) -> dict[str, Any]:
         """The ``gearmon analyze --json`` entry of this log (keys in ``docs/analyze.md``)."""
-        return _clean(
+        return clean(
             {
                 "path": str(self.path),
                 "format": self.log.format,
@@ -243,21 +244,6 @@ class LogAnalysis:
                 "landings": [landing.to_dict() for landing in self.landings],
             }
         )
-
-
-def _clean(value: Any) -> Any:
-    """NaN and infinities become None, numpy scalars plain Python, recursively."""
-    if isinstance(value, dict):
-        return {k: _clean(v) for k, v in value.items()}
-    if isinstance(value, (list, tuple)):
-        return [_clean(v) for v in value]
-    if isinstance(value, (np.floating, float)):
-        return float(value) if math.isfinite(value) else None
-    if isinstance(value, np.integer):
-        return int(value)
-    if isinstance(value, np.bool_):
-        return bool(value)
-    return value
 
 
 # ============================================================================================
@@ -377,7 +363,7 @@ def _events(log: LogData, segment: int, start: float) -> tuple[list[Event], bool
         if name in S and key in S[name].fields:
             t, f = _segment_all(S[name], segment)
             for time, text in zip(t, f[key], strict=True):
-                if "land complete" in str(text).lower():
+                if LAND_COMPLETE_TEXT in str(text).lower():
                     events.append(Event(at(float(time)), "land", f"{name} '{str(text).strip()}'"))
     if "HEARTBEAT" in S and "armed" in S["HEARTBEAT"].fields:
         t, f = _segment(S["HEARTBEAT"], segment)

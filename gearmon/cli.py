@@ -343,6 +343,33 @@ def _cmd_analyze(args: argparse.Namespace) -> int:
     return 0
 
 
+def _open_tail(db: str | None, tail: str, aircraft: str | None) -> tuple[Any, str]:
+    """The fleet store, open to store a tail's landings, and the tail's aircraft type (``ingest``, ``watch --tail``).
+
+    Checked before any slow work: a new tail needs ``--aircraft`` (and then no database is created
+    without it), a stored tail keeps its type, and the database must be writable.
+    """
+    from gearmon.errors import StoreError
+    from gearmon.store import default_path, open_store
+
+    db_path = Path(db) if db else default_path()
+    if aircraft is None and not db_path.exists():
+        raise StoreError(f"tail {tail} is not in {db_path} (no database yet): give its type with --aircraft NAME|PATH")
+    store = open_store(db_path)
+    try:
+        store.check_writable()
+        stored = store.aircraft_of(tail)
+        if stored is not None and aircraft is not None and aircraft != stored:
+            raise StoreError(f"tail {tail} is a {stored} in {store.path}, not a {aircraft}")
+        aircraft = aircraft or stored
+        if aircraft is None:
+            raise StoreError(f"tail {tail} is not in {store.path} yet: give its type with --aircraft NAME|PATH")
+    except BaseException:
+        store.close()
+        raise
+    return store, aircraft
+
+
 def _cmd_watch(args: argparse.Namespace) -> int:
     import contextlib
 
@@ -353,21 +380,8 @@ def _cmd_watch(args: argparse.Namespace) -> int:
     with contextlib.ExitStack() as stack:
         store, aircraft = None, args.aircraft
         if args.tail:
-            from gearmon.store import default_path, open_store
-
-            db_path = Path(args.db) if args.db else default_path()
-            if aircraft is None and not db_path.exists():  # as ingest: no database for a tail of unknown type
-                raise StoreError(
-                    f"tail {args.tail} is not in {db_path} (no database yet): give its type with --aircraft NAME|PATH"
-                )
-            store = stack.enter_context(open_store(db_path))
-            store.check_writable()  # before listening, not at the first landing
-            stored = store.aircraft_of(args.tail)
-            if stored is not None and aircraft is not None and aircraft != stored:
-                raise StoreError(f"tail {args.tail} is a {stored} in {store.path}, not a {aircraft}")
-            aircraft = aircraft or stored
-            if aircraft is None:
-                raise StoreError(f"tail {args.tail} is not in {store.path} yet: give its type with --aircraft NAME|PATH")
+            store, aircraft = _open_tail(args.db, args.tail, aircraft)  # before listening, not at the first landing
+            stack.enter_context(store)
         elif args.db:
             raise StoreError("--db is the fleet database for --tail: give --tail ID too")
         frame = load_airframe(aircraft) if aircraft else None
@@ -415,20 +429,11 @@ def _utc_minutes(unix: float | None) -> str:
 def _cmd_ingest(args: argparse.Namespace) -> int:
     from gearmon.airframe import load_airframe
     from gearmon.analyze import analyze_log
-    from gearmon.errors import StoreError, TelemetryError
-    from gearmon.store import default_path, file_digest, open_store
+    from gearmon.errors import TelemetryError
+    from gearmon.store import file_digest
 
-    db_path = Path(args.db) if args.db else default_path()
-    if args.aircraft is None and not db_path.exists():
-        raise StoreError(f"tail {args.tail} is not in {db_path} (no database yet): give its type with --aircraft NAME|PATH")
-    with open_store(db_path) as store:
-        store.check_writable()
-        stored = store.aircraft_of(args.tail)
-        if stored is not None and args.aircraft is not None and args.aircraft != stored:
-            raise StoreError(f"tail {args.tail} is a {stored} in {store.path}, not a {args.aircraft}")
-        aircraft = args.aircraft or stored
-        if aircraft is None:
-            raise StoreError(f"tail {args.tail} is not in {store.path} yet: give its type with --aircraft NAME|PATH")
+    store, aircraft = _open_tail(args.db, args.tail, args.aircraft)
+    with store:
         frame = load_airframe(aircraft)
         cache = _cache(args)
         new = duplicate = failed = landings = hard = 0

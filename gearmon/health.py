@@ -120,7 +120,7 @@ class TrackState:
         return math.sqrt(max(self.p_dd, 0.0))
 
     def to_dict(self) -> dict[str, Any]:
-        """Plain view, also the stored row (keys in ``docs/fleet.md``)."""
+        """Plain view: the fields by name (the ``tracks`` columns of ``docs/fleet.md``)."""
         return dict(self.__dict__)
 
 

@@ -35,6 +35,7 @@ from typing import TYPE_CHECKING, Any
 
 from gearmon import health as hl
 from gearmon.errors import StoreError
+from gearmon.jsonable import clean
 
 if TYPE_CHECKING:  # gearmon.analyze imports scipy.signal (about 0.8 s), which `gearmon status` never needs
     from gearmon.analyze import LogAnalysis
@@ -280,7 +281,7 @@ class AirframeStatus:
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready view (keys in ``docs/fleet.md``)."""
-        return _clean(
+        return clean(
             {
                 "tail": self.tail,
                 "aircraft": self.aircraft,
@@ -296,16 +297,6 @@ class AirframeStatus:
                 "struts": [s.to_dict() for s in self.struts],
             }
         )
-
-
-def _clean(value: Any) -> Any:
-    if isinstance(value, dict):
-        return {k: _clean(v) for k, v in value.items()}
-    if isinstance(value, list | tuple):
-        return [_clean(v) for v in value]
-    if isinstance(value, float) and not math.isfinite(value):
-        return None
-    return value
 
 
 # ============================================================================================
@@ -535,7 +526,7 @@ class Store:
                     "drift_per_100_sigma": 100.0 * math.sqrt(tdd) if tdd is not None else None,
                 }
         doc = {"tail": tail, "aircraft": aircraft, "service_health": threshold, "struts": names}
-        return _clean(doc | {"landings": list(landings.values())})
+        return clean(doc | {"landings": list(landings.values())})
 
     # ------------------------------------------------------------------ writing
 

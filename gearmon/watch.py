@@ -43,9 +43,9 @@ from gearmon.calibration import Calibration
 from gearmon.detect import BOUNCE_GAP, REFERENCE_SPAN, SIGNATURE_HEIGHT, SIGNATURE_MIN
 from gearmon.errors import GearmonError, TelemetryError
 from gearmon.landing import DEFAULT_DURATION, LATE_CONTACT_MARGIN
-from gearmon.telemetry.readers import REBOOT_CONFIRM, REBOOT_DROP, read_log
-from gearmon.telemetry.records import LANDED_STATE_ON_GROUND
-from gearmon.units import MG_TO_MPS2, MM_TO_M, MS_TO_S, STANDARD_GRAVITY
+from gearmon.telemetry.readers import MAVLINK_SI, REBOOT_CONFIRM, REBOOT_DROP, read_log
+from gearmon.telemetry.records import LAND_COMPLETE_TEXT, LANDED_STATE_ON_GROUND
+from gearmon.units import MS_TO_S, STANDARD_GRAVITY
 
 #: An analysis runs this long (autopilot clock) after a trigger: a strut may touch down up to
 #: ``LATE_CONTACT_MARGIN`` after the first, and its record lasts ``DEFAULT_DURATION``; 1 s margin. [s]
@@ -59,9 +59,6 @@ SILENCE = 5.0
 RETRY = 1.0
 #: Receive buffer asked for on UDP links (Linux caps it at ``net.core.rmem_max``). [bytes]
 RECEIVE_BUFFER = 4 * 2**20
-#: CG IMU streams watched for impacts (the airframe's ``imu``, else HIGHRES_IMU), with the factor
-#: of their ``zacc`` to m/s^2 (body z down).
-_IMU_SCALE = {"HIGHRES_IMU": 1.0, "SCALED_IMU": MG_TO_MPS2}
 #: HEARTBEAT of a ground station or of no autopilot (not the vehicle's), and the armed bit.
 _GCS_TYPE = 6
 _AUTOPILOT_INVALID = 8
@@ -324,13 +321,14 @@ class LiveMonitor:
             self._landed = msg.landed_state
         elif kind == "STATUSTEXT":
             text = msg.text if isinstance(msg.text, str) else bytes(msg.text).decode("latin-1")
-            if "land complete" in text.lower():
+            if LAND_COMPLETE_TEXT in text.lower():
                 self._trigger(t)
         elif kind == "GLOBAL_POSITION_INT":
-            self._height = msg.relative_alt * MM_TO_M
+            self._height = msg.relative_alt * MAVLINK_SI["GLOBAL_POSITION_INT"]["relative_alt"]
             self._lowest = min(self._lowest, self._height)
         elif kind == (self._imu or "HIGHRES_IMU"):
-            n = -float(msg.zacc) * _IMU_SCALE.get(kind, MG_TO_MPS2) / STANDARD_GRAVITY
+            # the CG IMU (the airframe's, else HIGHRES_IMU): zacc to m/s^2 as read_log converts it, body z down
+            n = -float(msg.zacc) * MAVLINK_SI.get(kind, {}).get("zacc", 1.0) / STANDARD_GRAVITY
             window = self._imu_window
             while window and window[0][0] < t - REFERENCE_SPAN:
                 self._imu_sum -= window.popleft()[1]

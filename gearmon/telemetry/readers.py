@@ -99,7 +99,7 @@ DEFAULT_MESSAGES: dict[str, tuple[str, ...]] = MAVLINK_DEFAULTS | DATAFLASH_DEFA
 
 #: MAVLink fields converted to SI: factor by (message, field). Angles, float fields and the raw
 #: RAW_IMU counts are kept as sent.
-_MAVLINK_SI: dict[str, dict[str, float]] = {
+MAVLINK_SI: dict[str, dict[str, float]] = {
     **{
         name: {"xacc": MG_TO_MPS2, "yacc": MG_TO_MPS2, "zacc": MG_TO_MPS2}
         | {"xgyro": MRADPS_TO_RADPS, "ygyro": MRADPS_TO_RADPS, "zgyro": MRADPS_TO_RADPS}
@@ -695,7 +695,7 @@ def _mav_field(message: str, name: str, values: NDArray[Any]) -> dict[str, NDArr
     """One decoded MAVLink field in SI; arrays split into ``name[i]``, text decoded."""
     if values.dtype.kind == "S":
         return {name: _text(values)}
-    factor = _MAVLINK_SI.get(message, {}).get(name, 1.0)
+    factor = MAVLINK_SI.get(message, {}).get(name, 1.0)
     if message == "GLOBAL_POSITION_INT" and name == "hdg":  # UINT16_MAX: unknown
         return {name: np.where(values == _HDG_UNKNOWN, np.nan, values * factor)}
     with np.errstate(invalid="ignore"):  # signalling NaNs in damaged float fields

@@ -47,6 +47,8 @@ LANDED_STATE_ON_GROUND = 1
 LANDED_STATE_IN_AIR = 2
 LANDED_STATE_TAKEOFF = 3
 LANDED_STATE_LANDING = 4
+#: A STATUSTEXT (DataFlash MSG) holding this, in any case, is a land event (ArduPilot "Land complete").
+LAND_COMPLETE_TEXT = "land complete"
 
 
 def _readonly(values: ArrayLike, name: str) -> FloatArray:

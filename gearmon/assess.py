@@ -89,8 +89,9 @@ class StrutAssessment:
     fit_quality : float
         Fraction of the band-limited fuselage acceleration the strut model explains. [-]
     identification_method : str
-        ``equation error`` (the restoring-force fit) or ``output error`` (a linear strut whose
-        fuselage record is too noisy for it, fitted from the gear record). [-]
+        ``equation error`` (the restoring-force fit), ``output error`` (a linear strut whose
+        fuselage record is too noisy for it, fitted from the gear record) or ``simulation`` (a
+        strut at or above critical damping, its stroke simulated from the gear record). [-]
     peak_stroke_velocity : float
         Largest stroke velocity of the landing (eq. 8's ``ydot_max``). [m/s]
     peak_stroke : float

@@ -13,13 +13,11 @@ their ends, and 50 Latin-hypercube cases; Gaussian, half-sine and asymmetric (ga
 0.5-3 m/s. Two physical limits move a case to the nearest strut that passes them: the strut softer
 than its tire, and a stroke damping rate the 200 Hz samples resolve (``physical``).
 
-Where the issue's limits do not hold: the eight factorial corners that combine zeta2 = 1.5 with other
-ends (``HEAVY_CORNERS``). Noise-free their zeta2 is within 0.044 and the frequency within 2.4 %
-(0.02 and 2 % asked); with the noise, zeta2 errors reach 0.24 and frequency errors 26 %, and the
-reported standard errors cover six of the eight zeta2 errors (the heavily damped stroke creeps, and a
-power law below 1 is steepest at the small velocities the integrated noise swamps). They are kept,
-in the coverage and the exponent's tests too, and their own test is an expected failure, so that the
-limit stays visible.
+The zeta2 = 1.5 factorial corners are where the equation-error fit alone fails (its stroke, integrated
+from the noisy records, loses the spring's slow creep: zeta2 0.24 off with the noise); ``identify``
+hands every linear-spring strut it reads as at least critically damped to the time-domain output-error
+fit (``identify_simulated``), and ``test_heavy_damping_is_handed_to_the_simulation`` checks that those
+corners took it.
 """
 
 from __future__ import annotations
@@ -457,13 +455,9 @@ def fits(landings: list[Landing]) -> list[Fit]:
     return out
 
 
-def pick(fits: list[Fit], *, noisy: bool, alpha_given: bool = True, heavy: bool | None = False) -> list[Fit]:
-    """The fits of one kind; ``heavy``: only (True), without (False) or with (None) ``HEAVY_CORNERS``."""
-    return [
-        f
-        for f in fits
-        if f.noisy == noisy and f.alpha_given == alpha_given and (heavy is None or (f.index in HEAVY_CORNERS) == heavy)
-    ]
+def pick(fits: list[Fit], *, noisy: bool, alpha_given: bool = True) -> list[Fit]:
+    """The fits of one kind."""
+    return [f for f in fits if f.noisy == noisy and f.alpha_given == alpha_given]
 
 
 # -- the simulator and the design ---------------------------------------------------------------------
@@ -523,26 +517,28 @@ def test_simulator_converged_and_agrees_with_a_linear_solution(landings: list[La
 # -- issue acceptance point 1 -------------------------------------------------------------------------
 @pytest.mark.parametrize("noisy", [False, True], ids=["noise-free", "noisy"])
 def test_zeta2_and_frequency_within_the_issue_limits(fits: list[Fit], noisy: bool) -> None:
+    """Every case of the design, the zeta2 = 1.5 corners included."""
     chosen = pick(fits, noisy=noisy)
-    assert len(chosen) == len(design()) - len(HEAVY_CORNERS)
+    assert len(chosen) == len(design())
     bad = [f.label() for f in chosen if not abs(f.zeta_error) <= ZETA_TOL[noisy]]
     assert not bad, f"zeta2 beyond {ZETA_TOL[noisy]} in {len(bad)} of {len(chosen)}: {bad[:6]}"
     bad = [f.label() for f in chosen if not abs(f.frequency_error) <= FREQUENCY_TOL]
     assert not bad, f"frequency beyond {FREQUENCY_TOL:.0%} in {len(bad)} of {len(chosen)}: {bad[:6]}"
 
 
-@pytest.mark.xfail(reason="zeta2 = 1.5 combined with other ends: beyond the limits (module docstring)", strict=False)
-@pytest.mark.parametrize("noisy", [False, True], ids=["noise-free", "noisy"])
-def test_heavy_compound_corners_within_the_issue_limits(fits: list[Fit], noisy: bool) -> None:
-    chosen = pick(fits, noisy=noisy, heavy=True)
-    assert len(chosen) == len(HEAVY_CORNERS)
-    bad = [f.label() for f in chosen if not (abs(f.zeta_error) <= ZETA_TOL[noisy] and abs(f.frequency_error) <= FREQUENCY_TOL)]
-    assert not bad, bad
+def test_heavy_damping_is_handed_to_the_simulation(fits: list[Fit]) -> None:
+    """The zeta2 = 1.5 corners are fitted by the simulation, with the noise and without; a strut the
+    equation-error fit reads below critical damping never is (the handover's rule, ``HEAVY_DAMPING``)."""
+    for f in fits:
+        if f.index in HEAVY_CORNERS:
+            assert f.result.method == "simulation", f.label()
+        if f.landing.zeta2 < 0.5 * identify.HEAVY_DAMPING:
+            assert f.result.method == "equation error", f.label()
 
 
 def test_standard_errors_cover_the_true_errors(fits: list[Fit]) -> None:
-    """Over every noisy case, the heavy corners included."""
-    chosen = pick(fits, noisy=True, heavy=None)
+    """Over every noisy case."""
+    chosen = pick(fits, noisy=True)
     for name, error, sigma in [
         ("zeta2", lambda f: f.zeta_error, lambda f: f.result.zeta2_sigma),
         ("frequency", lambda f: f.result.frequency - f.landing.frequency, lambda f: f.result.frequency_sigma),
@@ -555,17 +551,16 @@ def test_standard_errors_cover_the_true_errors(fits: list[Fit]) -> None:
 def test_free_search_recovers_alpha(fits: list[Fit]) -> None:
     """The exponent searched (``alpha=None``) over every case of the design.
 
-    Tolerances from the measured errors: noise-free the worst is 0.037, at a heavy corner (0.009
-    elsewhere), so 0.04; with the noise, 90 % of the cases are within 0.062 and the worst is 0.46, on
-    heavily (zeta2 1.5) or lightly (0.03) damped struts, whose records hold little of the damper's law,
-    so 0.1 for 90 % and 0.5 for all.
+    Tolerances from the measured errors: noise-free the worst is 0.009, so 0.02; with the noise, 90 %
+    of the cases are within 0.033 and the worst is 0.23, on lightly damped (zeta2 0.03) factorial
+    corners, whose records hold little of the damper's law, so 0.05 for 90 % and 0.3 for all.
     """
-    quiet = pick(fits, noisy=False, alpha_given=False, heavy=None)
-    bad = [(f.label(), round(f.result.alpha, 4)) for f in quiet if abs(f.result.alpha - f.landing.case.alpha) > 0.04]
+    quiet = pick(fits, noisy=False, alpha_given=False)
+    bad = [(f.label(), round(f.result.alpha, 4)) for f in quiet if abs(f.result.alpha - f.landing.case.alpha) > 0.02]
     assert not bad, bad
-    noisy = pick(fits, noisy=True, alpha_given=False, heavy=None)
+    noisy = pick(fits, noisy=True, alpha_given=False)
     errors = np.array([abs(f.result.alpha - f.landing.case.alpha) for f in noisy])
-    assert np.percentile(errors, 90) <= 0.1 and errors.max() <= 0.5, np.sort(errors)[-8:]
+    assert np.percentile(errors, 90) <= 0.05 and errors.max() <= 0.3, np.sort(errors)[-8:]
 
 
 # -- invariants and bad input -------------------------------------------------------------------------

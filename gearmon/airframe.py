@@ -68,7 +68,7 @@ _STRUT_KEYS: dict[str, tuple[type, float, float, bool]] = {
     "damper_a2": (float, 1e-3, 1.0e9, True),  # [N (s/m)^alpha]
     "damper_alpha": (float, 0.1, 4.0, True),  # [-]
     "travel": (float, 0.005, 2.0, True),  # [m] from the static position (at the file's mass)
-    "gear_rate": (float, 1.0, 10000.0, True),  # [Hz]
+    "gear_rate": (float, 1.0, 10000.0, False),  # [Hz] with gear_stream; both left out: no gear accelerometer
     "fuselage_rate": (float, 1.0, 10000.0, False),  # [Hz]
 }
 #: The keys of a gas spring; a strut gives all of them or none.
@@ -102,9 +102,10 @@ class StrutDefinition:
     travel : float
         Usable stroke from the static position at the airframe's mass; beyond it the strut bottoms
         out (:meth:`Airframe.travel` at another mass). [m]
-    gear_stream, gear_rate : str, float
+    gear_stream, gear_rate : str or None, float or None
         Telemetry stream of the gear accelerometer (``SCALED_IMU2.zacc`` or
-        ``NAMED_VALUE_FLOAT:NAME``) and its rate. [-], [Hz]
+        ``NAMED_VALUE_FLOAT:NAME``) and its rate; both None for a leg without one (the strut is
+        then identified from the CG IMU alone, ``docs/cg_only.md``). [-], [Hz]
     fuselage_stream, fuselage_rate : str or None, float or None
         Dedicated fuselage accelerometer above the strut, if any (else derived from the CG IMU). [-], [Hz]
     sprung_mass : float or None
@@ -129,8 +130,8 @@ class StrutDefinition:
     damper_a2: float
     damper_alpha: float
     travel: float
-    gear_stream: str
-    gear_rate: float
+    gear_stream: str | None
+    gear_rate: float | None
     fuselage_stream: str | None = None
     fuselage_rate: float | None = None
     sprung_mass: float | None = None
@@ -471,7 +472,15 @@ def _parse(doc: Mapping[str, Any], path: Path) -> Airframe:
                 f"{path}: [{where}] is missing 'strut_stiffness' (allowed range {lo:g} to {hi:g}) or the gas spring keys "
                 f"{', '.join(GAS_KEYS)}"
             )
+        gear = raw.get("gear_stream")
+        if (gear is None) != (values["gear_rate"] is None):
+            raise AirframeError(
+                f"{path}: [{where}] gear_stream and gear_rate go together (a gear accelerometer and its rate, 1 to "
+                "10000 Hz); leave both out for a leg without one"
+            )
         fuselage = raw.get("fuselage_stream")
+        if fuselage is not None and gear is None:
+            raise AirframeError(f"{path}: [{where}] fuselage_stream needs a gear_stream (the two-accelerometer pair)")
         if fuselage is not None and values["fuselage_rate"] is None:
             raise AirframeError(f"{path}: [{where}] fuselage_stream needs fuselage_rate (allowed range 1 to 10000 Hz)")
         struts.append(
@@ -479,7 +488,7 @@ def _parse(doc: Mapping[str, Any], path: Path) -> Airframe:
                 name=_text(path, where, raw, "name"),
                 contact=_text(path, where, raw, "contact"),
                 position=_numbers(path, where, raw, "position", -200.0, 200.0, 3),  # type: ignore[arg-type]
-                gear_stream=_text(path, where, raw, "gear_stream"),
+                gear_stream=None if gear is None else _text(path, where, raw, "gear_stream"),
                 fuselage_stream=None if fuselage is None else _text(path, where, raw, "fuselage_stream"),
                 **values,  # type: ignore[arg-type]
             )

@@ -4,8 +4,12 @@
 segment's :class:`gearmon.detect.FlightSignals` (CG load factor, height, events, armed spans), finds
 the touchdowns (:func:`gearmon.detect.find_touchdowns`) and, per landing:
 
-* the sink rate at touchdown: the height's fall over ``SINK_WINDOW`` before it (at least two
-  samples; the window widens to ``SINK_WINDOW_MAX`` on slow logs);
+* the sink rate at touchdown (the CG sink rate at the first gear contact): the descent rate at the
+  touchdown from the ``SINK_WINDOW`` before it, the log's own vertical speed or the height's
+  rate, whichever has the smaller standard error (the window widens to ``SINK_WINDOW_MAX`` on
+  slow logs; :func:`_sink_rate`);
+* with an airframe, the touchdown moves to the earliest strut's gear-accelerometer contact (its
+  shock fit's start), the first gear contact itself;
 * the peak vertical load factor at the CG from the first contact to ``PEAK_AFTER`` after the last;
 * the hard-landing verdict against the airframe's thresholds, or ``GENERIC_SINK_RATE`` /
   ``GENERIC_LOAD_FACTOR`` without an airframe;
@@ -21,6 +25,7 @@ Units: SI inside (s, m, m/s, m/s^2, Hz); load factors in g.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections.abc import Callable, MutableMapping
 from dataclasses import dataclass, field
@@ -30,16 +35,18 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from gearmon import dsp
+from gearmon import cg_only, dsp, gates
 from gearmon.airframe import Airframe, StrutDefinition
-from gearmon.assess import PRE_CONTACT, StrutAssessment, assess_strut
+from gearmon.assess import PRE_CONTACT, StrutAssessment, assess_strut, assess_strut_cg_only
 from gearmon.calibration import Calibration
 from gearmon.detect import Event, FlightSignals, Touchdown, find_touchdowns
-from gearmon.errors import GearmonError, SamplingError, SignalError
+from gearmon.errors import GearmonError, SamplingError, SignalError, TelemetryError
 from gearmon.impact import ShockFit, find_contact, fit_shock
 from gearmon.jsonable import clean
 from gearmon.kinematics import vertical_at_point
 from gearmon.landing import DEFAULT_DURATION, LATE_CONTACT_MARGIN, verdict
+from gearmon.shock import GaussianPulse
+from gearmon.telemetry.columns import ColumnMap, read_columns
 from gearmon.telemetry.readers import LogData, Stream, read_log
 from gearmon.telemetry.records import LAND_COMPLETE_TEXT, LANDED_STATE_ON_GROUND, StreamSpec
 from gearmon.units import STANDARD_GRAVITY
@@ -50,9 +57,17 @@ FloatArray = NDArray[np.float64]
 #: 14 CFR 25.473(a)(2), and 2.6 g, the usual airline hard-landing criterion. [m/s], [g]
 GENERIC_SINK_RATE = 3.048
 GENERIC_LOAD_FACTOR = 2.6
-#: Sink rate: the height's fall over this span before the touchdown, widened up to the max. [s]
+#: Sink rate: the descent over this span before the touchdown, widened up to the max. [s]
 SINK_WINDOW = 0.6
 SINK_WINDOW_MAX = 2.0
+#: The log's own vertical speed, up positive, by format: (stream, field, sign to up). Not MAVLink's
+#: GLOBAL_POSITION_INT.vz: ArduCopter of 2015 sent it up positive (the dronekit tlog), not down. [-]
+_CLIMB_STREAMS: dict[str, list[tuple[str, str, float]]] = {
+    "tlog": [("VFR_HUD", "climb", 1.0)],
+    "dataflash": [("CTUN", "CRt", 1.0), ("CTUN", "CRate", 1.0)],
+    "ulog": [("vehicle_local_position", "vz", -1.0)],
+    "csv": [("VFR_HUD", "climb", 1.0)],
+}
 #: Peak load factor: from 0.2 s before the first contact to this long after the last. [s]
 PEAK_AFTER = 3.0
 #: A strut's gear contact is searched from this long before the touchdown ... [s]
@@ -78,6 +93,8 @@ _EVENT_FIELDS = (
 #: A nonlinear strut whose identified health or stiffness is this far from nominal has its shock
 #: refitted on the identified model (the nominal one misreads its V0). [-]
 REFIT_CHANGE = 0.1
+#: A CG-only record starts this long before the strut's contact: the noise and offset reference. [s]
+CG_ONLY_PRE_CONTACT = 0.5
 
 NO_AIRFRAME = "no --aircraft given: damping needs the airframe's gear streams and strut models"
 
@@ -128,8 +145,10 @@ class StrutResult:
         out = self.assessment.to_dict()
         ident, ref = self.assessment.frequency_identified, self.frequency_nominal
         shift = ident / ref - 1.0 if math.isfinite(ident) and math.isfinite(ref) and ref > 0 else math.nan
+        method = self.assessment.identification_method
         out.update(
             {
+                "method": None if method is None else ("cg_only" if method == "cg_only" else "two_accelerometers"),
                 "verdict": self.verdict,
                 "contact_time": self.contact_time,
                 "contact_sink_rate": self.shock.sink_rate if self.shock else math.nan,
@@ -157,7 +176,7 @@ class LandingResult:
     touchdown_utc : float
         UNIX time of the touchdown when the log carries UTC (NaN otherwise). [s]
     sink_rate : float
-        CG sink speed at touchdown. [m/s]
+        CG sink speed at touchdown (the first gear contact). [m/s]
     peak_load_factor : float
         Largest CG vertical load factor of the landing. [g]
     hard_landing_reasons : tuple of str
@@ -165,7 +184,10 @@ class LandingResult:
     struts : tuple of StrutResult
         Per strut of the airframe (empty without one).
     notes : tuple of str
-        Why no damping was assessed, when it was not.
+        What no event confirmed, why no damping was assessed.
+    sink_rate_source : str
+        What gave the sink rate: the log's vertical speed (``"VFR_HUD.climb"``, ``"CTUN.CRt"``) or
+        the height's rate (``"height rate (CTUN.Alt)"``).
     """
 
     touchdown: Touchdown
@@ -175,6 +197,7 @@ class LandingResult:
     hard_landing_reasons: tuple[str, ...]
     struts: tuple[StrutResult, ...] = ()
     notes: tuple[str, ...] = ()
+    sink_rate_source: str = ""
 
     @property
     def hard_landing(self) -> bool:
@@ -194,6 +217,7 @@ class LandingResult:
                 "bounces": list(td.bounces),
                 "touch_and_go": td.touch_and_go,
                 "sink_rate": self.sink_rate,
+                "sink_rate_source": self.sink_rate_source or None,
                 "peak_load_factor": self.peak_load_factor,
                 "hard_landing": self.hard_landing,
                 "hard_landing_reasons": list(self.hard_landing_reasons),
@@ -276,7 +300,11 @@ class CgImu:
 
 def cg_imu(log: LogData, segment: int, airframe: Airframe | None) -> CgImu | None:
     """The CG IMU: the airframe's message, else the first IMU stream the log has (gear streams excluded)."""
-    gear = {StreamSpec.parse(s.gear_stream, s.gear_rate).message for s in airframe.struts} if airframe else set()
+    gear = (
+        {StreamSpec.parse(s.gear_stream, s.gear_rate or 1.0).message for s in airframe.struts if s.gear_stream}
+        if airframe
+        else set()
+    )
     gear |= (
         {StreamSpec.parse(s.fuselage_stream, 1.0).message for s in airframe.struts if s.fuselage_stream} if airframe else set()
     )
@@ -324,6 +352,22 @@ def _height(log: LogData, segment: int) -> tuple[str, FloatArray, FloatArray] | 
         t, h = t[ok], sign * f[key][ok].astype(float)
         order = np.argsort(t, kind="stable")
         return f"{name}.{key}", t[order], h[order]
+    return None
+
+
+def _climb_rate(log: LogData, segment: int) -> tuple[str, FloatArray, FloatArray] | None:
+    """The log's own vertical speed, up positive: (source, t, climb [m/s]), None without one."""
+    for name, key, sign in _CLIMB_STREAMS.get(log.format, []):
+        stream = log.streams.get(name)
+        if stream is None or key not in stream.fields:
+            continue
+        t, f = _segment(stream, segment)
+        ok = np.isfinite(f[key])
+        if np.count_nonzero(ok) < 2:
+            continue
+        t, v = t[ok], sign * f[key][ok].astype(float)
+        order = np.argsort(t, kind="stable")
+        return f"{name}.{key}", t[order], v[order]
     return None
 
 
@@ -449,6 +493,7 @@ def _segments(log: LogData, airframe: Airframe | None) -> list[tuple[FlightSigna
         end = float(max(t.max() for t in times))
         imu = cg_imu(log, seg, airframe)
         height = _height(log, seg)
+        climb = _climb_rate(log, seg)
         events, arming = _events(log, seg, start)
         signals = FlightSignals(
             segment=seg,
@@ -461,6 +506,10 @@ def _segments(log: LogData, airframe: Airframe | None) -> list[tuple[FlightSigna
             events=tuple(events),
             armed=_armed_spans(events, start, end) if arming else None,
             sources=tuple(s for s in (imu.name if imu else None, height[0] if height else None) if s),
+            t_climb=climb[1] if climb else np.zeros(0),
+            climb=climb[2] if climb else np.zeros(0),
+            climb_source=climb[0] if climb else "",
+            height_source=height[0] if height else "",
         )
         out.append((signals, imu))
     return out
@@ -500,15 +549,65 @@ def _utc_offset(log: LogData, segment: int) -> float:
     return math.nan
 
 
-def _sink_rate(sig: FlightSignals, t: float) -> float:
-    """CG sink speed before ``t`` from the height samples (NaN without two samples). [m/s]"""
+def _rate_at(t: FloatArray, y: FloatArray, at: float, degree: int) -> tuple[float, float]:
+    """A polynomial of ``degree`` (1 or 2) fitted to ``(t, y)``: its value (degree 1) or its
+    derivative (degree 2) at ``at``, and that figure's standard error from the residuals (infinite
+    without a residual degree of freedom). [y] or [y/s]"""
+    x = t - at
+    basis = np.vander(x, degree + 1, increasing=True)  # 1, x (, x^2)
+    coef, *_ = np.linalg.lstsq(basis, y, rcond=None)
+    k = 0 if degree == 1 else 1  # value at ``at``, or the derivative there
+    dof = t.size - degree - 1
+    if dof < 1:
+        return float(coef[k]), math.inf
+    s2 = float(np.sum((y - basis @ coef) ** 2)) / dof
+    cov = s2 * np.linalg.inv(basis.T @ basis)
+    return float(coef[k]), math.sqrt(max(float(cov[k, k]), 0.0))
+
+
+def _sink_rate(sig: FlightSignals, t: float) -> tuple[float, str]:
+    """CG sink speed at the touchdown ``t`` from the samples before it, and what gave it (NaN, ""
+    without data). [m/s], [-]
+
+    Over ``SINK_WINDOW`` before ``t`` (else ``SINK_WINDOW_MAX``), two readings of the descent rate
+    at ``t``: the log's own vertical speed (a straight line through its samples, read at ``t``;
+    with fewer than three samples, their mean) and the height's rate (the derivative at ``t`` of
+    a parabola through its samples; with fewer than four, the slope of a straight line), so that
+    a descent still slowing in the ground effect is read at the contact, not as its mean. The
+    reading with the smaller standard error, from its fit's residuals (infinite without a
+    residual degree of freedom), is taken: ArduPlane's VFR_HUD.climb scatters by 0.4 m/s where
+    its height is smooth, a simulated log's vertical speed is exact. On a tie the vertical speed:
+    the autopilot's estimate of the very quantity.
+    """
     for window in (SINK_WINDOW, SINK_WINDOW_MAX):
+        v = (sig.t_climb >= t - window) & (sig.t_climb <= t)
         m = (sig.t_height >= t - window) & (sig.t_height <= t)
-        if np.count_nonzero(m) >= 2:
-            tt, hh = sig.t_height[m], sig.height[m]
-            if tt[-1] > tt[0]:
-                return float(-np.polyfit(tt - tt[0], hh, 1)[0])
-    return math.nan
+        n_v, n_h = int(np.count_nonzero(v)), int(np.count_nonzero(m))
+        climb = (math.inf, math.nan)  # (standard error, sink rate)
+        if n_v >= 3 and np.ptp(sig.t_climb[v]) > 0:
+            value, se = _rate_at(sig.t_climb[v], sig.climb[v], t, 1)
+            climb = (se, -value)
+        elif n_v:
+            climb = (math.inf, -float(np.mean(sig.climb[v])))
+        slope = (math.inf, math.nan)
+        if n_h >= 2 and np.ptp(sig.t_height[m]) > 0:
+            rate, se = _rate_at(sig.t_height[m], sig.height[m], t, 2 if n_h >= 4 else 1)
+            slope = (se, -rate)
+        if math.isfinite(climb[1]) and (climb[0] <= slope[0] or not math.isfinite(slope[1])):
+            return climb[1], sig.climb_source
+        if math.isfinite(slope[1]):
+            return slope[1], f"height rate ({sig.height_source})"
+    return math.nan, ""
+
+
+def _first_gear_contact(td: Touchdown, struts: tuple[StrutResult, ...]) -> Touchdown:
+    """The touchdown at the earliest strut contact found in a gear accelerometer (method ``gear``:
+    the shock fit's start, or the contact itself where the strut was refused after it), if it lies
+    within ``CONTACT_BEFORE`` of the impact's onset; else unchanged."""
+    contacts = [s.contact_time for s in struts if math.isfinite(s.contact_time)]
+    if not contacts or abs(min(contacts) - td.time) > CONTACT_BEFORE:
+        return td
+    return dataclasses.replace(td, time=float(min(contacts)), method="gear")
 
 
 def _peak_load(sig: FlightSignals, td: Touchdown) -> float:
@@ -584,6 +683,9 @@ def _assess_strut(
     until: float,
     imu: CgImu | None,
     cache: MutableMapping[str, Calibration] | None,
+    *,
+    sink_rate: float = math.nan,
+    cg_only: bool = False,
 ) -> StrutResult:
     car = airframe.quarter_car(strut)
     fc = float(car.fc)
@@ -593,13 +695,16 @@ def _assess_strut(
             StrutAssessment(name=strut.name, assessable=False, reason=reason, fc=fc), "NOT ASSESSED", frequency_nominal=fc, **kw
         )
 
-    gear_spec = StreamSpec.parse(strut.gear_stream, strut.gear_rate)
-    gear = gear_stream(log, gear_spec, td.segment)
+    gear = None
+    if strut.gear_stream and not cg_only:
+        gear_spec = StreamSpec.parse(strut.gear_stream, strut.gear_rate or 1.0)
+        gear = gear_stream(log, gear_spec, td.segment)
     if gear is None:
-        return refuse(f"gear stream {gear_spec} is not in the log")
+        # no accelerometer on the leg in this log (or --cg-only): the fuselage's response alone
+        return _assess_strut_cg_only(airframe, strut, td, until, imu, sink_rate, refuse)
     t_g, up_g, rate_g = gear
     if strut.fuselage_stream:
-        fus_spec = StreamSpec.parse(strut.fuselage_stream, strut.fuselage_rate or strut.gear_rate)
+        fus_spec = StreamSpec.parse(strut.fuselage_stream, strut.fuselage_rate or strut.gear_rate or 1.0)
         fus = gear_stream(log, fus_spec, td.segment)
         if fus is None:
             return refuse(f"fuselage stream {fus_spec} is not in the log")
@@ -673,12 +778,85 @@ def _assess_strut(
     )
 
 
+def _assess_strut_cg_only(
+    airframe: Airframe,
+    strut: StrutDefinition,
+    td: Touchdown,
+    until: float,
+    imu: CgImu | None,
+    sink_rate: float,
+    refuse: Callable[..., StrutResult],
+) -> StrutResult:
+    """One strut from the CG IMU alone (:func:`gearmon.assess.assess_strut_cg_only`): the IMU moved
+    above the strut, its contact the first impact there, the record from ``CG_ONLY_PRE_CONTACT``
+    before it (the noise and offset reference)."""
+    car = airframe.quarter_car(strut)
+    fc = float(car.fc)
+    if imu is None or imu.p is None or imu.q is None:
+        return refuse("no gear stream and no CG IMU with gyros to identify the strut from")
+    rate = 1.0 / float(np.median(np.diff(imu.t)))
+    source = f"CG IMU transfer ({imu.name})"
+    needed = cg_only.min_rate(fc)
+    if rate < needed:
+        return refuse(
+            f"not assessable at {rate:.0f} Hz, needs {needed:.0f} Hz: log the IMU faster (ArduPilot: the IMU_FAST "
+            "logging option or the batch sampler; PX4: SDLOG_PROFILE with high-rate sensors)",
+            rate=rate,
+            fuselage_source=source,
+        )
+    try:
+        up_f = vertical_at_point(imu.t, imu.f_up, imu.p, imu.q, strut.position)
+    except SignalError as exc:
+        return refuse(f"cannot move the CG IMU to the strut: {exc}", rate=rate, fuselage_source=source)
+    contact, snr = cg_only.find_onset(imu.t, up_f, fc, td.time - CONTACT_BEFORE, min(td.time + LATE_CONTACT_MARGIN, until))
+    if contact is None:
+        return refuse(
+            f"no response above the noise at the strut (peak {snr:.1f} noise deviations, needs {cg_only.ONSET_SNR:g}): "
+            "the CG IMU cannot resolve it (a quieter or faster IMU, or a gear accelerometer, would)",
+            rate=rate,
+            fuselage_source=source,
+        )
+    start = contact - CG_ONLY_PRE_CONTACT
+    stop = min(float(imu.t[-1]), until)
+    available = min(DEFAULT_DURATION, stop - contact)
+    if available < 2.0 / fc:
+        return refuse(f"only {max(available, 0.0):.1f} s of the log after the contact", rate=rate, fuselage_source=source)
+    n = round((CG_ONLY_PRE_CONTACT + available) * rate)
+    f = on_grid(imu.t, up_f, start, rate, n)
+    a, fit = assess_strut_cg_only(
+        strut.name,
+        f,
+        rate,
+        car,
+        pre_contact=CG_ONLY_PRE_CONTACT,
+        sink_rate=sink_rate,
+        sigmas=airframe.calibration_sigma,
+        travel=airframe.travel(strut),
+    )
+    if not a.assessable:
+        return refuse(a.reason or "not identified", contact_time=contact, rate=rate, fuselage_source=source)
+    # the shock the fit found; its residual relative, as the gear fit's
+    pulse = GaussianPulse(V0=fit.v0, sigma=fit.sigma, tc=fit.contact + 3.0 * fit.sigma)
+    shock = ShockFit(pulse=pulse, residual=math.sqrt(max(1.0 - fit.fit_quality, 0.0)))
+    return StrutResult(
+        a,
+        verdict(a, airframe.service_health),
+        contact_time=start + fit.contact,
+        shock=shock,
+        linearization_velocity=a.peak_stroke_velocity if strut.damper_alpha != 1.0 else math.nan,
+        frequency_nominal=fc,
+        rate=rate,
+        fuselage_source=source,
+    )
+
+
 def analyze_data(
     log: LogData,
     airframe: Airframe | None = None,
     *,
     cache: MutableMapping[str, Calibration] | None = None,
     progress: Callable[[str], None] | None = None,
+    cg_only: bool = False,
 ) -> LogAnalysis:
     """Analyze a log already read (see the module notes).
 
@@ -692,7 +870,12 @@ def analyze_data(
         Calibration cache.
     progress : callable, optional
         Called with a short text before each landing's assessment.
+    cg_only : bool
+        Identify every strut from the CG IMU alone, ignoring gear streams (``docs/cg_only.md``);
+        a strut whose gear stream is not in the log is identified so anyway.
     """
+    if log.format == "csv" and not math.isfinite(log.duration):  # the CSV's only clock is t_s
+        raise TelemetryError(f"{log.path}: column t_s holds a NaN or infinite time; expected seconds since boot in every row")
     if airframe is None:
         limit_sink, limit_load, source = GENERIC_SINK_RATE, GENERIC_LOAD_FACTOR, "generic"
     else:
@@ -712,25 +895,33 @@ def analyze_data(
         for k, td in enumerate(touchdowns):
             if progress:
                 progress(f"landing at {td.time:.1f} s")
-            sink = _sink_rate(sig, td.time)
+            until = touchdowns[k + 1].time - PRE_CONTACT if k + 1 < len(touchdowns) else sig.end
+            struts: tuple[StrutResult, ...] = ()
+            notes: tuple[str, ...] = td.notes
+            if airframe is None:
+                notes += (NO_AIRFRAME,)
+            else:
+                sink0, _ = _sink_rate(sig, td.time)
+                clock = gates.clock_fault(log, td, until)  # data quality (gearmon.gates): a clock going back, nothing to assess
+                struts = tuple(
+                    _assess_strut(log, airframe, s, td, until, imu, cache, sink_rate=sink0, cg_only=cg_only)
+                    for s in (airframe.struts if clock is None else ())
+                )
+                struts, unfit = gates.check_landing(log, airframe, td, until, struts, clock=clock)
+                notes += unfit
+                if not any(s.assessment.assessable for s in struts):
+                    notes += (
+                        "no strut could be assessed: " + "; ".join(f"{s.assessment.name}: {s.assessment.reason}" for s in struts),
+                    )
+                td = _first_gear_contact(td, struts)
+            sink, sink_source = _sink_rate(sig, td.time)
             peak = _peak_load(sig, td)
             reasons = []
             if sink > limit_sink:
                 reasons.append(f"sink rate {sink:.2f} m/s > {limit_sink:g} m/s")
             if peak > limit_load:
                 reasons.append(f"peak load factor {peak:.2f} g > {limit_load:g} g")
-            until = touchdowns[k + 1].time - PRE_CONTACT if k + 1 < len(touchdowns) else sig.end
-            struts: tuple[StrutResult, ...] = ()
-            notes: tuple[str, ...] = ()
-            if airframe is None:
-                notes = (NO_AIRFRAME,)
-            else:
-                struts = tuple(_assess_strut(log, airframe, s, td, until, imu, cache) for s in airframe.struts)
-                if not any(s.assessment.assessable for s in struts):
-                    notes = (
-                        "no strut could be assessed: " + "; ".join(f"{s.assessment.name}: {s.assessment.reason}" for s in struts),
-                    )
-            landings.append(LandingResult(td, td.time + offset, sink, peak, tuple(reasons), struts, notes))
+            landings.append(LandingResult(td, td.time + offset, sink, peak, tuple(reasons), struts, notes, sink_source))
     return LogAnalysis(Path(log.path), log, tuple(landings), airframe, thresholds, tuple(warnings))
 
 
@@ -740,15 +931,22 @@ def analyze_log(
     *,
     cache: MutableMapping[str, Calibration] | None = None,
     progress: Callable[[str], None] | None = None,
+    cg_only: bool = False,
+    columns: ColumnMap | None = None,
 ) -> LogAnalysis:
     """Read and analyze one log (see :func:`analyze_data`).
+
+    ``columns`` reads a CSV export of another tool through a column map
+    (:func:`gearmon.telemetry.columns.read_columns`, ``docs/readers.md``) instead of recognising
+    the format.
 
     Raises
     ------
     TelemetryError
         If the log cannot be read at all (one line naming the file and what was expected).
     """
-    return analyze_data(read_log(path), airframe, cache=cache, progress=progress)
+    log = read_log(path) if columns is None else read_columns(path, columns)
+    return analyze_data(log, airframe, cache=cache, progress=progress, cg_only=cg_only)
 
 
 __all__ = [

@@ -31,7 +31,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from gearmon import calibration, dsp, identify
+from gearmon import calibration, cg_only, dsp, identify
 from gearmon.calibration import Calibration
 from gearmon.errors import CalibrationRangeError, SamplingError, SignalError
 from gearmon.shock import GaussianPulse
@@ -361,7 +361,7 @@ def assess_strut(
     peak_stroke = float(-np.min(stroke.stroke))
     bottomed = bool(peak_stroke > travel)
     if bottomed:
-        warnings.append(f"bottomed out: peak stroke {peak_stroke:.3f} m beyond the {travel:g} m travel; inspect the strut")
+        warnings.append(_bottomed(peak_stroke, travel))
     if ident.fit_quality < POOR_FIT_QUALITY and ident.method == "equation error":
         warnings.append(f"poor fit: the strut model explains only {ident.fit_quality:.0%} of the fuselage motion in the band")
     eiv = (1.0 - ident.fit_quality) if ident.method == "equation error" else 0.0
@@ -413,6 +413,88 @@ def assess_strut(
         fc=fc,
         **paper,
     )
+
+
+def _bottomed(peak_stroke: float, travel: float) -> str:
+    """The warning of a strut whose peak compression went beyond its travel (both in m)."""
+    return f"bottomed out: peak stroke {peak_stroke:.3f} m beyond the {travel:g} m travel; inspect the strut"
+
+
+def assess_strut_cg_only(
+    name: str,
+    fuselage: FloatArray,
+    fs: float,
+    car: QuarterCar,
+    *,
+    pre_contact: float,
+    sink_rate: float,
+    sigmas: Sequence[float],
+    travel: float,
+) -> tuple[StrutAssessment, cg_only.CgOnlyFit]:
+    """Assess one strut from the fuselage's response above it alone (:mod:`gearmon.cg_only`), and the fit.
+
+    The paper's index needs the gear record, so ``damping_index`` and ``paper_zeta2`` stay NaN;
+    ``identification_method`` is ``cg_only``. Standard errors carry ``MODEL_ERROR`` of the value
+    besides the noise, as the two-accelerometer fit's.
+
+    Parameters
+    ----------
+    name : str
+        Strut name.
+    fuselage : numpy.ndarray
+        Vertical specific force above the strut (the CG IMU moved there), up positive, from
+        ``pre_contact`` before the contact guess. [m/s^2]
+    fs : float
+        Its rate. [Hz]
+    car : QuarterCar
+        The strut's nominal model.
+    pre_contact : float
+        Record start to the contact guess. [s]
+    sink_rate : float
+        The log's sink rate at the touchdown. [m/s]
+    sigmas : sequence of float
+        The airframe's calibration shock widths. [s]
+    travel : float
+        Usable stroke from the static position. [m]
+    """
+    fc = float(car.fc)
+    fit = cg_only.identify_cg_only(fuselage, fs, car, pre_contact=pre_contact, sink_rate=sink_rate, sigmas=sigmas)
+    if not fit.identified:
+        return StrutAssessment(name=name, assessable=False, reason=fit.reason, identification_method="cg_only", fc=fc), fit
+
+    def allow(value: float, sigma: float, power: float = 1.0) -> float:
+        return math.sqrt(sigma**2 + (power * MODEL_ERROR * value) ** 2)
+
+    warnings: list[str] = []
+    bottomed = bool(fit.peak_stroke > travel)
+    if bottomed:
+        warnings.append(_bottomed(fit.peak_stroke, travel))
+    if fit.fit_quality < POOR_FIT_QUALITY:
+        warnings.append(f"poor fit: the strut model explains only {fit.fit_quality:.0%} of the fuselage response")
+    if math.isfinite(sink_rate) and sink_rate > 0 and abs(fit.v0 / sink_rate - 1.0) > 0.5:
+        warnings.append(f"the fitted contact velocity {fit.v0:.2f} m/s is far from the log's sink rate {sink_rate:.2f} m/s")
+    a2 = float(np.asarray(car.a2))
+    return StrutAssessment(
+        name=name,
+        assessable=True,
+        zeta2=fit.zeta2,
+        zeta2_sigma=allow(fit.zeta2, fit.zeta2_sigma),
+        frequency_identified=fit.frequency,
+        frequency_identified_sigma=allow(fit.frequency, fit.frequency_sigma, 0.5),
+        stiffness_ratio=fit.stiffness_ratio,
+        stiffness_ratio_sigma=allow(fit.stiffness_ratio, fit.stiffness_ratio_sigma),
+        health=fit.health,
+        health_sigma=allow(fit.health, fit.health_sigma),
+        a2=fit.health * a2,
+        a2_sigma=allow(fit.health, fit.health_sigma) * a2,
+        fit_quality=fit.fit_quality,
+        identification_method="cg_only",
+        peak_stroke_velocity=fit.peak_stroke_velocity,
+        peak_stroke=fit.peak_stroke,
+        bottomed=bottomed,
+        warnings=tuple(warnings),
+        fc=fc,
+    ), fit
 
 
 def equivalent_damping_ratio(car: QuarterCar, x0dd: FloatArray, fs: float, index: float) -> float:

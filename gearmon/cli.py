@@ -34,6 +34,20 @@ from gearmon import __version__
 from gearmon.errors import GearmonError
 
 
+def _load_airframe(name: str) -> Any:
+    """``airframe.load_airframe``, with a definition that is not UTF-8 text one ``AirframeError`` naming its file."""
+    from gearmon.airframe import DEFINITION_FILE, load_airframe
+    from gearmon.errors import AirframeError
+
+    try:
+        return load_airframe(name)
+    except UnicodeDecodeError as exc:
+        path = Path(name) / DEFINITION_FILE if Path(name).is_dir() else Path(name)
+        raise AirframeError(
+            f"{path}: not UTF-8 text ({exc.reason} at byte {exc.start}); expected a TOML airframe definition"
+        ) from None
+
+
 def _positive_float(text: str) -> float:
     try:
         value = float(text)
@@ -41,6 +55,16 @@ def _positive_float(text: str) -> float:
         raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
     if not (math.isfinite(value) and value > 0):
         raise argparse.ArgumentTypeError(f"expected a positive number, got {text!r}")
+    return value
+
+
+def _nonnegative_float(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
+    if not (math.isfinite(value) and value >= 0):
+        raise argparse.ArgumentTypeError(f"expected a number >= 0, got {text!r}")
     return value
 
 
@@ -64,9 +88,9 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
 
 def _cmd_calibrate_aircraft(args: argparse.Namespace) -> int:
     from gearmon import assess
-    from gearmon.airframe import load_airframe
 
-    frame = load_airframe(args.aircraft)
+    frame = _load_airframe(args.aircraft)
+    _check_plot(args, [("the airframe definition", str(frame.path))] if frame.path is not None else [])
     cache = _cache(args)
     curves = {}
     for strut in frame.struts:
@@ -101,12 +125,21 @@ def _print_curve(cal: Any, every: int) -> None:
     print(f"invertible for Id in [{cal.valid_index_range[0]:.4f}, {cal.valid_index_range[1]:.4f}]")
 
 
+def _check_plot(args: argparse.Namespace, kept: list[tuple[str, str]]) -> None:
+    """``--plot FILE`` may not be the fleet database, the airframe file or any SQLite database."""
+    from gearmon.outputs import check_outputs
+    from gearmon.store import default_path
+
+    check_outputs({"--plot": args.plot}, inputs=[("the fleet database", str(default_path())), *kept])
+
+
 def _cmd_calibrate(args: argparse.Namespace) -> int:
     from gearmon.calibration import calibrate_linear
     from gearmon.shock import GaussianPulse
 
     if args.aircraft:
         return _cmd_calibrate_aircraft(args)
+    _check_plot(args, [])
 
     shocks = [GaussianPulse(V0=args.shock_velocity, sigma=s, tc=max(0.05, 5 * s)) for s in args.shock_sigma]
     cal = calibrate_linear(
@@ -233,46 +266,171 @@ def _simulate_table(doc: dict[str, Any]) -> str:
     return "\n".join(rows)
 
 
+def _utc_option(text: str) -> float:
+    """``--utc ISO8601`` (``2026-03-01T08:00:00Z``; no zone: UTC) as UNIX seconds, 1970-2099. [s]"""
+    import datetime
+
+    try:
+        when = datetime.datetime.fromisoformat(text.strip())
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected an ISO 8601 time such as 2026-03-01T08:00:00Z, got {text!r}") from None
+    if when.tzinfo is None:
+        when = when.replace(tzinfo=datetime.UTC)
+    if not 1970 <= when.astimezone(datetime.UTC).year <= 2099:
+        raise argparse.ArgumentTypeError(f"expected a time from 1970 to 2099, got {text!r}")
+    return when.timestamp()
+
+
+def _wear_option(text: str) -> tuple[str, float, float]:
+    """``STRUT=FROM:TO`` of ``--wear``, both healths in ``landing.FRACTION_RANGE``."""
+    from gearmon.landing import FRACTION_RANGE
+
+    lo, hi = FRACTION_RANGE
+    name, sep, span = text.partition("=")
+    first, colon, last = span.partition(":")
+    try:
+        a, b = float(first), float(last)
+    except ValueError:
+        a = b = math.nan
+    if not (sep and colon and name and all(math.isfinite(v) and lo <= v <= hi for v in (a, b))):
+        raise argparse.ArgumentTypeError(f"expected STRUT=FROM:TO with {lo:g} <= FROM, TO <= {hi:g}, got {text!r}")
+    return name, a, b
+
+
+def _seed_option(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a whole number, got {text!r}") from None
+    if not 0 <= value < 2**32:
+        raise argparse.ArgumentTypeError(f"expected a seed from 0 to {2**32 - 1}, got {text!r}")
+    return value
+
+
+def _numbered(pattern: str | None, number: int, count: int) -> str | None:
+    """The file of landing ``number`` of a series: ``{n}`` in ``pattern`` replaced, else ``-NN`` before the suffix."""
+    if pattern is None:
+        return None
+    tag = f"{number:0{len(str(count))}d}"
+    if "{n}" in pattern:
+        return pattern.replace("{n}", tag)
+    path = Path(pattern)
+    return str(path.with_name(f"{path.stem}-{tag}{path.suffix}"))
+
+
+def _simulate_outputs(args: argparse.Namespace, frame: Any, count: int) -> list[tuple[str | None, str | None]]:
+    """(tlog, csv) per landing, checked: no output is the fleet database, the airframe file or another output."""
+    from gearmon.outputs import check_outputs
+    from gearmon.store import default_path
+
+    if not args.series:
+        files = [(args.tlog, args.csv)]
+    else:
+        files = [(_numbered(args.tlog, k, count), _numbered(args.csv, k, count)) for k in range(1, count + 1)]
+    if (
+        count > 1
+        and (args.tlog or args.csv)
+        and len({f for pair in files for f in pair if f}) < sum(1 for pair in files for f in pair if f)
+    ):
+        raise GearmonError("the --series file names collide: put {n} in --tlog/--csv or use different names")
+    outputs: dict[str, str | None] = {}
+    for k, (tlog, csv) in enumerate(files, 1):
+        label = f" (landing {k})" if count > 1 else ""
+        outputs[f"--tlog{label}"] = tlog
+        outputs[f"--csv{label}"] = csv
+    kept = [("the fleet database", str(default_path()))]
+    if frame.path is not None:
+        kept.append(("the airframe definition", str(frame.path)))
+    check_outputs(outputs, inputs=kept)
+    return files
+
+
 def _cmd_simulate(args: argparse.Namespace) -> int:
-    from gearmon.airframe import load_airframe
+    import datetime
+
     from gearmon.landing import assess_landing, simulate_landing, to_dict
 
-    frame = load_airframe(args.aircraft)
+    frame = _load_airframe(args.aircraft)
     noise = 0.0 if args.noise is None else (frame.noise_rms if args.noise < 0 else args.noise)
-    _progress(args, f"JSBSim touchdown of {frame.jsbsim_model} at {args.sink_rate:g} m/s")
-    landing = simulate_landing(
-        frame,
-        sink_rate=args.sink_rate,
-        speed=args.speed,
-        mass=args.weight,
-        health=_per_strut(frame, args.health, "--health"),
-        stiffness=_per_strut(frame, args.stiffness, "--stiffness"),
-        noise=noise,
-        seed=args.seed,
-        duration=args.duration,
-    )
-    _progress(args, "assessing the struts (calibrations are cached)")
-    doc = to_dict(landing, assess_landing(landing, cache=_cache(args)))
-    if args.tlog or args.csv:
-        from gearmon.telemetry.synthetic import flight_record
-        from gearmon.telemetry.writer import write_csv, write_tlog
+    count = args.series or 1
+    if args.wear and not args.series:
+        raise GearmonError("--wear STRUT=FROM:TO needs --series N (the landings to wear over)")
+    files = _simulate_outputs(args, frame, count)
+    # now, to the whole second (the boot_utc the JSON gives is then the boot time exactly)
+    boot = float(math.floor(datetime.datetime.now(datetime.UTC).timestamp())) if args.utc is None else args.utc
+    health = _per_strut(frame, args.health, "--health")
+    wear: dict[str, tuple[float, float]] = {}
+    for name, a, b in args.wear or []:  # 'main', 'all' and suffixes name several struts, as for --health
+        wear.update(dict.fromkeys(_per_strut(frame, [(name, a)], "--wear"), (a, b)))
+    stiffness = _per_strut(frame, args.stiffness, "--stiffness")
+    cache = _cache(args)
+    docs: list[dict[str, Any]] = []
+    run = None
+    for k in range(count):
+        fraction = k / (count - 1) if count > 1 else 0.0
+        healths = health | {n: a + (b - a) * fraction for n, (a, b) in wear.items()}
+        _progress(
+            args,
+            f"JSBSim touchdown of {frame.jsbsim_model} at {args.sink_rate:g} m/s" + (f", {k + 1}/{count}" if count > 1 else ""),
+        )
+        landing = simulate_landing(
+            frame,
+            sink_rate=args.sink_rate,
+            speed=args.speed,
+            mass=args.weight,
+            health=healths,
+            stiffness=stiffness,
+            noise=noise,
+            seed=args.seed + k,
+            duration=args.duration,
+            run=run,  # one JSBSim run for the series: the oleo models do not feed back into it
+        )
+        run = landing.run
+        _progress(args, "assessing the struts (calibrations are cached)")
+        doc = to_dict(landing, assess_landing(landing, cache=cache))
+        start = boot + k * args.interval
+        doc["boot_utc"] = datetime.datetime.fromtimestamp(start, datetime.UTC).isoformat(timespec="microseconds")
+        tlog, csv = files[k]
+        if tlog or csv:
+            from gearmon.telemetry.synthetic import flight_record
+            from gearmon.telemetry.writer import write_csv, write_tlog
 
-        record = flight_record(landing)
-        if args.tlog:
-            summary = write_tlog(args.tlog, record)
-            doc["tlog"] = summary.to_dict()
-        if args.csv:
-            doc["csv"] = str(write_csv(args.csv, record))
-    print(json.dumps(doc, indent=2) if args.json else _simulate_table(doc))
+            record = flight_record(landing, boot_time_utc=start)
+            if tlog:
+                doc["tlog"] = write_tlog(tlog, record).to_dict()
+            if csv:
+                doc["csv"] = str(write_csv(csv, record))
+        docs.append(doc)
+    if args.series:
+        print(json.dumps({"series": docs}, indent=2) if args.json else _series_table(docs))
+    else:
+        print(json.dumps(docs[0], indent=2) if args.json else _simulate_table(docs[0]))
     return 0
+
+
+def _series_table(docs: list[dict[str, Any]]) -> str:
+    """One line per landing of ``simulate --series``: its boot UTC, files and each strut's health, estimated and true."""
+    names = [s["name"] for s in docs[0]["struts"]]
+    rows = [
+        f"gearmon simulate --series: {len(docs)} landings of {docs[0]['aircraft']} at {docs[0]['sink_rate']:.2f} m/s; "
+        "health estimated / true per strut",
+        f"{'#':>3} {'boot (UTC)':<20}" + "".join(f" {n:>17}" for n in names) + "  files",
+    ]
+    for k, doc in enumerate(docs, 1):
+        cells = "".join(
+            f" {_pm(s['health'], s['health_sigma'], '.3f'):>11} {_fmt(s['health_true'], '5.2f')}" for s in doc["struts"]
+        )
+        files = ", ".join(f for f in (doc.get("tlog", {}).get("path"), doc.get("csv")) if f)
+        rows.append(f"{k:>3} {doc['boot_utc'][:19].replace('T', ' '):<20}{cells}  {files or '-'}")
+    return "\n".join(rows)
 
 
 def _analyze_text(doc: dict[str, Any]) -> str:
     """The human-readable report of one log's ``--json`` entry."""
     limits = doc["thresholds"]
     rows = [
-        f"{doc['path']}: {doc['format']}, {doc['duration']:.1f} s of autopilot clock, {doc['segments']} boot segment(s), "
-        f"{doc['bad_packets']} bad packet(s), {len(doc['landings'])} landing(s)"
+        f"{doc['path']}: {doc['format']}, {_fmt(doc['duration'], '.1f')} s of autopilot clock, "
+        f"{doc['segments']} boot segment(s), {doc['bad_packets']} bad packet(s), {len(doc['landings'])} landing(s)"
     ]
     rows += [f"  warning: {w}" for w in doc["warnings"]]
     for i, landing in enumerate(doc["landings"], 1):
@@ -302,6 +460,8 @@ def _analyze_text(doc: dict[str, Any]) -> str:
             )
         for s in landing["struts"]:
             verdict = s["verdict"] + ("" if s["assessable"] else f" ({s['reason']})")
+            if s.get("method") == "cg_only":
+                verdict += " (from the CG IMU alone)"
             rows.append(
                 f"    {s['name']:<11} {_fmt(s['contact_sink_rate'], '5.2f')} {_fmt(s['damping_index'], '6.3f')} "
                 f"{_fmt(s['paper_zeta2'], '6.3f')} {_pm(s['zeta2'], s['zeta2_sigma'], '.3f'):>13} "
@@ -365,17 +525,21 @@ class _FileProgress:
 
 
 def _cmd_analyze(args: argparse.Namespace) -> int:
-    from gearmon.airframe import load_airframe
     from gearmon.analyze import analyze_log
 
-    frame = load_airframe(args.aircraft) if args.aircraft else None
+    frame = _load_airframe(args.aircraft) if args.aircraft else None
+    columns = None
+    if args.columns:
+        from gearmon.telemetry.columns import parse_columns
+
+        columns = parse_columns(args.columns)  # a bad map: one error line, exit 8, before any log
     cache = _cache(args) if frame else None
     docs: list[dict[str, Any]] = []
     failed = 0
     progress = _FileProgress(args, args.logs)
     for path in progress:
         try:
-            doc = analyze_log(path, frame, cache=cache, progress=progress).to_dict()
+            doc = analyze_log(path, frame, cache=cache, progress=progress, cg_only=args.cg_only, columns=columns).to_dict()
         except GearmonError as exc:
             failed += 1
             doc = {"path": str(path), "error": str(exc)}
@@ -403,6 +567,8 @@ def _open_tail(db: str | None, tail: str, aircraft: str | None) -> tuple[Any, st
     from gearmon.errors import StoreError
     from gearmon.store import default_path, open_store
 
+    if not tail.strip():
+        raise StoreError("the tail number must not be empty (--tail ID)")
     db_path = Path(db) if db else default_path()
     if aircraft is None and not db_path.exists():
         raise StoreError(f"tail {tail} is not in {db_path} (no database yet): give its type with --aircraft NAME|PATH")
@@ -424,7 +590,6 @@ def _open_tail(db: str | None, tail: str, aircraft: str | None) -> tuple[Any, st
 def _cmd_watch(args: argparse.Namespace) -> int:
     import contextlib
 
-    from gearmon.airframe import load_airframe
     from gearmon.errors import StoreError
     from gearmon.watch import watch
 
@@ -435,7 +600,7 @@ def _cmd_watch(args: argparse.Namespace) -> int:
             stack.enter_context(store)
         elif args.db:
             raise StoreError("--db is the fleet database for --tail: give --tail ID too")
-        frame = load_airframe(aircraft) if aircraft else None
+        frame = _load_airframe(aircraft) if aircraft else None
         events = watch(
             args.connection,
             frame,
@@ -478,14 +643,13 @@ def _utc_minutes(unix: float | None) -> str:
 
 
 def _cmd_ingest(args: argparse.Namespace) -> int:
-    from gearmon.airframe import load_airframe
     from gearmon.analyze import analyze_log
     from gearmon.errors import TelemetryError
     from gearmon.store import file_digest
 
     store, aircraft = _open_tail(args.db, args.tail, args.aircraft)
     with store:
-        frame = load_airframe(aircraft)
+        frame = _load_airframe(aircraft)
         cache = _cache(args)
         new = duplicate = failed = landings = hard = 0
         progress = _FileProgress(args, args.logs)
@@ -585,7 +749,10 @@ def _cmd_history(args: argparse.Namespace) -> int:
         print(json.dumps(doc, indent=2))
         return 0
     names = [args.strut] if args.strut else doc["struts"]
-    print(f"{doc['tail']} ({doc['aircraft']}): {len(doc['landings'])} landing(s); health measured / tracked +- 1 sigma")
+    print(
+        f"{doc['tail']} ({doc['aircraft']}): {len(doc['landings'])} landing(s); health measured / tracked +- 1 sigma "
+        "(! a jump: the innovation check restarted the track there)"
+    )
     head = f"{'#':>4} {'time (UTC)':<16} {'sink':>5} {'load':>5} {'hard':<4}"
     print(head + "".join(f" {n:>24}" for n in names))
     print(f"{'':>4} {'':<16} {'[m/s]':>5} {'[g]':>5} {'':<4}" + "".join(f" {'meas   tracked':>24}" for _ in names))
@@ -597,11 +764,17 @@ def _cmd_history(args: argparse.Namespace) -> int:
                 cells.append(f" {'':>24}")
                 continue
             tracked = f"{_fmt(s['tracked_health'], '.3f'):>7} +- {_fmt(s['tracked_health_sigma'], '.3f'):>5}"
-            cells.append(f" {_fmt(s['health'], '6.3f'):>6} {tracked}")
+            cells.append(f" {_fmt(s['health'], '6.3f'):>6}{'!' if s.get('jump') else ' '}{tracked[1:]}")
         print(
             f"{i:>4} {_utc_minutes(landing['order_utc']):<16} {_fmt(landing['sink_rate'], '5.2f'):>5} "
             f"{_fmt(landing['peak_load_factor'], '5.2f'):>5} {'yes' if landing['hard_landing'] else '':<4}" + "".join(cells)
         )
+    for m in doc.get("maintenance", []):
+        print(
+            f"  {m['utc']}: {m['strut']} {m['kind']}d, health set to {m['health']:g}" + (f" ({m['note']})" if m["note"] else "")
+        )
+    for r in doc.get("removals", []):
+        print(f"  {r['utc']}: removed {r['path']} ({r['landings']} landing(s))" + (f" ({r['note']})" if r["note"] else ""))
     return 0
 
 
@@ -611,6 +784,29 @@ def _cmd_ack(args: argparse.Namespace) -> int:
     with open_store(args.db, create=False) as store:
         count = store.ack(args.tail, args.note)
         print(f"{args.tail}: inspection recorded; {count} hard landing(s) acknowledged")
+        print(_status_text(store.status(args.tail)))
+    return 0
+
+
+def _cmd_service(args: argparse.Namespace) -> int:
+    from gearmon.store import open_store
+
+    with open_store(args.db, create=False) as store:
+        done = store.service(args.tail, args.strut, health=args.health, note=args.note, utc=args.utc)
+        print(f"{args.tail}: {args.strut} serviced at {done['utc']} (health {done['health']:g}); its track restarts there")
+        print(_status_text(store.status(args.tail)))
+    return 0
+
+
+def _cmd_remove(args: argparse.Namespace) -> int:
+    from gearmon.store import open_store
+
+    with open_store(args.db, create=False) as store:
+        gone = store.remove(args.tail, args.log, note=args.note)
+        print(
+            f"{args.tail}: removed log {gone['path']} (SHA-256 {gone['sha256'][:12]}...) with {gone['landings']} landing(s); "
+            "recorded in the removals table, tracks recomputed"
+        )
         print(_status_text(store.status(args.tail)))
     return 0
 
@@ -636,23 +832,22 @@ def _cmd_report(args: argparse.Namespace) -> int:
 
 
 def _cmd_aircraft_list(args: argparse.Namespace) -> int:
-    from gearmon.airframe import DEFAULT_AIRFRAME, list_airframes, load_airframe
+    from gearmon.airframe import DEFAULT_AIRFRAME, list_airframes
 
     names = list_airframes()
     if args.json:
-        print(json.dumps([load_airframe(n).to_dict() for n in names], indent=2))
+        print(json.dumps([_load_airframe(n).to_dict() for n in names], indent=2))
         return 0
     for name in names:
-        frame = load_airframe(name)
+        frame = _load_airframe(name)
         default = " (default)" if name == DEFAULT_AIRFRAME else ""
-        print(f"{name:<8} {frame.description}{default}")
+        print(f"{name:<{max(8, *map(len, names))}} {frame.description}{default}")
     return 0
 
 
 def _cmd_aircraft_show(args: argparse.Namespace) -> int:
-    from gearmon.airframe import load_airframe
 
-    frame = load_airframe(args.name)
+    frame = _load_airframe(args.name)
     if args.json:
         print(json.dumps(frame.to_dict(), indent=2))
         return 0
@@ -673,7 +868,8 @@ def _cmd_aircraft_show(args: argparse.Namespace) -> int:
             f"  {s.name:<11} contact {s.contact!r}, at ({s.position[0]:+.3f}, {s.position[1]:+.3f}, {s.position[2]:+.3f}) m, "
             f"share {shares[s.name]:.3f}, m {s.unsprung_mass:g} kg, M {float(np.asarray(car.M)):.0f} kg, "
             f"f1 {float(np.asarray(car.omega1)) / (2 * math.pi):.1f} Hz, f_c {float(np.asarray(car.fc)):.2f} Hz, "
-            f"a2 {s.damper_a2:g} N (s/m)^{s.damper_alpha:g}, travel {s.travel:g} m, gear {s.gear_stream} at {s.gear_rate:g} Hz"
+            f"a2 {s.damper_a2:g} N (s/m)^{s.damper_alpha:g}, travel {s.travel:g} m, "
+            + (f"gear {s.gear_stream} at {s.gear_rate:g} Hz" if s.gear_stream else "no gear stream (CG IMU only)")
         )
     return 0
 
@@ -687,12 +883,23 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--version", action="version", version=f"gearmon {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
 
-    rep = sub.add_parser("reproduce", help="recompute the paper's Table 1, eq. (19) and (21) beside the published values")
+    rep = sub.add_parser(
+        "reproduce",
+        help="recompute the paper's Table 1, eq. (19) and (21) beside the published values",
+        description="Recomputes the damping efficiency index of the paper's quarter-car (Table 1, eq. 19 and 21) and "
+        "prints it beside the published values; --plots draws Figs. 6-12 (docs/conventions.md, README).",
+    )
     rep.add_argument("--json", action="store_true", help="print one JSON object instead of the text report")
     rep.add_argument("--plots", metavar="DIR", help="also draw Figs. 6-12 of the paper as PNG files into DIR")
     rep.set_defaults(func=_cmd_reproduce)
 
-    cal = sub.add_parser("calibrate", help="print the Id -> zeta2 calibration curve of a linear strut")
+    cal = sub.add_parser(
+        "calibrate",
+        help="print the Id -> zeta2 calibration curve of a linear strut",
+        description="The calibration of the damping efficiency index Id against the strut damping ratio zeta2 of a "
+        "linear quarter-car, over the nuisance parameters (tire, shock width); with --aircraft, of every strut of an "
+        "airframe, cached (docs/analyze.md).",
+    )
     cal.add_argument("--mu", type=_positive_float, default=10.0, help="mass ratio M/m, sprung over unsprung [-] (default 10)")
     cal.add_argument("--tire-frequency", type=_positive_float, default=10.0, help="tire natural frequency f1 [Hz] (default 10)")
     cal.add_argument(
@@ -708,7 +915,7 @@ def build_parser() -> argparse.ArgumentParser:
         default=[0.01, 0.02],
         help="Gaussian shock widths sigma spanned [s] (default 0.01 0.02)",
     )
-    cal.add_argument("--every", type=int, default=5, help="print every N-th grid row (default 5)")
+    cal.add_argument("--every", type=_positive_int, default=5, help="print every N-th grid row (default 5)")
     cal.add_argument("--json", action="store_true", help="print the whole calibration as one JSON object")
     cal.add_argument(
         "--aircraft", metavar="NAME|PATH", help="calibrate every strut of this airframe instead (uses its file's values; cached)"
@@ -749,16 +956,44 @@ def build_parser() -> argparse.ArgumentParser:
     )
     sim.add_argument(
         "--noise",
-        type=float,
+        type=_nonnegative_float,
         nargs="?",
         const=-1.0,
         metavar="RMS",
         help="add accelerometer noise: the airframe's default, or RMS [m/s^2] (default: noise-free)",
     )
-    sim.add_argument("--seed", type=int, default=0, help="seed of the noise generator (default 0)")
+    sim.add_argument("--seed", type=_seed_option, default=0, help="seed of the noise generator, 0 to 2^32-1 (default 0)")
     sim.add_argument("--duration", type=_positive_float, default=15.0, help="record length after each contact [s] (default 15)")
     sim.add_argument("--tlog", metavar="PATH", help="write the flight as a MAVLink 2 telemetry log")
     sim.add_argument("--csv", metavar="PATH", help="write the flight as a CSV table (SI units, documented columns)")
+    sim.add_argument(
+        "--utc",
+        type=_utc_option,
+        metavar="ISO8601",
+        help="UTC of the autopilot boot in the written log, e.g. 2026-03-01T08:00:00Z (no zone: UTC; default now)",
+    )
+    sim.add_argument(
+        "--series",
+        type=_positive_int,
+        metavar="N",
+        help="simulate N landings (one JSBSim run), booted --interval apart from --utc; --tlog/--csv then name a "
+        "pattern: {n} is the landing number, else -NN goes before the suffix",
+    )
+    sim.add_argument(
+        "--wear",
+        type=_wear_option,
+        action="append",
+        metavar="STRUT=FROM:TO",
+        help="with --series: the strut's damper health goes linearly from FROM at the first landing to TO at the last [-] "
+        "(repeatable; STRUT as for --health)",
+    )
+    sim.add_argument(
+        "--interval",
+        type=_positive_float,
+        default=86400.0,
+        metavar="S",
+        help="boot times of a series this far apart [s] (default 86400)",
+    )
     sim.add_argument("--json", action="store_true", help="print one JSON object (docs/simulate.md) instead of the table")
     sim.add_argument("--no-cache", action="store_true", help="neither read nor write the calibration cache")
     sim.set_defaults(func=_cmd_simulate)
@@ -780,6 +1015,19 @@ def build_parser() -> argparse.ArgumentParser:
         "without it only landings and hard-landing figures (generic thresholds)",
     )
     ana.add_argument("--json", action="store_true", help="print one JSON object (docs/analyze.md) instead of the report")
+    ana.add_argument(
+        "--cg-only",
+        action="store_true",
+        help="identify every strut from the CG IMU alone, ignoring gear streams (struts whose gear stream is not in "
+        "the log are identified so anyway; docs/cg_only.md)",
+    )
+    ana.add_argument(
+        "--columns",
+        metavar="MAP|FILE",
+        help="read the logs as CSV exports of another tool through a column map, units per column: "
+        "time=COL:s|ms|us,nz=COL:g (or az=, body z down),q=COL:deg/s,p=COL:deg/s,height=COL:ft[,climb=COL:ft/min,...], "
+        "or a TOML file with a [columns] table (docs/readers.md)",
+    )
     ana.add_argument("--quiet", action="store_true", help="no progress bar")
     ana.add_argument("--no-cache", action="store_true", help="neither read nor write the calibration cache")
     ana.set_defaults(func=_cmd_analyze)
@@ -819,7 +1067,12 @@ def build_parser() -> argparse.ArgumentParser:
     sta.set_defaults(func=_cmd_status)
 
     his = sub.add_parser(
-        "history", parents=[db], help="every stored landing of an airframe with measured and tracked health per strut"
+        "history",
+        parents=[db],
+        help="every stored landing of an airframe with measured and tracked health per strut",
+        description="Every landing of the airframe in flight order (by the touchdown's UTC): sink rate, load factor, "
+        "hard flag, and per strut the identified health and the tracked health +- 1 sigma after it. JSON adds the "
+        "innovation check, the log's SHA-256, the maintenance actions and removed logs (docs/fleet.md).",
     )
     his.add_argument("tail", metavar="TAIL", help="the airframe")
     his.add_argument("--strut", metavar="NAME", help="only this strut")
@@ -827,11 +1080,45 @@ def build_parser() -> argparse.ArgumentParser:
     his.set_defaults(func=_cmd_history)
 
     ack = sub.add_parser(
-        "ack", parents=[db], help="record that the airframe was inspected after its hard landing(s): clears INSPECT"
+        "ack",
+        parents=[db],
+        help="record that the airframe was inspected after its hard landing(s): clears INSPECT",
+        description="Records an inspection with its UTC and --note; the hard landings stored so far no longer set "
+        "INSPECT (a later one, even from an older flight, does again; docs/fleet.md).",
     )
     ack.add_argument("tail", metavar="TAIL", help="the airframe")
     ack.add_argument("--note", help="what the inspection found (stored with it)")
     ack.set_defaults(func=_cmd_ack)
+
+    svc = sub.add_parser(
+        "service",
+        parents=[db],
+        help="record that a strut was serviced or replaced: its tracked health restarts from --health",
+        description="Records a maintenance action with its UTC in the fleet database (table maintenance); landings "
+        "after it are tracked from the serviced health +- 0.05, landings before it keep their history. The report "
+        "lists the actions (docs/fleet.md).",
+    )
+    svc.add_argument("tail", metavar="TAIL", help="the airframe")
+    svc.add_argument("strut", metavar="STRUT", help="the strut serviced (a name as `gearmon status TAIL` lists)")
+    svc.add_argument(
+        "--health", type=_positive_float, default=1.0, help="damper health as serviced, a2 relative to nominal [-] (default 1.0)"
+    )
+    svc.add_argument("--note", help="what was done (stored with the action)")
+    svc.add_argument("--utc", type=_utc_option, metavar="ISO8601", help="when it was done (default now; no zone: UTC)")
+    svc.set_defaults(func=_cmd_service)
+
+    rmv = sub.add_parser(
+        "remove",
+        parents=[db],
+        help="take a log out of an airframe's history and recompute its tracks (audited)",
+        description="Deletes the log's landings and assessments from the tracks; the log's rows are kept as JSON in "
+        "the removals table with the time and --note. LOG is the SHA-256 (at least 8 leading hex digits, as "
+        "`gearmon history TAIL --json` gives it) or the log's path.",
+    )
+    rmv.add_argument("tail", metavar="TAIL", help="the airframe")
+    rmv.add_argument("log", metavar="LOG_SHA_OR_PATH", help="the log: its SHA-256 (or a unique prefix) or its path")
+    rmv.add_argument("--note", help="why it is removed (stored with the removal)")
+    rmv.set_defaults(func=_cmd_remove)
 
     wat = sub.add_parser(
         "watch",
@@ -884,16 +1171,51 @@ def build_parser() -> argparse.ArgumentParser:
     rpt.add_argument("--no-cache", action="store_true", help="neither read nor write the calibration cache")
     rpt.set_defaults(func=_cmd_report)
 
-    air = sub.add_parser("aircraft", help="list or show the airframe definitions")
+    air = sub.add_parser(
+        "aircraft",
+        help="list or show the airframe definitions",
+        description="The shipped airframe definitions (aircraft/*/gearmon.toml), or one given by name or folder "
+        "(docs/airframe.md).",
+    )
     air_sub = air.add_subparsers(dest="aircraft_command", metavar="ACTION", required=True)
-    air_list = air_sub.add_parser("list", help="the shipped airframes")
+    air_list = air_sub.add_parser("list", help="the shipped airframes", description="The shipped airframes, one a line.")
     air_list.add_argument("--json", action="store_true", help="print the definitions as JSON")
     air_list.set_defaults(func=_cmd_aircraft_list)
-    air_show = air_sub.add_parser("show", help="one airframe's definition")
+    air_show = air_sub.add_parser(
+        "show", help="one airframe's definition", description="One airframe's definition: masses, thresholds, struts."
+    )
     air_show.add_argument("name", metavar="NAME|PATH", help="shipped airframe name or a folder holding gearmon.toml")
     air_show.add_argument("--json", action="store_true", help="print the definition as JSON")
     air_show.set_defaults(func=_cmd_aircraft_show)
+    doc = sub.add_parser(
+        "docs",
+        help="where gearmon's documentation is, or the path of one page",
+        description="Prints the folder of the documentation (README.md and docs/*.md of the source tree this gearmon "
+        "runs from), or with TOPIC the path of docs/TOPIC.md. An installed wheel does not carry it: then the error "
+        "says so and where to find it.",
+    )
+    doc.add_argument("topic", nargs="?", metavar="TOPIC", help="a page: fleet, report, analyze, simulate, ...")
+    doc.set_defaults(func=_cmd_docs)
     return parser
+
+
+def _cmd_docs(args: argparse.Namespace) -> int:
+    root = Path(__file__).resolve().parents[1]
+    folder = root / "docs"
+    if not folder.is_dir():
+        raise GearmonError(
+            f"the documentation is not installed with gearmon {__version__}: it is README.md and docs/ of the source "
+            "distribution; every command's --help describes it"
+        )
+    pages = sorted(p.stem for p in folder.glob("*.md"))
+    if args.topic is None:
+        print(f"{root / 'README.md'}")
+        print(f"{folder}: {', '.join(pages)}")
+        return 0
+    if args.topic not in pages:
+        raise GearmonError(f"no documentation page {args.topic!r}; pages: {', '.join(pages)}")
+    print(folder / f"{args.topic}.md")
+    return 0
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -906,6 +1228,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     except GearmonError as exc:
         print(f"gearmon {args.command}: error: {exc}", file=sys.stderr)
         return exc.exit_code
+    except BrokenPipeError:  # `gearmon history TAIL | head`: the reader left; no traceback, no further output
+        import os
+
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 141  # 128 + SIGPIPE, as a shell reports a command ended by it
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -17,13 +17,21 @@ The method, step by step:
    ``HEIGHT_SETTLE`` of its level at the anchor (the height stops falling at the ground).
 4. **Impact.** Within ``IMPACT_BEFORE`` / ``IMPACT_AFTER`` of the settling time (and before the
    anchor), the largest load-factor deviation from its running mean, if it reaches ``IMPACT_MIN``;
-   the touchdown is that impact's onset (back from the peak while the deviation stays above
-   ``ONSET_FRACTION`` of it). Otherwise (a slow IMU, a soft landing) the settling time stands.
+   on an IMU of ``SIGNATURE_RATE`` or more, a larger peak within ``BOUNCE_GAP`` before it, where
+   the height was within ``HEIGHT_SETTLE`` of its lowest up to the anchor, is the first contact
+   (a bounce: JSBSim's pa28 climbs a metre off its first impact, and the height settles only
+   after the window). The touchdown is the impact's onset
+   (:func:`impact_onset`: the first sample of the rise that leads to the peak, off the noise).
+   Otherwise (a slow IMU, a soft landing) the settling time stands.
 5. **Touchdowns without events** (a touch-and-go, a log without land detector), from the signature
    alone, on an IMU of ``SIGNATURE_RATE`` or more: an impact of at least ``SIGNATURE_MIN`` inside an
    armed flight, the height falling at ``DESCENT_MIN`` or more just before it, within
    ``SIGNATURE_HEIGHT`` of the flight's lowest height, and then holding within ``HEIGHT_SETTLE`` for
-   ``GROUND_HOLD`` (on the ground, rolling).
+   ``GROUND_HOLD`` (on the ground, rolling). **At the log's end**: in a flight that is still armed
+   when the log ends, with no land event after the impact, an impact at the end of a descent after
+   which the height holds within ``HEIGHT_SETTLE`` until the log ends (at least ``GROUND_HOLD``) is a
+   landing even when the height has drifted from the flight's lowest (a baro over minutes); it
+   carries the note :data:`UNCONFIRMED_NOTE`, as does every landing no event confirms.
 6. **Bounces.** Touchdowns less than ``BOUNCE_GAP`` apart are one landing; its time is the first
    contact, the later ones are its bounces.
 7. A landing after which the height rises ``LIFTOFF_HEIGHT`` again within the same flight is a
@@ -55,10 +63,16 @@ IMPACT_BEFORE = 1.0
 IMPACT_AFTER = 1.5
 #: An impact refines the touchdown time when its load-factor deviation reaches this. [g]
 IMPACT_MIN = 0.15
-#: The touchdown is the impact's onset: back from its peak while the deviation exceeds this
-#: fraction of the peak, over at most ``ONSET_SPAN``. [-], [s]
+#: The touchdown is the impact's onset (:func:`impact_onset`): back from the peak, within
+#: ``ONSET_SPAN``, while the deviation exceeds this fraction of the peak's, then on along the rise
+#: while the deviation keeps falling and stays above the noise. [-], [s]
 ONSET_FRACTION = 0.2
 ONSET_SPAN = 0.5
+#: The noise of the deviation: this many of its standard deviations over the ``REFERENCE_SPAN``
+#: before the onset search (from its median), at least ``ONSET_FLOOR`` (SCALED_IMU's 1 mG step). [-], [g]
+ONSET_NOISE_FACTOR = 3.0
+ONSET_FLOOR = 0.001
+_HALF_NORMAL_MEDIAN = 0.6745
 #: A touchdown found from the signature alone needs a deviation of at least this. [g]
 SIGNATURE_MIN = 0.3
 #: ... the height falling at least this fast over ``DESCENT_SPAN`` before the impact. [m/s]
@@ -78,6 +92,11 @@ BOUNCE_GAP = 5.0
 IMPACT_MERGE = 0.5
 #: Peaks of the load-factor deviation closer than this are one peak. [s]
 PEAK_SPACING = 0.3
+#: The note of a landing that no land event or disarm confirms (found from the signature alone).
+UNCONFIRMED_NOTE = (
+    "no land event or disarm confirms this landing: found from the impact at the end of the descent, "
+    "the height then holding at ground level"
+)
 
 
 @dataclass(frozen=True)
@@ -119,6 +138,12 @@ class FlightSignals:
         Armed spans; None when the log says nothing of arming. [s]
     sources : tuple of str
         Which log streams gave the load factor and the height (for reports).
+    t_climb, climb : numpy.ndarray
+        The log's own vertical speed, up positive, and its times; may be empty. [s], [m/s]
+    climb_source : str
+        The stream and field of ``climb`` (``"GLOBAL_POSITION_INT.vz"``), empty without one.
+    height_source : str
+        The stream and field of ``height`` (``"CTUN.Alt"``), empty without one.
     """
 
     segment: int
@@ -131,6 +156,10 @@ class FlightSignals:
     events: tuple[Event, ...] = ()
     armed: tuple[tuple[float, float], ...] | None = None
     sources: tuple[str, ...] = ()
+    t_climb: FloatArray = field(default_factory=lambda: np.zeros(0))
+    climb: FloatArray = field(default_factory=lambda: np.zeros(0))
+    climb_source: str = ""
+    height_source: str = ""
 
 
 @dataclass(frozen=True)
@@ -151,6 +180,8 @@ class Touchdown:
         Times of later contacts of the same landing. [s]
     touch_and_go : bool
         The vehicle climbed away again without disarming.
+    notes : tuple of str
+        What the reader of the result should know (:data:`UNCONFIRMED_NOTE`).
     """
 
     time: float
@@ -159,6 +190,7 @@ class Touchdown:
     confirmed_by: tuple[str, ...] = ()
     bounces: tuple[float, ...] = field(default_factory=tuple)
     touch_and_go: bool = False
+    notes: tuple[str, ...] = ()
 
 
 def _flights(sig: FlightSignals) -> list[tuple[float, float, bool]]:
@@ -209,26 +241,73 @@ def _deviation(sig: FlightSignals) -> FloatArray:
     return np.asarray(np.abs(n - ref))
 
 
-def _impact(sig: FlightSignals, dev: FloatArray, t0: float, t1: float) -> float | None:
-    """The impact in ``[t0, t1]``: the sample of the largest deviation, if it reaches ``IMPACT_MIN``. [s]"""
+def _impact(sig: FlightSignals, dev: FloatArray, t0: float, t1: float) -> int | None:
+    """The impact in ``[t0, t1]``: the sample of the largest deviation, if it reaches ``IMPACT_MIN``. [-]"""
     m = np.flatnonzero((sig.t_load >= t0) & (sig.t_load <= t1))
     if m.size == 0:
         return None
     d = dev[m]
-    peak = float(np.max(d))
-    if peak < IMPACT_MIN:
+    if float(np.max(d)) < IMPACT_MIN:
         return None
-    return _onset(sig, dev, int(m[int(np.argmax(d))]))
+    return int(m[int(np.argmax(d))])
 
 
-def _onset(sig: FlightSignals, dev: FloatArray, i: int) -> float:
-    """The start of the impact peaking at sample ``i``: walking back while the deviation stays above
-    ``ONSET_FRACTION`` of the peak (at most ``ONSET_SPAN``). [s]"""
+def _first_contact(sig: FlightSignals, dev: FloatArray, i: int, anchor: float) -> int:
+    """The landing's first impact: the earliest peak larger than impact ``i``'s within ``BOUNCE_GAP``
+    before it, at a height within ``HEIGHT_SETTLE`` of the lowest up to the anchor; ``i`` itself if
+    there is none. [-]"""
+    t = sig.t_load
+    lo = int(np.searchsorted(t, t[i] - BOUNCE_GAP))
+    near = (sig.t_height >= t[lo]) & (sig.t_height <= max(anchor, float(t[i])))
+    if lo >= i or np.count_nonzero(near) < 2:
+        return i
+    floor = float(np.min(sig.height[near]))
+    dt = float(np.median(np.diff(t)))
+    peaks, _ = find_peaks(dev[lo:i], height=float(dev[i]) * (1.0 + 1e-9), distance=max(1, int(PEAK_SPACING / dt)))
+    for k in (peaks + lo).tolist():
+        if float(np.interp(t[k], sig.t_height, sig.height)) - floor <= HEIGHT_SETTLE:
+            return int(k)
+    return i
+
+
+def impact_onset(t: FloatArray, dev: FloatArray, i: int) -> float:
+    """The first contact of the impact peaking at sample ``i``. [s]
+
+    Two walks back from the peak, within ``ONSET_SPAN``: first while the deviation stays above
+    ``ONSET_FRACTION`` of the peak's, bridging a single sample below (an aliased impact: at 50 Hz
+    a spike, a sample near the mean, then the peak); then on along the rise while the deviation
+    keeps falling and stays above the noise (a smooth rise that starts far below the fraction:
+    a nose wheel's shock through its strut). The noise is
+    ``ONSET_NOISE_FACTOR`` standard deviations of the deviation over the ``REFERENCE_SPAN``
+    before the span (from its median), at least ``ONSET_FLOOR``. The onset is the first sample of the rise off the noise: on a
+    noise-free record, the first sample that moved.
+
+    Parameters
+    ----------
+    t : numpy.ndarray
+        Sample times of the load factor. [s]
+    dev : numpy.ndarray
+        Load-factor deviation from its running mean (:func:`_deviation`). [g]
+    i : int
+        Index of the impact's peak. [-]
+    """
+    lo = int(np.searchsorted(t, t[i] - ONSET_SPAN))
+    ref = dev[int(np.searchsorted(t, t[lo] - REFERENCE_SPAN)) : lo]
+    # the noise's standard deviation from the median deviation (|N(0, s)| has median 0.674 s): an
+    # impact just before, inside the reference span, does not raise it
+    noise = max(ONSET_NOISE_FACTOR * float(np.median(ref)) / _HALF_NORMAL_MEDIAN if ref.size else 0.0, ONSET_FLOOR)
     level = ONSET_FRACTION * float(dev[i])
     j = i
-    while j > 0 and dev[j - 1] > level and sig.t_load[i] - sig.t_load[j - 1] <= ONSET_SPAN:
+    while j > lo:
+        if dev[j - 1] > level:
+            j -= 1
+        elif j - 2 >= lo and dev[j - 2] > level:
+            j -= 2
+        else:
+            break
+    while j > lo and noise < dev[j - 1] < dev[j]:
         j -= 1
-    return float(sig.t_load[j])
+    return float(t[j])
 
 
 def _climb(sig: FlightSignals, t0: float, t1: float) -> float:
@@ -271,6 +350,7 @@ def find_touchdowns(sig: FlightSignals) -> list[Touchdown]:
                 return f
         return None
 
+    fast = sig.t_load.size > 2 and 1.0 / float(np.median(np.diff(sig.t_load))) >= SIGNATURE_RATE
     anchors = [(e.time, e.source) for e in _land_anchors(sig.events) if math.isfinite(e.time)]
     for a, b, disarmed in flights:
         if disarmed and not any(a <= t <= b + 1.0 for t, _ in anchors):
@@ -289,18 +369,19 @@ def find_touchdowns(sig: FlightSignals) -> list[Touchdown]:
         t1 = min(t1, anchor)
         hit = _impact(sig, dev, t0, t1) if dev.size else None
         if hit is not None:
-            found.append((hit, "impact", source))
+            if fast and sig.height.size:
+                hit = _first_contact(sig, dev, hit, anchor)
+            found.append((impact_onset(sig.t_load, dev, hit), "impact", source))
         else:
             found.append((settle_time, "height", source))
 
     # the signature alone: strong impacts at the bottom of a descent, then on the ground
-    fast = sig.t_load.size > 2 and 1.0 / float(np.median(np.diff(sig.t_load))) >= SIGNATURE_RATE
     if fast and sig.height.size:
         # every peak of the deviation (peaks closer than PEAK_SPACING are one), then the checks
         dt = float(np.median(np.diff(sig.t_load)))
         peaks, _ = find_peaks(dev, height=SIGNATURE_MIN, distance=max(1, int(PEAK_SPACING / dt)))
         for i_peak in peaks:
-            t_hit = _onset(sig, dev, int(i_peak))
+            t_hit = impact_onset(sig.t_load, dev, int(i_peak))
             flight = next((f for f in flights if f[0] <= t_hit <= f[1]), None)
             if flight is None:
                 continue
@@ -310,12 +391,12 @@ def find_touchdowns(sig: FlightSignals) -> list[Touchdown]:
             m = (sig.t_height >= flight[0]) & (sig.t_height <= flight[1])
             floor = float(np.min(sig.height[m]))
             h_hit = float(np.interp(t_hit, sig.t_height, sig.height))
-            if h_hit - floor > SIGNATURE_HEIGHT:
-                continue
             hold = (sig.t_height >= t_hit + 0.2) & (sig.t_height <= t_hit + 0.2 + GROUND_HOLD)
-            if np.count_nonzero(hold) < 2 or float(np.ptp(sig.height[hold])) > HEIGHT_SETTLE:
-                continue
-            found.append((t_hit, "impact", "impact"))
+            holds = np.count_nonzero(hold) >= 2 and float(np.ptp(sig.height[hold])) <= HEIGHT_SETTLE
+            if holds and h_hit - floor <= SIGNATURE_HEIGHT:
+                found.append((t_hit, "impact", "impact"))
+            elif holds and _holds_to_the_end(sig, flight, t_hit, anchors):
+                found.append((t_hit, "impact", "impact"))
 
     found.sort()
     landings: list[list[tuple[float, str, str]]] = []
@@ -350,6 +431,20 @@ def find_touchdowns(sig: FlightSignals) -> list[Touchdown]:
                 confirmed_by=sources,
                 bounces=bounces,
                 touch_and_go=touch_and_go,
+                notes=(UNCONFIRMED_NOTE,) if sources == ("impact",) and not touch_and_go else (),
             )
         )
     return out
+
+
+def _holds_to_the_end(
+    sig: FlightSignals, flight: tuple[float, float, bool], t_hit: float, anchors: Sequence[tuple[float, str]]
+) -> bool:
+    """Whether the height holds within ``HEIGHT_SETTLE`` from 0.2 s after ``t_hit`` until the log ends
+    (at least ``GROUND_HOLD``), in a flight still armed then, with no land event after ``t_hit``."""
+    if flight[2] or flight[1] < sig.end or any(t_hit <= t <= flight[1] + 1.0 for t, _ in anchors):
+        return False
+    after = sig.t_height >= t_hit + 0.2
+    if np.count_nonzero(after) < 2 or float(sig.t_height[-1]) - (t_hit + 0.2) < GROUND_HOLD:
+        return False
+    return float(np.ptp(sig.height[after])) <= HEIGHT_SETTLE

@@ -59,3 +59,9 @@ class CalibrationRangeError(GearmonError, ValueError):
     """A damping index lies outside the range a calibration curve covers."""
 
     exit_code = 5
+
+
+class OutputError(GearmonError):
+    """An output file would overwrite an input, a database or another output, or cannot be written."""
+
+    exit_code = 10

@@ -10,25 +10,32 @@ Model (one step per landing of the airframe, assessed or not)::
 
     x = [h, d]            health [-] and drift per landing [1/landing]
     x_k = F x_{k-1} + w   F = [[1, 1], [0, 1]],  w ~ N(0, Q)
-    z_k = h_k + v         v ~ N(0, sigma_h^2 + MEASUREMENT_FLOOR^2)
+    z_k = h_k + v         v ~ N(0, lambda (sigma_h^2 + MEASUREMENT_FLOOR^2))
 
-* ``Q`` is filterpy's ``Q_discrete_white_noise(2, dt=1, var=PROCESS_VARIANCE)``: a random walk of the
-  drift of ``1e-4`` per landing (1-sigma), so that over 100 landings the drift may change by about
-  0.1 per 100 landings. A larger value follows a change of wear rate sooner but makes the drift,
-  and so the forecast, noisier; ``1e-7`` gave forecasts off by more than 15 % in most synthetic runs
-  at a measurement noise of 0.035 (the study is in ``docs/fleet.md``).
-* ``MEASUREMENT_FLOOR`` is added in quadrature to each landing's ``sigma_h``: the assessment's spread
-  covers the nuisance parameters of the calibration (tire, shock shape), not the accelerometer
-  noise or the model error. On the 737 nose the scatter over sink rates 1-3 m/s is about 0.05
-  where the reported spread is 0.015.
-* The prior is a nominal strut, ``h = 1 +- 0.3``, ``d = 0 +- 0.002`` per landing.
+* ``Q`` is filterpy's ``Q_discrete_white_noise(2, dt=1, var=PROCESS_VARIANCE)`` (a random walk of the
+  drift) plus ``HEALTH_WALK^2`` on the health (wear that is not a steady trend).
+* ``sigma_h`` is the identification's standard error of the landing's health
+  (``StrutAssessment.health_sigma``); ``MEASUREMENT_FLOOR`` is added in quadrature so that no
+  reading claims to be better than the identification ever is.
+* ``lambda`` (``TrackState.noise_scale``) is the strut's measurement-noise scale, estimated from its
+  own innovations by covariance matching (``E[y^2] = P_hh + lambda R``, each landing weighted by
+  its information ``(R / S)^2``, a prior of ``SCALE_PRIOR`` landings at 1), kept in ``SCALE_RANGE``.
+* Innovation check: a reading more than ``JUMP_SIGMAS`` innovation sigmas from the prediction
+  (``sqrt(P_hh + min(lambda, 1) R)``: a scale grown on a trend does not hide it) is a jump (a seal
+  failure, wear faster than the drift allowed): it is flagged (``TrackState.jump``) and the
+  covariance grows by the innovation squared before the update, so the track follows the reading
+  instead of averaging the jump away.
+* The prior is a nominal strut, ``h = 1 +- 0.3``, ``d = 0 +- 0.002`` per landing; after a
+  maintenance action (:func:`restart`) the given health ``+- SERVICE_SIGMA``.
 * A landing where the strut was not assessed advances the state (``predict``) without an update.
 
+The constants come from ``scripts/study_process_noise.py``; its tables are in ``docs/fleet.md``.
+
 Status (:func:`summarize`): SERVICE when the health estimate is below the airframe's service
-threshold; WATCH when it is within ``WATCH_MARGIN`` of it or the forecast reaches it within
-``WATCH_LANDINGS``; OK otherwise; NO DATA before the first assessed landing. A forecast is made
-only when the decline is significant (drift below zero by more than ``FORECAST_SIGNIFICANCE``
-sigma); its interval is the delta-method 90 % interval of the crossing.
+threshold; WATCH when it is within ``WATCH_MARGIN`` of it, its 90 % interval reaches the threshold,
+or the forecast reaches it within ``WATCH_LANDINGS``; OK otherwise; NO DATA before the first
+assessed landing. A forecast is made only when the decline is significant (drift below zero by more
+than ``FORECAST_SIGNIFICANCE`` sigma); its interval is the delta-method 90 % interval of the crossing.
 """
 
 from __future__ import annotations
@@ -45,8 +52,20 @@ from gearmon.errors import ParameterError
 
 #: Variance of the white-noise drift acceleration per landing (filterpy ``var``). [1/landing^2]
 PROCESS_VARIANCE = 1e-8
-#: Added in quadrature to each landing's health spread. [-]
-MEASUREMENT_FLOOR = 0.03
+#: Random walk of the health itself per landing, 1-sigma (wear that is not a steady trend). [-]
+HEALTH_WALK = 0.001
+#: Added in quadrature to each landing's health standard error. [-]
+MEASUREMENT_FLOOR = 0.002
+#: Prior weight (in landings' worth of innovations) of the measurement-noise scale 1. [-]
+SCALE_PRIOR = 3.0
+#: The measurement-noise scale is kept in this range: down to the ratio of error to reported variance
+#: the study found for the mains (errors correlated with the sink rate make the innovations shrink it
+#: further than is true), up to a standard error 4.5 times too small. [-]
+SCALE_RANGE = (0.3, 20.0)
+#: A measurement this many innovation sigmas from the prediction is a jump. [-]
+JUMP_SIGMAS = 3.5
+#: 1-sigma of the health of a strut just serviced (``gearmon service``). [-]
+SERVICE_SIGMA = 0.05
 #: Prior of a strut never assessed: health and its 1-sigma. [-]
 PRIOR_HEALTH = (1.0, 0.3)
 #: Prior of the drift and its 1-sigma. [1/landing]
@@ -77,7 +96,8 @@ def _kalman() -> tuple[Any, Any, Any]:
     from filterpy.common import Q_discrete_white_noise
     from filterpy.kalman import predict, update
 
-    return predict, update, Q_discrete_white_noise(dim=2, dt=1.0, var=PROCESS_VARIANCE)
+    q = Q_discrete_white_noise(dim=2, dt=1.0, var=PROCESS_VARIANCE) + np.diag([HEALTH_WALK**2, 0.0])
+    return predict, update, q
 
 
 @dataclass(frozen=True)
@@ -94,6 +114,13 @@ class TrackState:
         Landings of the airframe stepped through (assessed or not). [-]
     assessed : int
         Of those, landings where this strut was assessed. [-]
+    nis : float
+        This landing's normalised innovation squared ``(z - h_pred)^2 / S``; NaN when not assessed. [-]
+    jump : bool
+        The innovation check flagged this landing's measurement as a jump (``nis > JUMP_SIGMAS^2``):
+        the filter restarted its covariance there instead of averaging the jump away.
+    scale_num, scale_den : float
+        The running weighted sums of the measurement-noise scale (see :func:`step`). [-]
     """
 
     health: float
@@ -103,6 +130,16 @@ class TrackState:
     p_dd: float
     landings: int = 0
     assessed: int = 0
+    nis: float = math.nan
+    jump: bool = False
+    scale_num: float = SCALE_PRIOR
+    scale_den: float = SCALE_PRIOR
+
+    @property
+    def noise_scale(self) -> float:
+        """The measurement-noise scale: the variance the innovations show over the reported one. [-]"""
+        lo, hi = SCALE_RANGE
+        return min(max(self.scale_num / self.scale_den, lo), hi) if self.scale_den > 0 else 1.0
 
     @classmethod
     def prior(cls) -> TrackState:
@@ -145,10 +182,31 @@ def step(state: TrackState, health: float | None = None, sigma: float | None = N
     p = np.array([[state.p_hh, state.p_hd], [state.p_hd, state.p_dd]])
     x, p = predict(x, p, _F, q)
     assessed = health is not None and math.isfinite(health)
+    nis, jump = math.nan, False
+    num, den = state.scale_num, state.scale_den
     if health is not None and assessed:
         s = 0.0 if sigma is None or not math.isfinite(sigma) else float(sigma)
-        r = np.array([[s * s + MEASUREMENT_FLOOR**2]])
-        x, p = update(x, p, np.array([float(health)]), r, _H)
+        reported = s * s + MEASUREMENT_FLOOR**2
+        r = state.noise_scale * reported
+        innovation = float(health) - float(x[0])
+        predicted = float(p[0, 0])
+        total = predicted + r
+        nis = innovation**2 / total
+        # the jump check trusts the reading's own standard error unless the innovations showed it too
+        # large: a scale grown on a trend the drift has not caught up with must not hide the trend
+        jump = innovation**2 / (predicted + min(state.noise_scale, 1.0) * reported) > JUMP_SIGMAS**2
+        if jump:
+            # a jump (a seal failure, wear faster than the drift allowed): health and drift may both
+            # have changed by as much as the innovation, so the measurement sets the health and the
+            # next landings the drift
+            p = p + innovation**2 * np.eye(2)
+        else:
+            # covariance matching: E[innovation^2] = P_hh + scale * reported; each landing's estimate
+            # of the scale, weighted by its information (reported / total)^2
+            weight = (reported / total) ** 2
+            num += weight * (innovation**2 - predicted) / reported
+            den += weight
+        x, p = update(x, p, np.array([float(health)]), np.array([[r]]), _H)
     return TrackState(
         float(x[0]),
         float(x[1]),
@@ -157,6 +215,40 @@ def step(state: TrackState, health: float | None = None, sigma: float | None = N
         float(p[1, 1]),
         state.landings + 1,
         state.assessed + int(assessed),
+        nis,
+        jump,
+        num,
+        den,
+    )
+
+
+def restart(state: TrackState, health: float = 1.0) -> TrackState:
+    """The state right after a maintenance action (``gearmon service``): the strut's health is set.
+
+    Parameters
+    ----------
+    state : TrackState
+        State before the action (its landing counts carry on).
+    health : float
+        Health of the strut as serviced (1.0: as new). [-]
+
+    Returns
+    -------
+    TrackState
+        Health ``health +- SERVICE_SIGMA``, drift the prior's (``PRIOR_DRIFT``).
+    """
+    if not (math.isfinite(health) and 0 < health <= 2):
+        raise ParameterError(f"the health of a serviced strut must be in (0, 2], got {health!r}")
+    return TrackState(
+        health,
+        PRIOR_DRIFT[0],
+        SERVICE_SIGMA**2,
+        0.0,
+        PRIOR_DRIFT[1] ** 2,
+        state.landings,
+        state.assessed,
+        scale_num=state.scale_num,  # the strut's measurements keep their noise
+        scale_den=state.scale_den,
     )
 
 
@@ -271,6 +363,11 @@ class StrutHealth:
             return f"{self.strut}: not assessed yet"
         if self.status == "SERVICE":
             return f"service {self.strut} now (health {self.state.health:.2f} below {self.threshold:g})"
+        if self.state.jump:
+            return (
+                f"{self.strut}: health jumped to {self.state.health:.2f} at the latest landing "
+                f"({math.sqrt(self.state.nis):.1f} sigma from the track): inspect the strut and the log"
+            )
         if math.isfinite(n):
             return f"service {self.strut} within about {n:.0f} landings"
         return f"{self.strut}: no significant decline"
@@ -288,6 +385,7 @@ class StrutHealth:
             "forecast": self.forecast.to_dict(),
             "landings": self.state.landings,
             "assessed": self.state.assessed,
+            "jump": self.state.jump,
             "action": self.action(),
         }
 
@@ -307,11 +405,12 @@ def summarize(strut: str, state: TrackState, threshold: float) -> StrutHealth:
     if not (math.isfinite(threshold) and 0 < threshold < 1):
         raise ParameterError(f"service threshold must be in (0, 1), got {threshold!r}")
     fc = forecast(state, threshold)
+    low = state.health - FORECAST_Z * state.health_sigma  # the 90 % interval's lower end
     if state.assessed == 0:
         status = "NO DATA"
     elif state.health < threshold:
         status = "SERVICE"
-    elif state.health < threshold + WATCH_MARGIN or fc.landings <= WATCH_LANDINGS:
+    elif state.health < threshold + WATCH_MARGIN or low < threshold or fc.landings <= WATCH_LANDINGS:
         status = "WATCH"
     else:
         status = "OK"
@@ -325,8 +424,11 @@ def worst(statuses: Sequence[str]) -> str:
 
 __all__ = [
     "FORECAST_SIGNIFICANCE",
+    "HEALTH_WALK",
+    "JUMP_SIGMAS",
     "MEASUREMENT_FLOOR",
     "PROCESS_VARIANCE",
+    "SERVICE_SIGMA",
     "STATUS_ORDER",
     "WATCH_LANDINGS",
     "WATCH_MARGIN",
@@ -334,6 +436,7 @@ __all__ = [
     "StrutHealth",
     "TrackState",
     "forecast",
+    "restart",
     "step",
     "summarize",
     "track",

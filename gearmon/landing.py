@@ -193,7 +193,7 @@ class SimulatedLanding:
 
     @property
     def sink_rate(self) -> float:
-        """CG sink speed at the first main-gear contact. [m/s]"""
+        """CG sink speed at the first gear contact (nose or main, whichever touches first). [m/s]"""
         return float(self.run.sink_rate)
 
     @property
@@ -258,7 +258,7 @@ def simulate_landing(
     frame : Airframe
         The airframe.
     sink_rate : float
-        CG sink speed at touchdown asked of the JSBSim run. [m/s]
+        CG sink speed at the first gear contact asked of the JSBSim run. [m/s]
     speed : float, optional
         Approach true airspeed (default: the airframe's, times ``sqrt(mass / airframe mass)``). [m/s]
     mass : float, optional
@@ -311,6 +311,7 @@ def _touchdown(
         speed=frame.approach_speed * math.sqrt(gross / frame.mass) if speed is None else speed,
         mass=gross,
         main_contacts=frame.main_contacts,
+        gear_contacts=[s.contact for s in frame.struts],
         aircraft_path=frame.jsbsim_root,
         duration=duration + LATE_CONTACT_MARGIN,
         rate=rate,
@@ -370,7 +371,7 @@ def _landing(
         )
         max_stroke = float(np.max(resp.stroke))
         peak_velocity = float(np.max(np.abs(resp.stroke_rate)))
-        fs_out = strut.gear_rate
+        fs_out = strut.gear_rate or frame.imu_rate  # no gear accelerometer declared: records at the IMU's rate
         gear = sensor_samples(resp.x1dd + STANDARD_GRAVITY, run.fs, fs_out)
         fus = sensor_samples(resp.x2dd + STANDARD_GRAVITY, run.fs, fs_out)
         if noise > 0:

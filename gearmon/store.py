@@ -22,6 +22,7 @@ by ingest order.
 from __future__ import annotations
 
 import datetime as dt
+import functools
 import hashlib
 import json
 import math
@@ -31,18 +32,24 @@ from collections.abc import Callable, Iterator, Sequence
 from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, TypeVar
 
 from gearmon import health as hl
 from gearmon.errors import StoreError
 from gearmon.jsonable import clean
+from gearmon.outputs import SQLITE_MAGIC
 
 if TYPE_CHECKING:  # gearmon.analyze imports scipy.signal (about 0.8 s), which `gearmon status` never needs
     from gearmon.analyze import LogAnalysis
 
 #: Seconds a writer waits for another writer's transaction before giving up. [s]
 BUSY_TIMEOUT = 60.0
-_SQLITE_MAGIC = b"SQLite format 3\x00"
+_SQLITE_MAGIC = SQLITE_MAGIC
+#: ``PRAGMA application_id`` of a gearmon fleet database (the bytes ``gmon``; set from schema version 4).
+APPLICATION_ID = int.from_bytes(b"gmon", "big")
+#: The tables every gearmon schema has had since version 1: an unmarked database holding them is a
+#: gearmon database written before version 4 (which stamps ``APPLICATION_ID``).
+GEARMON_TABLES = frozenset({"airframes", "logs", "landings", "assessments"})
 
 
 def default_path() -> Path:
@@ -218,8 +225,52 @@ def _migration_3(db: sqlite3.Connection) -> None:
         _rebuild(db, airframe_id)
 
 
+def _migration_4(db: sqlite3.Connection) -> None:
+    """Version 4: maintenance actions, removed logs, the tracker's innovation checks, gearmon's mark.
+
+    ``maintenance`` holds ``gearmon service`` (a strut's track restarts from it); ``removals``
+    audits ``gearmon remove`` (the log's row, landings and assessments as they were, in JSON);
+    ``tracks`` gain the normalised innovation squared and the jump flag of each landing and are
+    rebuilt with the tracker of this version; ``PRAGMA application_id`` marks the file as gearmon's.
+    """
+    _script(
+        db,
+        f"""
+        CREATE TABLE maintenance (
+            id INTEGER PRIMARY KEY,
+            airframe_id INTEGER NOT NULL REFERENCES airframes(id),
+            strut TEXT NOT NULL,
+            kind TEXT NOT NULL,
+            utc TEXT NOT NULL,
+            order_utc REAL NOT NULL,
+            health REAL NOT NULL,
+            note TEXT,
+            recorded_utc TEXT NOT NULL
+        );
+        CREATE INDEX maintenance_order ON maintenance(airframe_id, order_utc, id);
+        CREATE TABLE removals (
+            id INTEGER PRIMARY KEY,
+            airframe_id INTEGER NOT NULL REFERENCES airframes(id),
+            utc TEXT NOT NULL,
+            sha256 TEXT NOT NULL,
+            path TEXT NOT NULL,
+            landings INTEGER NOT NULL,
+            note TEXT,
+            detail TEXT NOT NULL
+        );
+        ALTER TABLE tracks ADD COLUMN nis REAL;
+        ALTER TABLE tracks ADD COLUMN jump INTEGER NOT NULL DEFAULT 0;
+        ALTER TABLE tracks ADD COLUMN scale_num REAL NOT NULL DEFAULT {hl.SCALE_PRIOR};
+        ALTER TABLE tracks ADD COLUMN scale_den REAL NOT NULL DEFAULT {hl.SCALE_PRIOR};
+        PRAGMA application_id = {APPLICATION_ID}
+        """,
+    )
+    for (airframe_id,) in db.execute("SELECT id FROM airframes").fetchall():
+        _rebuild(db, airframe_id)
+
+
 #: Forward migrations; ``MIGRATIONS[n]`` takes a database from version ``n`` to ``n + 1``.
-MIGRATIONS: tuple[Callable[[sqlite3.Connection], None], ...] = (_migration_1, _migration_2, _migration_3)
+MIGRATIONS: tuple[Callable[[sqlite3.Connection], None], ...] = (_migration_1, _migration_2, _migration_3, _migration_4)
 #: The schema version this gearmon writes.
 SCHEMA_VERSION = len(MIGRATIONS)
 
@@ -305,7 +356,7 @@ class AirframeStatus:
         for event in self.inspect:
             out.append(f"inspect the gear: hard landing ({'; '.join(event['reasons'])}), then `gearmon ack {self.tail}`")
         ranked = sorted(self.struts, key=lambda s: (hl.STATUS_ORDER.index(s.status), s.forecast.landings))
-        out.extend(s.action() for s in ranked if s.status in ("SERVICE", "WATCH"))
+        out.extend(s.action() for s in ranked if s.status in ("SERVICE", "WATCH") or s.state.jump)
         return out
 
     def to_dict(self) -> dict[str, Any]:
@@ -345,13 +396,65 @@ def _track_rows(db: sqlite3.Connection, airframe_id: int, after: tuple[float, in
     return db.execute(sql + " ORDER BY l.order_utc, l.id, a.strut", args).fetchall()
 
 
-def _write_tracks(db: sqlite3.Connection, rows: list[tuple[Any, ...]], states: dict[str, hl.TrackState]) -> None:
+def _maintenance(db: sqlite3.Connection, airframe_id: int, after: float | None) -> list[tuple[float, str, float]]:
+    """(order_utc, strut, health) of the airframe's maintenance actions after ``after`` (all for None), in order."""
+    if _before_v4(db):
+        return []
+    sql = "SELECT order_utc, strut, health FROM maintenance WHERE airframe_id = ?"
+    args: list[Any] = [airframe_id]
+    if after is not None:
+        sql += " AND order_utc > ?"
+        args.append(after)
+    return [(float(o), str(n), float(h)) for o, n, h in db.execute(sql + " ORDER BY order_utc, id", args)]
+
+
+def _apply(actions: list[tuple[float, str, float]], upto: float, states: dict[str, hl.TrackState]) -> None:
+    """Restart the struts of the actions done before ``upto`` (removed from ``actions``). [s]"""
+    while actions and actions[0][0] < upto:
+        _, strut, health = actions.pop(0)
+        states[strut] = hl.restart(states.get(strut, hl.TrackState.prior()), health)
+
+
+def _write_tracks(
+    db: sqlite3.Connection,
+    rows: list[tuple[Any, ...]],
+    states: dict[str, hl.TrackState],
+    actions: list[tuple[float, str, float]],
+) -> None:
     out = []
-    for _landing, _order, assessment_id, strut, health, sigma in rows:
+    for _landing, order, assessment_id, strut, health, sigma in rows:
+        _apply(actions, float(order), states)
         state = hl.step(states.get(strut, hl.TrackState.prior()), health, sigma)
         states[strut] = state
-        out.append((assessment_id, state.health, state.drift, state.p_hh, state.p_hd, state.p_dd, state.landings, state.assessed))
-    db.executemany("INSERT OR REPLACE INTO tracks VALUES (?, ?, ?, ?, ?, ?, ?, ?)", out)
+        out.append(
+            (
+                assessment_id,
+                state.health,
+                state.drift,
+                state.p_hh,
+                state.p_hd,
+                state.p_dd,
+                state.landings,
+                state.assessed,
+                _num(state.nis),
+                int(state.jump),
+                state.scale_num,
+                state.scale_den,
+            )
+        )
+    if _before_v4(db):  # a migration to version 2 or 3 on its way to this one: that version's columns
+        db.executemany("INSERT OR REPLACE INTO tracks VALUES (?, ?, ?, ?, ?, ?, ?, ?)", [r[:8] for r in out])
+        return
+    db.executemany(
+        "INSERT OR REPLACE INTO tracks (assessment_id, health, drift, p_hh, p_hd, p_dd, landings, assessed, nis, jump, "
+        "scale_num, scale_den) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)",
+        out,
+    )
+
+
+def _before_v4(db: sqlite3.Connection) -> bool:
+    """Whether the database is still short of version 4's tables (inside a migration)."""
+    return db.execute("SELECT 1 FROM sqlite_master WHERE type = 'table' AND name = 'maintenance'").fetchone() is None
 
 
 def _rebuild(db: sqlite3.Connection, airframe_id: int) -> None:
@@ -361,7 +464,7 @@ def _rebuild(db: sqlite3.Connection, airframe_id: int) -> None:
         "WHERE l.airframe_id = ?)",
         (airframe_id,),
     )
-    _write_tracks(db, _track_rows(db, airframe_id), {})
+    _write_tracks(db, _track_rows(db, airframe_id), {}, _maintenance(db, airframe_id, None))
 
 
 def _latest_states(db: sqlite3.Connection, airframe_id: int) -> tuple[tuple[float, int] | None, dict[str, hl.TrackState]]:
@@ -375,14 +478,33 @@ def _latest_states(db: sqlite3.Connection, airframe_id: int) -> tuple[tuple[floa
     if row is None:
         return None, {}
     states = {
-        strut: hl.TrackState(*values)
-        for strut, *values in db.execute(
-            "SELECT a.strut, t.health, t.drift, t.p_hh, t.p_hd, t.p_dd, t.landings, t.assessed "
+        strut: hl.TrackState(h, d, phh, phd, pdd, n, k, math.nan if nis is None else float(nis), bool(jump), sn, sd)
+        for strut, h, d, phh, phd, pdd, n, k, nis, jump, sn, sd in db.execute(
+            "SELECT a.strut, t.health, t.drift, t.p_hh, t.p_hd, t.p_dd, t.landings, t.assessed, t.nis, t.jump, "
+            "t.scale_num, t.scale_den "
             "FROM assessments a JOIN tracks t ON t.assessment_id = a.id WHERE a.landing_id = ?",
             (row[0],),
         )
     }
     return (row[1], row[0]), states
+
+
+def _current_states(db: sqlite3.Connection, airframe_id: int) -> dict[str, hl.TrackState]:
+    """Each strut's state now: after the latest tracked landing and any maintenance action since."""
+    last, states = _latest_states(db, airframe_id)
+    if db.execute("SELECT 1 FROM maintenance WHERE airframe_id = ? LIMIT 1", (airframe_id,)).fetchone() is None:
+        return states
+    if last is None:  # no tracked landing: every action applies to the prior
+        states = {}
+    _apply(_maintenance(db, airframe_id, None if last is None else last[0]), math.inf, states)
+    return states
+
+
+def _row_dict(db: sqlite3.Connection, sql: str, *args: Any) -> list[dict[str, Any]]:
+    """The rows of a query as column -> value dicts."""
+    cur = db.execute(sql, args)
+    names = [c[0] for c in cur.description]
+    return [dict(zip(names, row, strict=True)) for row in cur.fetchall()]
 
 
 def _update_tracks(db: sqlite3.Connection, airframe_id: int, new_orders: Sequence[float]) -> None:
@@ -391,11 +513,28 @@ def _update_tracks(db: sqlite3.Connection, airframe_id: int, new_orders: Sequenc
     if last is not None and min(new_orders, default=math.inf) < last[0]:
         _rebuild(db, airframe_id)
         return
-    _write_tracks(db, _track_rows(db, airframe_id, last), states)
+    pending = _maintenance(db, airframe_id, None if last is None else last[0])
+    _write_tracks(db, _track_rows(db, airframe_id, last), states, pending)
 
 
 # ============================================================================================
 # the store
+
+
+_F = TypeVar("_F", bound=Callable[..., Any])
+
+
+def _guarded(method: _F) -> _F:
+    """A :class:`Store` method whose SQLite errors (a damaged page, a lost file) become one :class:`StoreError`."""
+
+    @functools.wraps(method)
+    def wrapper(self: Store, *args: Any, **kwargs: Any) -> Any:
+        try:
+            return method(self, *args, **kwargs)
+        except sqlite3.Error as exc:
+            raise _store_error(self.path, exc, "cannot read") from exc
+
+    return wrapper  # type: ignore[return-value]
 
 
 class Store:
@@ -424,6 +563,14 @@ class Store:
         self.db.close()
 
     @contextmanager
+    def reading(self) -> Iterator[sqlite3.Connection]:
+        """The connection, for reads outside the store's methods; SQLite errors become one :class:`StoreError`."""
+        try:
+            yield self.db
+        except sqlite3.Error as exc:
+            raise _store_error(self.path, exc, "cannot read") from exc
+
+    @contextmanager
     def transaction(self) -> Iterator[sqlite3.Connection]:
         """``BEGIN IMMEDIATE`` ... ``COMMIT``; rolled back on any exception."""
         try:
@@ -445,6 +592,7 @@ class Store:
 
     # ------------------------------------------------------------------ reading
 
+    @_guarded
     def tails(self) -> list[str]:
         """Every tail number in the store, sorted."""
         return [t for (t,) in self.db.execute("SELECT tail FROM airframes ORDER BY tail")]
@@ -457,11 +605,18 @@ class Store:
             raise StoreError(f"unknown tail {tail!r} in {self.path} (tails stored: {listed})")
         return int(row[0]), str(row[1]), float(row[2])
 
+    @_guarded
     def aircraft_of(self, tail: str) -> str | None:
         """The aircraft type stored for a tail, or None when the tail is new."""
         row = self.db.execute("SELECT aircraft FROM airframes WHERE tail = ?", (tail,)).fetchone()
         return None if row is None else str(row[0])
 
+    @_guarded
+    def log_paths(self) -> list[str]:
+        """The recorded path of every stored log (what a report must not overwrite)."""
+        return [p for (p,) in self.db.execute("SELECT path FROM logs")]
+
+    @_guarded
     def find_log(self, digest: str) -> str | None:
         """The tail a log (by SHA-256 hex) was ingested for, or None."""
         row = self.db.execute(
@@ -469,10 +624,12 @@ class Store:
         ).fetchone()
         return None if row is None else str(row[0])
 
+    @_guarded
     def status(self, tail: str) -> AirframeStatus:
         """One airframe's status (raises :class:`StoreError` for an unknown tail)."""
         return self._status(tail, *self._airframe(tail))
 
+    @_guarded
     def fleet(self) -> list[AirframeStatus]:
         """Every airframe's status, worst first."""
         rows = self.db.execute("SELECT tail, id, aircraft, service_health FROM airframes").fetchall()
@@ -484,7 +641,7 @@ class Store:
         count, first, last = db.execute(
             "SELECT COUNT(*), MIN(order_utc), MAX(order_utc) FROM landings WHERE airframe_id = ?", (airframe_id,)
         ).fetchone()
-        _, states = _latest_states(db, airframe_id)
+        states = _current_states(db, airframe_id)
         struts = [hl.summarize(name, state, threshold) for name, state in sorted(states.items())]
         ack = db.execute("SELECT MAX(landing_upto), MAX(utc) FROM inspections WHERE airframe_id = ?", (airframe_id,)).fetchone()
         inspect = [
@@ -497,6 +654,7 @@ class Store:
         ]
         return AirframeStatus(tail, aircraft, threshold, logs, count, first, last, struts, inspect, ack[1])
 
+    @_guarded
     def history(self, tail: str, strut: str | None = None) -> dict[str, Any]:
         """Every landing of an airframe in order with each strut's assessment and tracked state.
 
@@ -521,13 +679,13 @@ class Store:
             "SELECT l.id, l.order_utc, l.touchdown_utc, l.touchdown_time_s, g.path, l.sink_rate, l.peak_load_factor, "
             "l.hard_landing, l.detail, a.strut, a.verdict, a.damping_index, a.zeta2, a.zeta2_sigma, a.health, "
             "a.health_sigma, t.health, t.p_hh, t.drift, t.p_dd, a.method, a.paper_zeta2, a.paper_zeta2_sigma, "
-            "a.stiffness_ratio, a.stiffness_ratio_sigma, a.fit_quality "
+            "a.stiffness_ratio, a.stiffness_ratio_sigma, a.fit_quality, t.nis, t.jump, g.sha256 "
             "FROM landings l JOIN logs g ON g.id = l.log_id LEFT JOIN assessments a ON a.landing_id = l.id "
             "LEFT JOIN tracks t ON t.assessment_id = a.id WHERE l.airframe_id = ? ORDER BY l.order_utc, l.id, a.strut",
             (airframe_id,),
         ):
             (lid, order, utc, t, path, sink, peak, hard, detail, name, verdict, index, z, zs, h, hs, th, thh, td, tdd) = row[:20]
-            method, pz, pzs, k, ks, quality = row[20:]
+            method, pz, pzs, k, ks, quality, nis, jump, sha = row[20:]
             entry = landings.get(lid)
             if entry is None:
                 extra = json.loads(detail)
@@ -537,6 +695,7 @@ class Store:
                     "touchdown_utc": utc,
                     "touchdown_time": t,
                     "log": path,
+                    "log_sha256": sha,
                     "sink_rate": sink,
                     "peak_load_factor": peak,
                     "hard_landing": bool(hard),
@@ -561,17 +720,39 @@ class Store:
                     "tracked_health_sigma": math.sqrt(thh) if thh is not None else None,
                     "drift_per_100": 100.0 * td if td is not None else None,
                     "drift_per_100_sigma": 100.0 * math.sqrt(tdd) if tdd is not None else None,
+                    "innovation_sigmas": math.sqrt(nis) if nis is not None else None,
+                    "jump": bool(jump),
                 }
         doc = {"tail": tail, "aircraft": aircraft, "service_health": threshold, "struts": names}
-        return clean(doc | {"landings": list(landings.values())})
+        return clean(doc | {"landings": list(landings.values())} | self._audit(airframe_id))
+
+    def _audit(self, airframe_id: int) -> dict[str, list[dict[str, Any]]]:
+        """The airframe's maintenance actions and removed logs, in order."""
+        maintenance = [
+            {"id": i, "strut": n, "kind": k, "utc": u, "order_utc": o, "health": h, "note": note, "recorded_utc": r}
+            for i, n, k, u, o, h, note, r in self.db.execute(
+                "SELECT id, strut, kind, utc, order_utc, health, note, recorded_utc FROM maintenance WHERE airframe_id = ? "
+                "ORDER BY order_utc, id",
+                (airframe_id,),
+            )
+        ]
+        removals = [
+            {"id": i, "utc": u, "sha256": sha, "path": path, "landings": n, "note": note}
+            for i, u, sha, path, n, note in self.db.execute(
+                "SELECT id, utc, sha256, path, landings, note FROM removals WHERE airframe_id = ? ORDER BY id", (airframe_id,)
+            )
+        ]
+        return {"maintenance": maintenance, "removals": removals}
 
     # ------------------------------------------------------------------ writing
 
+    @_guarded
     def check_writable(self) -> None:
         """Raise :class:`StoreError` now if the database cannot be written (before any slow analysis)."""
         with self.transaction():
             pass
 
+    @_guarded
     def ingest(
         self, analysis: LogAnalysis, *, tail: str, aircraft: str, digest: str, size: int, source: str | None = None
     ) -> IngestResult:
@@ -693,6 +874,7 @@ class Store:
         hard = sum(1 for landing in landings if landing.hard_landing)
         return IngestResult("new", tail, len(landings), hard, log_id)
 
+    @_guarded
     def ack(self, tail: str, note: str | None = None) -> int:
         """Record an inspection of the airframe: its hard landings so far are acknowledged.
 
@@ -715,6 +897,113 @@ class Store:
             )
         return int(count)
 
+    @_guarded
+    def service(
+        self, tail: str, strut: str, *, health: float = 1.0, note: str | None = None, utc: float | None = None
+    ) -> dict[str, Any]:
+        """Record a maintenance action on a strut: its track restarts from ``health`` at ``utc``.
+
+        Parameters
+        ----------
+        tail, strut : str
+            The airframe and one of its assessed struts.
+        health : float
+            The strut's health as serviced (1.0: as new). [-]
+        note : str, optional
+            What was done.
+        utc : float, optional
+            When (UNIX); default now. Landings ordered after it start from the restarted state. [s]
+
+        Returns
+        -------
+        dict
+            The stored action (the keys of ``history``'s ``maintenance``).
+        """
+        airframe_id, _, _ = self._airframe(tail)
+        names = [
+            n
+            for (n,) in self.db.execute(
+                "SELECT DISTINCT a.strut FROM assessments a JOIN landings l ON l.id = a.landing_id WHERE l.airframe_id = ?",
+                (airframe_id,),
+            )
+        ]
+        if strut not in names:
+            raise StoreError(f"{tail} has no strut {strut!r} in {self.path} (struts: {', '.join(sorted(names)) or 'none yet'})")
+        hl.restart(hl.TrackState.prior(), health)  # the health's domain, checked before anything is written
+        now = _utc_now()
+        when = _unix(now) if utc is None else float(utc)
+        if not math.isfinite(when):
+            raise StoreError(f"the time of the action must be a finite UTC, got {utc!r}")
+        iso = dt.datetime.fromtimestamp(when, dt.UTC).isoformat(timespec="seconds")
+        with self.transaction() as db:
+            cur = db.execute(
+                "INSERT INTO maintenance (airframe_id, strut, kind, utc, order_utc, health, note, recorded_utc) "
+                "VALUES (?, ?, 'service', ?, ?, ?, ?, ?)",
+                (airframe_id, strut, iso, when, health, note, now),
+            )
+            action_id = int(cur.lastrowid or 0)
+            _rebuild(db, airframe_id)
+        row = {"id": action_id, "strut": strut, "kind": "service", "utc": iso, "order_utc": when, "health": health}
+        return row | {"note": note, "recorded_utc": now}
+
+    @_guarded
+    def remove(self, tail: str, log: str, note: str | None = None) -> dict[str, Any]:
+        """Take a log out of an airframe's history and recompute its tracks; the removal is audited.
+
+        Parameters
+        ----------
+        tail : str
+            The airframe.
+        log : str
+            The log's SHA-256 (hex, or a unique prefix of at least 8 digits), or its path (as stored,
+            or a file whose SHA-256 is stored).
+        note : str, optional
+            Why.
+
+        Returns
+        -------
+        dict
+            The audit row: ``sha256``, ``path``, ``landings`` (the count removed), ``utc``.
+
+        Raises
+        ------
+        StoreError
+            No such log of this tail, or a prefix that several logs share.
+        """
+        airframe_id, _, _ = self._airframe(tail)
+        rows = self.db.execute("SELECT id, sha256, path FROM logs WHERE airframe_id = ?", (airframe_id,)).fetchall()
+        text = log.strip().lower()
+        found = [r for r in rows if len(text) >= 8 and all(c in "0123456789abcdef" for c in text) and r[1].startswith(text)]
+        if not found:
+            resolved = str(Path(log).expanduser().resolve())
+            found = [r for r in rows if r[2] in (log, resolved)]
+        if not found and Path(log).is_file():
+            digest = file_digest(log)[0]
+            found = [r for r in rows if r[1] == digest]
+        if len(found) > 1:
+            raise StoreError(f"{log!r} matches {len(found)} logs of {tail} in {self.path}: give more of the SHA-256")
+        if not found:
+            raise StoreError(f"{tail} has no log {log!r} in {self.path} (give its SHA-256, as `gearmon history` lists, or path)")
+        log_id, digest, path = found[0]
+        now = _utc_now()
+        with self.transaction() as db:
+            detail = {
+                "log": _row_dict(db, "SELECT * FROM logs WHERE id = ?", log_id)[0],
+                "landings": _row_dict(db, "SELECT * FROM landings WHERE log_id = ?", log_id),
+                "assessments": _row_dict(
+                    db, "SELECT * FROM assessments WHERE landing_id IN (SELECT id FROM landings WHERE log_id = ?)", log_id
+                ),
+            }
+            count = len(detail["landings"])
+            db.execute(
+                "INSERT INTO removals (airframe_id, utc, sha256, path, landings, note, detail) VALUES (?, ?, ?, ?, ?, ?, ?)",
+                (airframe_id, now, digest, path, count, note, json.dumps(clean(detail))),
+            )
+            db.execute("DELETE FROM logs WHERE id = ?", (log_id,))
+            _rebuild(db, airframe_id)
+        return {"sha256": digest, "path": path, "landings": count, "utc": now, "note": note}
+
+    @_guarded
     def rebuild(self, tail: str | None = None) -> None:
         """Recompute the tracked health of one airframe (or all) from the stored assessments."""
         ids = [self._airframe(tail)[0]] if tail is not None else [i for (i,) in self.db.execute("SELECT id FROM airframes")]
@@ -731,6 +1020,11 @@ def _store_error(path: Path, exc: sqlite3.Error, doing: str) -> StoreError:
     text = str(exc)
     if "readonly" in text or "read-only" in text:
         return StoreError(f"{doing} the fleet database {path}: it is read-only ({text}); give a writable --db PATH")
+    if "malformed" in text or "corrupt" in text:
+        return StoreError(
+            f"{doing} the fleet database {path}: it is damaged ({text}); copy out what it still holds with "
+            f"`sqlite3 {path} .recover | sqlite3 recovered.db` and use --db recovered.db"
+        )
     if "not a database" in text:
         return StoreError(f"{path} is not a SQLite database ({text}); expected a gearmon fleet database")
     if "locked" in text or "busy" in text:
@@ -756,6 +1050,37 @@ def _migrate(store: Store) -> None:
         version += 1
 
 
+def _check_ours(path: Path, db: sqlite3.Connection, create: bool) -> None:
+    """Refuse a SQLite file that is not a gearmon fleet database, reading only (it is left byte-identical).
+
+    Ours: ``application_id`` is :data:`APPLICATION_ID`; or it is 0 and the file holds the
+    :data:`GEARMON_TABLES` (written before version 4); or (with ``create``) it holds no table yet,
+    as a new or 0-byte file does.
+    """
+    app = int(db.execute("PRAGMA application_id").fetchone()[0])
+    if app == APPLICATION_ID:
+        return
+    tables = sorted(
+        name for (name,) in db.execute("SELECT name FROM sqlite_master WHERE type = 'table' AND name NOT LIKE 'sqlite_%'")
+    )
+    if app != 0:
+        raise StoreError(
+            f"{path} is the SQLite database of another program (application_id {app:#010x}, not gearmon's "
+            f"{APPLICATION_ID:#010x}); it was left untouched: give a fleet database with --db PATH"
+        )
+    if not tables:
+        if create:
+            return
+        raise StoreError(f"{path} holds no fleet data yet (an empty file); ingest a log first (gearmon ingest LOG --tail ID)")
+    if GEARMON_TABLES <= set(tables):
+        return
+    listed = ", ".join(tables[:8]) + (" ..." if len(tables) > 8 else "")
+    raise StoreError(
+        f"{path} is a SQLite database of another program (tables: {listed}; no gearmon application_id); gearmon adds no "
+        "tables to it; it was left untouched: give a fleet database with --db PATH"
+    )
+
+
 def open_store(path: str | Path | None = None, *, create: bool = True) -> Store:
     """Open (with ``create``, create) the fleet database and migrate it to :data:`SCHEMA_VERSION`.
 
@@ -769,8 +1094,9 @@ def open_store(path: str | Path | None = None, *, create: bool = True) -> Store:
     Raises
     ------
     StoreError
-        The file is not SQLite, is from a newer gearmon, cannot be created, or (``create=False``)
-        does not exist; or it needs migrating and cannot be written.
+        The file is not SQLite, is another program's SQLite database (left untouched), is from a
+        newer gearmon, cannot be created, or (``create=False``) does not exist or is empty; or it
+        needs migrating and cannot be written; or it is damaged (the message names ``sqlite3 .recover``).
     """
     path = default_path() if path is None else Path(path)
     if path.is_dir():
@@ -808,6 +1134,7 @@ def open_store(path: str | Path | None = None, *, create: bool = True) -> Store:
             db = store.db = sqlite3.connect(f"{path.resolve().as_uri()}?mode=ro&immutable=1", uri=True, isolation_level=None)
             db.execute("PRAGMA foreign_keys = ON")
             mode = db.execute("PRAGMA journal_mode").fetchone()[0]
+        _check_ours(path, db, create)  # before anything that writes (the journal mode, a migration)
         newer = int(db.execute("PRAGMA user_version").fetchone()[0]) > SCHEMA_VERSION  # refused, left as it is
         if mode != "wal" and os.access(path, os.W_OK) and not newer:
             db.execute("PRAGMA journal_mode = WAL")

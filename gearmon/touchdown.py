@@ -51,7 +51,7 @@ RUNWAY_LATITUDE = 45.0
 RUNWAY_LONGITUDE = 0.0
 RUNWAY_HEADING = 0.0
 
-#: The released state is corrected until the CG sink speed at first main-wheel contact is within
+#: The released state is corrected until the CG sink speed at the first gear contact is within
 #: this fraction of the request. [-]
 SINK_RATE_TOLERANCE = 0.01
 
@@ -221,9 +221,10 @@ class TouchdownRun:
     contacts : dict of str to ContactRun
         Every JSBSim contact of the model, by name. [-]
     touchdown_time : float
-        First contact of any main gear. [s]
+        First contact of any landing gear (``gear_contacts`` of :func:`run_touchdown`: nose or
+        main, whichever touches first). [s]
     sink_rate : float
-        CG sink speed at ``touchdown_time``. [m/s]
+        CG sink speed at ``touchdown_time``: the landing's sink rate. [m/s]
     """
 
     model: str
@@ -281,7 +282,7 @@ class TouchdownRun:
 
     @property
     def touchdown_index(self) -> int:
-        """Index of the first sample with weight on a main wheel. [-]"""
+        """Index of the first sample with weight on a landing gear. [-]"""
         return round(self.touchdown_time * self.fs)
 
 
@@ -302,6 +303,7 @@ def run_touchdown(
     rate: float = 1000.0,
     release_height: float = 0.5,
     flaps: float | None = None,
+    gear_contacts: Sequence[str] | None = None,
 ) -> TouchdownRun:
     """Fly a JSBSim model through a steady descent onto the runway and record the touchdown.
 
@@ -310,7 +312,7 @@ def run_touchdown(
     model : str
         JSBSim model name: ``<aircraft_path>/<model>/<model>.xml`` is loaded. [-]
     sink_rate : float
-        Requested CG sink speed at the first main-wheel contact, > 0. [m/s]
+        Requested CG sink speed at the first gear contact (any of ``gear_contacts``), > 0. [m/s]
     speed : float, optional
         Approach true airspeed. None: the model's entry of :data:`LANDING_CONFIGS` (about 1.3 x
         stall speed, see each entry's ``source``) scaled by ``sqrt(mass / default mass)``; a model
@@ -335,6 +337,9 @@ def run_touchdown(
     flaps : float, optional
         Flap command ``fcs/flap-cmd-norm``. None: the model's landing setting of
         :data:`LANDING_CONFIGS` (0 for a model without an entry). [0..1]
+    gear_contacts : sequence of str, optional
+        JSBSim names of every landing-gear contact (mains, nose or tail wheel): the touchdown is
+        the first weight on any of them. None: the main contacts. [-]
 
     Returns
     -------
@@ -345,7 +350,7 @@ def run_touchdown(
     ------
     ParameterError
         A non-positive sink rate, speed, mass, duration or release height, a rate below
-        500 Hz, a sink rate not below the speed, flaps outside [0, 1], unknown main contacts,
+        500 Hz, a sink rate not below the speed, flaps outside [0, 1], unknown main or gear contacts,
         a mass the model's tanks and point masses cannot reach, or no default speed.
     SimulationError
         The model cannot be found or loaded, JSBSim cannot trim the descent, a contact would
@@ -381,20 +386,22 @@ def run_touchdown(
        ``release_height`` above the runway.
     5. **Sink-rate correction.** A trimmed descent does not quite hold its sink rate to the
        ground: the ground effect grows on the way down (more lift, less induced drag), and on
-       models whose nose wheel hangs lower than the mains the nose wheel touches first and
-       brakes the descent (the bundled pa28, whose nose contact sits 0.19 m below its mains,
-       needs 5.8 deg nose-up to touch main wheels first, more than it can trim). The initial
-       vertical speed is therefore corrected: the released state is rotated in pitch by
+       models whose nose wheel hangs lower than the mains the nose wheel touches first (the
+       bundled pa28, whose nose contact sits 0.19 m below its mains, needs 5.8 deg nose-up to
+       touch main wheels first, more than it can trim: its nose touches 40-60 ms before the
+       mains and brakes the CG by about 0.3 m/s before they touch, so the sink rate is taken at
+       the first gear contact, the usual definition, not at the first main-wheel contact). The
+       initial vertical speed is therefore corrected: the released state is rotated in pitch by
        ``dgamma`` (same airspeed, alpha, sideslip and controls, so the lift and nz at release
        are the trimmed ones; only the along-path force balance is off, by ``W sin(dgamma)``),
        the height re-solved and the descent flown again, with secant steps on the release sink
-       speed inside a bracket, until the CG sink speed at the first main-wheel contact is
+       speed inside a bracket, until the CG sink speed at the first gear contact is
        within :data:`SINK_RATE_TOLERANCE` (1 %) of ``sink_rate``; where the first-contact
        sample flips and the sink jumps by one sample's deceleration, the best release within
        :data:`SINK_RATE_ACCEPTANCE` (2.5 %) is flown.
     6. **Free run.** The accepted descent continues through touchdown and rollout with every
        control frozen at its trim value, except the throttle, closed (command 0) at the first
-       main-wheel contact as a pilot or an autopilot does; no brakes. The run stops at
+       gear contact as a pilot or an autopilot does; no brakes. The run stops at
        ``touchdown_time + duration``.
 
     Every step is read through property nodes and gear-unit accessors cached before the loop
@@ -429,10 +436,12 @@ def run_touchdown(
         if not sink_rate < speed:
             raise ParameterError(f"sink_rate {sink_rate} m/s must be below the approach speed {speed:.3g} m/s")
         mains = sim.contact_indices(main_contacts)
+        gear = sim.contact_indices(tuple(gear_contacts)) if gear_contacts else mains
         return sim.land(
             sink_rate=sink_rate,
             speed=speed,
             mains=mains,
+            gear=sorted(set(gear) | set(mains)),
             duration=duration,
             release_height=release_height,
         )
@@ -703,12 +712,14 @@ class _Simulation:
 
     # -- trim, release and the run -------------------------------------------------------------
 
-    def land(self, *, sink_rate: float, speed: float, mains: list[int], duration: float, release_height: float) -> TouchdownRun:
+    def land(
+        self, *, sink_rate: float, speed: float, mains: list[int], gear: list[int], duration: float, release_height: float
+    ) -> TouchdownRun:
         positions = self.body_positions()
         gamma = -math.asin(sink_rate / speed)
         trim = self._trim(speed, gamma, sink_rate, positions, mains, release_height)
 
-        recorder = _Recorder(self, mains)
+        recorder = _Recorder(self, mains, gear)
         k_td = self._correct_sink(recorder, trim, sink_rate, speed, positions, mains, release_height)
         for i in range(self.n_engines):
             self.set(f"fcs/throttle-cmd-norm[{i}]", 0.0)
@@ -725,7 +736,7 @@ class _Simulation:
         mains: list[int],
         release_height: float,
     ) -> tuple[int, float]:
-        """Release with CG sink ``release_sink`` and fly to the first main-wheel contact.
+        """Release with CG sink ``release_sink`` and fly to the first gear contact.
 
         Returns its sample index and CG sink speed [m/s], or ``(-1, nan)`` when the CG climbs
         first (a bounce on another contact) or nothing touches within ``max_steps``.
@@ -746,7 +757,7 @@ class _Simulation:
         mains: list[int],
         release_height: float,
     ) -> int:
-        """Find the release sink whose first main-wheel contact comes at ``sink_rate``; fly it.
+        """Find the release sink whose first gear contact comes at ``sink_rate``; fly it.
 
         Secant steps on the release sink, kept inside the bracket of releases known to sink too
         little (or to bounce first) and too much. Leaves ``recorder`` holding the accepted
@@ -754,7 +765,7 @@ class _Simulation:
         """
         max_steps = math.ceil((3.0 * release_height / sink_rate + 2.0) * self.rate)
         args = (max_steps, positions, mains, release_height)
-        tried: list[tuple[float, float]] = []  # (release sink, sink at first main contact) [m/s]
+        tried: list[tuple[float, float]] = []  # (release sink, sink at first gear contact) [m/s]
         low, high = 0.0, math.inf
         release_sink = sink_rate
         for _ in range(MAX_CORRECTIONS):
@@ -786,9 +797,9 @@ class _Simulation:
             k_td, sink = self._fly_to_touchdown(recorder, trim, best[0], *args)
             if k_td >= 0 and abs(sink - sink_rate) <= SINK_RATE_ACCEPTANCE * sink_rate:
                 return k_td
-        last = f"closest {best[1]:.4g} m/s" if best else "no main-wheel contact before the aircraft climbed"
+        last = f"closest {best[1]:.4g} m/s" if best else "no gear contact before the aircraft climbed"
         raise SimulationError(
-            f"JSBSim model {self.model!r} at {speed:.4g} m/s: the sink rate at first main-wheel contact could not be "
+            f"JSBSim model {self.model!r} at {speed:.4g} m/s: the sink rate at the first gear contact could not be "
             f"brought to {sink_rate:.4g} m/s in {MAX_CORRECTIONS} releases ({last})"
         )
 
@@ -914,9 +925,10 @@ class _Simulation:
 class _Recorder:
     """Steps JSBSim and stores the raw (JSBSim-unit) state of every sample."""
 
-    def __init__(self, sim: _Simulation, mains: list[int]) -> None:
+    def __init__(self, sim: _Simulation, mains: list[int], touching: list[int]) -> None:
         self.sim = sim
         self.mains = mains
+        self.gear = touching  # the gear contacts whose first weight is the touchdown
         getters: list[Callable[[], float]] = [sim.node(name).get_double_value for name in _STATE_PROPERTIES]
         throttle = "fcs/throttle-pos-norm"
         getters.append(sim.node(throttle).get_double_value if sim.n_engines else (lambda: 0.0))
@@ -926,7 +938,7 @@ class _Recorder:
             getters.extend((gear.get_body_x_force, gear.get_body_y_force, gear.get_body_z_force))
         self.getters = getters
         self.width = len(getters)
-        self.main_wow = [_N_STATE + _PER_CONTACT * i for i in mains]
+        self.gear_wow = [_N_STATE + _PER_CONTACT * i for i in touching]
         self.data = array("d")
 
     def start(self) -> None:
@@ -942,18 +954,18 @@ class _Recorder:
         return self.data[k * self.width + column]
 
     def run_until_touchdown(self, max_steps: int) -> int:
-        """Step until a main wheel bears weight: its sample index; -1 if the CG climbs first (a bounce
+        """Step until a landing gear bears weight: its sample index; -1 if the CG climbs first (a bounce
         on another contact, or a float) or after ``max_steps``."""
         fdm_run = self.sim.fdm.run
         getters = self.getters
         extend = self.data.extend
         width = self.width
-        main_wow = self.main_wow
+        gear_wow = self.gear_wow
         for _ in range(max_steps):
             fdm_run()
             row = [g() for g in getters]
             extend(row)
-            if any(row[c] for c in main_wow):
+            if any(row[c] for c in gear_wow):
                 return len(self.data) // width - 1
             if row[_VD] < 0.0:
                 return -1
@@ -979,7 +991,7 @@ class _Recorder:
         vd = raw[:, _VD] * FPS_TO_MPS
 
         contacts: dict[str, ContactRun] = {}
-        first_main = n
+        first_main = first_gear = n
         for i, name in enumerate(sim.contact_names):
             c0 = _N_STATE + _PER_CONTACT * i
             wow = raw[:, c0] != 0.0
@@ -997,6 +1009,8 @@ class _Recorder:
                 rise_time = rise / fs if rise >= 0 else math.nan
                 if i in mains:
                     first_main = min(first_main, k0)
+                if i in self.gear:
+                    first_gear = min(first_gear, k0)
             else:
                 contact_sink, first_time, rise_time = math.nan, math.nan, math.nan
             contacts[name] = ContactRun(
@@ -1034,8 +1048,8 @@ class _Recorder:
             altitude_msl=raw[:, _HSL] * FT_TO_M,
             throttle=raw[:, _THR].copy(),
             contacts=contacts,
-            touchdown_time=first_main / fs,
-            sink_rate=float(vd[first_main]),
+            touchdown_time=first_gear / fs,
+            sink_rate=float(vd[first_gear]),
         )
 
 

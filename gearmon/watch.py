@@ -508,7 +508,7 @@ def _open(connection: str) -> Any:
 
     try:
         conn = mavutil.mavlink_connection(connection, autoreconnect=False, retries=0)
-    except (OSError, ValueError) as exc:
+    except (OSError, ValueError, OverflowError) as exc:  # OverflowError: a port outside 0-65535
         raise TelemetryError(f"cannot open the MAVLink link {connection!r}: {exc}") from exc
     if hasattr(conn, "handle_eof"):  # TCP: pymavlink prints and spins on a closed peer; make it an error
         conn.handle_eof = conn.handle_disconnect = _peer_closed

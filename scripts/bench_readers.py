@@ -5,6 +5,11 @@ Usage: ``python scripts/bench_readers.py [LOG ...]`` (default: the .tlog and .bi
 default set, pymavlink with ``mavutil.mavlink_connection(path).recv_match(type=[...])`` over the
 names of those types (DataFlash: also the old ``IMU2``/``IMU3``/``ACC1``.. names). Each side is
 timed as the best of ``repeat`` runs (wall clock, warm file cache).
+
+With ``--damaged`` each log is also read as a damaged copy in a temporary folder (a tlog after 100
+random bytes, a DataFlash log in a 64-byte foreign header with a 44-byte foreign block every
+4 KiB: docs/readers.md) and ``read_log``'s time on it is given beside the clean one: the cost of
+recognising and resynchronising, which a clean file never pays.
 """
 
 from __future__ import annotations
@@ -12,10 +17,13 @@ from __future__ import annotations
 import argparse
 import json
 import sys
+import tempfile
 import time
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
+
+import numpy as np
 
 from gearmon.errors import GearmonError
 from gearmon.telemetry.readers import DATAFLASH_DEFAULTS, MAVLINK_DEFAULTS, read_log
@@ -55,7 +63,25 @@ def _best(repeat: int, fn: Any, *args: Any) -> tuple[float, Any]:
     return best, out
 
 
-def bench_readers(paths: Sequence[str | Path] | None = None, repeat: int = 3) -> list[dict[str, Any]]:
+#: The damaged copies of ``--damaged``: leading garbage (tlog), a transfer framing (DataFlash). [bytes]
+GARBAGE = 100
+FOREIGN_HEADER, FOREIGN_BLOCK, FOREIGN_EVERY = 64, 44, 4096
+
+
+def damaged_copy(data: bytes, fmt: str, seed: int = 1) -> bytes:
+    """A tlog after ``GARBAGE`` random bytes; a DataFlash log in a foreign header and blocks."""
+    rng = np.random.default_rng(seed)
+    if fmt != "dataflash":
+        return rng.integers(0, 256, GARBAGE, dtype=np.uint8).tobytes() + data
+    out = bytearray(rng.integers(0, 256, FOREIGN_HEADER, dtype=np.uint8).tobytes())
+    for at in range(0, len(data), FOREIGN_EVERY):
+        if at:
+            out += rng.integers(0, 256, FOREIGN_BLOCK, dtype=np.uint8).tobytes()
+        out += data[at : at + FOREIGN_EVERY]
+    return bytes(out)
+
+
+def bench_readers(paths: Sequence[str | Path] | None = None, repeat: int = 3, damaged: bool = False) -> list[dict[str, Any]]:
     """Time read_log and a pymavlink recv_match loop over the same message types on each log.
 
     Parameters
@@ -64,12 +90,15 @@ def bench_readers(paths: Sequence[str | Path] | None = None, repeat: int = 3) ->
         Logs to time; None takes every .tlog and .bin in ``../shared/logs``. [-]
     repeat
         Runs per side; the fastest counts. [-]
+    damaged
+        Also time ``read_log`` on a damaged copy of each log (:func:`damaged_copy`). [-]
 
     Returns
     -------
     list of dict
         Per log: ``log``, ``format``, ``read_log_s`` [s], ``recv_match_s`` [s], ``speedup`` [-],
-        ``read_log_records`` and ``recv_match_records`` (records of the types asked for) [-].
+        ``read_log_records`` and ``recv_match_records`` (records of the types asked for) [-];
+        with ``damaged``, ``damaged_read_log_s`` [s] and ``damaged_records`` [-].
     """
     if paths is None:
         paths = sorted(p for p in LOGS.glob("*") if p.suffix in (".tlog", ".bin"))
@@ -79,17 +108,23 @@ def bench_readers(paths: Sequence[str | Path] | None = None, repeat: int = 3) ->
         types = _pymavlink_types(data.format)
         t_theirs, count = _best(repeat, _recv_match, path, types)
         ours = sum(len(s) for s in data.streams.values())
-        rows.append(
-            {
-                "log": path.name,
-                "format": data.format,
-                "read_log_s": t_ours,
-                "recv_match_s": t_theirs,
-                "speedup": t_theirs / t_ours,
-                "read_log_records": ours,
-                "recv_match_records": count,
-            }
-        )
+        row: dict[str, Any] = {
+            "log": path.name,
+            "format": data.format,
+            "read_log_s": t_ours,
+            "recv_match_s": t_theirs,
+            "speedup": t_theirs / t_ours,
+            "read_log_records": ours,
+            "recv_match_records": count,
+        }
+        if damaged:
+            with tempfile.TemporaryDirectory() as tmp:
+                copy = Path(tmp) / path.name
+                copy.write_bytes(damaged_copy(path.read_bytes(), data.format))
+                t_damaged, read = _best(repeat, read_log, copy)
+            row["damaged_read_log_s"] = t_damaged
+            row["damaged_records"] = sum(len(s) for s in read.streams.values())
+        rows.append(row)
     return rows
 
 
@@ -101,9 +136,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     )
     parser.add_argument("--repeat", type=int, default=3, help="runs per side, the fastest counts (default 3)")
     parser.add_argument("--json", action="store_true", help="print the rows as one JSON list")
+    parser.add_argument("--damaged", action="store_true", help="also time read_log on a damaged copy of each log")
     args = parser.parse_args(argv)
     try:
-        rows = bench_readers(args.logs or None, args.repeat)
+        rows = bench_readers(args.logs or None, args.repeat, args.damaged)
     except GearmonError as exc:
         print(f"bench_readers.py: error: {exc}", file=sys.stderr)
         return 1
@@ -115,6 +151,11 @@ def main(argv: Sequence[str] | None = None) -> int:
             f"{row['log']:45s} {row['format']:9s} read_log {row['read_log_s'] * 1e3:8.1f} ms   "
             f"recv_match {row['recv_match_s'] * 1e3:8.1f} ms   x{row['speedup']:6.1f}   "
             f"records {row['read_log_records']} / {row['recv_match_records']}"
+            + (
+                f"   damaged {row['damaged_read_log_s'] * 1e3:8.1f} ms, {row['damaged_records']} records"
+                if "damaged_read_log_s" in row
+                else ""
+            )
         )
     return 0
 

@@ -70,3 +70,35 @@ def run_scenario() -> list[dict[str, Any]]:
     """All landings, on two processes (about 70 s on two idle cores)."""
     with ProcessPoolExecutor(max_workers=2, mp_context=get_context("spawn")) as pool:
         return list(pool.map(one_landing, range(LANDINGS), chunksize=10))
+
+
+#: Issue 13's wear shapes of the wearing strut beside the slow one (the scenario's own): the true health
+#: per landing. fast: 1.0 for 10 landings, 1.0 -> 0.5 over the next 10, 0.5 for 20; step: 1.0 for 20
+#: landings, then 0.45 (a seal failure) for 20. [-]
+SHAPES: dict[str, np.ndarray] = {
+    "fast": np.concatenate([np.ones(10), 1.0 - 0.5 * np.arange(1, 11) / 10, np.full(20, 0.5)]),
+    "step": np.concatenate([np.ones(20), np.full(20, 0.45)]),
+}
+
+
+def shape_readings(scenario: list[dict[str, Any]], truth: np.ndarray) -> list[tuple[float, float]]:
+    """The wearing strut's readings (health, standard error) [-] for a series of true healths, from the scenario.
+
+    Each landing of ``truth`` takes the unused reading of the two scenarios (wear to 0.5 and failure
+    to 0.05, 400 JSBSim landings) whose simulated health is nearest its own, and keeps that
+    reading's error and standard error: ``(truth + (h - h_true), sigma_h)``. The readings are the
+    identification's, with its real errors; only their truth is moved.
+    """
+    _, wear = scenario_truth()
+    _, failure = scenario_truth(FAILED_HEALTH)
+    pool = [(float(wear[i]), m["struts"][WEARING]) for i, m in enumerate(scenario)]
+    pool += [(float(failure[i]), m["failure"]["struts"][WEARING]) for i, m in enumerate(scenario)]
+    used: set[int] = set()
+    out = []
+    for t in truth:
+        order = sorted(range(len(pool)), key=lambda k: (abs(pool[k][0] - t), k))
+        k = next(k for k in order if k not in used and pool[k][1]["assessable"])
+        used.add(k)
+        simulated, reading = pool[k]
+        out.append((float(t) + reading["health"] - simulated, reading["health_sigma"]))
+    return out

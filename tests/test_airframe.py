@@ -25,8 +25,12 @@ ROOT = Path(__file__).resolve().parents[1]
 INCH = FT_TO_M / 12.0
 
 
+#: The airframes shipped: three models and the two templates without gear streams (issue 16).
+SHIPPED = ["737", "pa28", "template_ga", "template_uav", "uav20"]
+
+
 def test_shipped_airframes():
-    assert list_airframes() == ["737", "pa28", "uav20"]
+    assert list_airframes() == SHIPPED
     assert DEFAULT_AIRFRAME in list_airframes()
 
 
@@ -52,7 +56,7 @@ def _jsbsim_geometry(xml_path: Path) -> tuple[dict[str, np.ndarray], np.ndarray]
     return contacts, cg
 
 
-@pytest.mark.parametrize("name", ["737", "pa28", "uav20"])
+@pytest.mark.parametrize("name", SHIPPED)
 def test_positions_match_the_jsbsim_model(name):
     """Each strut's position is its JSBSim contact about the model's CG, in body axes (to 1 mm)."""
     frame = load_airframe(name)
@@ -64,7 +68,7 @@ def test_positions_match_the_jsbsim_model(name):
         assert_allclose(strut.position, body, atol=1e-3, err_msg=strut.name)
 
 
-@pytest.mark.parametrize("name", ["737", "pa28", "uav20"])
+@pytest.mark.parametrize("name", SHIPPED)
 def test_static_shares_balance_the_weight(name):
     """Force and moment balance about the CG: sum w = 1, sum w x = 0, sum w y = 0."""
     frame = load_airframe(name)
@@ -236,7 +240,7 @@ def test_bad_values(tmp_path, change, message):
 def test_not_toml_and_unknown_name(tmp_path):
     with pytest.raises(AirframeError, match="not valid TOML"):
         load_airframe(_write(tmp_path, "this is [not toml"))
-    with pytest.raises(AirframeError, match=r"unknown aircraft 'a380'.*737, pa28, uav20"):
+    with pytest.raises(AirframeError, match=r"unknown aircraft 'a380'.*737, pa28, template_ga, template_uav, uav20"):
         load_airframe("a380")
 
 
@@ -250,8 +254,54 @@ def test_definitions_ship_in_the_wheel(tmp_path):
     )
     (wheel,) = tmp_path.glob("gearmon-*.whl")
     names = set(zipfile.ZipFile(wheel).namelist())
-    for name in ("737", "pa28", "uav20"):
+    for name in SHIPPED:
         assert f"gearmon/aircraft_data/{name}/gearmon.toml" in names
     assert "gearmon/aircraft_data/uav20/uav20.xml" in names
     assert any(n.startswith("gearmon/aircraft_data/uav20/Engines/") for n in names)
     assert math.isfinite(load_airframe("uav20").mass)
+
+
+# ----------------------------------------------------------------------------------------------
+# airframes without gear streams (issue 16): the templates, and a leg's gear_stream / gear_rate pair
+
+
+@pytest.mark.parametrize(("name", "model"), [("template_uav", "uav20"), ("template_ga", "pa28")])
+def test_templates_declare_no_gear_stream(name, model):
+    """The templates are the model airframe's geometry and JSBSim model (so `gearmon simulate` runs
+    them), with no gear accelerometer on any leg (identified from the CG IMU alone)."""
+    frame, base = load_airframe(name), load_airframe(model)
+    assert frame.jsbsim_model == base.jsbsim_model and frame.mass == base.mass
+    assert [s.name for s in frame.struts] == [s.name for s in base.struts]
+    for strut, ref in zip(frame.struts, base.struts, strict=True):
+        assert strut.gear_stream is None and strut.gear_rate is None and strut.fuselage_stream is None
+        assert strut.position == ref.position and strut.contact == ref.contact
+
+
+def test_template_uav_legs_match_their_comments():
+    """The file's comments: sprung legs, linear springs at f_c 3.0 Hz (mains) and 3.5 Hz (nose),
+    linear dampers at zeta2 = a2 / (2 sqrt(k2 M)) = 0.3 (to the printed 3 digits of a2)."""
+    frame = load_airframe("template_uav")
+    for strut, fc in (("left_main", 3.0), ("right_main", 3.0), ("nose", 3.5)):
+        car = frame.quarter_car(frame.strut(strut))
+        assert car.alpha == 1.0 and not frame.strut(strut).has_gas_spring
+        assert_allclose(float(car.fc), fc, atol=0.005)  # k2 printed to 4 digits
+        assert_allclose(float(car.zeta2), 0.3, atol=0.002)  # a2 printed to 3 digits
+
+
+def test_gear_stream_and_rate_go_together(tmp_path):
+    """A leg gives both (a gear accelerometer and its rate) or neither; a fuselage stream needs a gear stream."""
+    text = _shipped_text()
+    folder = _write(tmp_path, text.replace("gear_rate = 200.0", "", 1))
+    with pytest.raises(AirframeError, match=r"struts #1\] gear_stream and gear_rate go together"):
+        load_airframe(folder)
+    folder = _write(tmp_path, text.replace('gear_stream = "SCALED_IMU2.zacc"', "", 1))
+    with pytest.raises(AirframeError, match=r"struts #1\] gear_stream and gear_rate go together"):
+        load_airframe(folder)
+    both = text.replace('gear_stream = "SCALED_IMU2.zacc"', "", 1).replace("gear_rate = 200.0", "", 1)
+    frame = load_airframe(_write(tmp_path, both))
+    assert frame.strut("nose").gear_stream is None and frame.strut("left_main").gear_stream == "SCALED_IMU3.zacc"
+    fuselage = both.replace(
+        "travel = 0.40 ", 'fuselage_stream = "NAMED_VALUE_FLOAT:FUS_N"\nfuselage_rate = 200.0\ntravel = 0.40 ', 1
+    )
+    with pytest.raises(AirframeError, match=r"struts #1\] fuselage_stream needs a gear_stream"):
+        load_airframe(_write(tmp_path, fuselage))

@@ -339,10 +339,11 @@ def test_closed_loop_csv(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> 
     rc, doc = run_json(capsys, ["analyze", str(table), "--aircraft", "pa28", "--json"])
     assert rc == 0
     (landing,) = doc["logs"][0]["landings"]
-    # UTC from the table's utc_s column: the record's boot time plus the autopilot clock
-    from gearmon.telemetry.synthetic import BOOT_TIME_UTC
+    # UTC from the table's utc_s column: the record's boot time (simulate --utc, default now) plus the autopilot clock
+    import datetime
 
-    assert landing["touchdown_utc"] == pytest.approx(BOOT_TIME_UTC + landing["touchdown_time"], abs=1e-6)
+    boot = datetime.datetime.fromisoformat(sim["boot_utc"]).timestamp()
+    assert landing["touchdown_utc"] == pytest.approx(boot + landing["touchdown_time"], abs=1e-6)
     truth = {s["name"]: s for s in sim["struts"]}
     dz, dh = LIMITS[False]
     for strut in landing["struts"]:

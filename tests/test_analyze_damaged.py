@@ -19,6 +19,7 @@ import json
 import tempfile
 from pathlib import Path
 
+import damaged_logs as dmg  # the damage helpers beside the tests
 import numpy as np
 import pytest
 from hypothesis import HealthCheck, given, settings
@@ -26,6 +27,7 @@ from hypothesis import strategies as st
 
 from gearmon.analyze import LogAnalysis, analyze_log
 from gearmon.cli import main
+from gearmon.detect import UNCONFIRMED_NOTE
 from gearmon.errors import TelemetryError
 
 LOGS = Path(__file__).resolve().parents[1].parent / "shared" / "logs"
@@ -65,7 +67,7 @@ def times(analysis: LogAnalysis) -> list[float]:
 
 @functools.cache
 def dataflash_records(name: str) -> tuple[tuple[int, str, float, float], ...]:
-    """pymavlink's own unfiltered reading of a DataFlash log: (byte offset, type, TimeMS [s], AccZ or Id).
+    """pymavlink's own unfiltered reading of a DataFlash log: (byte offset, type, TimeUS or TimeMS [s], AccZ or Id).
 
     Independent of gearmon's reader: the offsets to cut at and the impact to expect come from here.
     The last value is AccZ [m/s^2] for IMU records, Id for EV records, NaN otherwise.
@@ -81,7 +83,9 @@ def dataflash_records(name: str) -> tuple[tuple[int, str, float, float], ...]:
         if msg is None:
             break
         kind = msg.get_type()
-        if kind != "GPS" and getattr(msg, "TimeMS", None) is not None:  # old GPS TimeMS is GPS time of week
+        if getattr(msg, "TimeUS", None) is not None:  # ArduPilot 3.3 on: time since boot in us
+            last_t = msg.TimeUS * 1e-6
+        elif kind != "GPS" and getattr(msg, "TimeMS", None) is not None:  # old GPS TimeMS is GPS time of week
             last_t = msg.TimeMS * 1e-3
         value = float(msg.AccZ) if kind == "IMU" else float(msg.Id) if kind == "EV" else float("nan")
         out.append((start, kind, last_t, value))
@@ -358,7 +362,7 @@ def _analyze_or_error(data: bytes) -> LogAnalysis | None:
     which=st.integers(0, max(len(SOURCES) - 1, 0)),
     edits=st.lists(
         # positions as fractions of the file, past its first bytes (the format magic; test_readers.py fuzzes those)
-        st.tuples(st.floats(0.001, 1.0), st.integers(0, 255), st.sampled_from(["flip", "set", "insert", "delete"])),
+        st.tuples(st.floats(0.001, 1.0), st.integers(0, 255), st.sampled_from(["flip", "set", "insert", "delete", "block"])),
         max_size=40,
     ),
     keep=st.one_of(st.none(), st.floats(0.01, 1.0)),  # None: not truncated
@@ -373,6 +377,8 @@ def test_fuzz_analyze_only_telemetry_errors(which: int, edits: list[tuple[float,
             data[at] = value
         elif op == "insert":
             data[at:at] = bytes([value]) * (1 + value % 16)
+        elif op == "block":  # a transfer tool's foreign block, seeded random bytes (tests/damaged_logs.py)
+            data[at:at] = dmg.random_bytes(value, dmg.FOREIGN_BLOCK)
         elif at < len(data):
             del data[at : at + 1 + value % 16]
     _analyze_or_error(bytes(data if keep is None else data[: max(1, round(keep * len(data)))]))
@@ -417,3 +423,171 @@ def test_fuzz_dataflash_landing_window() -> None:
         for at in rng.integers(lo, len(data), int(rng.integers(1, 60))).tolist():
             data[at] = int(rng.integers(256))
         _analyze_or_error(bytes(data))
+
+
+# --------------------------------------------------------------------------------------------
+# 6. logs as they come (issue 17): a bad start, a transfer framing, a flight that ends on the ground
+#
+# The clean file's analysis is the reference for "the same landings"; a landing may move by one
+# sample of the log's CG IMU (its rate from pymavlink-independent reading: the clean analysis's
+# stream), since the damage may take that sample away.
+
+BEAST = "beastayyg_sample.bin"
+DISCUSS = "discuss_log_0039_mechanical_failure.bin"
+
+
+def imu_sample(name: str) -> float:
+    """One sample of the clean log's CG IMU (the stream the detector reads), with a hair for float
+    rounding. [s]"""
+    from gearmon.analyze import cg_imu
+
+    imu = cg_imu(clean(name).log, 1 if name == DRONEKIT else 0, None)
+    assert imu is not None
+    return float(np.median(np.diff(imu.t))) + 1e-6
+
+
+def assert_same_landings(result: LogAnalysis, name: str) -> None:
+    base = clean(name)
+    assert len(result.landings) == len(base.landings) > 0
+    assert times(result) == pytest.approx(times(base), abs=imu_sample(name))
+
+
+@needs_logs
+@pytest.mark.parametrize("name", [VTOL, DRONEKIT])
+@pytest.mark.parametrize("cut", [37, 1000])
+def test_tlog_with_a_bad_start_keeps_its_landings(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], name: str, cut: int
+) -> None:
+    """The recording began inside a frame (37 bytes in), or after garbage and a partial frame."""
+    data = (LOGS / name).read_bytes()
+    prefix = dmg.random_bytes(5, 100) if cut == 1000 else b""
+    path = tmp_path / "bad_start.tlog"
+    path.write_bytes(prefix + data[cut:])
+    result = analyze_log(path)
+    assert result.log.format == "tlog"
+    assert_same_landings(result, name)
+    assert any(w.startswith("skipped ") and "at byte 0" in w for w in result.warnings), result.warnings
+    rc, out, err = run_cli(capsys, "--json", str(path))  # the CLI that answered "is not a flight log", exit 8
+    assert rc == 0 and err == []
+    assert len(json.loads(out)["logs"][0]["landings"]) == len(clean(name).landings)
+
+
+@needs_logs
+@pytest.mark.parametrize("name", [JOEY, BEAST, DISCUSS])
+def test_dataflash_in_a_transfer_framing_keeps_its_landings(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], name: str
+) -> None:
+    """A 64-byte foreign header and a 44-byte foreign block every 4 KiB (tests/damaged_logs.py)."""
+    framed, offsets = dmg.transfer_framing((LOGS / name).read_bytes(), seed=9)
+    path = tmp_path / "framed.bin"
+    path.write_bytes(framed)
+    result = analyze_log(path)
+    assert result.log.format == "dataflash"
+    assert_same_landings(result, name)
+    assert result.log.bad_packets >= len(offsets)
+    assert any(w.startswith("skipped ") and f"{dmg.FOREIGN_HEADER} at byte 0" in w for w in result.warnings)
+    rc, out, err = run_cli(capsys, "--json", str(path))
+    assert rc == 0 and err == []
+    assert [x["touchdown_time"] for x in json.loads(out)["logs"][0]["landings"]] == pytest.approx(
+        times(clean(name)), abs=imu_sample(name)
+    )
+
+
+def _without_records(name: str, t0: float, kinds: tuple[str, ...], cut_at: float) -> bytes:
+    """The log cut at the first record after ``cut_at`` with every record of ``kinds`` between ``t0``
+    and the cut removed, at pymavlink's record boundaries (the file stays a clean DataFlash log)."""
+    records = dataflash_records(name)
+    data = (LOGS / name).read_bytes()
+    end = next(off for off, kind, t, _ in records if kind == "IMU" and t > cut_at)
+    out, last = bytearray(), 0
+    for (off, kind, t, _), following in zip(records, [*records[1:], (len(data), "", 0.0, 0.0)]):
+        if off >= end:
+            break
+        if kind in kinds and t >= t0:
+            out += data[last:off]
+            last = following[0]
+    return bytes(out + data[last:end])
+
+
+#: The landings to end a log on: (log, which landing of its clean analysis), whose times
+#: test_analyze.py checks against the README and pymavlink. joeydouglas's log ends 2.5 s after it.
+LOG_ENDS = [(JOEY, 0), (BEAST, 0)]
+#: The log is cut this long after the touchdown (the detector needs GROUND_HOLD = 1 s from 0.2 s after). [s]
+CUT_AFTER = 2.0
+
+
+@needs_logs
+@pytest.mark.parametrize(("name", "which"), LOG_ENDS)
+def test_flight_ending_on_the_ground_still_armed(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], name: str, which: int
+) -> None:
+    """Cut 2 s after the touchdown, its land events removed (the log of a vehicle still armed on the
+    ground, no land event, no disarm): exactly that landing, with the note; cut before it: none."""
+    touchdown = times(clean(name))[which]
+    ev = [(t, ident) for _, kind, t, ident in dataflash_records(name) if kind == "EV" and t > touchdown]
+    assert ev and ev[0][0] - touchdown < CUT_AFTER  # the real log confirms it before the cut: those events go
+    path = tmp_path / "ends_on_ground.bin"
+    path.write_bytes(_without_records(name, touchdown, ("EV", "MSG"), touchdown + CUT_AFTER))
+    result = analyze_log(path)
+    assert len(result.landings) == which + 1  # the earlier flight's landing stays as it was
+    assert times(result)[:which] == pytest.approx(times(clean(name))[:which], abs=1e-9)
+    last = result.landings[-1]
+    assert last.touchdown.time == pytest.approx(touchdown, abs=imu_sample(name))
+    assert last.touchdown.confirmed_by == ("impact",)
+    assert UNCONFIRMED_NOTE in last.notes
+    rc, out, err = run_cli(capsys, "--json", str(path))
+    assert rc == 0 and err == []
+    assert UNCONFIRMED_NOTE in json.loads(out)["logs"][0]["landings"][-1]["notes"]
+    # the same log cut 5 s before that touchdown: no landing there
+    before = tmp_path / "ends_in_the_air.bin"
+    before.write_bytes(_without_records(name, touchdown, ("EV", "MSG"), touchdown - 5.0))
+    assert len(analyze_log(before).landings) == which
+
+
+def _tlog_fuzz_source() -> tuple[bytes, tuple[int, ...]]:
+    if not LOGS.is_dir():
+        return b"", ()
+    return (LOGS / DRONEKIT).read_bytes(), tlog_disarm_offsets(DRONEKIT)
+
+
+TLOG_FUZZ = _tlog_fuzz_source()
+#: Foreign blocks: where (a fraction of the file), how long, the seed of their random bytes.
+BLOCKS = st.lists(st.tuples(st.floats(0.0, 1.0), st.integers(1, 300), st.integers(0, 2**31 - 1)), min_size=1, max_size=12)
+
+
+@needs_logs
+@settings(max_examples=20, deadline=None, derandomize=True, database=None, suppress_health_check=[HealthCheck.too_slow])
+@given(blocks=BLOCKS)
+def test_fuzz_foreign_blocks_tlog_keeps_the_landings(blocks: list[tuple[float, int, int]]) -> None:
+    """Random foreign blocks anywhere but within 40 kB (about 20 s) of a disarm of the dronekit tlog:
+    only the documented errors, and its five landings found within one IMU sample."""
+    data, disarms = TLOG_FUZZ
+    at = [round(f * len(data)) for f, _, _ in blocks]
+    at = [a for a in at if all(abs(a - d) >= 40_000 for d in disarms)]
+    damaged = dmg.insert(data, [(a, dmg.random_bytes(seed, size)) for a, (_, size, seed) in zip(at, blocks)])
+    result = _analyze_or_error(damaged)
+    assert result is not None  # the file stays a readable tlog
+    assert len(result.landings) == DRONEKIT_LANDINGS
+    assert times(result) == pytest.approx(times(clean(DRONEKIT)), abs=imu_sample(DRONEKIT))
+
+
+@needs_logs
+@settings(max_examples=20, deadline=None, derandomize=True, database=None, suppress_health_check=[HealthCheck.too_slow])
+@given(blocks=BLOCKS, near=st.booleans())
+def test_fuzz_foreign_blocks_dataflash(blocks: list[tuple[float, int, int]], near: bool) -> None:
+    """Random foreign blocks in joeydouglas's FMT block plus its landing (SOURCES[-1]): only the
+    documented errors; with the blocks kept off the FMT records and 20 kB (about 4.5 s) off the
+    impact, the landing found within one IMU sample."""
+    data = SOURCES[-1]
+    fmt_end = 12_000  # SOURCES[-1] is the first 12 kB (its FMT records) then the landing
+    impact_at = fmt_end + first_offset_after(JOEY, JOEY_IMPACT) - 1_380_000
+    if near:  # anywhere, the FMT records and the landing included
+        at = [round(f * len(data)) for f, _, _ in blocks]
+    else:
+        at = [fmt_end + round(f * (len(data) - fmt_end)) for f, _, _ in blocks]
+        at = [a for a in at if abs(a - impact_at) >= 20_000]
+    damaged = dmg.insert(data, [(a, dmg.random_bytes(seed, size)) for a, (_, size, seed) in zip(at, blocks)])
+    result = _analyze_or_error(damaged)
+    if not near:
+        assert result is not None
+        assert times(result) == pytest.approx([times(clean(JOEY))[0]], abs=imu_sample(JOEY))

@@ -2,14 +2,16 @@
 
 from __future__ import annotations
 
+import argparse
 import json
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
 
 from gearmon import __version__, paper
-from gearmon.cli import main
+from gearmon.cli import build_parser, main
 
 
 def test_version(capsys):
@@ -64,3 +66,28 @@ def test_bad_number_is_rejected(capsys):
         main(["calibrate", "--mu", "-3"])
     assert exc.value.code == 2
     assert "expected a positive number" in capsys.readouterr().err
+
+
+def _subcommands(parser: argparse.ArgumentParser, prefix: str = "") -> dict[str, argparse.ArgumentParser]:
+    out = {}
+    for action in parser._actions:
+        if isinstance(action, argparse._SubParsersAction):
+            for name, sub in action.choices.items():
+                out[f"{prefix}{name}"] = sub
+                out |= _subcommands(sub, f"{prefix}{name} ")
+    return out
+
+
+def test_every_command_has_a_description() -> None:
+    """Issue 13: every command's --help describes it (not only the one-line list of the top level)."""
+    commands = _subcommands(build_parser())
+    assert {"simulate", "ingest", "status", "history", "ack", "service", "remove", "report", "docs"} <= set(commands)
+    missing = [name for name, sub in commands.items() if not (sub.description or "").strip()]
+    assert missing == []
+
+
+def test_docs_points_to_the_pages(capsys) -> None:
+    assert main(["docs", "fleet"]) == 0
+    page = Path(capsys.readouterr().out.strip())
+    assert page.name == "fleet.md" and page.is_file()
+    assert "gearmon service" in page.read_text(encoding="utf-8")  # the page documents the commands of issue 13

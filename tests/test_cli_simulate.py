@@ -81,7 +81,11 @@ def test_bad_sink_rate(capsys, value):
 def test_unknown_aircraft_lists_the_known(capsys):
     code, _, err = run(capsys, "simulate", "--sink-rate", "2", "--aircraft", "a380")
     assert code == 6
-    assert "unknown aircraft 'a380'" in err and "737, pa28, uav20" in err and len(err.strip().splitlines()) == 1
+    assert (
+        "unknown aircraft 'a380'" in err
+        and "737, pa28, template_ga, template_uav, uav20" in err
+        and len(err.strip().splitlines()) == 1
+    )
 
 
 def test_bad_airframe_file_names_file_key_and_range(capsys, tmp_path):
@@ -115,7 +119,7 @@ def test_gear_that_cannot_absorb_the_landing(capsys, tmp_path):
 
 def test_aircraft_list_and_show(capsys):
     code, out, _ = run(capsys, "aircraft", "list")
-    assert code == 0 and [line.split()[0] for line in out.splitlines()] == ["737", "pa28", "uav20"]
+    assert code == 0 and [line.split()[0] for line in out.splitlines()] == ["737", "pa28", "template_ga", "template_uav", "uav20"]
     code, out, _ = run(capsys, "aircraft", "show", "uav20")
     assert code == 0 and "left_main" in out and "f_c 2.50 Hz" in out
     code, out, _ = run(capsys, "aircraft", "show", "pa28", "--json")

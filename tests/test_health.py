@@ -11,7 +11,7 @@ from typing import Any
 import numpy as np
 import pytest
 from numpy.testing import assert_allclose
-from scenario import FAILED_HEALTH, LANDINGS, scenario_truth
+from scenario import FAILED_HEALTH, LANDINGS, SHAPES, WEARING, scenario_truth, shape_readings
 
 from gearmon import health as hl
 from gearmon.errors import ParameterError
@@ -20,32 +20,83 @@ from gearmon.errors import ParameterError
 # the filter step, written out by hand (independent of filterpy)
 
 
-def _kalman_by_hand(state: hl.TrackState, z: float | None, sigma: float) -> tuple[np.ndarray, np.ndarray]:
-    """x = F x, P = F P F' + Q; then the textbook update with R = sigma^2 + floor^2."""
+def _kalman_by_hand(state: hl.TrackState, z: float | None, sigma: float) -> tuple[np.ndarray, np.ndarray, float, float]:
+    """x = F x, P = F P F' + Q; the jump check; the textbook update with R = scale (sigma^2 + floor^2);
+    the covariance-matching sums. Returns x, P and the two sums."""
     q = hl.PROCESS_VARIANCE
     big_q = q * np.array([[0.25, 0.5], [0.5, 1.0]])  # white-noise acceleration, dt = 1 (Bar-Shalom eq. 6.3.2-4)
+    big_q[0, 0] += hl.HEALTH_WALK**2  # plus the health's own random walk
     f = np.array([[1.0, 1.0], [0.0, 1.0]])
     x = f @ np.array([state.health, state.drift])
     p = f @ np.array([[state.p_hh, state.p_hd], [state.p_hd, state.p_dd]]) @ f.T + big_q
+    num, den = state.scale_num, state.scale_den
     if z is None:
-        return x, p
+        return x, p, num, den
+    reported = sigma**2 + hl.MEASUREMENT_FLOOR**2
+    lo, hi = hl.SCALE_RANGE
+    r = min(max(num / den, lo), hi) * reported
+    y = z - x[0]
+    s = p[0, 0] + r
+    if y * y / (p[0, 0] + min(num / den, 1.0) * reported) > hl.JUMP_SIGMAS**2:  # the scale, at most 1, in the jump check
+        p = p + y * y * np.eye(2)
+    else:
+        num += (reported / s) ** 2 * (y * y - p[0, 0]) / reported
+        den += (reported / s) ** 2
     h = np.array([[1.0, 0.0]])
-    s = (h @ p @ h.T)[0, 0] + sigma**2 + hl.MEASUREMENT_FLOOR**2
+    s = (h @ p @ h.T)[0, 0] + r
     k = (p @ h.T)[:, 0] / s
     x = x + k * (z - x[0])
     p = (np.eye(2) - np.outer(k, h[0])) @ p
-    return x, p
+    return x, p, num, den
 
 
-@pytest.mark.parametrize(("z", "sigma"), [(0.8, 0.02), (1.1, 0.0), (None, 0.0)])
-def test_step_matches_the_filter_equations(z: float | None, sigma: float) -> None:
-    state = hl.TrackState(0.93, -0.001, 0.004, -1e-5, 2e-6, landings=10, assessed=9)
-    x, p = _kalman_by_hand(state, z, sigma)
+@pytest.mark.parametrize(
+    ("z", "sigma", "scale"), [(0.8, 0.02, 0.8), (1.1, 0.0, 0.8), (0.5, 0.01, 0.8), (0.7, 0.01, 6.0), (None, 0.0, 0.8)]
+)
+def test_step_matches_the_filter_equations(z: float | None, sigma: float, scale: float) -> None:
+    """Readings near the prediction (0.8, 1.1) and far from it (0.5; 0.7 with a noise scale of 6 that the
+    jump check caps at 1), and a landing not assessed."""
+    state = hl.TrackState(0.93, -0.001, 0.004, -1e-5, 2e-6, landings=10, assessed=9, scale_num=5.0 * scale, scale_den=5.0)
+    x, p, num, den = _kalman_by_hand(state, z, sigma)
     out = hl.step(state, z, sigma)
     # filterpy uses the Joseph form, algebraically equal: agreement to rounding
     assert_allclose([out.health, out.drift], x, rtol=0, atol=1e-12)
     assert_allclose([out.p_hh, out.p_hd, out.p_dd], [p[0, 0], 0.5 * (p[0, 1] + p[1, 0]), p[1, 1]], rtol=1e-9, atol=1e-15)
+    assert_allclose([out.scale_num, out.scale_den], [num, den], rtol=1e-12)
     assert (out.landings, out.assessed) == (11, 9 + (z is not None))
+    # the jump flag: the measurement beyond JUMP_SIGMAS of the prediction, by hand
+    if z is not None:
+        predicted = 0.93 - 0.001
+        reported = sigma**2 + hl.MEASUREMENT_FLOOR**2
+        assert out.jump == (abs(z - predicted) > hl.JUMP_SIGMAS * math.sqrt(p_pred_hh(state) + min(scale, 1.0) * reported))
+        assert out.nis == pytest.approx((z - predicted) ** 2 / (p_pred_hh(state) + scale * reported), rel=1e-9)
+
+
+def p_pred_hh(state: hl.TrackState) -> float:
+    """The predicted health variance, written out: P_hh + 2 P_hd + P_dd + q/4 + walk^2."""
+    return state.p_hh + 2 * state.p_hd + state.p_dd + hl.PROCESS_VARIANCE / 4 + hl.HEALTH_WALK**2
+
+
+def test_a_jump_is_flagged_and_followed() -> None:
+    """A step from 1.0 to 0.45 after 20 steady readings (sigma 0.006): the landing of the step is
+    flagged, and the track is within 3 of its sigmas of the new health at once (it does not average
+    the step away over landings)."""
+    readings = [(1.0, 0.006)] * 20 + [(0.45, 0.006)] * 3
+    states = hl.track(readings)
+    assert [s.jump for s in states].index(True) == 20 and not any(s.jump for s in states[:20])
+    after = states[20]
+    assert abs(after.health - 0.45) <= 3 * after.health_sigma, (after.health, after.health_sigma)
+    assert abs(after.health - 0.45) < 0.02  # the reading's own spread (0.006) times a few
+    assert hl.summarize("x", after, 0.7).status == "SERVICE"
+
+
+def test_restart_after_service() -> None:
+    worn = hl.track([(0.55, 0.01)] * 5)[-1]
+    fresh = hl.restart(worn, 1.0)
+    assert (fresh.health, fresh.health_sigma, fresh.drift) == (1.0, hl.SERVICE_SIGMA, hl.PRIOR_DRIFT[0])
+    assert (fresh.landings, fresh.assessed) == (worn.landings, worn.assessed)
+    with pytest.raises(ParameterError):
+        hl.restart(worn, 0.0)
 
 
 def test_nan_measurement_is_a_landing_without_update() -> None:
@@ -220,3 +271,53 @@ def test_power_law_health_does_not_move_with_severity() -> None:
         # the estimates' limits of tests/test_landing.py: zeta2 0.02, health 0.08
         assert abs(a.health - 1.0) <= 0.08 and abs(b.health - 1.0) <= 0.08, (a.name, a.health, b.health)
         assert b.zeta2 - a.zeta2 > 3 * 0.02, (a.name, a.zeta2, b.zeta2)
+
+
+# ============================================================================================
+# issue 13, acceptance 2: the 90 % interval covers the truth in 85-95 % of landings
+
+
+def _shape_series(degradation: list[dict[str, Any]]) -> dict[str, tuple[np.ndarray, list[tuple[float, float]]]]:
+    """Truth and readings of the three wear shapes: slow (the scenario's own 200 landings), and issue 13's
+    fast and step with the scenario's readings at the nearest simulated health (``shape_readings``)."""
+    _, slow = scenario_truth()
+    series = {"slow": (slow, [(m["struts"][WEARING]["health"], m["struts"][WEARING]["health_sigma"]) for m in degradation])}
+    for name, truth in SHAPES.items():
+        series[name] = (truth, shape_readings(degradation, truth))
+    return series
+
+
+def test_interval_coverage_over_three_wear_shapes(degradation: list[dict[str, Any]]) -> None:
+    inside = total = 0
+    report = []
+    for name, (truth, readings) in _shape_series(degradation).items():
+        states = hl.track(readings)
+        h = np.array([s.health for s in states])
+        sd = np.array([s.health_sigma for s in states])
+        hit = np.abs(h - truth) <= hl.FORECAST_Z * sd  # the 90 % interval, two-sided normal
+        nees = float(np.mean(((h - truth) / sd) ** 2))
+        report.append(f"{name}: {hit.mean():.3f} of {hit.size}, NEES {nees:.2f}")
+        # per shape, at 40 landings the binomial spread of a true 90 % is 4.7 %: 3 of them below, at most
+        # all above (an interval too wide shows in the pooled figure)
+        assert hit.mean() >= 0.90 - 3 * math.sqrt(0.09 / hit.size), report
+        inside += int(hit.sum())
+        total += hit.size
+    # issue 13: pooled over the 280 landings, 85-95 % (the binomial spread of a true 90 % is 1.8 %)
+    assert 0.85 <= inside / total <= 0.95, report
+
+
+def test_fast_wear_and_step_are_flagged_not_averaged(degradation: list[dict[str, Any]]) -> None:
+    series = _shape_series(degradation)
+    truth, readings = series["step"]
+    states = hl.track(readings)
+    step_at = int(np.argmax(truth < 1.0))
+    assert states[step_at].jump, "the seal failure is flagged at the landing it shows"
+    assert not any(s.jump for s in states[:step_at]), "no jump flagged before it"
+    # followed at once: the landing of the step is already SERVICE (truth 0.45, threshold 0.7)
+    assert hl.summarize(WEARING, states[step_at], 0.7).status == "SERVICE"
+    truth, readings = series["fast"]
+    states = hl.track(readings)
+    crossing = int(np.argmax(truth < 0.7))
+    raised = [hl.summarize(WEARING, s, 0.7).status for s in states].index("SERVICE")
+    # fast wear (0.05 per landing): SERVICE no later than one landing after the true crossing
+    assert crossing <= raised <= crossing + 1, (crossing, raised)

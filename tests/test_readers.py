@@ -11,6 +11,7 @@ import collections
 import tempfile
 from pathlib import Path
 
+import damaged_logs as dmg  # the damage helpers beside the tests
 import numpy as np
 import pytest
 from hypothesis import HealthCheck, given, settings
@@ -288,7 +289,6 @@ def test_detection_by_content_not_extension(synthetic_tlog: Path, tmp_path: Path
     renamed.write_bytes(synthetic_tlog.read_bytes())
     assert read_log(renamed).format == "tlog"
     assert detect_format(b"ULog\x01\x12\x35\x01") == "ulog"
-    assert detect_format(b"\xa3\x95\x80\x80") == "dataflash"
     assert detect_format(b"t_s,utc_s\n") == "csv"
     assert detect_format(b"hello world, this is text") is None
 
@@ -417,3 +417,192 @@ def test_damaged_ulog_reads_or_raises(tmp_path: Path) -> None:
         except TelemetryError as exc:
             outcomes.append(str(exc))
     assert len(outcomes) == 12
+
+
+# --------------------------------------------------------------------------------------------
+# logs as they come: leading garbage, partial frames, foreign headers and blocks (issue 17)
+#
+# Every expected count comes from pymavlink's reading of the clean file (where each frame or
+# record starts and ends) and the known damage (tests/damaged_logs.py): what the damage falls
+# inside is destroyed, everything else must be read; pymavlink's reading of the damaged file
+# itself is the second reference.
+
+#: Whether each DataFlash log names its IMU instances the old way (IMU, IMU2) for pymavlink.
+OLD_IMU = {JOEY: True, JOEY_SHORT: True, BEAST: True, DISCUSS: True, METHODIC: False}
+
+
+def _dataflash_frame(type_id: int, name: bytes, fmt: bytes, columns: bytes) -> bytes:
+    """One DataFlash FMT record defining ``type_id``: A3 95 80, Type, Length, Name[4], Format[16], Columns[64]."""
+    sizes = {"B": 1, "f": 4, "I": 4, "n": 4, "N": 16, "Z": 64}
+    length = 3 + sum(sizes[c] for c in fmt.decode())
+    return b"\xa3\x95\x80" + bytes([type_id, length]) + name.ljust(4, b"\0") + fmt.ljust(16, b"\0") + columns.ljust(64, b"\0")
+
+
+def test_detection_of_dataflash_needs_a_run_of_records() -> None:
+    """A DataFlash log is recognised by SYNC_RUN consecutive FMT-defined records, wherever they start."""
+    from gearmon.telemetry.readers import SYNC_RUN
+
+    fmts = b"".join(
+        _dataflash_frame(t, n, f, c)
+        for t, n, f, c in [
+            (128, b"FMT", b"BBnNZ", b"Type,Length,Name,Format,Columns"),
+            (129, b"IMU", b"Iffffff", b"TimeMS,GyrX,GyrY,GyrZ,AccX,AccY,AccZ"),
+            (130, b"EV", b"IB", b"TimeMS,Id"),
+            (131, b"CTUN", b"Iff", b"TimeMS,Alt,CRt"),
+        ]
+    )
+    assert SYNC_RUN == 4  # the four FMT records above are one run
+    assert detect_format(fmts) == "dataflash"
+    assert detect_format(fmts[:89]) == "dataflash"  # a shorter run that ends the file
+    assert detect_format(dmg.random_bytes(1, 300) + fmts) == "dataflash"  # after leading garbage
+    assert detect_format(b"\xa3\x95\x80\x80") is None  # a bare header is no record
+    assert detect_format(b"\xa3\x95" * 200) is None
+
+
+@needs_logs
+@pytest.mark.parametrize("name", [VTOL, DRONEKIT])
+@pytest.mark.parametrize("damage", ["cut into a frame", "garbage then a partial frame", "damaged frames first"])
+def test_tlog_with_a_bad_start(tmp_path: Path, name: str, damage: str) -> None:
+    """A tlog whose first bytes are not a stamp plus a frame: read from its first run of valid frames,
+    every frame pymavlink finds there read, the skipped bytes named in a warning."""
+    data = (LOGS / name).read_bytes()
+    units = dmg.tlog_units(LOGS / name)
+    if damage == "cut into a frame":  # the recording began 37 bytes into the log
+        cut, prefix = 37, b""
+    elif damage == "garbage then a partial frame":  # 100 random bytes, then the log from byte 1000
+        cut, prefix = 1000, dmg.random_bytes(17, 100)
+    else:  # the first three frames each with one payload byte changed: their CRCs fail
+        cut, prefix = 0, b""
+    damaged = bytearray(prefix + data[cut:])
+    broken = units[:3] if damage == "damaged frames first" else []
+    for u in broken:
+        damaged[u.start + 8 + 6] ^= 0x55  # the first payload byte (MAVLink 1: 6 header bytes after the magic)
+    path = tmp_path / "damaged.tlog"
+    path.write_bytes(bytes(damaged))
+    log = read_log(path)
+    assert log.format == "tlog"
+    # the first frame that survives: the first CRC-valid one (not BAD_DATA to pymavlink) starting at
+    # or after the cut, after the broken ones; a CRC failure before it is skipped bytes now
+    first = next(u for u in units[len(broken) :] if u.start >= cut and u.kind != "BAD_DATA")
+    crc_failures_gone = sum(u.kind == "BAD_DATA" for u in units if u.start < first.start)  # cut off or skipped
+    skipped = len(prefix) + first.start - cut
+    assert skipped > 0
+    assert any(f"skipped {skipped} bytes that are not MAVLink frames ({skipped} at byte 0" in w for w in log.warnings), (
+        log.warnings
+    )
+    kept = [u for u in units[len(broken) :] if u.start >= cut]
+    expected = collections.Counter(u.kind for u in kept)
+    ours = dmg.gearmon_counts(log.streams, old_instances=False)
+    theirs = dmg.pymavlink_counts(path)
+    assert theirs is not None
+    for kind, count in ours.items():
+        assert count == expected[kind], kind  # every frame after the damage, none lost
+        # pymavlink reads the damaged file too, but its own resynchronisation (it takes 8 bytes
+        # where it stands for a stamp) can cost it the first good frame after the bad start
+        assert 0 <= count - theirs[kind] <= 1, kind
+    # the one skipped run at the start, in place of the CRC failures cut off or skipped with it
+    assert log.bad_packets == whole_bad_packets(name) - crc_failures_gone + 1
+
+
+def whole_bad_packets(name: str) -> int:
+    """The clean log's bad packets (CRC failures), all after its first frames."""
+    return real(name).bad_packets
+
+
+@needs_logs
+@pytest.mark.parametrize("name", [JOEY, BEAST, DISCUSS, JOEY_SHORT])
+def test_dataflash_in_a_transfer_framing(tmp_path: Path, name: str) -> None:
+    """A 64-byte foreign header and a 44-byte foreign block every 4 KiB: every record the framing
+    did not fall into is read (pymavlink's clean reading), at most one record per block fewer
+    than pymavlink reads of the damaged file, and the skipped bytes named in a warning."""
+    data = (LOGS / name).read_bytes()
+    framed, offsets = dmg.transfer_framing(data, seed=4)
+    path = tmp_path / "framed.bin"
+    path.write_bytes(framed)
+    log = read_log(path)
+    assert log.format == "dataflash"
+    theirs = dmg.pymavlink_counts(path)
+    expected = dmg.expected_counts(dmg.dataflash_units(LOGS / name), offsets, theirs, dataflash=True)
+    ours = dmg.gearmon_counts(log.streams, OLD_IMU[name])
+    assert ours
+    for kind, count in ours.items():
+        assert count == expected[kind], kind
+        # pymavlink decodes the record a block falls into (its fields then partly foreign): one more
+        # per block at most, where pymavlink reads the framed file at all (beast's makes it raise)
+        assert theirs is None or 0 <= theirs[kind] - count <= len(offsets), kind
+    assert any(
+        w.startswith("skipped ") and "not DataFlash records (" in w and f"{dmg.FOREIGN_HEADER} at byte 0" in w
+        for w in log.warnings
+    )
+    total = int(next(w for w in log.warnings if w.startswith("skipped ")).split()[1])
+    assert total >= dmg.FOREIGN_HEADER + dmg.FOREIGN_BLOCK * (len(offsets) - 1)
+    assert log.bad_packets >= len(offsets)  # each foreign run is one resynchronisation at least
+
+
+def _dataflash_source() -> tuple[bytes, list[dmg.Unit]] | None:
+    if not LOGS.is_dir():
+        return None
+    return (LOGS / JOEY_SHORT).read_bytes(), dmg.dataflash_units(LOGS / JOEY_SHORT)
+
+
+DF_SOURCE = _dataflash_source()
+
+
+@needs_logs
+@settings(max_examples=25, deadline=None, derandomize=True, suppress_health_check=[HealthCheck.too_slow])
+@given(blocks=st.lists(st.tuples(st.floats(0.0, 1.0), st.integers(1, 200), st.integers(0, 2**31 - 1)), min_size=1, max_size=8))
+def test_foreign_blocks_at_random_offsets_dataflash(blocks: list[tuple[float, int, int]]) -> None:
+    """Seeded random foreign blocks anywhere after the FMT records: exactly the records they do not
+    fall into are read (the FMT block itself is damaged in the framing test above)."""
+    assert DF_SOURCE is not None
+    data, units = DF_SOURCE
+    lo = next(u.start for u in units if u.kind != "FMT")
+    at = [lo + round(f * (len(data) - lo)) for f, _, _ in blocks]
+    damaged = dmg.insert(data, [(a, dmg.random_bytes(seed, size)) for a, (_, size, seed) in zip(at, blocks)])
+    with tempfile.TemporaryDirectory() as tmp:
+        path = Path(tmp) / "blocks.bin"
+        path.write_bytes(damaged)
+        log = read_log(path)
+        theirs = dmg.pymavlink_counts(path)
+    expected = dmg.expected_counts(units, at, theirs, dataflash=True)
+    ours = dmg.gearmon_counts(log.streams, old_instances=True)
+    for kind in set(ours) | {"IMU", "IMU2", "CTUN", "ATT"}:
+        assert ours[kind] == expected[kind], kind
+    if any(a < len(data) for a in at):  # a block at the very end cuts nothing off
+        assert any(w.startswith("skipped ") for w in log.warnings)
+
+
+def _tlog_source() -> tuple[bytes, list[dmg.Unit]] | None:
+    if not LOGS.is_dir():
+        return None
+    with tempfile.TemporaryDirectory() as tmp:
+        path = Path(tmp) / "head.tlog"
+        path.write_bytes((LOGS / VTOL).read_bytes()[:200_000])
+        units = dmg.tlog_units(path)
+    end = units[-1].end  # whole frames only
+    return (LOGS / VTOL).read_bytes()[:end], units
+
+
+TLOG_SOURCE = _tlog_source()
+
+
+@needs_logs
+@settings(max_examples=25, deadline=None, derandomize=True, suppress_health_check=[HealthCheck.too_slow])
+@given(blocks=st.lists(st.tuples(st.floats(0.0, 1.0), st.integers(1, 200), st.integers(0, 2**31 - 1)), min_size=1, max_size=8))
+def test_foreign_blocks_at_random_offsets_tlog(blocks: list[tuple[float, int, int]]) -> None:
+    """Seeded random foreign blocks anywhere in a tlog, its start included: exactly the frames they
+    do not fall into are read (the CRC tells a frame cut by a block), as pymavlink reads them."""
+    assert TLOG_SOURCE is not None
+    data, units = TLOG_SOURCE
+    at = [round(f * len(data)) for f, _, _ in blocks]
+    damaged = dmg.insert(data, [(a, dmg.random_bytes(seed, size)) for a, (_, size, seed) in zip(at, blocks)])
+    with tempfile.TemporaryDirectory() as tmp:
+        path = Path(tmp) / "blocks.tlog"
+        path.write_bytes(damaged)
+        log = read_log(path)
+    expected = dmg.expected_counts(units, at, {}, dataflash=False)
+    ours = dmg.gearmon_counts(log.streams, old_instances=False)
+    for kind in set(ours) | {"ATTITUDE", "SCALED_IMU2", "GLOBAL_POSITION_INT"}:
+        assert ours[kind] == expected[kind], kind
+    if any(a < len(data) for a in at):  # the damage is reported: skipped bytes, or a frame failing its CRC
+        assert any(w.startswith("skipped ") or "fail their CRC" in w for w in log.warnings), log.warnings

@@ -16,6 +16,7 @@ import dataclasses
 import datetime as dt
 import hashlib
 import json
+import math
 import os
 import shutil
 import signal
@@ -197,7 +198,11 @@ def expected_tracks(path: Path) -> dict[int, hl.TrackState]:
 def stored_tracks(path: Path) -> dict[int, hl.TrackState]:
     db = connect(path)
     try:
-        return {row[0]: hl.TrackState(*row[1:]) for row in db.execute("SELECT * FROM tracks")}
+        rows = db.execute(
+            "SELECT assessment_id, health, drift, p_hh, p_hd, p_dd, landings, assessed, nis, jump, scale_num, scale_den "
+            "FROM tracks"
+        )
+        return {row[0]: hl.TrackState(*row[1:8], math.nan if row[8] is None else row[8], bool(row[9]), *row[10:]) for row in rows}
     finally:
         db.close()
 
@@ -207,9 +212,12 @@ def assert_same_states(got: dict[Any, hl.TrackState], want: dict[Any, hl.TrackSt
     assert sorted(got) == sorted(want)
     for key in want:
         g, w = got[key], want[key]
-        assert (g.landings, g.assessed) == (w.landings, w.assessed), key
+        assert (g.landings, g.assessed, g.jump) == (w.landings, w.assessed, w.jump), key
         assert_allclose(
-            [g.health, g.drift, g.p_hh, g.p_hd, g.p_dd], [w.health, w.drift, w.p_hh, w.p_hd, w.p_dd], rtol=1e-12, atol=1e-18
+            [g.health, g.drift, g.p_hh, g.p_hd, g.p_dd, g.nis, g.scale_num, g.scale_den],
+            [w.health, w.drift, w.p_hh, w.p_hd, w.p_dd, w.nis, w.scale_num, w.scale_den],
+            rtol=1e-12,
+            atol=1e-18,
         )
 
 
@@ -415,9 +423,10 @@ IDENTIFIED_ONLY_COLUMNS = ("stiffness_ratio", "stiffness_ratio_sigma", "fit_qual
 
 
 def test_schema_version_1_is_migrated_without_loss(tmp_path: Path) -> None:
-    """Version 1 to ``SCHEMA_VERSION`` (3): every row and value kept, the old readings moved to the
-    paper's columns, the identified ones NULL (none was made), the tracks rebuilt from nothing assessed."""
-    assert SCHEMA_VERSION == 3, "a new migration: say here what it promises for version-1 rows"
+    """Version 1 to ``SCHEMA_VERSION`` (4): every row and value kept, the old readings moved to the
+    paper's columns, the identified ones NULL (none was made), the tracks rebuilt from nothing assessed;
+    version 4 adds the empty maintenance and removals tables and gearmon's application_id."""
+    assert SCHEMA_VERSION == 4, "a new migration: say here what it promises for version-1 rows"
     db = tmp_path / "fleet-v1.sqlite"
     shutil.copyfile(FIXTURE_V1, db)
     fixture = connect(FIXTURE_V1)
@@ -445,6 +454,10 @@ def test_schema_version_1_is_migrated_without_loss(tmp_path: Path) -> None:
             "FROM landings l JOIN logs g ON g.id = l.log_id"
         ).fetchall()
         assert migrated.execute("SELECT COUNT(*) FROM inspections").fetchone()[0] == 0
+        # version 4: nothing done or removed yet, the file marked as gearmon's
+        assert migrated.execute("SELECT COUNT(*) FROM maintenance").fetchone()[0] == 0
+        assert migrated.execute("SELECT COUNT(*) FROM removals").fetchone()[0] == 0
+        assert migrated.execute("PRAGMA application_id").fetchone()[0] == int.from_bytes(b"gmon", "big")
     finally:
         migrated.close()
     # airframes, logs, landings: every row and column exactly as in version 1

@@ -246,3 +246,48 @@ def test_untrimmable_descent_names_model_speed_and_sink_rate():
     """At 20 m/s the pa28 is far below its stall speed: the trim fails and says where."""
     with pytest.raises(SimulationError, match=r"pa28.*20 m/s.*1 m/s"):
         _run("pa28", 1.0, speed=20.0)
+
+
+# --------------------------------------------------------------------------------------------
+# the sink rate at the first gear contact (issue 17)
+
+PA28_GEAR = ("NOSE", "LEFT_MAIN", "RIGHT_MAIN")
+
+
+@pytest.fixture(scope="module")
+def pa28_pair() -> tuple[TouchdownRun, TouchdownRun]:
+    """The pa28 at 2.5 m/s, the sink rate asked at the first main-wheel contact, and at the first gear contact."""
+    return _run("pa28", 2.5, duration=SHORT), _run("pa28", 2.5, duration=SHORT, gear_contacts=PA28_GEAR)
+
+
+def test_pa28_touches_nose_first_and_the_nose_brakes_the_cg(pa28_pair):
+    """Issue 17's question, which sink rate is right: the bundled pa28's nose wheel touches 40-60 ms
+    before its mains, and between the two the nose strut slows the CG. Asked at the first main
+    contact, the CG was still sinking 10 % faster when the first wheel touched: that, the CG sink
+    rate at the first gear contact, is the landing's sink rate (the usual definition)."""
+    mains_run, _ = pa28_pair
+    nose = mains_run.contacts["NOSE"].first_contact_time
+    assert 0.030 <= mains_run.touchdown_time - nose <= 0.070  # the issue: 40-60 ms
+    at_nose = mains_run.vertical_speed[round(nose * mains_run.fs)]
+    assert at_nose > 1.1 * mains_run.sink_rate  # 2.80 vs 2.50 m/s: faster when the first wheel touched
+
+
+def test_sink_rate_asked_at_the_first_gear_contact(pa28_pair):
+    """With gear_contacts, touchdown_time is the first weight on any of them and the CG sink speed
+    there is the one asked (within SINK_RATE_TOLERANCE, 1 %)."""
+    _, run = pa28_pair
+    first = min(run.contacts[name].first_contact_time for name in PA28_GEAR)
+    assert run.touchdown_time == first == run.contacts["NOSE"].first_contact_time
+    k = run.touchdown_index
+    assert any(run.contacts[name].wow[k] for name in PA28_GEAR)
+    assert not any(run.contacts[name].wow[:k].any() for name in PA28_GEAR)
+    assert run.sink_rate == run.vertical_speed[k]
+    assert run.sink_rate == pytest.approx(2.5, rel=0.01)
+    # the mains still touch, later, slower
+    mains = [run.contacts[name] for name in MODELS["pa28"][0]]
+    assert all(c.first_contact_time > run.touchdown_time for c in mains)
+
+
+def test_unknown_gear_contact_is_rejected():
+    with pytest.raises(ParameterError, match="TAIL"):
+        _run("pa28", 1.0, duration=SHORT, gear_contacts=("TAIL", "LEFT_MAIN"))

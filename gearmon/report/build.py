@@ -23,6 +23,7 @@ from gearmon.calibration import Calibration
 from gearmon.errors import GearmonError
 from gearmon.health import STATUS_ORDER
 from gearmon.landing import DEFAULT_DURATION
+from gearmon.outputs import atomic_write, check_outputs
 from gearmon.report import figures
 from gearmon.report.data import PAPER_REFERENCE, FleetData, ReportData, StrutSummary, collect, collect_fleet
 from gearmon.store import Store
@@ -107,6 +108,12 @@ def _nan(value: Any) -> float:
     return math.nan if value is None else float(value)
 
 
+def _action_positions(data: ReportData, strut: str) -> list[float]:
+    """Where each maintenance action on the strut falls on the landing axis: ``k + 0.5`` after landing ``k``. [-]"""
+    times = [float(e["order_utc"]) for e in data.landings]
+    return [0.5 + sum(1 for t in times if t <= float(m["order_utc"])) for m in data.maintenance if m["strut"] == strut]
+
+
 def _strut_sections(data: ReportData) -> list[dict[str, Any]]:
     status = {s.strut: s for s in data.status.struts}
     hard = [e["number"] for e in data.landings if e["hard_landing"]]
@@ -119,7 +126,7 @@ def _strut_sections(data: ReportData) -> list[dict[str, Any]]:
             section["trend"] = figures.data_uri(
                 figures.trend_figure(
                     sm.name, sm.number, sm.measured, sm.measured_sigma, sm.tracked, sm.tracked_sigma, st.threshold,
-                    st.state.drift, st.forecast, hard,
+                    st.state.drift, st.forecast, hard, _action_positions(data, sm.name),
                 )
             )  # fmt: skip
         section["records"], section["records_note"], section["index_stored"] = None, None, None
@@ -304,7 +311,8 @@ def write_pdf(html: str, path: str | Path, page_size: str = "a4") -> Path:
     Raises
     ------
     GearmonError
-        WeasyPrint is not installed, the page size is unknown, or the file cannot be written.
+        WeasyPrint is not installed or the page size is unknown; ``OutputError`` when the file cannot
+        be written (written through a temporary file and ``os.replace``: an old file stays whole).
     """
     try:
         size = PAGE_SIZES[page_size.lower()]
@@ -317,21 +325,23 @@ def write_pdf(html: str, path: str | Path, page_size: str = "a4") -> Path:
             f"the PDF needs WeasyPrint and the pango libraries ({exc}); pip install 'gearmon[report]' "
             "(Debian: apt-get install libpango-1.0-0 libpangoft2-1.0-0)"
         ) from None
-    out = Path(path)
-    try:
-        weasyprint.HTML(string=html).write_pdf(out, stylesheets=[weasyprint.CSS(string=f"@page {{ size: {size}; }}")])
-    except OSError as exc:
-        raise GearmonError(f"cannot write the PDF {out}: {exc.strerror or exc}") from exc
-    return out
+    # printed in memory first: a WeasyPrint failure leaves no file, and the file is then replaced atomically
+    document = weasyprint.HTML(string=html).write_pdf(stylesheets=[weasyprint.CSS(string=f"@page {{ size: {size}; }}")])
+    return atomic_write(path, lambda f: f.write(document), "the PDF")
 
 
 def _write_html(html: str, path: str | Path) -> Path:
-    out = Path(path)
-    try:
-        out.write_text(html, encoding="utf-8")
-    except OSError as exc:
-        raise GearmonError(f"cannot write the report {out}: {exc.strerror or exc}") from exc
-    return out
+    data = html.encode("utf-8")
+    return atomic_write(path, lambda f: f.write(data), "the report")
+
+
+def _check(store: Store, html: str | Path | None, pdf: str | Path | None) -> None:
+    """Refuse a report file that is the database (or its WAL files), a stored log, or the other output."""
+    kept = [("the fleet database", store.path)] + [
+        ("the fleet database's journal", f"{store.path}{suffix}") for suffix in ("-wal", "-shm", "-journal")
+    ]
+    kept += [("a log stored in the fleet database", path) for path in store.log_paths()]
+    check_outputs({"--out": html, "--pdf": pdf}, inputs=kept)
 
 
 def airframe_report(
@@ -362,10 +372,15 @@ def airframe_report(
     ------
     StoreError
         Unknown tail.
+    OutputError
+        ``html`` or ``pdf`` is the database, a stored log or the other output (checked before any
+        work), or cannot be written.
     GearmonError
-        A file cannot be written, or WeasyPrint is missing for ``pdf``.
+        WeasyPrint is missing for ``pdf``.
     """
-    data = collect(store, tail, cache=cache)
+    _check(store, html, pdf)
+    with store.reading():  # a damaged database: one StoreError naming it
+        data = collect(store, tail, cache=cache)
     doc = render_report(data)
     if html is not None:
         _write_html(doc, html)
@@ -378,7 +393,9 @@ def fleet_report(
     store: Store, *, html: str | Path | None = None, pdf: str | Path | None = None, page_size: str = "a4"
 ) -> FleetData:
     """Collect, render and write the fleet overview (see :func:`airframe_report`)."""
-    data = collect_fleet(store)
+    _check(store, html, pdf)
+    with store.reading():
+        data = collect_fleet(store)
     doc = render_fleet(data)
     if html is not None:
         _write_html(doc, html)

@@ -101,6 +101,10 @@ class ReportData:
         ``warnings``, ``ingested_utc``, ``landings``.
     inspections : list of dict
         ``utc``, ``note``, ``landing_upto``.
+    maintenance : list of dict
+        ``gearmon service`` actions in order: ``strut``, ``kind``, ``utc``, ``health`` [-], ``note``.
+    removals : list of dict
+        Logs taken out with ``gearmon remove``: ``utc``, ``path``, ``sha256``, ``landings``, ``note``.
     hard_landings : list of dict
         Every hard landing: the landing entry plus ``acknowledged`` (bool).
     airframe : Airframe or None
@@ -125,6 +129,8 @@ class ReportData:
     logs: list[dict[str, Any]]
     inspections: list[dict[str, Any]]
     hard_landings: list[dict[str, Any]]
+    maintenance: list[dict[str, Any]]
+    removals: list[dict[str, Any]]
     airframe: Airframe | None
     airframe_note: str | None
     calibrations: dict[str, Calibration]
@@ -184,7 +190,7 @@ def collect(
     frame_note: str | None = None
     try:
         frame = load_airframe(status.aircraft)
-    except GearmonError as exc:
+    except (GearmonError, UnicodeDecodeError) as exc:  # UnicodeDecodeError: the definition is no longer UTF-8 text
         frame_note = f"the airframe definition {status.aircraft!r} no longer loads ({exc}): no calibration curves or records"
 
     landing_detail: dict[int, tuple[int, dict[str, Any]]] = {}
@@ -305,6 +311,8 @@ def collect(
         logs=logs,
         inspections=inspections,
         hard_landings=hard,
+        maintenance=history["maintenance"],
+        removals=history["removals"],
         airframe=frame,
         airframe_note=frame_note,
         calibrations=calibrations,

@@ -30,6 +30,7 @@ from collections.abc import Sequence
 import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
+from matplotlib.ticker import MaxNLocator
 
 from gearmon import identify
 from gearmon.assess import PRE_CONTACT
@@ -71,6 +72,7 @@ def trend_figure(
     drift: float,
     forecast: Forecast,
     hard: Sequence[int] = (),
+    actions: Sequence[float] = (),
 ) -> bytes:
     """One strut's health over the airframe's landings.
 
@@ -92,6 +94,9 @@ def trend_figure(
         Landings from the latest one to the threshold (NaN: no significant decline). [landings]
     hard : sequence of int
         Numbers of hard landings (marked). [-]
+    actions : sequence of float
+        Maintenance actions on the strut, as a position on the landing axis (``k + 0.5``: after
+        landing ``k``). [-]
     """
     n = np.asarray(number, dtype=float)
     h, hs = np.asarray(measured, dtype=float), np.asarray(measured_sigma, dtype=float)
@@ -133,16 +138,19 @@ def trend_figure(
             )  # fmt: skip
             right = max(right, reach * 1.01)
     if len(hard):
-        # ticks along the top edge (axes coordinates in y): visible without hiding the trend
+        # ticks just inside the top edge (axes coordinates in y): visible without hiding the trend
         ax.plot(
-            list(hard), [0.97] * len(hard), "v", color="tab:orange", ms=5, transform=ax.get_xaxis_transform(), clip_on=False,
+            list(hard), [0.94] * len(hard), "v", color="tab:orange", ms=5, transform=ax.get_xaxis_transform(),
             ls="none", label="hard landing",
         )  # fmt: skip
+    for k, at in enumerate(actions):
+        ax.axvline(at, color="tab:green", lw=1.2, ls="-.", label="service" if k == 0 else None)
     finite = np.concatenate([h[ok], th[np.isfinite(th)], [threshold]])
     lo, hi = float(np.min(finite)), float(np.max(finite))
     pad = 0.08 * max(hi - lo, 0.2)
     ax.set_ylim(max(lo - pad, 0.0), hi + pad)
-    ax.set_xlim(0.0, right)
+    ax.set_xlim(0.5, right)
+    ax.xaxis.set_major_locator(MaxNLocator(integer=True))
     ax.set_xlabel("landing of the airframe [-]")
     ax.set_ylabel(f"{strut} health a2/a2,nom [-]")
     ax.grid(alpha=0.3)
@@ -233,7 +241,7 @@ def damper_figure(
     fit_quality : float
         The identification's fit quality. [-]
     method : str or None
-        How it was identified (``equation error``, ``output error``).
+        How it was identified (``equation error``, ``output error``, ``simulation``).
     reason : str or None
         Why the strut was not identified (shown instead of a plot).
     gas_length, gas_exponent : float
@@ -308,8 +316,8 @@ def calibration_figure(
     grid = cal.grid[start:stop]
     idx, z, hh = (np.asarray(a, dtype=float) for a in (damping_index, zeta2, health))
     ok = np.isfinite(idx) & np.isfinite(z)
-    fig = Figure(figsize=(WIDTH, 3.4))
-    fig.subplots_adjust(left=0.105, right=0.99, bottom=0.14, top=0.91)
+    fig = Figure(figsize=(WIDTH, 2.9))  # three struts' curves to a page (docs/report.md)
+    fig.subplots_adjust(left=0.105, right=0.99, bottom=0.16, top=0.9)
     ax = fig.subplots()
     ax.fill_betweenx(
         grid, cal.index[:, start:stop].min(axis=0), cal.index[:, start:stop].max(axis=0), color="0.6", alpha=0.3,
@@ -385,5 +393,8 @@ def landings_figure(
         ax.tick_params(labelsize=8)
     ax1.legend(fontsize=7, loc="lower right", bbox_to_anchor=(1.0, 1.0), ncol=2, frameon=False, borderaxespad=0.2)
     ax2.set_xlabel("landing of the airframe [-]")
+    ax2.xaxis.set_major_locator(MaxNLocator(integer=True))
+    if n.size:
+        ax2.set_xlim(0.5, float(n.max()) + 0.5)  # every marker inside the axes
     ax1.set_title("Touchdown figures per landing", fontsize=10, loc="left")
     return _png(fig)

@@ -99,7 +99,7 @@ class LatestRecords:
 def _fuselage(log: LogData, frame: Airframe, strut: StrutDefinition, segment: int) -> tuple[FloatArray, FloatArray, str] | str:
     """(t, up acceleration [m/s^2], source) of the fuselage above the strut, or why not."""
     if strut.fuselage_stream:
-        spec = StreamSpec.parse(strut.fuselage_stream, strut.fuselage_rate or strut.gear_rate)
+        spec = StreamSpec.parse(strut.fuselage_stream, strut.fuselage_rate or strut.gear_rate or 1.0)
         found = gear_stream(log, spec, segment)
         if found is None:
             return f"fuselage stream {spec} is not in the log"
@@ -136,7 +136,9 @@ def cut_records(
     """
     if not math.isfinite(contact_time):
         return "no contact time stored (the strut was not assessed)"
-    spec = StreamSpec.parse(strut.gear_stream, strut.gear_rate)
+    if not strut.gear_stream:
+        return "the airframe declares no gear stream for this strut (identified from the CG IMU alone)"
+    spec = StreamSpec.parse(strut.gear_stream, strut.gear_rate or 1.0)
     gear = gear_stream(log, spec, segment)
     if gear is None:
         return f"gear stream {spec} is not in the log"

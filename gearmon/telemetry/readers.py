@@ -1,9 +1,11 @@
 """Flight-log readers: MAVLink ``.tlog``, ArduPilot DataFlash ``.bin``, PX4 ``.ulg`` and gearmon CSV.
 
-:func:`read_log` recognises the format from the file's first bytes (never its extension), decodes
-only the messages asked for into numpy arrays on the autopilot clock, converts the fields whose
-unit is known to SI once, here, and returns a :class:`LogData`. ``docs/readers.md`` lists the
-formats, the default messages, the units converted, segments, bad packets and warnings.
+:func:`read_log` recognises the format from the file's content (never its extension): a magic,
+or the first run of ``SYNC_RUN`` valid frames or records, after whatever leading bytes; it decodes
+only the messages asked for into numpy arrays on the autopilot clock, resynchronising after
+foreign bytes anywhere, converts the fields whose unit is known to SI once, here, and returns a
+:class:`LogData`. ``docs/readers.md`` lists the formats, the default messages, the units
+converted, segments, bad packets and warnings.
 
 Speed comes from never building one Python object per message: tlog frames and DataFlash records
 are located by a byte walk, checked (tlog CRC) and decoded with numpy over all frames of a type at
@@ -474,6 +476,9 @@ def _walk_chain(
     resumable: NDArray[np.bool_],
     n: int,
     cut_short: Callable[[int], bool],
+    start: int = 0,
+    drop_unlinked: bool = False,
+    accept: Callable[[int], bool] | None = None,
 ) -> tuple[NDArray[np.int64], list[tuple[int, int]], bool]:
     """Follow the chain of frames or records linked end to start, resynchronising where it breaks.
 
@@ -490,6 +495,15 @@ def _walk_chain(
     cut_short : callable
         Whether the unreadable bytes from an offset to the end are a frame cut short (a truncated
         file) rather than skipped garbage.
+    start : int
+        Where the log's data begins (:func:`_find_start`); the bytes before it are one skipped run. [bytes]
+    drop_unlinked : bool
+        Drop the last unit of a chain that breaks before the end of the file (it joins the skipped
+        run): the bytes after it are foreign, and without a CRC (DataFlash) nothing tells whether
+        they began inside it. [-]
+    accept : callable, optional
+        Whether the walk may resynchronise on a candidate (by index) that ``resumable`` allows:
+        a tlog frame must pass its CRC there. [-]
 
     Returns
     -------
@@ -501,18 +515,26 @@ def _walk_chain(
     pieces: list[NDArray[np.int64]] = []
     skips: list[tuple[int, int]] = []
     truncated = False
-    pos, k = 0, 0  # the byte where the next frame should start, and the next candidate to try
+    # the byte where the next frame should start, and the next candidate to try
+    pos, k = start, int(np.searchsorted(cand, start))
+    if start > 0:
+        skips.append((0, start))
     follow = _Follower(nxt)
+    allowed = np.flatnonzero(resumable)
     while True:
         # resynchronise: the first candidate at or after pos that links on (or ends the file)
-        hits = np.flatnonzero(resumable[k:] & (cand[k:] >= pos))
-        k = k + int(hits[0]) if hits.size else m
-        start = int(cand[k]) if k < m else n
-        if start > pos:
+        j = int(np.searchsorted(allowed, max(k, int(np.searchsorted(cand, pos)))))
+        if accept is not None and pos > start and j < allowed.size:
+            tried = allowed[j : j + _ACCEPT_TRIES].tolist()
+            good = next((i for i, h in enumerate(tried) if accept(h)), len(tried))
+            j += good if good < len(tried) else len(tried)
+        k = int(allowed[j]) if j < allowed.size else m
+        begin = int(cand[k]) if k < m else n
+        if begin > pos:
             if k >= m and cut_short(pos):
                 truncated = True
             else:
-                skips.append((pos, start - pos))
+                skips.append((pos, begin - pos))
         if k >= m:
             break
         piece = follow(k)
@@ -522,31 +544,45 @@ def _walk_chain(
             if piece.size:
                 pieces.append(piece)
             break
-        pieces.append(piece)
         last = int(piece[-1])
         pos = int(ends[last])
         k = last + 1
         if pos >= n:
+            pieces.append(piece)
             break
+        if drop_unlinked and not cut_short(pos):
+            piece = piece[:-1]
+            pos = int(cand[last])
+        if piece.size:
+            pieces.append(piece)
     chain = np.concatenate(pieces) if pieces else np.zeros(0, dtype=np.int64)
     return chain, skips, truncated
 
 
-def _walk_tlog(data: bytes) -> tuple[NDArray[np.int64], list[tuple[int, int]], bool]:
-    """Offsets of each ``stamp + frame``; runs of skipped bytes (offset, count); whether the end is cut.
+#: Resynchronisation tries the CRC of at most this many candidates before taking the next. [-]
+_ACCEPT_TRIES = 64
 
-    Every offset whose byte 8 is a frame magic is a candidate; a candidate links to the one where its
-    frame ends. The log is the chain of links from the first byte; where it breaks, the walk
-    resynchronises on the next candidate that links on (or ends the file).
+
+def _walk_tlog(
+    data: bytes, start: int = 0, exclude: NDArray[np.int64] | None = None
+) -> tuple[NDArray[np.int64], list[tuple[int, int]], bool, NDArray[np.int64]]:
+    """Offsets of each ``stamp + frame``; runs of skipped bytes (offset, count); whether the end is
+    cut; every candidate offset.
+
+    Every offset whose byte 8 is a frame magic is a candidate (but those of ``exclude``); a candidate
+    links to the one where its frame ends. The log is the chain of links from ``start``; where it
+    breaks, the walk resynchronises on the next candidate that passes its CRC.
     """
     buf = np.frombuffer(data, dtype=np.uint8)
     n = buf.size
     if n < 17:
-        return np.zeros(0, dtype=np.int64), [(0, n)] if n else [], n > 0
+        return np.zeros(0, dtype=np.int64), [(0, n)] if n else [], n > 0, np.zeros(0, dtype=np.int64)
     body = buf[8:]
     # a frame magic 8 bytes on, and a stamp whose top byte is 0 (microseconds since 1970, until 2254)
     cand = np.flatnonzero(((body == 0xFE) | (body == 0xFD)) & (buf[:-8] == 0)).astype(np.int64)
     cand = cand[cand + 10 < n]
+    if exclude is not None and exclude.size:
+        cand = cand[~np.isin(cand, exclude)]
     v2 = buf[cand + 8] == 0xFD
     flags = np.where(v2, buf[cand + 10], 0).astype(np.int64)
     good = ~v2 | ((flags & 0xFE) == 0)
@@ -556,10 +592,21 @@ def _walk_tlog(data: bytes) -> tuple[NDArray[np.int64], list[tuple[int, int]], b
     link = np.searchsorted(cand, ends)
     linked = (link < cand.size) & (cand[np.minimum(link, cand.size - 1)] == ends)
     nxt = np.where(linked, link, -1)
-    resumable = (nxt >= 0) | (ends >= n)
+    # any candidate may resume the walk if it passes its CRC (``accept``): a frame between two
+    # foreign blocks is read too
+    resumable = np.ones(cand.size, dtype=bool)
 
-    chain, skips, truncated = _walk_chain(cand, ends, nxt, resumable, n, lambda pos: n - pos < 17 + 255)
-    return cand[chain], skips, truncated
+    chain, skips, truncated = _walk_chain(
+        cand,
+        ends,
+        nxt,
+        resumable,
+        n,
+        lambda pos: n - pos < 17 + 255,
+        start,
+        accept=lambda k: _tlog_frame_end(data, int(cand[k]))[1],
+    )
+    return cand[chain], skips, truncated, cand
 
 
 def _groups(keys: NDArray[np.int64], mask: NDArray[np.bool_]) -> dict[int, NDArray[np.int64]]:
@@ -573,16 +620,23 @@ def _groups(keys: NDArray[np.int64], mask: NDArray[np.bool_]) -> dict[int, NDArr
     return {int(v): part for v, part in zip(values.tolist(), np.split(order, starts[1:]))}
 
 
-def _read_tlog(path: Path, data: bytes, wanted: dict[str, tuple[str, ...]], explicit: bool) -> LogData:
-    defs = _mav_defs()
-    frames, skips, truncated = _walk_tlog(data)
-    buf = np.frombuffer(data, dtype=np.uint8)
-    warnings = _skips_warning(skips, "MAVLink frames")
-    if truncated:
-        warnings.append("the last frame is cut short (truncated file): dropped")
-    bad = len(skips)
-    if frames.size == 0:
-        raise TelemetryError(f"{path} holds no MAVLink frame after its tlog header")
+#: Walks of a tlog at most: a frame that swallowed good ones (its length byte foreign) is excluded
+#: and the log walked again. [-]
+_SWALLOW_PASSES = 4
+
+
+def _frame_lengths(buf: NDArray[np.uint8], frames: NDArray[np.int64]) -> NDArray[np.int64]:
+    """Length of each frame from its magic to its end (CRC and MAVLink 2 signature included). [bytes]"""
+    v2 = buf[frames + 8] == 0xFD
+    plen = buf[frames + 9].astype(np.int64)
+    signed = np.where(v2, buf[np.minimum(frames + 10, buf.size - 1)] & 1, 0).astype(np.int64)
+    return np.where(v2, 12 + plen + 13 * signed, 8 + plen)
+
+
+def _tlog_crc(
+    data: bytes, buf: NDArray[np.uint8], frames: NDArray[np.int64], defs: Mapping[int, _MavDef]
+) -> tuple[NDArray[np.bool_], NDArray[np.bool_], NDArray[np.int64], NDArray[np.int64], NDArray[np.int64], NDArray[np.int64]]:
+    """Per frame: CRC valid, id known to pymavlink, message id, header length, payload length and offset."""
     magic = buf[frames + 8]
     v2 = magic == 0xFD
     plen = buf[frames + 9].astype(np.int64)
@@ -592,7 +646,6 @@ def _read_tlog(path: Path, data: bytes, wanted: dict[str, tuple[str, ...]], expl
     msgid[v2i] = buf[f2 + 15].astype(np.int64) | (buf[f2 + 16].astype(np.int64) << 8) | (buf[f2 + 17].astype(np.int64) << 16)
     header = np.where(v2, 10, 6)
     payload = frames + 8 + header
-
     # CRC of every frame, grouped by the number of bytes covered
     extra_of = np.full(max(defs) + 2, -1, dtype=np.int64)  # the last entry: any id beyond the dialect
     for k, d in defs.items():
@@ -604,6 +657,40 @@ def _read_tlog(path: Path, data: bytes, wanted: dict[str, tuple[str, ...]], expl
     stored = buf[payload + plen].astype(np.int64) | (buf[payload + plen + 1].astype(np.int64) << 8)
     idx = np.flatnonzero(known)
     ok[idx] = _x25(data, frames[idx] + 9, covered[idx], extra[idx]) == stored[idx]
+    return ok, known, msgid, header, plen, payload
+
+
+def _read_tlog(path: Path, data: bytes, wanted: dict[str, tuple[str, ...]], explicit: bool, start: int = 0) -> LogData:
+    defs = _mav_defs()
+    buf = np.frombuffer(data, dtype=np.uint8)
+    excluded = np.zeros(0, dtype=np.int64)
+    for _ in range(_SWALLOW_PASSES):
+        frames, skips, truncated, cand = _walk_tlog(data, start, excluded)
+        if frames.size == 0:
+            raise TelemetryError(f"{path} holds no MAVLink frame after its tlog header")
+        ok, known, msgid, _header, plen, payload = _tlog_crc(data, buf, frames, defs)
+        # a frame failing its CRC whose claimed length covers a frame that passes its own (a foreign
+        # byte in its header): it swallowed good frames; walk again without it as a candidate
+        failed = frames[known & ~ok]
+        if failed.size == 0:
+            break
+        ends = failed + 8 + _frame_lengths(buf, failed)
+        lo, hi = np.searchsorted(cand, failed, side="right"), np.searchsorted(cand, ends)
+        owner = np.repeat(np.arange(failed.size), hi - lo)
+        inside = cand[np.concatenate([np.arange(a, b) for a, b in zip(lo.tolist(), hi.tolist())] or [np.zeros(0, np.int64)])]
+        whole = inside + 8 + _frame_lengths(buf, inside) <= buf.size
+        good = np.zeros(inside.size, dtype=bool)
+        if np.any(whole):
+            crc_ok, crc_known, *_ = _tlog_crc(data, buf, inside[whole], defs)
+            good[whole] = crc_ok & crc_known
+        swallowing = np.unique(failed[owner[good]])
+        if swallowing.size == 0:
+            break
+        excluded = np.union1d(excluded, swallowing)
+    warnings = _skips_warning(skips, "MAVLink frames")
+    if truncated:
+        warnings.append("the last frame is cut short (truncated file): dropped")
+    bad = len(skips)
     unknown = int((~known).sum())
     crc_bad = known & ~ok
     bad += int(crc_bad.sum())
@@ -616,7 +703,6 @@ def _read_tlog(path: Path, data: bytes, wanted: dict[str, tuple[str, ...]], expl
         warnings.append(
             f"{unknown} frames of message ids unknown to pymavlink skipped ({', '.join(map(str, ids[:10].tolist()))})"
         )
-
     clocked = np.zeros(frames.size, dtype=bool)
     clock_t = np.zeros(frames.size)
     decoded: dict[int, NDArray[Any]] = {}
@@ -789,7 +875,9 @@ def _df_column(buf: NDArray[np.uint8], offs: NDArray[np.int64], fmt: _DfFormat, 
     return rows.view(kind).ravel()
 
 
-def _walk_dataflash(data: bytes) -> tuple[dict[int, NDArray[np.int64]], dict[int, _DfFormat], list[tuple[int, int]], int, bool]:
+def _walk_dataflash(
+    data: bytes, start: int = 0
+) -> tuple[dict[int, NDArray[np.int64]], dict[int, _DfFormat], list[tuple[int, int]], int, bool]:
     """Offsets of the records of each type, their formats, skipped runs, unknown records, truncation.
 
     Every ``0xA3 0x95`` is a candidate record; the FMT candidates give each type its length (the
@@ -823,16 +911,21 @@ def _walk_dataflash(data: bytes) -> tuple[dict[int, NDArray[np.int64]], dict[int
         tail = data[pos:]
         return (len(tail) < 3 and _DF_HEAD.startswith(tail)) or (tail[:2] == _DF_HEAD and length_of[tail[2]] > len(tail))
 
-    chain, skips, truncated = _walk_chain(heads, ends, nxt, resumable, n, cut_short)
+    chain, skips, truncated = _walk_chain(heads, ends, nxt, resumable, n, cut_short, start, drop_unlinked=True)
     taken = np.zeros(m, dtype=bool)
     taken[chain] = True
-    unknown = int(np.sum(~taken & (length == 0))) if skips else 0
+    # heads of types no FMT defines, inside the skipped runs (elsewhere they are payload bytes)
+    unknown = 0
+    if skips:
+        unknown_heads = heads[length == 0]
+        for at, count in skips:
+            unknown += int(np.searchsorted(unknown_heads, at + count) - np.searchsorted(unknown_heads, at))
     offsets = {t: heads[idx] for t, idx in _groups(types, taken).items()}
     return offsets, formats, skips, unknown, truncated
 
 
-def _read_dataflash(path: Path, data: bytes, wanted: dict[str, tuple[str, ...]], explicit: bool) -> LogData:
-    offsets, formats, skips, unknown, truncated = _walk_dataflash(data)
+def _read_dataflash(path: Path, data: bytes, wanted: dict[str, tuple[str, ...]], explicit: bool, start: int = 0) -> LogData:
+    offsets, formats, skips, unknown, truncated = _walk_dataflash(data, start)
     buf = np.frombuffer(data, dtype=np.uint8)
     warnings = _skips_warning(skips, "DataFlash records")
     if truncated:
@@ -954,7 +1047,7 @@ class _Budgeted(io.BytesIO):
         return out
 
 
-def _read_ulog(path: Path, data: bytes, wanted: dict[str, tuple[str, ...]], explicit: bool) -> LogData:
+def _read_ulog(path: Path, data: bytes, wanted: dict[str, tuple[str, ...]], explicit: bool, start: int = 0) -> LogData:
     try:
         from pyulog import ULog
     except ImportError as exc:  # pragma: no cover - pyulog is a dependency
@@ -993,9 +1086,9 @@ def _read_ulog(path: Path, data: bytes, wanted: dict[str, tuple[str, ...]], expl
         for name in wanted:
             if not any(s == name or s.startswith(name + "[") for s in streams):
                 warnings.append(f"no {name} messages in the log")
-    start = float(getattr(log, "start_timestamp", 0))
-    last = float(getattr(log, "last_timestamp", start))
-    return LogData(path, "ulog", max(last - start, 0.0) * US_TO_S, 0, warnings, streams)
+    first = float(getattr(log, "start_timestamp", 0))
+    last = float(getattr(log, "last_timestamp", first))
+    return LogData(path, "ulog", max(last - first, 0.0) * US_TO_S, 0, warnings, streams)
 
 
 # ============================================================================================
@@ -1005,7 +1098,7 @@ _CSV_STREAMS = {"att": "ATTITUDE", "pos": "GLOBAL_POSITION_INT", "hud": "VFR_HUD
 _CSV_STATE = ("armed", "mode", "landed_state")
 
 
-def _read_csv(path: Path, data: bytes, wanted: dict[str, tuple[str, ...]], explicit: bool) -> LogData:
+def _read_csv(path: Path, data: bytes, wanted: dict[str, tuple[str, ...]], explicit: bool, start: int = 0) -> LogData:
     try:
         rows = list(csv.reader(io.StringIO(data.decode("utf-8"))))
         header = rows[0]
@@ -1037,34 +1130,166 @@ def _read_csv(path: Path, data: bytes, wanted: dict[str, tuple[str, ...]], expli
 # detection and the public reader
 
 _ULOG_MAGIC = b"ULog\x01\x12\x35"
+#: A log's data begins at the first run of this many consecutive units: stamped MAVLink frames,
+#: each starting where the previous ends, at least half of them CRC-valid (a message whose
+#: definition changed since fails its CRC: the dronekit tlog's id 142), or DataFlash records of
+#: types an FMT record defines. A shorter run that ends the file counts too. [-]
+SYNC_RUN = 4
+#: The run is searched for in this many first bytes of the file (leading garbage, a foreign header). [bytes]
+SYNC_SEARCH = 1 << 20
+#: The receive stamps of a tlog run lie within this of each other. [s]
+SYNC_STAMP_SPAN = 86400.0
+_CRC8_LIST: list[int] = _CRC8.astype(np.int64).tolist()
+_CUT = -2  # a unit cut short by the end of the file
+
+
+def _x25_bytes(chunk: bytes, extra: int) -> int:
+    """MAVLink's CRC-16/MCRF4XX of ``chunk`` then of its CRC-extra byte (one frame, in Python)."""
+    crc = 0xFFFF
+    table = _CRC8_LIST
+    for byte in chunk:
+        crc = (crc >> 8) ^ table[(crc ^ byte) & 0xFF]
+    return (crc >> 8) ^ table[(crc ^ extra) & 0xFF]
+
+
+def _tlog_frame_end(data: bytes, at: int) -> tuple[int, bool]:
+    """Where the stamp + frame at ``at`` ends (``_CUT`` if the file ends inside it, -1 if no frame
+    starts there) and whether it is a CRC-valid frame of a message id pymavlink knows. [bytes], [-]"""
+    n = len(data)
+    if at + 10 > n:
+        return (_CUT if at < n else -1), False
+    if data[at] != 0:  # the stamp's top byte: microseconds since 1970, until 2254
+        return -1, False
+    magic = data[at + 8]
+    if magic == 0xFE:
+        header, plen = 6, data[at + 9]
+        end = at + 16 + plen
+    elif magic == 0xFD:
+        if at + 11 > n:
+            return _CUT, False
+        flags, plen = data[at + 10], data[at + 9]
+        if flags & 0xFE:
+            return -1, False
+        header = 10
+        end = at + 20 + plen + (13 if flags & 1 else 0)
+    else:
+        return -1, False
+    if end > n:
+        return _CUT, False
+    msgid = data[at + 13] if magic == 0xFE else data[at + 15] | data[at + 16] << 8 | data[at + 17] << 16
+    d = _mav_defs().get(msgid)
+    if d is None:
+        return end, False
+    crc_at = at + 8 + header + plen
+    stored = data[crc_at] | data[crc_at + 1] << 8
+    return end, _x25_bytes(data[at + 9 : crc_at], d.crc_extra) == stored
+
+
+def _tlog_run(data: bytes, at: int) -> bool:
+    """Whether ``SYNC_RUN`` consecutive frames with plausible stamps, at least half CRC-valid, start at ``at``."""
+    stamps: list[int] = []
+    valid = 0
+    pos = at
+    while len(stamps) < SYNC_RUN:
+        end, ok = _tlog_frame_end(data, pos) if pos < len(data) else (_CUT, False)
+        if end == _CUT:  # the file ends (or is cut) after a shorter run
+            return valid > 0 and 2 * valid >= len(stamps)
+        if end < 0 or (not stamps and not ok):  # the run starts on a valid frame
+            return False
+        stamps.append(int.from_bytes(data[pos : pos + 8], "big"))
+        valid += ok
+        pos = end
+    return 2 * valid >= SYNC_RUN and max(stamps) - min(stamps) <= SYNC_STAMP_SPAN * 1e6
+
+
+def _df_lengths(window: bytes) -> dict[int, int]:
+    """Record length by type from the valid FMT records in ``window`` (the first definition wins). [bytes]"""
+    buf = np.frombuffer(window, dtype=np.uint8)
+    lengths = {_DF_FMT_TYPE: _DF_FMT_LENGTH}
+    if buf.size < _DF_FMT_LENGTH:
+        return lengths
+    heads = np.flatnonzero((buf[:-2] == 0xA3) & (buf[1:-1] == 0x95) & (buf[2:] == _DF_FMT_TYPE))
+    for h in heads[heads + _DF_FMT_LENGTH <= buf.size].tolist():
+        fmt = _df_format(window[h + 3 : h + _DF_FMT_LENGTH])
+        if fmt is not None:
+            lengths.setdefault(window[h + 3], fmt.length)
+    return lengths
+
+
+def _df_run(data: bytes, at: int, lengths: Mapping[int, int]) -> bool:
+    """Whether ``SYNC_RUN`` consecutive DataFlash records start at ``at``, each of a type defined by
+    ``lengths`` or by a valid FMT record met before it in the run (a log starts with its FMTs)."""
+    n = len(data)
+    known = dict(lengths)
+    known[_DF_FMT_TYPE] = _DF_FMT_LENGTH
+    pos, count = at, 0
+    while count < SYNC_RUN:
+        if n - pos < 3:
+            return count > 0 and _DF_HEAD.startswith(data[pos:])  # the file ends, maybe in a record
+        if data[pos : pos + 2] != _DF_HEAD or data[pos + 2] not in known:
+            return False
+        if data[pos + 2] == _DF_FMT_TYPE and pos + _DF_FMT_LENGTH <= n:
+            fmt = _df_format(data[pos + 3 : pos + _DF_FMT_LENGTH])  # None: old logs' own FMT of FMT, no columns
+            if fmt is not None:
+                known.setdefault(data[pos + 3], fmt.length)
+        pos += known[data[pos + 2]]
+        count += 1
+        if pos > n:
+            return count > 1  # the last record is cut short (a truncated file) after a complete one
+    return True
+
+
+def _find_start(data: bytes) -> tuple[str, int] | None:
+    """The format and the offset where the log's data begins, None if no format matches.
+
+    ULog and CSV by their first bytes; a DataFlash log or a tlog at the first run of ``SYNC_RUN``
+    valid units, at byte 0 (a clean file: checked first, at no cost) or within the first
+    ``SYNC_SEARCH`` bytes, the earlier of the two formats' runs.
+    """
+    if data.startswith(_ULOG_MAGIC):
+        return "ulog", 0
+    if data.startswith(b"t_s,"):
+        return "csv", 0
+    if _df_run(data, 0, {}):
+        return "dataflash", 0
+    if _tlog_run(data, 0):
+        return "tlog", 0
+    window = data[: SYNC_SEARCH + 512]
+    lengths = _df_lengths(window)
+    buf = np.frombuffer(window, dtype=np.uint8)[: SYNC_SEARCH + 2]
+    found: tuple[str, int] | None = None
+    if buf.size > 2:
+        for h in np.flatnonzero((buf[:-2] == 0xA3) & (buf[1:-1] == 0x95)).tolist():
+            if _df_run(data, h, lengths):
+                found = ("dataflash", h)
+                break
+    limit = found[1] if found else SYNC_SEARCH
+    body = buf[8 : limit + 8]
+    for c in np.flatnonzero(((body == 0xFE) | (body == 0xFD)) & (buf[: body.size] == 0)).tolist():
+        if _tlog_run(data, c):
+            return "tlog", c
+    return found
 
 
 def detect_format(data: bytes) -> str | None:
-    """The log format of a file from its first bytes, None if none matches.
+    """The log format of a file from its content, None if none matches.
 
     Parameters
     ----------
     data
-        The file's bytes (the first few hundred suffice). [-]
+        The file's bytes (the first ``SYNC_SEARCH`` bytes suffice). [-]
 
     Returns
     -------
     str or None
-        ``"ulog"`` (the ``ULog`` magic), ``"dataflash"`` (``0xA3 0x95`` then the FMT type 128),
-        ``"tlog"`` (a MAVLink frame magic ``0xFE``/``0xFD`` after the 8-byte stamp, with a second
-        frame where the first ends, or the file ending there), ``"csv"`` (a ``t_s,`` header).
+        ``"ulog"`` (the ``ULog`` magic at byte 0), ``"csv"`` (a ``t_s,`` header), ``"dataflash"``
+        (a run of ``SYNC_RUN`` consecutive records of types defined by FMT records) or ``"tlog"``
+        (a run of ``SYNC_RUN`` consecutive CRC-valid MAVLink frames, each after its 8-byte stamp),
+        the run at byte 0 or after leading bytes of another kind, whichever format's run comes
+        first; a shorter run that ends the file counts.
     """
-    if data.startswith(_ULOG_MAGIC):
-        return "ulog"
-    if data.startswith(_DF_HEAD) and len(data) > 2:
-        return "dataflash"
-    if data.startswith(b"t_s,"):
-        return "csv"
-    if len(data) > 9 and data[8] in (0xFE, 0xFD):
-        end = 16 + data[9] if data[8] == 0xFE else 20 + data[9] + (13 if len(data) > 10 and data[10] & 1 else 0)
-        if end >= len(data) or (end + 8 < len(data) and data[end + 8] in (0xFE, 0xFD)):
-            return "tlog"
-    return None
+    found = _find_start(data)
+    return found[0] if found else None
 
 
 _READERS = {"tlog": _read_tlog, "dataflash": _read_dataflash, "ulog": _read_ulog, "csv": _read_csv}
@@ -1103,10 +1328,13 @@ def read_log(path: str | Path, messages: Mapping[str, Sequence[str]] | None = No
         raise TelemetryError(f"cannot read the log {path}: {exc.strerror or exc}") from exc
     if not data:
         raise TelemetryError(f"{path} is empty: expected a MAVLink .tlog, a DataFlash .bin, a ULog .ulg or a gearmon CSV")
-    kind = detect_format(data[:4096])
-    if kind is None:
+    found = _find_start(data)
+    if found is None:
         raise TelemetryError(
-            f"{path} is not a flight log: expected a MAVLink .tlog (8-byte stamp then 0xFE/0xFD), a DataFlash .bin "
-            f"(0xA3 0x95), a ULog (the 'ULog' magic) or a gearmon CSV ('t_s,' header); it starts {data[:12].hex(' ')}"
+            f"{path} is not a flight log: expected a MAVLink .tlog ({SYNC_RUN} consecutive CRC-valid frames, each after "
+            f"an 8-byte stamp), a DataFlash .bin ({SYNC_RUN} consecutive records of FMT-defined types), a ULog (the "
+            f"'ULog' magic) or a gearmon CSV ('t_s,' header), none found in its first {min(len(data), SYNC_SEARCH)} "
+            f"bytes; it starts {data[:12].hex(' ')}"
         )
-    return _READERS[kind](path, data, wanted, explicit)
+    kind, start = found
+    return _READERS[kind](path, data, wanted, explicit, start)

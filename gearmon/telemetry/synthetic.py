@@ -9,7 +9,7 @@ throttle; the airframe's heave, pitch and roll accelerations fitted to the strut
 strut can be recovered from the IMU by rigid-body transfer; each strut's gear (and, where the
 airframe file names one, fuselage) accelerometer streams 1 g from the release on, then its oleo
 model's record. The land detector reports "on ground" ``LAND_DETECT_DELAY`` after the first
-main-gear contact and the vehicle disarms ``DISARM_BEFORE_END`` before the end of the record, as
+gear contact and the vehicle disarms ``DISARM_BEFORE_END`` before the end of the record, as
 ArduPilot and PX4 do. Noise (when the landing has some) is seeded from the landing's seed.
 """
 
@@ -35,7 +35,7 @@ BOOT_TIME_UTC = 1767225600.0
 #: Rates of ATTITUDE and of GLOBAL_POSITION_INT / VFR_HUD. [Hz]
 ATTITUDE_RATE = 50.0
 POSITION_RATE = 10.0
-#: Land-detector delay after the first main-gear contact. [s]
+#: Land-detector delay after the first gear contact. [s]
 LAND_DETECT_DELAY = 1.5
 #: Disarm this long before the end of the record. [s]
 DISARM_BEFORE_END = 1.0
@@ -54,14 +54,18 @@ def _every(fs_in: float, fs_out: float) -> int:
     return step
 
 
-def flight_record(landing: SimulatedLanding) -> FlightRecord:
+def flight_record(landing: SimulatedLanding, *, boot_time_utc: float = BOOT_TIME_UTC) -> FlightRecord:
     """The landing as a flight record (SI units, autopilot clock from boot).
 
     Parameters
     ----------
     landing : SimulatedLanding
         The simulated landing.
+    boot_time_utc : float
+        UTC of the autopilot boot, UNIX (default ``BOOT_TIME_UTC``; ``gearmon simulate --utc``). [s]
     """
+    if not (math.isfinite(boot_time_utc) and boot_time_utc >= 0):
+        raise TelemetryError(f"the boot time must be a finite UTC from 1970 on, got {boot_time_utc!r} s")
     run, frame = landing.run, landing.airframe
     rng = np.random.default_rng(landing.seed + 1)  # the struts' noise used landing.seed itself
     t_run = np.asarray(run.t)
@@ -209,7 +213,7 @@ def flight_record(landing: SimulatedLanding) -> FlightRecord:
     if math.isfinite(touchdown) and touchdown + LAND_DETECT_DELAY < end:
         landed.append((touchdown + LAND_DETECT_DELAY, LANDED_STATE_ON_GROUND))
     return FlightRecord(
-        boot_time_utc=BOOT_TIME_UTC,
+        boot_time_utc=boot_time_utc,
         system_id=1,
         component_id=1,
         vehicle_type=FIXED_WING,

@@ -1,0 +1,227 @@
+"""Issue 13, acceptance 6: every command with hostile values for its options and inputs.
+
+Table-driven: each row runs ``gearmon ...`` in-process and expects a non-zero exit, no traceback,
+and exactly one line saying ``error:`` (argparse's usage line may precede it, as for any argparse
+program); stdout stays empty. The rows cover the classes of issue 13: numbers (NaN, infinities,
+negatives, zero, overflow, not a number), seeds, ports and connection strings, text encodings,
+airframe files that are not text, CSVs with NaN or ragged rows, databases that are not fleet
+databases or are damaged, and paths that are folders or missing.
+
+The valid inputs the hostile ones are made from are written once per module: one simulated 737
+landing as a tlog and a CSV (``gearmon simulate``), and a fleet database holding it.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import io
+import shutil
+import sqlite3
+from pathlib import Path
+from typing import Any
+
+import pytest
+
+from gearmon.cli import main
+
+BAD_NUMBERS = ("nan", "inf", "-inf", "-1", "0", "abc", "1e400", "")
+
+
+@pytest.fixture(scope="module")
+def files(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Path]:
+    folder = tmp_path_factory.mktemp("hostile")
+    tlog, csv, db = folder / "good.tlog", folder / "good.csv", folder / "fleet.db"
+    with contextlib.redirect_stdout(io.StringIO()):
+        assert (
+            main(
+                ["simulate", "--sink-rate", "2", "--noise", "--utc", "2026-03-01T06:00Z", "--tlog", str(tlog), "--csv", str(csv)]
+            )
+            == 0
+        )
+        assert main(["ingest", str(tlog), "--tail", "N1", "--aircraft", "737", "--db", str(db)]) == 0
+    lines = csv.read_text(encoding="utf-8").splitlines()
+    header = lines[0].split(",")
+    t_col = header.index("t_s")
+    middle = len(lines) // 2
+
+    def edited(name: str, row: int, change: Any) -> Path:
+        out = folder / name
+        changed = list(lines)
+        changed[row] = change(changed[row])
+        out.write_text("\n".join(changed) + "\n", encoding="utf-8")
+        return out
+
+    def cell(value: str) -> Any:
+        def change(line: str) -> str:
+            cells = line.split(",")
+            cells[t_col] = value
+            return ",".join(cells)
+
+        return change
+
+    paths = {
+        "tlog": tlog,
+        "csv": csv,
+        "db": db,
+        "csv_nan_t": edited("nan-t.csv", middle, cell("nan")),
+        "csv_text_t": edited("text-t.csv", middle, cell("noon")),
+        "csv_ragged": edited("ragged.csv", middle, lambda line: ",".join(line.split(",")[:-3])),
+        "csv_long_row": edited("long.csv", middle, lambda line: line + ",1,2,3"),
+        "csv_header_only": folder / "header.csv",
+        "csv_latin1": folder / "latin1.csv",
+        "binary": folder / "noise.bin",
+        "text_db": folder / "notes.db",
+        "corrupt_db": folder / "corrupt.db",
+        "folder": folder / "a-folder",
+        "missing": folder / "missing.tlog",
+        "airframe_binary": folder / "airframe-binary",
+        "airframe_latin1": folder / "airframe-latin1",
+        "airframe_empty": folder / "airframe-empty",
+    }
+    paths["csv_header_only"].write_text(lines[0] + "\n", encoding="utf-8")
+    paths["csv_latin1"].write_bytes(lines[0].encode() + b",caf\xe9\n" + "\n".join(lines[1:]).encode() + b"\n")
+    paths["binary"].write_bytes(bytes(range(256)) * 64)
+    paths["text_db"].write_text("tail N1: serviced\n", encoding="utf-8")
+    shutil.copyfile(db, paths["corrupt_db"])
+    con = sqlite3.connect(paths["corrupt_db"])
+    page = con.execute("PRAGMA page_size").fetchone()[0]
+    con.close()
+    data = bytearray(paths["corrupt_db"].read_bytes())
+    data[page:] = bytes([0x5A]) * (len(data) - page)
+    paths["corrupt_db"].write_bytes(bytes(data))
+    paths["folder"].mkdir()
+    for key, content in (
+        ("airframe_binary", bytes(range(256)) * 8),
+        ("airframe_latin1", b'name = "caf\xe9"\n'),
+        ("airframe_empty", b""),
+    ):
+        paths[key].mkdir()
+        (paths[key] / "gearmon.toml").write_bytes(content)
+    return paths
+
+
+def cases() -> list[tuple[str, list[str]]]:
+    """(id, argv) with ``{key}`` standing for a path of the ``files`` fixture."""
+    out: list[tuple[str, list[str]]] = []
+    for option in ("--mu", "--tire-frequency", "--strut-frequency", "--fs", "--duration", "--shock-velocity", "--shock-sigma"):
+        out += [(f"calibrate {option} {v}", ["calibrate", option, v]) for v in BAD_NUMBERS]
+    out += [(f"calibrate --every {v}", ["calibrate", "--every", v]) for v in ("0", "-1", "abc", "1e3")]
+    out += [
+        ("calibrate --aircraft missing", ["calibrate", "--aircraft", "no-such-airframe"]),
+        ("calibrate --aircraft binary", ["calibrate", "--aircraft", "{airframe_binary}"]),
+        ("calibrate --plot db", ["calibrate", "--plot", "{db}"]),
+        ("calibrate --plot folder", ["calibrate", "--plot", "{folder}"]),
+        ("reproduce --plots file", ["reproduce", "--plots", "{tlog}"]),
+    ]
+    sim = ["simulate", "--sink-rate", "2"]
+    out += [(f"simulate --sink-rate {v}", ["simulate", "--sink-rate", v]) for v in (*BAD_NUMBERS, "1e9")]
+    for option in ("--speed", "--weight", "--duration", "--interval"):
+        out += [(f"simulate {option} {v}", [*sim, option, v]) for v in BAD_NUMBERS]
+    out += [(f"simulate --noise {v}", [*sim, "--noise", v]) for v in ("nan", "inf", "abc", "1e400", "-5")]
+    out += [(f"simulate --seed {v}", [*sim, "--seed", v]) for v in ("-1", "abc", str(2**64), "1.5")]
+    out += [
+        (f"simulate --health {v}", [*sim, "--health", v])
+        for v in ("left_main", "left_main=nan", "=0.5", "tail=0.5", "left_main=5")
+    ]
+    out += [(f"simulate --utc {v}", [*sim, "--utc", v]) for v in ("yesterday", "1969-12-31T23:00Z", "2026-13-01", "")]
+    out += [(f"simulate --series {v}", [*sim, "--series", v]) for v in ("0", "-3", "abc")]
+    out += [
+        ("simulate --wear without --series", [*sim, "--wear", "left_main=1:0.5"]),
+        ("simulate --wear bad", [*sim, "--series", "2", "--wear", "left_main=1-0.5"]),
+        ("simulate --wear unknown strut", [*sim, "--series", "2", "--wear", "tail=1:0.5"]),
+        ("simulate --tlog folder", [*sim, "--tlog", "{folder}"]),
+        ("simulate --tlog in missing folder", [*sim, "--tlog", "{missing}/x/y.tlog"]),
+        ("simulate --csv db", [*sim, "--csv", "{db}"]),
+        ("simulate --aircraft binary", [*sim, "--aircraft", "{airframe_binary}"]),
+        ("simulate --aircraft latin-1", [*sim, "--aircraft", "{airframe_latin1}"]),
+        ("simulate --aircraft empty", [*sim, "--aircraft", "{airframe_empty}"]),
+    ]
+    for key in ("missing", "folder", "binary", "csv_latin1", "csv_nan_t", "csv_text_t", "csv_ragged", "csv_long_row"):
+        out.append((f"analyze {key}", ["analyze", f"{{{key}}}", "--aircraft", "737"]))
+    out += [
+        ("analyze --aircraft binary", ["analyze", "{tlog}", "--aircraft", "{airframe_binary}"]),
+        ("ingest nan t", ["ingest", "{csv_nan_t}", "--tail", "N1", "--db", "{db}"]),
+        ("ingest ragged", ["ingest", "{csv_ragged}", "--tail", "N1", "--db", "{db}"]),
+        ("ingest empty tail", ["ingest", "{tlog}", "--tail", " ", "--aircraft", "737", "--db", "{db}"]),
+    ]
+    for key in ("text_db", "corrupt_db", "folder", "binary", "missing"):
+        out += [
+            (f"status --db {key}", ["status", "--db", f"{{{key}}}"]),
+            (f"history --db {key}", ["history", "N1", "--db", f"{{{key}}}"]),
+            (f"ack --db {key}", ["ack", "N1", "--db", f"{{{key}}}"]),
+            (f"report --db {key}", ["report", "N1", "--out", "{folder}/r.html", "--db", f"{{{key}}}"]),
+            (f"service --db {key}", ["service", "N1", "left_main", "--db", f"{{{key}}}"]),
+            (f"remove --db {key}", ["remove", "N1", "{tlog}", "--db", f"{{{key}}}"]),
+        ]
+        if key != "missing":  # ingest creates a missing database: that is no error
+            out.append((f"ingest --db {key}", ["ingest", "{tlog}", "--tail", "N1", "--aircraft", "737", "--db", f"{{{key}}}"]))
+    out += [
+        ("history --strut unknown", ["history", "N1", "--strut", "tail_wheel", "--db", "{db}"]),
+        ("status unknown tail", ["status", "N9", "--db", "{db}"]),
+        ("service unknown strut", ["service", "N1", "tail_wheel", "--db", "{db}"]),
+        ("remove unknown log", ["remove", "N1", "{missing}", "--db", "{db}"]),
+        ("remove short prefix", ["remove", "N1", "ab", "--db", "{db}"]),
+        ("report --out folder", ["report", "N1", "--out", "{folder}", "--db", "{db}"]),
+        ("report --out missing folder", ["report", "N1", "--out", "{missing}/x/r.html", "--db", "{db}"]),
+        ("report --paper", ["report", "N1", "--pdf", "{folder}/r.pdf", "--paper", "a3", "--db", "{db}"]),
+        ("report nothing to write", ["report", "N1", "--db", "{db}"]),
+    ]
+    out += [(f"service --health {v}", ["service", "N1", "left_main", "--health", v, "--db", "{db}"]) for v in (*BAD_NUMBERS, "5")]
+    out += [(f"service --utc {v}", ["service", "N1", "left_main", "--utc", v, "--db", "{db}"]) for v in ("soon", "3000-01-01")]
+    watch = ["--timeout", "1", "--silence", "0.5"]
+    for conn in (
+        "garbage",
+        "udpin:127.0.0.1:99999",
+        "udpin:127.0.0.1:-1",
+        "udpin:127.0.0.1:port",
+        "tcp:127.0.0.1:0",
+        "udpin:203.0.113.7:14550",
+        "/dev/no-such-serial",
+        "udpin:",
+    ):
+        out.append((f"watch {conn}", ["watch", conn, *watch]))
+    for option in ("--timeout", "--silence", "--buffer", "--max-landings"):
+        out += [(f"watch {option} {v}", ["watch", "udpin:127.0.0.1:14599", option, v]) for v in ("nan", "-1", "0", "abc")]
+    out += [
+        ("watch --db without --tail", ["watch", "udpin:127.0.0.1:14599", "--db", "{db}", *watch]),
+        ("watch --tail --db corrupt", ["watch", "udpin:127.0.0.1:14599", "--tail", "N1", "--db", "{corrupt_db}", *watch]),
+        ("aircraft show missing", ["aircraft", "show", "no-such-airframe"]),
+        ("aircraft show binary", ["aircraft", "show", "{airframe_binary}"]),
+        ("aircraft show latin-1", ["aircraft", "show", "{airframe_latin1}"]),
+        ("aircraft show empty", ["aircraft", "show", "{airframe_empty}"]),
+        ("docs unknown page", ["docs", "no-such-page"]),
+    ]
+    return out
+
+
+@pytest.mark.parametrize(("name", "argv"), cases(), ids=[name for name, _ in cases()])
+def test_hostile_value_is_one_error_line(
+    name: str, argv: list[str], files: dict[str, Path], capsys: pytest.CaptureFixture[str]
+) -> None:
+    args = [a.format(**{k: str(v) for k, v in files.items()}) for a in argv]
+    try:
+        code = main(args)
+    except SystemExit as exc:  # argparse: exit 2 after its usage line
+        code = exc.code if isinstance(exc.code, int) else 1
+    captured = capsys.readouterr()
+    assert "Traceback" not in captured.err, captured.err
+    assert code != 0, (name, captured.out[-300:])
+    errors = [line for line in captured.err.splitlines() if "error:" in line]
+    assert len(errors) == 1, captured.err
+    if argv[0] not in ("analyze", "ingest"):  # those go on with the other logs and print a summary
+        assert captured.out == "", captured.out[-300:]
+
+
+def test_a_closed_pipe_is_no_traceback(tmp_path: Path) -> None:
+    """``gearmon calibrate --json | head -c 0``: the reader is gone before the first write."""
+    import subprocess
+    import sys
+
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "gearmon.cli", "calibrate", "--json"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, cwd=tmp_path
+    )
+    assert proc.stdout is not None and proc.stderr is not None
+    proc.stdout.close()
+    err = proc.stderr.read().decode()
+    assert proc.wait(timeout=300) == 141, err  # 128 + SIGPIPE
+    assert "Traceback" not in err and "BrokenPipeError" not in err, err

@@ -604,7 +604,9 @@ def _first_gear_contact(td: Touchdown, struts: tuple[StrutResult, ...]) -> Touch
     """The touchdown at the earliest strut contact found in a gear accelerometer (method ``gear``:
     the shock fit's start, or the contact itself where the strut was refused after it), if it lies
     within ``CONTACT_BEFORE`` of the impact's onset; else unchanged."""
-    contacts = [s.contact_time for s in struts if math.isfinite(s.contact_time)]
+    contacts = [
+        s.contact_time for s in struts if math.isfinite(s.contact_time) and s.assessment.identification_method != "cg_only"
+    ]
     if not contacts or abs(min(contacts) - td.time) > CONTACT_BEFORE:
         return td
     return dataclasses.replace(td, time=float(min(contacts)), method="gear")
@@ -834,7 +836,7 @@ def _assess_strut_cg_only(
         travel=airframe.travel(strut),
     )
     if not a.assessable:
-        return refuse(a.reason or "not identified", contact_time=contact, rate=rate, fuselage_source=source)
+        return refuse(a.reason or "not identified", rate=rate, fuselage_source=source)
     # the shock the fit found; its residual relative, as the gear fit's
     pulse = GaussianPulse(V0=fit.v0, sigma=fit.sigma, tc=fit.contact + 3.0 * fit.sigma)
     shock = ShockFit(pulse=pulse, residual=math.sqrt(max(1.0 - fit.fit_quality, 0.0)))

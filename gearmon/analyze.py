@@ -341,23 +341,18 @@ def _height(log: LogData, segment: int) -> tuple[str, FloatArray, FloatArray] | 
         "ulog": [("vehicle_local_position", "z", -1.0)],
         "csv": [("GLOBAL_POSITION_INT", "relative_alt", 1.0)],
     }.get(log.format, [])
-    for name, key, sign in choices:
-        stream = log.streams.get(name)
-        if stream is None or key not in stream.fields:
-            continue
-        t, f = _segment(stream, segment)
-        ok = np.isfinite(f[key])
-        if np.count_nonzero(ok) < 2:
-            continue
-        t, h = t[ok], sign * f[key][ok].astype(float)
-        order = np.argsort(t, kind="stable")
-        return f"{name}.{key}", t[order], h[order]
-    return None
+    return _first_stream(log, segment, choices)
 
 
 def _climb_rate(log: LogData, segment: int) -> tuple[str, FloatArray, FloatArray] | None:
     """The log's own vertical speed, up positive: (source, t, climb [m/s]), None without one."""
-    for name, key, sign in _CLIMB_STREAMS.get(log.format, []):
+    return _first_stream(log, segment, _CLIMB_STREAMS.get(log.format, []))
+
+
+def _first_stream(log: LogData, segment: int, choices: list[tuple[str, str, float]]) -> tuple[str, FloatArray, FloatArray] | None:
+    """The first of ``choices`` (stream, field, sign to up) with two finite samples in the segment:
+    ("stream.field", t, signed values) in time order, None without one. [s], [field's SI unit]"""
+    for name, key, sign in choices:
         stream = log.streams.get(name)
         if stream is None or key not in stream.fields:
             continue

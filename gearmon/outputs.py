@@ -17,7 +17,7 @@ from collections.abc import Callable, Iterable, Iterator, Mapping
 from pathlib import Path
 from typing import BinaryIO
 
-from gearmon.errors import OutputError
+from gearmon.errors import GearmonError, OutputError
 
 #: The 16 bytes every SQLite 3 database file starts with.
 SQLITE_MAGIC = b"SQLite format 3\x00"
@@ -86,7 +86,9 @@ def _temporary(path: Path) -> tuple[int, Path]:
 
 
 @contextlib.contextmanager
-def _replacing(path: Path, what: str) -> Iterator[BinaryIO]:
+def replacing(path: Path, what: str, error: type[GearmonError] = OutputError) -> Iterator[BinaryIO]:
+    """A binary file that becomes ``path`` only if the block completes (written beside it, fsynced,
+    then ``os.replace``d); else nothing is left. An OS failure is ``error`` naming ``what`` and the path."""
     tmp: Path | None = None
     try:
         fd, tmp = _temporary(path)
@@ -97,7 +99,7 @@ def _replacing(path: Path, what: str) -> Iterator[BinaryIO]:
         os.replace(tmp, path)
         tmp = None
     except OSError as exc:
-        raise OutputError(f"cannot write {what} {path}: {exc.strerror or exc}") from exc
+        raise error(f"cannot write {what} {path}: {exc.strerror or exc}") from exc
     finally:
         if tmp is not None:
             with contextlib.suppress(OSError):
@@ -122,7 +124,7 @@ def atomic_write(path: str | os.PathLike[str], write: Callable[[BinaryIO], objec
         The folder cannot be written; the old file (if any) is left as it was.
     """
     out = Path(path)
-    with _replacing(out, what) as handle:
+    with replacing(out, what) as handle:
         write(handle)
     return out
 

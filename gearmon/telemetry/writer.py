@@ -14,22 +14,21 @@ pymavlink is imported only when a tlog is written.
 
 from __future__ import annotations
 
-import contextlib
 import csv
 import io
 import os
-import secrets
 import struct
 from collections.abc import Callable, Iterator
 from dataclasses import asdict, dataclass
 from pathlib import Path
 from types import ModuleType
-from typing import Any, BinaryIO
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
 from gearmon.errors import ParameterError, TelemetryError
+from gearmon.outputs import replacing
 from gearmon.telemetry.records import (
     ACCELEROMETER_KEY,
     LANDED_STATE_IN_AIR,
@@ -307,38 +306,6 @@ def _streams(record: FlightRecord, mav: ModuleType, q: _Quantiser) -> list[_Stre
 
 
 # --------------------------------------------------------------------------------------------
-# atomic files
-
-
-def _temporary(path: Path) -> tuple[int, Path]:
-    """Create a new empty file beside ``path`` (mode 0666 less the umask, like a plain open)."""
-    flags = os.O_WRONLY | os.O_CREAT | os.O_EXCL | getattr(os, "O_BINARY", 0)
-    while True:
-        tmp = path.with_name(f".{path.name}.{secrets.token_hex(6)}.tmp")
-        try:
-            return os.open(tmp, flags, 0o666), tmp
-        except FileExistsError:  # pragma: no cover - 48 random bits
-            continue
-
-
-@contextlib.contextmanager
-def _atomic(path: Path, what: str) -> Iterator[BinaryIO]:
-    """A binary file that becomes ``path`` only if the block completes; else nothing is left."""
-    tmp: Path | None = None
-    try:
-        fd, tmp = _temporary(path)
-        with os.fdopen(fd, "wb") as handle:
-            yield handle
-            handle.flush()
-            os.fsync(handle.fileno())
-        os.replace(tmp, path)
-        tmp = None
-    except OSError as exc:
-        raise TelemetryError(f"cannot write {what} {path}: {exc.strerror or exc}") from exc
-    finally:
-        if tmp is not None:
-            with contextlib.suppress(OSError):
-                tmp.unlink()
 
 
 # --------------------------------------------------------------------------------------------
@@ -403,7 +370,7 @@ def write_tlog(path: str | os.PathLike[str], record: FlightRecord, *, latency: f
     stamp_bytes = stamps.astype(">u8").tobytes()
     which = which[order]
 
-    with _atomic(path, "telemetry log") as handle:
+    with replacing(path, "telemetry log", TelemetryError) as handle:
         link = mav.MAVLink(handle, srcSystem=record.system_id, srcComponent=record.component_id)
         taken = [0] * len(streams)
         for begin in range(0, which.size, CHUNK):
@@ -514,7 +481,7 @@ def write_csv(path: str | os.PathLike[str], record: FlightRecord) -> Path:
     for spec, channel in record.accelerometers:
         columns[f"gear_{spec.label}_mps2"] = _own_rows(channel, ACCELEROMETER_KEY, t).tolist()
 
-    with _atomic(path, "CSV table") as handle:
+    with replacing(path, "CSV table", TelemetryError) as handle:
         text = io.TextIOWrapper(handle, encoding="utf-8", newline="")
         out = csv.writer(text, lineterminator="\n")
         out.writerow(columns)

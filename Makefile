@@ -24,9 +24,9 @@ run: $(STAMP)
 paper: $(STAMP)
 	$(BIN)/python scripts/reproduce_paper.py --plots $(FIGURES)
 
-## test: the test suite
+## test: the test suite, on two processes (pytest-xdist; the degradation scenario's tests share one: loadgroup)
 test: $(STAMP)
-	$(BIN)/python -m pytest
+	$(BIN)/python -m pytest -n 2 --dist loadgroup
 
 ## lint: ruff (lint + format), mypy, and the import-linter layering contract
 lint: $(STAMP)
@@ -40,7 +40,7 @@ bench: $(STAMP)
 	$(BIN)/python scripts/bench.py
 	$(BIN)/python scripts/bench_readers.py
 	$(BIN)/python scripts/bench_analyze.py
-	$(BIN)/python scripts/bench_fleet.py
+	$(BIN)/python scripts/bench_fleet.py --cluster
 	$(BIN)/python scripts/bench_report.py
 
 clean:

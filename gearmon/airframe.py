@@ -19,6 +19,7 @@ file the user gives.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import tomllib
 from collections.abc import Mapping, Sequence
@@ -38,6 +39,13 @@ from gearmon.units import STANDARD_GRAVITY
 DEFINITION_FILE = "gearmon.toml"
 #: The airframe ``gearmon simulate`` uses when none is given.
 DEFAULT_AIRFRAME = "737"
+#: Assessed landings forming a strut's baseline when its file gives no ``damper_a2``: five keep the
+#: baseline's own standard error near 1/sqrt(5) of one landing's (0.45), under the service margin
+#: of every shipped airframe, while the strut is still new. [landings]
+BASELINE_LANDINGS = 5
+#: Damping ratio of the placeholder damper of a strut without ``damper_a2``: only the fits' start
+#: and their health scale (which cancels in the baseline's ratio) depend on it. [-]
+PLACEHOLDER_ZETA2 = 0.3
 
 # key: (type, minimum, maximum, required); ranges are inclusive and generous: they catch unit and
 # typing mistakes (a mass in grams, a stiffness in lbf/in), not design choices
@@ -49,6 +57,7 @@ _THRESHOLD_KEYS: dict[str, tuple[type, float, float, bool]] = {
     "sink_rate": (float, 0.3, 10.0, True),  # [m/s]
     "load_factor": (float, 1.1, 10.0, True),  # [g]
     "service_health": (float, 0.05, 1.0, True),  # [-]
+    "baseline_landings": (int, 2, 50, False),  # [landings] for struts without damper_a2 (an integer)
 }
 _SENSOR_KEYS: dict[str, tuple[type, float, float, bool]] = {
     "imu_rate": (float, 1.0, 10000.0, True),  # [Hz]
@@ -65,7 +74,7 @@ _STRUT_KEYS: dict[str, tuple[type, float, float, bool]] = {
     "gas_area": (float, 1.0e-6, 1.0, False),  # [m^2]
     "gas_volume": (float, 1.0e-9, 1.0, False),  # [m^3] at full extension
     "gas_exponent": (float, 1.0, 1.67, False),  # [-] isothermal 1 to a monatomic gas's adiabatic 5/3
-    "damper_a2": (float, 1e-3, 1.0e9, True),  # [N (s/m)^alpha]
+    "damper_a2": (float, 1e-3, 1.0e9, False),  # [N (s/m)^alpha] left out: health from the first landings
     "damper_alpha": (float, 0.1, 4.0, True),  # [-]
     "travel": (float, 0.005, 2.0, True),  # [m] from the static position (at the file's mass)
     "gear_rate": (float, 1.0, 10000.0, False),  # [Hz] with gear_stream; both left out: no gear accelerometer
@@ -96,7 +105,9 @@ class StrutDefinition:
     strut_stiffness : float or None
         Stiffness k2 of a linear spring; None for a gas spring. [N/m]
     damper_a2 : float
-        Nominal damper coefficient a2 of ``F = a2 |v|^alpha sgn v``. [N (s/m)^alpha]
+        Nominal damper coefficient a2 of ``F = a2 |v|^alpha sgn v``; for a strut whose file leaves
+        it out (``damper_known`` False), a placeholder of damping ratio ``PLACEHOLDER_ZETA2`` that
+        only scales the fits' start. [N (s/m)^alpha]
     damper_alpha : float
         Damper exponent. [-]
     travel : float
@@ -118,6 +129,10 @@ class StrutDefinition:
         Gas spring: gas volume at full extension. [m^3]
     gas_exponent : float or None
         Gas spring: polytropic exponent of the dynamic stroke. [-]
+    damper_known : bool
+        False when the file gives no ``damper_a2``: the strut's health is then relative to its
+        own first ``Airframe.baseline_landings`` assessed landings, which the fleet store keeps
+        (``docs/airframe.md``, "Baseline learning").
     """
 
     name: str
@@ -139,6 +154,7 @@ class StrutDefinition:
     gas_area: float | None = None
     gas_volume: float | None = None
     gas_exponent: float | None = None
+    damper_known: bool = True
 
     @property
     def has_gas_spring(self) -> bool:
@@ -192,6 +208,9 @@ class Airframe:
         Shock pulse widths (Gaussian sigma) the calibrations span. [s]
     struts : tuple of StrutDefinition
         The legs.
+    baseline_landings : int
+        Assessed landings that form the baseline of a strut without ``damper_a2`` (default
+        ``BASELINE_LANDINGS``; again after each ``gearmon service`` of it). [landings]
     """
 
     name: str
@@ -212,6 +231,7 @@ class Airframe:
     calibration_zeta1: tuple[float, ...]
     calibration_sigma: tuple[float, ...]
     struts: tuple[StrutDefinition, ...] = field(default_factory=tuple)
+    baseline_landings: int = BASELINE_LANDINGS
 
     def strut(self, name: str) -> StrutDefinition:
         """The strut called ``name``; :class:`AirframeError` listing the known names otherwise."""
@@ -483,8 +503,12 @@ def _parse(doc: Mapping[str, Any], path: Path) -> Airframe:
             raise AirframeError(f"{path}: [{where}] fuselage_stream needs a gear_stream (the two-accelerometer pair)")
         if fuselage is not None and values["fuselage_rate"] is None:
             raise AirframeError(f"{path}: [{where}] fuselage_stream needs fuselage_rate (allowed range 1 to 10000 Hz)")
+        known = values["damper_a2"] is not None
+        if not known:
+            values["damper_a2"] = 1.0  # the placeholder is set below, once the sprung mass is known
         struts.append(
             StrutDefinition(
+                damper_known=known,
                 name=_text(path, where, raw, "name"),
                 contact=_text(path, where, raw, "contact"),
                 position=_numbers(path, where, raw, "position", -200.0, 200.0, 3),  # type: ignore[arg-type]
@@ -519,8 +543,11 @@ def _parse(doc: Mapping[str, Any], path: Path) -> Airframe:
         calibration_zeta1=_numbers(path, "calibration", cal, "tire_damping_ratio", 0.0, 1.0),
         calibration_sigma=_numbers(path, "calibration", cal, "shock_sigma", 1e-4, 1.0),
         struts=tuple(struts),
+        baseline_landings=_baseline_landings(path, thr),
     )
     frame.load_shares()  # positions must surround the CG
+    if not all(s.damper_known for s in frame.struts):
+        frame = dataclasses.replace(frame, struts=tuple(_with_placeholder(frame, s) for s in frame.struts))
     for i, strut in enumerate(frame.struts):
         gas = frame.gas_spring(strut)  # the charge must leave a static compression
         if gas is not None and strut.travel >= gas.gas_length:
@@ -529,6 +556,25 @@ def _parse(doc: Mapping[str, Any], path: Path) -> Airframe:
                 f"({gas.gas_length:.4g} m = gas volume at rest / gas_area): the gas would be compressed to nothing"
             )
     return frame
+
+
+def _baseline_landings(path: Path, thresholds: Mapping[str, Any]) -> int:
+    """``[thresholds] baseline_landings``: an integer in its range, default ``BASELINE_LANDINGS``."""
+    value = thresholds.get("baseline_landings", BASELINE_LANDINGS)
+    lo, hi = _THRESHOLD_KEYS["baseline_landings"][1:3]
+    if isinstance(value, bool) or not isinstance(value, int) or not lo <= value <= hi:
+        raise AirframeError(f"{path}: [thresholds] baseline_landings = {value!r}: expected an integer from {lo:g} to {hi:g}")
+    return value
+
+
+def _with_placeholder(frame: Airframe, strut: StrutDefinition) -> StrutDefinition:
+    """A strut without ``damper_a2`` with the placeholder damper: damping ratio ``PLACEHOLDER_ZETA2``
+    on its spring at rest and sprung mass, ``a2 = 2 zeta sqrt(k2 M) (1 m/s)^(1 - alpha)``."""
+    if strut.damper_known:
+        return strut
+    car = frame.quarter_car(strut)
+    a2 = 2.0 * PLACEHOLDER_ZETA2 * math.sqrt(float(np.asarray(car.k2)) * float(np.asarray(car.M)))
+    return dataclasses.replace(strut, damper_a2=a2)
 
 
 def _text_list(path: Path, table: Mapping[str, Any], key: str) -> Sequence[str]:

@@ -762,6 +762,7 @@ def _assess_strut(
         fit = fit_shock(identified, head, fs, pre_contact=PRE_CONTACT, sigmas=airframe.calibration_sigma)
     # eq. (8) linearises at the landing's peak stroke velocity (the identification measures it)
     v_lin = a.peak_stroke_velocity if a.assessable and strut.damper_alpha != 1.0 else math.nan
+    a = _health_reference(a, strut)
     return StrutResult(
         a,
         verdict(a, airframe.service_health),
@@ -773,6 +774,15 @@ def _assess_strut(
         rate=rate,
         fuselage_source=source,
     )
+
+
+def _health_reference(a: StrutAssessment, strut: StrutDefinition) -> StrutAssessment:
+    """A strut without ``damper_a2``: its health against the placeholder means nothing, so it goes
+    (NaN) and ``health_reference`` says ``baseline``; ``a2`` stays, the fleet store's baseline
+    divides it (:mod:`gearmon.baseline`)."""
+    if strut.damper_known or not a.assessable:
+        return a
+    return dataclasses.replace(a, health=math.nan, health_sigma=math.nan, health_reference="baseline")
 
 
 def _assess_strut_cg_only(
@@ -835,6 +845,7 @@ def _assess_strut_cg_only(
     # the shock the fit found; its residual relative, as the gear fit's
     pulse = GaussianPulse(V0=fit.v0, sigma=fit.sigma, tc=fit.contact + 3.0 * fit.sigma)
     shock = ShockFit(pulse=pulse, residual=math.sqrt(max(1.0 - fit.fit_quality, 0.0)))
+    a = _health_reference(a, strut)
     return StrutResult(
         a,
         verdict(a, airframe.service_health),

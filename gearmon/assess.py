@@ -81,7 +81,12 @@ class StrutAssessment:
     stiffness_ratio, stiffness_ratio_sigma : float
         Identified tangent spring stiffness relative to nominal (a low gas charge lowers it). [-]
     health, health_sigma : float
-        Identified damper coefficient relative to nominal, ``a2 / a2_nominal``. [-]
+        Identified damper coefficient relative to nominal, ``a2 / a2_nominal``; NaN when
+        ``health_reference`` is ``baseline``. [-]
+    health_reference : str
+        ``nominal`` (the airframe file's ``damper_a2``) or ``baseline``: the file gives none, and
+        health is ``a2`` relative to the strut's own first landings, which only the fleet store
+        holds (:mod:`gearmon.baseline`). [-]
     a2, a2_sigma : float
         Identified damper coefficient at the airframe's sprung mass. [N (s/m)^alpha]
     alpha, alpha_sigma : float
@@ -119,6 +124,7 @@ class StrutAssessment:
     stiffness_ratio_sigma: float = math.nan
     health: float = math.nan
     health_sigma: float = math.nan
+    health_reference: str = "nominal"
     a2: float = math.nan
     a2_sigma: float = math.nan
     alpha: float = math.nan
@@ -275,6 +281,16 @@ MODEL_ERROR = 0.005
 #: An identification explaining less than this fraction of the band-limited fuselage motion is
 #: reported with a warning (the strut model does not describe the records well). [-]
 POOR_FIT_QUALITY = 0.9
+#: A strut identified from the CG IMU alone is reported only when the two-sided 90 % intervals
+#: (``CG_ONLY_Z`` standard errors) of its health and its zeta2 are narrower than +- these: the
+#: accuracy the CG-only reading promises (issue 16). Wider, the verdict could not rest on it: the
+#: strut is not assessable, with the interval it reached. Measured on the shipped airframes
+#: (``tests/test_cg_only.py``, sink rates 1 and 3 m/s, health 0.05-1.2, default noise): it refuses
+#: 5 of 40 noses, all healthy (h 0.8-1.2) with little response at the nose (0.2-0.4 m/s at contact),
+#: two of which read health 0.19-0.22 off; no main strut and no failed strut. [-]
+CG_ONLY_HEALTH_PRECISION = 0.15
+CG_ONLY_ZETA2_PRECISION = 0.05
+CG_ONLY_Z = 1.6449
 
 
 def assess_strut(
@@ -465,6 +481,15 @@ def assess_strut_cg_only(
     def allow(value: float, sigma: float, power: float = 1.0) -> float:
         return math.sqrt(sigma**2 + (power * MODEL_ERROR * value) ** 2)
 
+    health_sigma, zeta2_sigma = allow(fit.health, fit.health_sigma), allow(fit.zeta2, fit.zeta2_sigma)
+    if CG_ONLY_Z * health_sigma > CG_ONLY_HEALTH_PRECISION or CG_ONLY_Z * zeta2_sigma > CG_ONLY_ZETA2_PRECISION:
+        reason = (
+            f"imprecise from the CG IMU alone: health {fit.health:.2f} +- {CG_ONLY_Z * health_sigma:.2f}, zeta2 "
+            f"{fit.zeta2:.2f} +- {CG_ONLY_Z * zeta2_sigma:.2f} (90 %), needs +- {CG_ONLY_HEALTH_PRECISION:g} and +- "
+            f"{CG_ONLY_ZETA2_PRECISION:g}: too little response above the strut (contact at {fit.v0:.2f} m/s); a gear "
+            "accelerometer on the leg would resolve it"
+        )
+        return StrutAssessment(name=name, assessable=False, reason=reason, identification_method="cg_only", fc=fc), fit
     warnings: list[str] = []
     bottomed = bool(fit.peak_stroke > travel)
     if bottomed:
@@ -478,13 +503,13 @@ def assess_strut_cg_only(
         name=name,
         assessable=True,
         zeta2=fit.zeta2,
-        zeta2_sigma=allow(fit.zeta2, fit.zeta2_sigma),
+        zeta2_sigma=zeta2_sigma,
         frequency_identified=fit.frequency,
         frequency_identified_sigma=allow(fit.frequency, fit.frequency_sigma, 0.5),
         stiffness_ratio=fit.stiffness_ratio,
         stiffness_ratio_sigma=allow(fit.stiffness_ratio, fit.stiffness_ratio_sigma),
         health=fit.health,
-        health_sigma=allow(fit.health, fit.health_sigma),
+        health_sigma=health_sigma,
         a2=fit.health * a2,
         a2_sigma=allow(fit.health, fit.health_sigma) * a2,
         fit_quality=fit.fit_quality,

@@ -232,6 +232,28 @@ def _strut_warnings(struts: Sequence[dict[str, Any]], indent: str) -> list[str]:
     return [f"{indent}{s['name']}: {w}" for s in struts for w in s.get("warnings") or []]
 
 
+def _paper_clipped(s: dict[str, Any]) -> bool:
+    """The strut's paper zeta2 is the end of its calibration's range, not a reading (``paper_in_range`` false)."""
+    return s.get("paper_zeta2") is not None and s.get("paper_in_range") is False
+
+
+def _paper_cell(s: dict[str, Any], width: int) -> str:
+    """The paper's zeta2 in a table cell: ``0.280*`` when clipped to its calibration's range (:func:`_clipped_notes`)."""
+    if _paper_clipped(s):
+        return f"{s['paper_zeta2']:.3f}*".rjust(width)
+    return _fmt(s.get("paper_zeta2"), f"{width}.3f")
+
+
+def _clipped_notes(struts: Sequence[dict[str, Any]], indent: str) -> list[str]:
+    """One line per strut whose paper zeta2 the table marks ``*``: its Id outside the calibration's range."""
+    return [
+        f"{indent}* {s['name']}: Id {_fmt(s.get('damping_index'), '.3f')} is out of range of the paper's calibration "
+        f"(paper_in_range false): the paper zeta2 {s['paper_zeta2']:.3f} is clipped to the range's end, not a reading"
+        for s in struts
+        if _paper_clipped(s)
+    ]
+
+
 def _simulate_table(doc: dict[str, Any]) -> str:
     rows = [
         f"gearmon simulate: {doc['aircraft']} (JSBSim {doc['jsbsim_model']}), {doc['mass']:.0f} kg, "
@@ -247,7 +269,7 @@ def _simulate_table(doc: dict[str, Any]) -> str:
         verdict = s["verdict"] + ("" if s["assessable"] else f" ({s['reason']})")
         rows.append(
             f"{s['name']:<11} {_fmt(s['contact_sink_rate'], '7.2f')} {_fmt(force, '6.1f')} {_fmt(s['max_stroke'], '6.3f')} "
-            f"{_fmt(s['damping_index'], '6.3f')} {_fmt(s['paper_zeta2'], '6.3f')} {_pm(s['zeta2'], s['zeta2_sigma'], '.3f'):>13} "
+            f"{_fmt(s['damping_index'], '6.3f')} {_paper_cell(s, 6)} {_pm(s['zeta2'], s['zeta2_sigma'], '.3f'):>13} "
             f"{_fmt(s['zeta2_true'], '6.3f')} {_pm(s['health'], s['health_sigma'], '.2f'):>11} {_fmt(s['health_true'], '6.2f')} "
             f"{_pm(s['stiffness_ratio'], s['stiffness_ratio_sigma'], '.2f'):>11} {_fmt(s['stiffness_true'], '5.2f')}  {verdict}"
         )
@@ -261,6 +283,7 @@ def _simulate_table(doc: dict[str, Any]) -> str:
         f"peak load factor at the CG: {doc['peak_load_factor']:.2f} g (limit {limits['load_factor']:g} g)",
         "hard landing: " + ("YES - " + "; ".join(doc["hard_landing_reasons"]) if doc["hard_landing"] else "no"),
     ]
+    rows += _clipped_notes(doc["struts"], "")
     if warnings:
         rows += ["warnings:", *warnings]
     return "\n".join(rows)
@@ -351,6 +374,12 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
     from gearmon.landing import assess_landing, simulate_landing, to_dict
 
     frame = _load_airframe(args.aircraft)
+    unknown = [s.name for s in frame.struts if not s.damper_known]
+    if unknown:
+        raise GearmonError(
+            f"{frame.path}: strut(s) {', '.join(unknown)} give no damper_a2: a simulation needs the damper; simulate an "
+            "airframe that gives it (analysis learns the health of these struts from their first landings instead)"
+        )
     noise = 0.0 if args.noise is None else (frame.noise_rms if args.noise < 0 else args.noise)
     count = args.series or 1
     if args.wear and not args.series:
@@ -462,13 +491,17 @@ def _analyze_text(doc: dict[str, Any]) -> str:
             verdict = s["verdict"] + ("" if s["assessable"] else f" ({s['reason']})")
             if s.get("method") == "cg_only":
                 verdict += " (from the CG IMU alone)"
+            if s.get("health_reference") == "baseline":
+                a2 = f"{_fmt(s['a2'], '.4g')} +- {_fmt(s['a2_sigma'], '.2g')} N (s/m)^alpha"
+                verdict += f" (no damper_a2: a2 {a2}; its health is relative to its own first landings: gearmon status)"
             rows.append(
                 f"    {s['name']:<11} {_fmt(s['contact_sink_rate'], '5.2f')} {_fmt(s['damping_index'], '6.3f')} "
-                f"{_fmt(s['paper_zeta2'], '6.3f')} {_pm(s['zeta2'], s['zeta2_sigma'], '.3f'):>13} "
-                f"{_pm(s['health'], s['health_sigma'], '.2f'):>11} "
+                f"{_paper_cell(s, 6)} {_pm(s['zeta2'], s['zeta2_sigma'], '.3f'):>13} "
+                f"{'baseline' if s.get('health_reference') == 'baseline' else _pm(s['health'], s['health_sigma'], '.2f'):>11} "
                 f"{_pm(s['stiffness_ratio'], s['stiffness_ratio_sigma'], '.2f'):>11} "
                 f"{_fmt(s['frequency_identified'], '5.2f')} {_fmt(s['fit_quality'], '5.3f')}  {verdict}"
             )
+        rows += _clipped_notes(landing["struts"], "    ")
         rows += _strut_warnings(landing["struts"], "    warning: ")
     return "\n".join(rows)
 
@@ -565,12 +598,12 @@ def _open_tail(db: str | None, tail: str, aircraft: str | None) -> tuple[Any, st
     without it), a stored tail keeps its type, and the database must be writable.
     """
     from gearmon.errors import StoreError
-    from gearmon.store import default_path, open_store
+    from gearmon.store import database, open_store
 
     if not tail.strip():
         raise StoreError("the tail number must not be empty (--tail ID)")
-    db_path = Path(db) if db else default_path()
-    if aircraft is None and not db_path.exists():
+    db_path = database(db)
+    if aircraft is None and isinstance(db_path, Path) and not db_path.exists():
         raise StoreError(f"tail {tail} is not in {db_path} (no database yet): give its type with --aircraft NAME|PATH")
     store = open_store(db_path)
     try:
@@ -643,6 +676,12 @@ def _utc_minutes(unix: float | None) -> str:
 
 
 def _cmd_ingest(args: argparse.Namespace) -> int:
+    if args.workers is not None or args.scheduler is not None:
+        return _cmd_ingest_cluster(args)
+    if args.send_bytes:
+        from gearmon.errors import ParameterError
+
+        raise ParameterError("--send-bytes sends the logs to Dask workers: give --workers N or --scheduler ADDRESS too")
     from gearmon.analyze import analyze_log
     from gearmon.errors import TelemetryError
     from gearmon.store import file_digest
@@ -695,6 +734,85 @@ def _cmd_ingest(args: argparse.Namespace) -> int:
     return TelemetryError.exit_code if failed else 0
 
 
+class _ClusterProgress(_FileProgress):
+    """The progress bar of a distributed ingest, fed by the futures as they complete (any order)."""
+
+    count = 0
+
+    def analysed(self, index: int, count: int) -> None:
+        """The log at ``index`` of the input is back (or settled on the client); ``count`` so far. [-]"""
+        import os
+
+        self.done += self.sizes[index]
+        self.count = count
+        if self.show:
+            bar = "#" * int(20 * self.done / self.total)
+            name = os.path.basename(self.paths[index])
+            text = f"{name}: analysed"
+            print(f"\r[{bar:<20}] {count}/{len(self.paths)} {text:<50}", end="", file=sys.stderr, flush=True)
+
+    def finish(self) -> None:
+        """End the bar's line."""
+        if self.show:
+            print(file=sys.stderr)
+
+
+def _cmd_ingest_cluster(args: argparse.Namespace) -> int:
+    """``gearmon ingest --workers N | --scheduler ADDRESS``: analysed on Dask, stored here in input order."""
+    from gearmon.errors import ClusterError, TelemetryError
+    from gearmon.store import IngestResult
+
+    try:
+        from gearmon.distributed import analyse_logs, check_options, cluster_client
+    except ImportError as exc:
+        raise ClusterError(f"distributed analysis needs Dask ({exc}): pip install 'gearmon[scale]'") from None
+    check_options(args.workers, args.scheduler)
+    store, aircraft = _open_tail(args.db, args.tail, args.aircraft)
+    with store:
+        frame = _load_airframe(aircraft)
+        new = duplicate = failed = landings = 0
+        progress = _ClusterProgress(args, args.logs)
+        with cluster_client(workers=args.workers, scheduler=args.scheduler, timeout=args.connect_timeout) as client:
+            outcomes = analyse_logs(
+                client,
+                args.logs,
+                frame,
+                known=store.find_log,
+                use_cache=not args.no_cache,
+                send_bytes=args.send_bytes,
+                progress=progress.analysed,
+            )
+            for outcome in outcomes:
+                progress.clear()
+                if outcome.error is not None:
+                    failed += 1
+                    print(f"gearmon ingest: error: {outcome.error}", file=sys.stderr)
+                    continue
+                if outcome.analysis is None:
+                    result = IngestResult("duplicate", str(outcome.duplicate_of))
+                else:
+                    assert outcome.digest is not None
+                    result = store.ingest(
+                        outcome.analysis, tail=args.tail, aircraft=aircraft, digest=outcome.digest, size=outcome.size
+                    )
+                if result.status == "duplicate":
+                    duplicate += 1
+                    print(f"{outcome.path}: already ingested for {result.tail} (same SHA-256); nothing added")
+                    continue
+                new += 1
+                landings += result.landings
+                flag = f", {result.hard_landings} hard: {args.tail} needs INSPECT" if result.hard_landings else ""
+                print(f"{outcome.path}: {result.landings} landing(s){flag}")
+        progress.finish()
+        print(
+            f"gearmon ingest: {args.tail} ({aircraft}): {new} new log(s) with {landings} landing(s), "
+            f"{duplicate} duplicate(s), {failed} failed; database {store.path}"
+        )
+        if new:
+            print(_status_text(store.status(args.tail)))
+    return TelemetryError.exit_code if failed else 0
+
+
 def _status_text(st: Any) -> str:
     lines = [
         f"{st.tail} ({st.aircraft}): {st.status}, {st.landings} landing(s) in {st.logs} log(s), "
@@ -713,6 +831,15 @@ def _status_text(st: Any) -> str:
         )
     if not st.struts:
         lines.append("  no landings stored")
+    for name, b in sorted(st.baselines.items()):  # struts without a nominal damper
+        since = "its first landing" if b.since is None else f"its service at {_utc_minutes(b.since)}"
+        if b.formed:
+            lines.append(
+                f"  {name}: health relative to its baseline a2 {b.a2:.4g} +- {b.a2_sigma:.2g} N (s/m)^alpha, the mean of "
+                f"{b.landings} assessed landings from {since}"
+            )
+        else:
+            lines.append(f"  {name}: learning its baseline: {b.landings} of {b.needed} assessed landings since {since}")
     return "\n".join(lines)
 
 
@@ -868,7 +995,12 @@ def _cmd_aircraft_show(args: argparse.Namespace) -> int:
             f"  {s.name:<11} contact {s.contact!r}, at ({s.position[0]:+.3f}, {s.position[1]:+.3f}, {s.position[2]:+.3f}) m, "
             f"share {shares[s.name]:.3f}, m {s.unsprung_mass:g} kg, M {float(np.asarray(car.M)):.0f} kg, "
             f"f1 {float(np.asarray(car.omega1)) / (2 * math.pi):.1f} Hz, f_c {float(np.asarray(car.fc)):.2f} Hz, "
-            f"a2 {s.damper_a2:g} N (s/m)^{s.damper_alpha:g}, travel {s.travel:g} m, "
+            + (
+                f"a2 {s.damper_a2:g} N (s/m)^{s.damper_alpha:g}, "
+                if s.damper_known
+                else f"a2 unknown (alpha {s.damper_alpha:g}; health from its first {frame.baseline_landings} landings), "
+            )
+            + f"travel {s.travel:g} m, "
             + (f"gear {s.gear_stream} at {s.gear_rate:g} Hz" if s.gear_stream else "no gear stream (CG IMU only)")
         )
     return 0
@@ -1034,7 +1166,10 @@ def build_parser() -> argparse.ArgumentParser:
 
     db = argparse.ArgumentParser(add_help=False)
     db.add_argument(
-        "--db", metavar="PATH", help="fleet database (default $GEARMON_DB, else ~/.local/share/gearmon/fleet.db; docs/fleet.md)"
+        "--db",
+        metavar="PATH|URL",
+        help="fleet database: a SQLite file or a postgresql://USER@HOST:PORT/DB URL (default $GEARMON_DB, else "
+        "~/.local/share/gearmon/fleet.db; docs/fleet.md)",
     )
     ing = sub.add_parser(
         "ingest",
@@ -1052,6 +1187,30 @@ def build_parser() -> argparse.ArgumentParser:
     )
     ing.add_argument("--quiet", action="store_true", help="no progress bar")
     ing.add_argument("--no-cache", action="store_true", help="neither read nor write the calibration cache")
+    cluster = ing.add_mutually_exclusive_group()
+    cluster.add_argument(
+        "--workers",
+        type=_positive_int,
+        metavar="N",
+        help="analyse on a local Dask cluster of N worker processes (needs gearmon[scale]; docs/fleet.md)",
+    )
+    cluster.add_argument(
+        "--scheduler",
+        metavar="ADDRESS",
+        help="analyse on the running Dask cluster whose scheduler is at ADDRESS, e.g. tcp://HOST:8786 (docs/fleet.md)",
+    )
+    ing.add_argument(
+        "--send-bytes",
+        action="store_true",
+        help="with --workers/--scheduler: send each log's bytes to its worker (workers without the logs' filesystem)",
+    )
+    ing.add_argument(
+        "--connect-timeout",
+        type=_positive_float,
+        default=10.0,
+        metavar="S",
+        help="with --scheduler: wait this long for the scheduler and a worker [s] (default 10)",
+    )
     ing.set_defaults(func=_cmd_ingest)
 
     sta = sub.add_parser(
@@ -1187,6 +1346,25 @@ def build_parser() -> argparse.ArgumentParser:
     air_show.add_argument("name", metavar="NAME|PATH", help="shipped airframe name or a folder holding gearmon.toml")
     air_show.add_argument("--json", action="store_true", help="print the definition as JSON")
     air_show.set_defaults(func=_cmd_aircraft_show)
+    dbs = sub.add_parser(
+        "db",
+        help="fleet database tools: copy a whole fleet between SQLite and PostgreSQL",
+        description="Tools on whole fleet databases (docs/fleet.md).",
+    )
+    db_sub = dbs.add_subparsers(dest="db_command", required=True, metavar="ACTION")
+    dbc = db_sub.add_parser(
+        "copy",
+        help="copy every table from SRC to DST (SQLite file or postgresql:// URL, either way)",
+        description="Copies the whole fleet history (airframes, logs, landings, assessments, tracks, inspections, "
+        "maintenance, removals; ids kept) from SRC into DST in one transaction, then checks and prints the rows per "
+        "table on both sides. DST is created as `gearmon ingest` creates a database (a PostgreSQL database must "
+        "exist, empty); a DST that already holds a fleet is refused unless --replace.",
+    )
+    dbc.add_argument("src", metavar="SRC", help="source fleet database: a SQLite file or a postgresql:// URL")
+    dbc.add_argument("dst", metavar="DST", help="target: a SQLite file (created) or an empty postgresql:// database")
+    dbc.add_argument("--replace", action="store_true", help="delete what DST holds first (in the same transaction)")
+    dbc.set_defaults(func=_cmd_db_copy)
+
     doc = sub.add_parser(
         "docs",
         help="where gearmon's documentation is, or the path of one page",
@@ -1197,6 +1375,18 @@ def build_parser() -> argparse.ArgumentParser:
     doc.add_argument("topic", nargs="?", metavar="TOPIC", help="a page: fleet, report, analyze, simulate, ...")
     doc.set_defaults(func=_cmd_docs)
     return parser
+
+
+def _cmd_db_copy(args: argparse.Namespace) -> int:
+    from gearmon.store import copy_store
+
+    counts = copy_store(args.src, args.dst, replace=args.replace)
+    print(f"{'table':<12} {'source':>9} {'target':>9}")
+    for table, (src, dst) in counts.items():
+        print(f"{table:<12} {src:>9} {dst:>9}")
+    total = sum(s for s, _ in counts.values())
+    print(f"gearmon db copy: {total} row(s) in {len(counts)} tables copied, counts equal on both sides")
+    return 0
 
 
 def _cmd_docs(args: argparse.Namespace) -> int:

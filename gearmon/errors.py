@@ -65,3 +65,9 @@ class OutputError(GearmonError):
     """An output file would overwrite an input, a database or another output, or cannot be written."""
 
     exit_code = 10
+
+
+class ClusterError(GearmonError):
+    """The Dask cluster for distributed analysis cannot be started or reached (``gearmon.distributed``)."""
+
+    exit_code = 11

@@ -483,7 +483,9 @@ def verdict(assessment: StrutAssessment, service_health: float, service_stiffnes
 
     ``NOT ASSESSED`` (not identified), ``INSPECT`` (it bottomed out), ``SERVICE`` (health below the
     service threshold, or stiffness below ``service_stiffness``), ``WATCH`` (health within
-    ``WATCH_MARGIN`` of the threshold, or not ``OK_SIGMAS`` standard errors clear of it), ``OK``.
+    ``WATCH_MARGIN`` of the threshold, or not ``OK_SIGMAS`` standard errors clear of it), ``OK``;
+    ``BASELINE`` for an identified strut whose airframe gives no ``damper_a2``: its health is
+    relative to its own first landings, which the fleet store keeps (``gearmon status``).
 
     Parameters
     ----------
@@ -495,6 +497,11 @@ def verdict(assessment: StrutAssessment, service_health: float, service_stiffnes
         Service threshold on the stiffness ratio. [-]
     """
     a = assessment
+    if a.assessable and a.health_reference == "baseline":
+        # no nominal damper: the health is the fleet store's, relative to the strut's own baseline
+        if a.bottomed:
+            return "INSPECT"
+        return "SERVICE" if math.isfinite(a.stiffness_ratio) and a.stiffness_ratio < service_stiffness else "BASELINE"
     if not a.assessable or not math.isfinite(a.health):
         return "NOT ASSESSED"
     if a.bottomed:

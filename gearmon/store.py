@@ -1,12 +1,18 @@
-"""The fleet store: airframes (tail numbers), their logs, landings and per-strut assessments in SQLite.
+"""The fleet store: airframes (tail numbers), their logs, landings and per-strut assessments.
 
-One database file, by default ``$GEARMON_DB``, else ``$XDG_DATA_HOME/gearmon/fleet.db``, else
-``~/.local/share/gearmon/fleet.db`` (``%LOCALAPPDATA%\\gearmon\\fleet.db`` on Windows); the CLI's
-``--db PATH`` overrides both. Layout and the migration rules are in ``docs/fleet.md``.
+One database: a SQLite file, by default ``$GEARMON_DB``, else ``$XDG_DATA_HOME/gearmon/fleet.db``,
+else ``~/.local/share/gearmon/fleet.db`` (``%LOCALAPPDATA%\\gearmon\\fleet.db`` on Windows), or a
+PostgreSQL database when ``$GEARMON_DB`` or the CLI's ``--db`` is a ``postgresql://`` URL
+(:func:`database`). The schema and every query are written once, here; what differs between the
+two backends (placeholders, ids, types, schema version, locking, errors) is in
+:mod:`gearmon.backends`. Layout and the migration rules are in ``docs/fleet.md``.
 
-* The schema is versioned by ``PRAGMA user_version``; :data:`MIGRATIONS` holds the numbered forward
-  steps, each run in its own ``BEGIN IMMEDIATE`` transaction that also sets the version, so a
-  database is always at one version and two processes never both migrate it.
+* The schema is versioned (SQLite: ``PRAGMA user_version``; PostgreSQL: the ``gearmon_schema``
+  table); :data:`MIGRATIONS` holds the numbered forward steps, each run in its own write
+  transaction that also sets the version, so a database is always at one version and two
+  processes never both migrate it.
+* On PostgreSQL many ingests may run at once: each log's transaction takes an advisory lock on its
+  SHA-256, then one on its tail, before it reads anything (:meth:`Store._lock`).
 * Foreign keys are on; WAL journal and a busy timeout (:data:`BUSY_TIMEOUT`) let two ingests run
   at once: analysis happens outside any transaction, and each log is then written in one
   transaction that first re-checks its SHA-256, so a log ingested twice, even concurrently, is
@@ -27,29 +33,24 @@ import hashlib
 import json
 import math
 import os
-import sqlite3
 from collections.abc import Callable, Iterator, Sequence
 from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, TypeVar
 
+from gearmon import backends as bk
+from gearmon import baseline as bl
 from gearmon import health as hl
+from gearmon.backends import APPLICATION_ID, BUSY_TIMEOUT, GEARMON_TABLES, Connection  # noqa: F401  # re-exported
 from gearmon.errors import StoreError
 from gearmon.jsonable import clean
-from gearmon.outputs import SQLITE_MAGIC
 
 if TYPE_CHECKING:  # gearmon.analyze imports scipy.signal (about 0.8 s), which `gearmon status` never needs
     from gearmon.analyze import LogAnalysis
 
-#: Seconds a writer waits for another writer's transaction before giving up. [s]
-BUSY_TIMEOUT = 60.0
-_SQLITE_MAGIC = SQLITE_MAGIC
-#: ``PRAGMA application_id`` of a gearmon fleet database (the bytes ``gmon``; set from schema version 4).
-APPLICATION_ID = int.from_bytes(b"gmon", "big")
-#: The tables every gearmon schema has had since version 1: an unmarked database holding them is a
-#: gearmon database written before version 4 (which stamps ``APPLICATION_ID``).
-GEARMON_TABLES = frozenset({"airframes", "logs", "landings", "assessments"})
+#: The tables of the schema, parents before children (``gearmon db copy`` copies them in this order).
+TABLES = ("airframes", "logs", "landings", "assessments", "tracks", "inspections", "maintenance", "removals")
 
 
 def default_path() -> Path:
@@ -61,6 +62,22 @@ def default_path() -> Path:
         return Path(os.environ["LOCALAPPDATA"]) / "gearmon" / "fleet.db"
     base = os.environ.get("XDG_DATA_HOME") or str(Path.home() / ".local" / "share")
     return Path(base) / "gearmon" / "fleet.db"
+
+
+def database(location: str | Path | None = None) -> str | Path:
+    """The fleet database a ``--db`` value names: a ``postgresql://`` URL as given, else a file path.
+
+    Parameters
+    ----------
+    location : str or pathlib.Path, optional
+        ``--db``'s value; None: ``$GEARMON_DB`` (a URL or a path), else :func:`default_path`.
+    """
+    if location is None:
+        explicit = os.environ.get("GEARMON_DB", "")
+        return explicit.strip() if bk.is_url(explicit) else default_path()
+    if bk.is_url(location):
+        return str(location).strip()
+    return Path(location)
 
 
 def file_digest(path: str | Path) -> tuple[str, int]:
@@ -94,17 +111,20 @@ def _num(value: Any) -> float | None:
 # schema
 
 
-def _script(db: sqlite3.Connection, sql: str) -> None:
+def _script(db: Connection, sql: str) -> None:
     """Run ``;``-separated statements inside the caller's transaction.
 
-    ``sqlite3.Connection.executescript`` would first commit it, which a migration must not do.
+    ``sqlite3.Connection.executescript`` would first commit it, which a migration must not do. The
+    statements are SQLite's; :meth:`gearmon.backends.Dialect.ddl` gives them in the database's dialect.
     """
+    dialect = bk.dialect_of(db)
     for statement in sql.split(";"):
-        if statement.strip():
-            db.execute(statement)
+        translated = dialect.ddl(statement) if statement.strip() else None
+        if translated:
+            db.execute(translated)
 
 
-def _migration_1(db: sqlite3.Connection) -> None:
+def _migration_1(db: Connection) -> None:
     """Version 1: airframes, logs, landings, per-strut assessments."""
     _script(
         db,
@@ -158,7 +178,7 @@ def _migration_1(db: sqlite3.Connection) -> None:
     )
 
 
-def _migration_2(db: sqlite3.Connection) -> None:
+def _migration_2(db: Connection) -> None:
     """Version 2: landing order, tracked health per assessment, inspections (``gearmon ack``)."""
     _script(
         db,
@@ -196,7 +216,7 @@ def _migration_2(db: sqlite3.Connection) -> None:
         _rebuild(db, airframe_id)
 
 
-def _migration_3(db: sqlite3.Connection) -> None:
+def _migration_3(db: Connection) -> None:
     """Version 3: the identified strut beside the paper's index.
 
     ``zeta2`` and ``health`` now hold the physical identification (``gearmon.identify``); the
@@ -225,7 +245,7 @@ def _migration_3(db: sqlite3.Connection) -> None:
         _rebuild(db, airframe_id)
 
 
-def _migration_4(db: sqlite3.Connection) -> None:
+def _migration_4(db: Connection) -> None:
     """Version 4: maintenance actions, removed logs, the tracker's innovation checks, gearmon's mark.
 
     ``maintenance`` holds ``gearmon service`` (a strut's track restarts from it); ``removals``
@@ -270,7 +290,7 @@ def _migration_4(db: sqlite3.Connection) -> None:
 
 
 #: Forward migrations; ``MIGRATIONS[n]`` takes a database from version ``n`` to ``n + 1``.
-MIGRATIONS: tuple[Callable[[sqlite3.Connection], None], ...] = (_migration_1, _migration_2, _migration_3, _migration_4)
+MIGRATIONS: tuple[Callable[[Connection], None], ...] = (_migration_1, _migration_2, _migration_3, _migration_4)
 #: The schema version this gearmon writes.
 SCHEMA_VERSION = len(MIGRATIONS)
 
@@ -324,6 +344,8 @@ class AirframeStatus:
         Hard landings not yet acknowledged (``landing_id``, ``utc``, ``log``, ``reasons``).
     last_inspection : str or None
         UTC (ISO 8601) of the latest ``gearmon ack``.
+    baselines : dict of str to Baseline
+        Struts without a nominal damper: the baseline their health is relative to (:mod:`gearmon.baseline`).
     """
 
     tail: str
@@ -336,6 +358,7 @@ class AirframeStatus:
     struts: list[hl.StrutHealth] = field(default_factory=list)
     inspect: list[dict[str, Any]] = field(default_factory=list)
     last_inspection: str | None = None
+    baselines: dict[str, bl.Baseline] = field(default_factory=dict)
 
     @property
     def status(self) -> str:
@@ -375,6 +398,7 @@ class AirframeStatus:
                 "inspect": self.inspect,
                 "actions": self.actions(),
                 "struts": [s.to_dict() for s in self.struts],
+                "baselines": {name: b.to_dict() for name, b in sorted(self.baselines.items())},
             }
         )
 
@@ -383,7 +407,7 @@ class AirframeStatus:
 # tracking (derived rows)
 
 
-def _track_rows(db: sqlite3.Connection, airframe_id: int, after: tuple[float, int] | None = None) -> list[tuple[Any, ...]]:
+def _track_rows(db: Connection, airframe_id: int, after: tuple[float, int] | None = None) -> list[tuple[Any, ...]]:
     """(landing_id, order_utc, assessment_id, strut, health, health_sigma) in landing order."""
     sql = (
         "SELECT l.id, l.order_utc, a.id, a.strut, a.health, a.health_sigma FROM landings l "
@@ -396,7 +420,50 @@ def _track_rows(db: sqlite3.Connection, airframe_id: int, after: tuple[float, in
     return db.execute(sql + " ORDER BY l.order_utc, l.id, a.strut", args).fetchall()
 
 
-def _maintenance(db: sqlite3.Connection, airframe_id: int, after: float | None) -> list[tuple[float, str, float]]:
+#: How an assessment whose health is relative to the strut's own baseline shows in its ``detail``.
+_BASELINE_DETAIL = '%"health_reference": "baseline"%'
+
+
+def _baseline_readings(db: Connection, airframe_id: int) -> dict[str, list[tuple[int, bl.Reading]]]:
+    """Per strut without a nominal damper: (assessment_id, reading) in landing order (empty for none)."""
+    out: dict[str, list[tuple[int, bl.Reading]]] = {}
+    for assessment_id, strut, order, detail in db.execute(
+        "SELECT a.id, a.strut, l.order_utc, a.detail FROM assessments a JOIN landings l ON l.id = a.landing_id "
+        "WHERE l.airframe_id = ? AND a.detail LIKE ? ORDER BY l.order_utc, l.id",
+        (airframe_id, _BASELINE_DETAIL),
+    ):
+        d = json.loads(detail)
+        reading = bl.Reading(float(order), _num(d.get("a2")), _num(d.get("a2_sigma")), int(d.get("baseline_landings") or 0))
+        out.setdefault(str(strut), []).append((int(assessment_id), reading))
+    return out
+
+
+def _baselines(db: Connection, airframe_id: int) -> tuple[dict[int, tuple[float | None, float | None]], dict[str, bl.Baseline]]:
+    """Relative health per assessment_id of the airframe's struts without a nominal damper, and each one's baseline.
+
+    Each ``gearmon service`` of such a strut starts its baseline again (:func:`gearmon.baseline.relative_health`).
+    """
+    readings = _baseline_readings(db, airframe_id)
+    if not readings:
+        return {}, {}
+    actions = _maintenance(db, airframe_id, None)
+    health: dict[int, tuple[float | None, float | None]] = {}
+    current: dict[str, bl.Baseline] = {}
+    for strut, rows in readings.items():
+        values, current[strut] = bl.relative_health([r for _, r in rows], [o for o, n, _ in actions if n == strut])
+        health.update(zip((i for i, _ in rows), values, strict=True))
+    return health, current
+
+
+def _with_baselines(db: Connection, airframe_id: int, rows: list[tuple[Any, ...]]) -> list[tuple[Any, ...]]:
+    """``_track_rows`` with the health of struts without a nominal damper made relative to their baselines."""
+    health, _ = _baselines(db, airframe_id)
+    if not health:
+        return rows
+    return [r[:4] + health[r[2]] if r[2] in health else r for r in rows]
+
+
+def _maintenance(db: Connection, airframe_id: int, after: float | None) -> list[tuple[float, str, float]]:
     """(order_utc, strut, health) of the airframe's maintenance actions after ``after`` (all for None), in order."""
     if _before_v4(db):
         return []
@@ -416,7 +483,7 @@ def _apply(actions: list[tuple[float, str, float]], upto: float, states: dict[st
 
 
 def _write_tracks(
-    db: sqlite3.Connection,
+    db: Connection,
     rows: list[tuple[Any, ...]],
     states: dict[str, hl.TrackState],
     actions: list[tuple[float, str, float]],
@@ -443,31 +510,41 @@ def _write_tracks(
             )
         )
     if _before_v4(db):  # a migration to version 2 or 3 on its way to this one: that version's columns
-        db.executemany("INSERT OR REPLACE INTO tracks VALUES (?, ?, ?, ?, ?, ?, ?, ?)", [r[:8] for r in out])
+        db.executemany(_upsert_tracks(_TRACK_COLUMNS[:8]), [r[:8] for r in out])
         return
-    db.executemany(
-        "INSERT OR REPLACE INTO tracks (assessment_id, health, drift, p_hh, p_hd, p_dd, landings, assessed, nis, jump, "
-        "scale_num, scale_den) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)",
-        out,
+    db.executemany(_upsert_tracks(_TRACK_COLUMNS), out)
+
+
+_TRACK_COLUMNS = (
+    "assessment_id", "health", "drift", "p_hh", "p_hd", "p_dd", "landings", "assessed", "nis", "jump", "scale_num", "scale_den"
+)  # fmt: skip
+
+
+def _upsert_tracks(columns: Sequence[str]) -> str:
+    """Insert or replace a landing's tracked state (the upsert both SQLite and PostgreSQL understand)."""
+    update = ", ".join(f"{c} = excluded.{c}" for c in columns[1:])
+    return (
+        f"INSERT INTO tracks ({', '.join(columns)}) VALUES ({', '.join('?' * len(columns))}) "
+        f"ON CONFLICT (assessment_id) DO UPDATE SET {update}"
     )
 
 
-def _before_v4(db: sqlite3.Connection) -> bool:
+def _before_v4(db: Connection) -> bool:
     """Whether the database is still short of version 4's tables (inside a migration)."""
-    return db.execute("SELECT 1 FROM sqlite_master WHERE type = 'table' AND name = 'maintenance'").fetchone() is None
+    return not bk.dialect_of(db).has_table(db, "maintenance")
 
 
-def _rebuild(db: sqlite3.Connection, airframe_id: int) -> None:
+def _rebuild(db: Connection, airframe_id: int) -> None:
     """Recompute every tracked state of an airframe from its stored assessments."""
     db.execute(
         "DELETE FROM tracks WHERE assessment_id IN (SELECT a.id FROM assessments a JOIN landings l ON l.id = a.landing_id "
         "WHERE l.airframe_id = ?)",
         (airframe_id,),
     )
-    _write_tracks(db, _track_rows(db, airframe_id), {}, _maintenance(db, airframe_id, None))
+    _write_tracks(db, _with_baselines(db, airframe_id, _track_rows(db, airframe_id)), {}, _maintenance(db, airframe_id, None))
 
 
-def _latest_states(db: sqlite3.Connection, airframe_id: int) -> tuple[tuple[float, int] | None, dict[str, hl.TrackState]]:
+def _latest_states(db: Connection, airframe_id: int) -> tuple[tuple[float, int] | None, dict[str, hl.TrackState]]:
     """The order key of the airframe's latest tracked landing and each strut's state after it."""
     row = db.execute(
         "SELECT l.id, l.order_utc FROM landings l WHERE l.airframe_id = ? "
@@ -489,7 +566,7 @@ def _latest_states(db: sqlite3.Connection, airframe_id: int) -> tuple[tuple[floa
     return (row[1], row[0]), states
 
 
-def _current_states(db: sqlite3.Connection, airframe_id: int) -> dict[str, hl.TrackState]:
+def _current_states(db: Connection, airframe_id: int) -> dict[str, hl.TrackState]:
     """Each strut's state now: after the latest tracked landing and any maintenance action since."""
     last, states = _latest_states(db, airframe_id)
     if db.execute("SELECT 1 FROM maintenance WHERE airframe_id = ? LIMIT 1", (airframe_id,)).fetchone() is None:
@@ -500,17 +577,25 @@ def _current_states(db: sqlite3.Connection, airframe_id: int) -> dict[str, hl.Tr
     return states
 
 
-def _row_dict(db: sqlite3.Connection, sql: str, *args: Any) -> list[dict[str, Any]]:
+def _baseline_size(strut: dict[str, Any], frame: Any) -> dict[str, int]:
+    """``baseline_landings`` for the ``detail`` of a strut assessed without a nominal damper."""
+    return {"baseline_landings": frame.baseline_landings} if strut.get("health_reference") == "baseline" else {}
+
+
+def _row_dict(db: Connection, sql: str, *args: Any) -> list[dict[str, Any]]:
     """The rows of a query as column -> value dicts."""
     cur = db.execute(sql, args)
+    rows = cur.fetchall()  # first: PostgreSQL's pipeline mode gives the description with the rows
     names = [c[0] for c in cur.description]
-    return [dict(zip(names, row, strict=True)) for row in cur.fetchall()]
+    return [dict(zip(names, row, strict=True)) for row in rows]
 
 
-def _update_tracks(db: sqlite3.Connection, airframe_id: int, new_orders: Sequence[float]) -> None:
-    """Continue the airframe's tracks over newly stored landings, or rebuild them if any is out of order."""
+def _update_tracks(db: Connection, airframe_id: int, new_orders: Sequence[float], relative: bool = False) -> None:
+    """Continue the airframe's tracks over newly stored landings, or rebuild them if any is out of order
+    or ``relative`` (the new landings hold struts without a nominal damper: their earlier landings
+    enter the track once the baseline is formed, relative to it)."""
     last, states = _latest_states(db, airframe_id)
-    if last is not None and min(new_orders, default=math.inf) < last[0]:
+    if relative or (last is not None and min(new_orders, default=math.inf) < last[0]):
         _rebuild(db, airframe_id)
         return
     pending = _maintenance(db, airframe_id, None if last is None else last[0])
@@ -525,14 +610,14 @@ _F = TypeVar("_F", bound=Callable[..., Any])
 
 
 def _guarded(method: _F) -> _F:
-    """A :class:`Store` method whose SQLite errors (a damaged page, a lost file) become one :class:`StoreError`."""
+    """A :class:`Store` method whose database errors (a damaged page, a lost file or server) become one :class:`StoreError`."""
 
     @functools.wraps(method)
     def wrapper(self: Store, *args: Any, **kwargs: Any) -> Any:
         try:
             return method(self, *args, **kwargs)
-        except sqlite3.Error as exc:
-            raise _store_error(self.path, exc, "cannot read") from exc
+        except self.dialect.errors() as exc:
+            raise self.dialect.store_error(self.path, exc, "cannot read") from exc
 
     return wrapper  # type: ignore[return-value]
 
@@ -542,15 +627,19 @@ class Store:
 
     Attributes
     ----------
-    path : pathlib.Path
-        The database file.
-    db : sqlite3.Connection
-        The connection, in autocommit mode; writes go through :meth:`transaction`.
+    path : pathlib.Path or str
+        The database file, or a PostgreSQL database's URL (password masked).
+    db : sqlite3.Connection or gearmon.backends.PgConnection
+        The connection, in autocommit mode; writes go through :meth:`transaction`. Both take
+        sqlite3's calls (``execute`` with ``?`` placeholders, ``executemany``).
+    dialect : gearmon.backends.Dialect
+        What differs between the backends (:data:`gearmon.backends.SQLITE` or ``POSTGRES``).
     """
 
-    def __init__(self, path: Path, db: sqlite3.Connection) -> None:
+    def __init__(self, path: Path | str, db: Connection) -> None:
         self.path = path
         self.db = db
+        self.dialect = bk.dialect_of(db)
 
     def __enter__(self) -> Store:
         return self
@@ -563,32 +652,45 @@ class Store:
         self.db.close()
 
     @contextmanager
-    def reading(self) -> Iterator[sqlite3.Connection]:
-        """The connection, for reads outside the store's methods; SQLite errors become one :class:`StoreError`."""
+    def reading(self) -> Iterator[Connection]:
+        """The connection, for reads outside the store's methods; database errors become one :class:`StoreError`."""
         try:
             yield self.db
-        except sqlite3.Error as exc:
-            raise _store_error(self.path, exc, "cannot read") from exc
+        except self.dialect.errors() as exc:
+            raise self.dialect.store_error(self.path, exc, "cannot read") from exc
 
     @contextmanager
-    def transaction(self) -> Iterator[sqlite3.Connection]:
-        """``BEGIN IMMEDIATE`` ... ``COMMIT``; rolled back on any exception."""
+    def transaction(self) -> Iterator[Connection]:
+        """``BEGIN IMMEDIATE`` (SQLite) or ``BEGIN`` (PostgreSQL) ... ``COMMIT``; rolled back on any exception."""
+        errors = self.dialect.errors()
         try:
-            self.db.execute("BEGIN IMMEDIATE")
-        except sqlite3.Error as exc:
-            raise _store_error(self.path, exc, "cannot write") from exc
+            self.dialect.begin(self.db)
+        except errors as exc:
+            raise self.dialect.store_error(self.path, exc, "cannot write") from exc
         try:
-            yield self.db
+            with self.dialect.batch(self.db):
+                yield self.db
         except BaseException as exc:
-            if self.db.in_transaction:
-                self.db.execute("ROLLBACK")
-            if isinstance(exc, sqlite3.Error):
-                raise _store_error(self.path, exc, "cannot write") from exc
+            try:
+                if self.db.in_transaction:
+                    self.db.execute("ROLLBACK")
+            except errors:
+                pass  # the connection is gone: the server rolls the transaction back itself
+            if isinstance(exc, errors):
+                raise self.dialect.store_error(self.path, exc, "cannot write") from exc
             raise
         try:
             self.db.execute("COMMIT")
-        except sqlite3.Error as exc:
-            raise _store_error(self.path, exc, "cannot write") from exc
+        except errors as exc:
+            raise self.dialect.store_error(self.path, exc, "cannot write") from exc
+
+    def _lock(self, scope: str, key: str) -> None:
+        """Serialise this transaction with other writers of the same log (``log``) or airframe (``tail``).
+
+        SQLite: nothing to do (``BEGIN IMMEDIATE`` already admits one writer per file); PostgreSQL: an
+        advisory lock held until the transaction ends (:meth:`gearmon.backends.Dialect.lock`).
+        """
+        self.dialect.lock(self.db, scope, key)
 
     # ------------------------------------------------------------------ reading
 
@@ -648,11 +750,12 @@ class Store:
             {"landing_id": i, "utc": utc, "log": path, "reasons": json.loads(detail).get("hard_landing_reasons", [])}
             for i, utc, path, detail in db.execute(
                 "SELECT l.id, l.order_utc, g.path, l.detail FROM landings l JOIN logs g ON g.id = l.log_id "
-                "WHERE l.airframe_id = ? AND l.hard_landing AND l.id > ? ORDER BY l.order_utc, l.id",
+                "WHERE l.airframe_id = ? AND l.hard_landing <> 0 AND l.id > ? ORDER BY l.order_utc, l.id",
                 (airframe_id, ack[0] or 0),
             )
         ]
-        return AirframeStatus(tail, aircraft, threshold, logs, count, first, last, struts, inspect, ack[1])
+        baselines = _baselines(db, airframe_id)[1]
+        return AirframeStatus(tail, aircraft, threshold, logs, count, first, last, struts, inspect, ack[1], baselines)
 
     @_guarded
     def history(self, tail: str, strut: str | None = None) -> dict[str, Any]:
@@ -675,17 +778,21 @@ class Store:
         if strut is not None and strut not in names:
             raise StoreError(f"{tail} has no strut {strut!r} in {self.path} (struts: {', '.join(names) or 'none yet'})")
         landings: dict[int, dict[str, Any]] = {}
+        relative, baselines = _baselines(self.db, airframe_id)
         for row in self.db.execute(
             "SELECT l.id, l.order_utc, l.touchdown_utc, l.touchdown_time_s, g.path, l.sink_rate, l.peak_load_factor, "
             "l.hard_landing, l.detail, a.strut, a.verdict, a.damping_index, a.zeta2, a.zeta2_sigma, a.health, "
             "a.health_sigma, t.health, t.p_hh, t.drift, t.p_dd, a.method, a.paper_zeta2, a.paper_zeta2_sigma, "
-            "a.stiffness_ratio, a.stiffness_ratio_sigma, a.fit_quality, t.nis, t.jump, g.sha256 "
+            "a.stiffness_ratio, a.stiffness_ratio_sigma, a.fit_quality, t.nis, t.jump, g.sha256, a.id "
             "FROM landings l JOIN logs g ON g.id = l.log_id LEFT JOIN assessments a ON a.landing_id = l.id "
             "LEFT JOIN tracks t ON t.assessment_id = a.id WHERE l.airframe_id = ? ORDER BY l.order_utc, l.id, a.strut",
             (airframe_id,),
         ):
             (lid, order, utc, t, path, sink, peak, hard, detail, name, verdict, index, z, zs, h, hs, th, thh, td, tdd) = row[:20]
-            method, pz, pzs, k, ks, quality, nis, jump, sha = row[20:]
+            method, pz, pzs, k, ks, quality, nis, jump, sha, assessment_id = row[20:]
+            reference = "baseline" if assessment_id in relative else "nominal"
+            if reference == "baseline":
+                h, hs = relative[assessment_id]
             entry = landings.get(lid)
             if entry is None:
                 extra = json.loads(detail)
@@ -710,6 +817,7 @@ class Store:
                     "zeta2_sigma": zs,
                     "health": h,
                     "health_sigma": hs,
+                    "health_reference": reference,
                     "method": method,
                     "paper_zeta2": pz,
                     "paper_zeta2_sigma": pzs,
@@ -724,6 +832,8 @@ class Store:
                     "jump": bool(jump),
                 }
         doc = {"tail": tail, "aircraft": aircraft, "service_health": threshold, "struts": names}
+        if baselines:
+            doc["baselines"] = {n: b.to_dict() for n, b in sorted(baselines.items()) if strut is None or n == strut}
         return clean(doc | {"landings": list(landings.values())} | self._audit(airframe_id))
 
     def _audit(self, airframe_id: int) -> dict[str, list[dict[str, Any]]]:
@@ -785,18 +895,21 @@ class Store:
             raise StoreError("the tail number must not be empty")
         landings = analysis.landings
         with self.transaction() as db:
+            # concurrent ingests (PostgreSQL): one at a time per log, then per tail (always in this order)
+            self._lock("log", digest)
             row = db.execute(
                 "SELECT logs.id, a.tail FROM logs JOIN airframes a ON a.id = logs.airframe_id WHERE logs.sha256 = ?", (digest,)
             ).fetchone()
             if row is not None:
                 return IngestResult("duplicate", str(row[1]), log_id=int(row[0]))
+            self._lock("tail", tail)
             found = db.execute("SELECT id, aircraft FROM airframes WHERE tail = ?", (tail,)).fetchone()
             if found is None:
-                cur = db.execute(
+                airframe_id = self.dialect.insert_id(
+                    db,
                     "INSERT INTO airframes (tail, aircraft, service_health, created_utc) VALUES (?, ?, ?, ?)",
                     (tail, aircraft, frame.service_health, _utc_now()),
                 )
-                airframe_id = int(cur.lastrowid or 0)
             else:
                 airframe_id = int(found[0])
                 if found[1] != aircraft:
@@ -804,7 +917,8 @@ class Store:
                 db.execute("UPDATE airframes SET service_health = ? WHERE id = ?", (frame.service_health, airframe_id))
             now = _utc_now()
             log = analysis.log
-            cur = db.execute(
+            log_id = self.dialect.insert_id(
+                db,
                 "INSERT INTO logs (airframe_id, sha256, path, size_bytes, format, duration_s, bad_packets, segments, "
                 "warnings, ingested_utc) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?)",
                 (
@@ -820,7 +934,6 @@ class Store:
                     now,
                 ),
             )
-            log_id = int(cur.lastrowid or 0)
             orders = []
             for landing in landings:
                 doc = landing.to_dict()
@@ -828,7 +941,8 @@ class Store:
                 utc = _num(landing.touchdown_utc)
                 order = utc if utc is not None else _unix(now) + landing.touchdown.time
                 orders.append(order)
-                cur = db.execute(
+                landing_id = self.dialect.insert_id(
+                    db,
                     "INSERT INTO landings (log_id, airframe_id, touchdown_time_s, touchdown_utc, sink_rate, peak_load_factor, "
                     "hard_landing, detail, order_utc) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?)",
                     (
@@ -843,7 +957,6 @@ class Store:
                         order,
                     ),
                 )
-                landing_id = int(cur.lastrowid or 0)
                 db.executemany(
                     "INSERT INTO assessments (landing_id, strut, verdict, damping_index, zeta2, zeta2_sigma, health, "
                     "health_sigma, detail, method, paper_zeta2, paper_zeta2_sigma, stiffness_ratio, stiffness_ratio_sigma, "
@@ -859,7 +972,7 @@ class Store:
                             # only an identified reading enters the track (health.step skips None)
                             s["health"] if s["assessable"] else None,
                             s["health_sigma"] if s["assessable"] else None,
-                            json.dumps(s),
+                            json.dumps(s | _baseline_size(s, frame)),
                             s.get("paper_zeta2"),
                             s.get("paper_zeta2_sigma"),
                             s.get("stiffness_ratio") if s["assessable"] else None,
@@ -870,7 +983,7 @@ class Store:
                     ],
                 )
             if orders:
-                _update_tracks(db, airframe_id, orders)
+                _update_tracks(db, airframe_id, orders, relative=not all(s.damper_known for s in frame.struts))
         hard = sum(1 for landing in landings if landing.hard_landing)
         return IngestResult("new", tail, len(landings), hard, log_id)
 
@@ -885,11 +998,13 @@ class Store:
         """
         airframe_id, _, _ = self._airframe(tail)
         with self.transaction() as db:
+            self._lock("tail", tail)
             sql = "SELECT MAX(landing_upto) FROM inspections WHERE airframe_id = ?"
             upto_before = db.execute(sql, (airframe_id,)).fetchone()[0]
             upto = db.execute("SELECT MAX(id) FROM landings WHERE airframe_id = ?", (airframe_id,)).fetchone()[0] or 0
             count = db.execute(
-                "SELECT COUNT(*) FROM landings WHERE airframe_id = ? AND hard_landing AND id > ?", (airframe_id, upto_before or 0)
+                "SELECT COUNT(*) FROM landings WHERE airframe_id = ? AND hard_landing <> 0 AND id > ?",
+                (airframe_id, upto_before or 0),
             ).fetchone()[0]
             db.execute(
                 "INSERT INTO inspections (airframe_id, utc, landing_upto, note) VALUES (?, ?, ?, ?)",
@@ -936,12 +1051,13 @@ class Store:
             raise StoreError(f"the time of the action must be a finite UTC, got {utc!r}")
         iso = dt.datetime.fromtimestamp(when, dt.UTC).isoformat(timespec="seconds")
         with self.transaction() as db:
-            cur = db.execute(
+            self._lock("tail", tail)
+            action_id = self.dialect.insert_id(
+                db,
                 "INSERT INTO maintenance (airframe_id, strut, kind, utc, order_utc, health, note, recorded_utc) "
                 "VALUES (?, ?, 'service', ?, ?, ?, ?, ?)",
                 (airframe_id, strut, iso, when, health, note, now),
             )
-            action_id = int(cur.lastrowid or 0)
             _rebuild(db, airframe_id)
         row = {"id": action_id, "strut": strut, "kind": "service", "utc": iso, "order_utc": when, "health": health}
         return row | {"note": note, "recorded_utc": now}
@@ -987,6 +1103,9 @@ class Store:
         log_id, digest, path = found[0]
         now = _utc_now()
         with self.transaction() as db:
+            self._lock("tail", tail)
+            if db.execute("SELECT 1 FROM logs WHERE id = ?", (log_id,)).fetchone() is None:
+                raise StoreError(f"{tail}'s log {path} was removed by another process meanwhile; nothing done")
             detail = {
                 "log": _row_dict(db, "SELECT * FROM logs WHERE id = ?", log_id)[0],
                 "landings": _row_dict(db, "SELECT * FROM landings WHERE log_id = ?", log_id),
@@ -1006,9 +1125,11 @@ class Store:
     @_guarded
     def rebuild(self, tail: str | None = None) -> None:
         """Recompute the tracked health of one airframe (or all) from the stored assessments."""
-        ids = [self._airframe(tail)[0]] if tail is not None else [i for (i,) in self.db.execute("SELECT id FROM airframes")]
+        tails = [tail] if tail is not None else self.tails()
+        ids = [self._airframe(t)[0] for t in tails]
         with self.transaction() as db:
-            for airframe_id in ids:
+            for name, airframe_id in zip(tails, ids, strict=True):
+                self._lock("tail", name)  # in tail order, as every writer holding several would
                 _rebuild(db, airframe_id)
 
 
@@ -1016,69 +1137,23 @@ class Store:
 # opening
 
 
-def _store_error(path: Path, exc: sqlite3.Error, doing: str) -> StoreError:
-    text = str(exc)
-    if "readonly" in text or "read-only" in text:
-        return StoreError(f"{doing} the fleet database {path}: it is read-only ({text}); give a writable --db PATH")
-    if "malformed" in text or "corrupt" in text:
-        return StoreError(
-            f"{doing} the fleet database {path}: it is damaged ({text}); copy out what it still holds with "
-            f"`sqlite3 {path} .recover | sqlite3 recovered.db` and use --db recovered.db"
-        )
-    if "not a database" in text:
-        return StoreError(f"{path} is not a SQLite database ({text}); expected a gearmon fleet database")
-    if "locked" in text or "busy" in text:
-        return StoreError(f"{doing} the fleet database {path}: still locked by another process after {BUSY_TIMEOUT:g} s ({text})")
-    return StoreError(f"{doing} the fleet database {path}: {text}")
-
-
 def _migrate(store: Store) -> None:
-    db = store.db
-    version = int(db.execute("PRAGMA user_version").fetchone()[0])
+    db, dialect = store.db, store.dialect
+    version = dialect.schema_version(db)
     if version > SCHEMA_VERSION:
         raise StoreError(
             f"{store.path} has schema version {version}, newer than this gearmon's {SCHEMA_VERSION}; upgrade gearmon"
         )
     while version < SCHEMA_VERSION:
         with store.transaction():
+            store._lock("schema", "gearmon")  # PostgreSQL: one migrating client at a time (SQLite: BEGIN IMMEDIATE)
             # another process may have migrated while this one waited for the lock
-            version = int(db.execute("PRAGMA user_version").fetchone()[0])
+            version = dialect.schema_version(db)
             if version >= SCHEMA_VERSION:
                 break
             MIGRATIONS[version](db)
-            db.execute(f"PRAGMA user_version = {version + 1}")
+            dialect.set_schema_version(db, version + 1)
         version += 1
-
-
-def _check_ours(path: Path, db: sqlite3.Connection, create: bool) -> None:
-    """Refuse a SQLite file that is not a gearmon fleet database, reading only (it is left byte-identical).
-
-    Ours: ``application_id`` is :data:`APPLICATION_ID`; or it is 0 and the file holds the
-    :data:`GEARMON_TABLES` (written before version 4); or (with ``create``) it holds no table yet,
-    as a new or 0-byte file does.
-    """
-    app = int(db.execute("PRAGMA application_id").fetchone()[0])
-    if app == APPLICATION_ID:
-        return
-    tables = sorted(
-        name for (name,) in db.execute("SELECT name FROM sqlite_master WHERE type = 'table' AND name NOT LIKE 'sqlite_%'")
-    )
-    if app != 0:
-        raise StoreError(
-            f"{path} is the SQLite database of another program (application_id {app:#010x}, not gearmon's "
-            f"{APPLICATION_ID:#010x}); it was left untouched: give a fleet database with --db PATH"
-        )
-    if not tables:
-        if create:
-            return
-        raise StoreError(f"{path} holds no fleet data yet (an empty file); ingest a log first (gearmon ingest LOG --tail ID)")
-    if GEARMON_TABLES <= set(tables):
-        return
-    listed = ", ".join(tables[:8]) + (" ..." if len(tables) > 8 else "")
-    raise StoreError(
-        f"{path} is a SQLite database of another program (tables: {listed}; no gearmon application_id); gearmon adds no "
-        "tables to it; it was left untouched: give a fleet database with --db PATH"
-    )
 
 
 def open_store(path: str | Path | None = None, *, create: bool = True) -> Store:
@@ -1087,9 +1162,12 @@ def open_store(path: str | Path | None = None, *, create: bool = True) -> Store:
     Parameters
     ----------
     path : str or pathlib.Path, optional
-        The database file (default :func:`default_path`).
+        The database: a file (SQLite) or a ``postgresql://`` URL (PostgreSQL, psycopg 3; the
+        database must exist, empty or gearmon's); default :func:`database` (``$GEARMON_DB``, else
+        :func:`default_path`).
     create : bool
-        Create the file (and its folder) when missing; without, a missing file is an error.
+        Create the file (and its folder) when missing, or the schema in an empty PostgreSQL
+        database; without, a missing file or an empty database is an error.
 
     Raises
     ------
@@ -1097,69 +1175,120 @@ def open_store(path: str | Path | None = None, *, create: bool = True) -> Store:
         The file is not SQLite, is another program's SQLite database (left untouched), is from a
         newer gearmon, cannot be created, or (``create=False``) does not exist or is empty; or it
         needs migrating and cannot be written; or it is damaged (the message names ``sqlite3 .recover``).
+        The URL is malformed, the server cannot be reached, the password is wrong, the database
+        does not exist or holds another program's tables (left untouched), or psycopg is missing.
     """
-    path = default_path() if path is None else Path(path)
-    if path.is_dir():
-        raise StoreError(f"{path} is a directory; expected a fleet database file")
-    if path.exists():
-        try:
-            with open(path, "rb") as f:
-                head = f.read(len(_SQLITE_MAGIC))
-        except OSError as exc:
-            raise StoreError(f"cannot read the fleet database {path}: {exc.strerror or exc}") from exc
-        if head and head != _SQLITE_MAGIC:
-            raise StoreError(f"{path} is not a SQLite database (it starts {head[:8]!r}); expected a gearmon fleet database")
-    elif not create:
-        raise StoreError(f"no fleet database at {path}; ingest a log first (gearmon ingest LOG --tail ID) or give --db PATH")
+    location = database(path)
+    if isinstance(location, str):
+        pg = bk.POSTGRES.connect(location, create)
+        store = Store(pg.location, pg)
     else:
-        try:
-            path.parent.mkdir(parents=True, exist_ok=True)
-        except OSError as exc:
-            raise StoreError(f"cannot create the folder of the fleet database {path}: {exc.strerror or exc}") from exc
+        store = Store(location, bk.SQLITE.connect(location, create, SCHEMA_VERSION))
     try:
-        db = sqlite3.connect(path, timeout=BUSY_TIMEOUT, isolation_level=None)
-    except sqlite3.Error as exc:
-        raise _store_error(path, exc, "cannot open") from exc
-    store = Store(path, db)
-    try:
-        db.execute("PRAGMA foreign_keys = ON")
-        try:
-            mode = db.execute("PRAGMA journal_mode").fetchone()[0]
-        except sqlite3.OperationalError as exc:
-            # a WAL database in a folder this user cannot write, its -wal and -shm gone with its last
-            # writer: SQLite reads it only as immutable (https://sqlite.org/wal.html#readonly)
-            if "readonly" not in str(exc) or os.path.exists(f"{path}-wal") or os.access(path.parent, os.W_OK):
-                raise
-            db.close()
-            db = store.db = sqlite3.connect(f"{path.resolve().as_uri()}?mode=ro&immutable=1", uri=True, isolation_level=None)
-            db.execute("PRAGMA foreign_keys = ON")
-            mode = db.execute("PRAGMA journal_mode").fetchone()[0]
-        _check_ours(path, db, create)  # before anything that writes (the journal mode, a migration)
-        newer = int(db.execute("PRAGMA user_version").fetchone()[0]) > SCHEMA_VERSION  # refused, left as it is
-        if mode != "wal" and os.access(path, os.W_OK) and not newer:
-            db.execute("PRAGMA journal_mode = WAL")
-        # in WAL mode, NORMAL syncs at checkpoints only: a killed process loses nothing committed, a
-        # power cut may lose the last commits (a rerun of the ingest restores them, logs being
-        # de-duplicated) and never corrupts; FULL costs one disk sync per log (docs/fleet.md)
-        db.execute("PRAGMA synchronous = NORMAL")
         _migrate(store)
-    except sqlite3.Error as exc:
-        db.close()
-        raise _store_error(path, exc, "cannot open") from exc
+    except store.dialect.errors() as exc:
+        store.close()
+        raise store.dialect.store_error(store.path, exc, "cannot open") from exc
     except BaseException:
-        db.close()
+        store.close()
         raise
     return store
 
 
+# ============================================================================================
+# copying a fleet between databases
+
+
+def table_counts(store: Store) -> dict[str, int]:
+    """Rows per table of :data:`TABLES`. [-]"""
+    with store.reading() as db:
+        return {t: int(db.execute(f"SELECT COUNT(*) FROM {t}").fetchone()[0]) for t in TABLES}
+
+
+def copy_store(source: str | Path, target: str | Path, *, replace: bool = False, batch: int = 2000) -> dict[str, tuple[int, int]]:
+    """Copy a whole fleet history from one database to another (SQLite or PostgreSQL, either way).
+
+    Every table of :data:`TABLES` is copied row for row, ids included, in one transaction on the
+    target; the rows per table are counted on both sides before it commits, and a difference rolls
+    it back. The source is opened as :func:`open_store` opens it (migrated to this version first).
+
+    Parameters
+    ----------
+    source, target : str or pathlib.Path
+        The databases: file paths or ``postgresql://`` URLs. The target is created as
+        :func:`open_store` creates one.
+    replace : bool
+        Delete the target's fleet first; without, a target holding any row is refused.
+    batch : int
+        Rows per insert batch. [-]
+
+    Returns
+    -------
+    dict
+        Per table, (source rows, target rows). [-]
+
+    Raises
+    ------
+    StoreError
+        Source and target are the same database, the target is not empty (without ``replace``),
+        either cannot be opened, or the counts differ after the copy (nothing is then committed).
+    """
+    src_at, dst_at = database(source), database(target)
+    same = src_at == dst_at if isinstance(src_at, str) or isinstance(dst_at, str) else _same_file(src_at, dst_at)
+    if same:
+        raise StoreError(f"source and target are the same database ({src_at}); give two different databases")
+    with open_store(src_at, create=False) as src, open_store(dst_at) as dst:
+        before = table_counts(dst)
+        if any(before.values()) and not replace:
+            filled = ", ".join(f"{t} {n}" for t, n in before.items() if n)
+            raise StoreError(
+                f"the target {dst.path} already holds a fleet ({filled} rows); give an empty database, or --replace to "
+                "overwrite it"
+            )
+        with src.reading() as sdb, dst.transaction() as ddb:
+            if any(before.values()):
+                for t in reversed(TABLES):
+                    ddb.execute(f"DELETE FROM {t}")
+            counts: dict[str, tuple[int, int]] = {}
+            for t in TABLES:
+                key = "assessment_id" if t == "tracks" else "id"
+                cur = sdb.execute(f"SELECT * FROM {t} ORDER BY {key}")
+                names = [c[0] for c in cur.description]
+                sql = f"INSERT INTO {t} ({', '.join(names)}) VALUES ({', '.join('?' * len(names))})"
+                while rows := cur.fetchmany(batch):
+                    ddb.executemany(sql, rows)
+                if key == "id":
+                    dst.dialect.reset_ids(ddb, t)
+                n_src = int(sdb.execute(f"SELECT COUNT(*) FROM {t}").fetchone()[0])
+                n_dst = int(ddb.execute(f"SELECT COUNT(*) FROM {t}").fetchone()[0])
+                if n_src != n_dst:
+                    raise StoreError(
+                        f"copying {t} from {src.path} to {dst.path}: {n_src} rows read, {n_dst} written; nothing committed"
+                    )
+                counts[t] = (n_src, n_dst)
+    return counts
+
+
+def _same_file(a: Path, b: Path) -> bool:
+    try:
+        return a.exists() and b.exists() and os.path.samefile(a, b)
+    except OSError:
+        return False
+
+
 __all__ = [
+    "APPLICATION_ID",
     "BUSY_TIMEOUT",
     "MIGRATIONS",
     "SCHEMA_VERSION",
+    "TABLES",
     "AirframeStatus",
     "IngestResult",
     "Store",
+    "copy_store",
+    "database",
     "default_path",
     "file_digest",
     "open_store",
+    "table_counts",
 ]

@@ -9,10 +9,14 @@ Cases
 ``table1``
     The whole Table 1 of the paper, including both sigma-averaged columns: 162 cases (9 zeta2 x
     9 tire cases x 2 pulse widths) of 15 s at 1 kHz, by ``gearmon.paper.table1()`` (exact
-    frequency-domain path). Baseline: per case, the linear state space of eq. (14) integrated by
-    ``scipy.signal.lsim`` on the sampled Gaussian pulse, both absolute accelerations band-passed
-    by a brick-wall FFT filter (rfft bins in ``[0.65 fc, 1.35 fc]``) and ``|np.corrcoef|``.
-    Target: at most 0.05 s and at least 200x faster than the baseline.
+    frequency-domain path). Naive baseline: per case, the linear state space of eq. (14)
+    integrated by ``scipy.signal.lsim`` on the sampled Gaussian pulse, both absolute accelerations
+    band-passed by a brick-wall FFT filter (rfft bins in ``[0.65 fc, 1.35 fc]``) and
+    ``|np.corrcoef|``. Strong baseline (``strong_table1``): gearmon's algorithm written plainly,
+    a Python loop over the 162 cases, each vectorised over frequency: the rfft of each sampled
+    pulse (once per pulse width), the quarter-car transfer functions of eq. (14) at the in-band
+    bins, and the band-limited correlation from the two spectra (Parseval). Target (against the
+    naive baseline): at most 0.05 s and at least 200x faster.
 
 ``analyze_process``
     ``gearmon analyze LOG --aircraft pa28`` of one simulated 2 m/s landing as a whole process, each
@@ -30,15 +34,23 @@ Cases
 
 ``power_law_batch``
     100 power-law (alpha = 2) landings of 15 s at 1 kHz in one batched call of
-    ``gearmon.strut.simulate``, followed by ``gearmon.dsp.damping_index`` of each. Baseline: per
-    case, ``scipy.integrate.solve_ivp`` (RK45, ``t_eval`` on the 1 kHz grid, rtol 1e-6, atol 1e-9,
-    ``max_step`` = the pulse sigma by default, analytic pulse input) on the same equations (eq. 3),
-    then the same brick-wall filter and ``|np.corrcoef|``. Target: at most 2 s and at least 30x
-    faster than the baseline.
+    ``gearmon.strut.simulate``, followed by ``gearmon.dsp.damping_index`` of each. Naive baseline:
+    per case, ``scipy.integrate.solve_ivp`` (RK45, ``t_eval`` on the 1 kHz grid, rtol 1e-6, atol
+    1e-9, ``max_step`` = the pulse sigma by default, analytic pulse input) on the same equations
+    (eq. 3), then the same brick-wall filter and ``|np.corrcoef|``. Strong baseline
+    (``strong_power_law``): one ``solve_ivp`` call over the whole batch (the 100 cases' states
+    stacked in one 400-vector, a numpy right-hand side, the same method, tolerances, ``max_step``
+    and ``t_eval``), then the brick-wall index of all cases at once from their in-band spectra.
+    Target (against the naive baseline): at most 2 s and at least 30x faster.
 
-Each workload (ours and the baseline) is timed with ``time.perf_counter`` as the median of
-``--repeat`` runs in this process. The baselines run on a few cases spread over the workload and
-are scaled per case to the full case count; their indices are compared with gearmon's.
+Each workload (ours and the baselines) is timed with ``time.perf_counter`` as the median of
+``--repeat`` runs in this process; for ``table1`` and ``power_law_batch`` the runs of gearmon and
+of both baselines are interleaved (the order rotated each round) so that a change of load on a
+shared machine falls on all of them, and the 1-minute load average is recorded before and after.
+The naive baselines run on a few cases spread over the workload and are scaled per case to the
+full case count; the strong ones run the whole workload. Every baseline's indices are compared
+with gearmon's: a difference above the stated tolerance is an error (exit 1), so that a baseline
+which computes something else cannot pass as a speed figure.
 
 Usage::
 
@@ -90,8 +102,13 @@ POWER_PULSE = GaussianPulse(1.0, 0.01, 0.05)
 POWER_TARGET_SECONDS = 2.0
 POWER_TARGET_RATIO = 30.0
 
-#: Baseline indices must agree with gearmon's within this to call the comparison like for like. [-]
+#: Time-domain baselines' indices must agree with gearmon's within this (lsim and solve_ivp see the
+#: response gearmon's exact path leaves out at the record's end, or integrate with other errors). [-]
 ID_AGREEMENT_TOL = 1e-3
+#: The strong Table 1 baseline is gearmon's algorithm: it may differ by rounding only. [-]
+STRONG_FREQ_AGREEMENT_TOL = 1e-9
+#: gearmon's Table 1 and its strong baseline last milliseconds: each timed run makes this many calls. [-]
+TABLE1_INNER = 10
 
 #: Brick-wall band of the baselines, relative to fc. [-]
 BAND_LO, BAND_HI = 0.65, 1.35
@@ -107,6 +124,59 @@ def time_median(fn: Callable[[], Any], repeat: int) -> tuple[float, list[float],
         result = fn()
         times.append(time.perf_counter() - t0)
     return statistics.median(times), times, result
+
+
+def time_interleaved(runs: dict[str, tuple[Callable[[], Any], int]], repeat: int) -> dict[str, dict[str, Any]]:
+    """Time several workloads in turn: one untimed warm-up call each, then ``repeat`` rounds.
+
+    ``runs`` maps a name to ``(fn, calls)``; a timed run makes ``calls`` calls of ``fn`` and
+    counts the wall time (``perf_counter``) and the process's CPU time (``process_time``) per
+    call. Each round runs every workload once, the order rotated from round to round, so that a
+    change of load on a shared machine falls on every workload alike. Returns, per name:
+    ``seconds`` (median wall time per call), ``times``, ``cpu_seconds`` (median CPU time per
+    call), ``cpu_times`` and ``result`` (of the last call).
+    """
+    names = list(runs)
+    wall: dict[str, list[float]] = {name: [] for name in names}
+    cpu: dict[str, list[float]] = {name: [] for name in names}
+    results = {name: fn() for name, (fn, _) in runs.items()}  # warm-up: first-call costs are no one's speed
+    for r in range(repeat):
+        shift = r % len(names)
+        for name in names[shift:] + names[:shift]:
+            fn, calls = runs[name]
+            c0, t0 = time.process_time(), time.perf_counter()
+            for _ in range(calls):
+                results[name] = fn()
+            wall[name].append((time.perf_counter() - t0) / calls)
+            cpu[name].append((time.process_time() - c0) / calls)
+    return {
+        name: {
+            "seconds": statistics.median(wall[name]),
+            "times": wall[name],
+            "cpu_seconds": statistics.median(cpu[name]),
+            "cpu_times": cpu[name],
+            "result": results[name],
+        }
+        for name in names
+    }
+
+
+def load_average() -> list[float] | None:
+    """The machine's 1-, 5- and 15-minute load averages (``os.getloadavg``), None where unknown."""
+    try:
+        return [round(v, 2) for v in os.getloadavg()]
+    except (AttributeError, OSError):
+        return None
+
+
+class AgreementError(RuntimeError):
+    """A baseline computed other numbers than gearmon: its time is no comparison."""
+
+
+def require_agreement(what: str, max_diff: float, tol: float) -> None:
+    """Raise :class:`AgreementError` when ``max_diff`` exceeds ``tol`` (or is NaN)."""
+    if not max_diff <= tol:
+        raise AgreementError(f"{what}: max |Id difference| {max_diff:.3e} exceeds the tolerance {tol:g}")
 
 
 def spread_indices(n_total: int, k: int) -> list[int]:
@@ -279,6 +349,108 @@ def baseline_power_law_case(car: QuarterCar, i: int, max_step: float) -> float:
     return baseline_brickwall_index(x1dd, x2dd, FS, fc)
 
 
+# -- strong baselines: the same algorithms as gearmon's, written plainly with numpy and scipy -----
+def baseline_band_index(s1: np.ndarray, s2: np.ndarray) -> np.ndarray:
+    """Eq. (16) from the gear and fuselage spectra at the in-band rfft bins (last axis). [-]
+
+    Parseval: the brick-wall-filtered records' cross and auto sums are ``Re sum S1 conj(S2)``,
+    ``sum |S1|^2`` and ``sum |S2|^2`` over the band (the common factor 2/N cancels; no DC bin, so the
+    filtered means are zero).
+    """
+    num = np.sum((s1 * np.conj(s2)).real, axis=-1)
+    den = np.sqrt(np.sum(np.abs(s1) ** 2, axis=-1) * np.sum(np.abs(s2) ** 2, axis=-1))
+    return np.abs(num) / den
+
+
+def strong_table1() -> np.ndarray:
+    """Table 1 (9 zeta2 rows x 11 columns, the layout of ``table1.csv``), gearmon's algorithm written plainly.
+
+    Per case, vectorised over the ~10 in-band frequencies: the transfer functions of eq. (14),
+    ``X1''/X0''`` and ``X2''/X0''`` at ``s = 2 pi i f``, times the rfft of the sampled pulse, then
+    :func:`baseline_band_index`. The rfft of each pulse and the band are computed once, as a careful
+    engineer would (they do not depend on the strut); the cases are a plain Python loop.
+    """
+    n = round(DURATION * FS)
+    t = np.arange(n) / FS
+    f = np.fft.rfftfreq(n, 1.0 / FS)
+    fc = paper.OMEGA2 / (2.0 * math.pi)
+    keep = (f >= BAND_LO * fc) & (f <= BAND_HI * fc)
+    s = 2j * math.pi * f[keep]
+    s2 = s * s
+    mu, w2 = paper.MU, paper.OMEGA2
+    ids = np.empty((len(paper.SIGMAS), len(paper.ZETA2), len(paper.ZETA1) * len(paper.F1)))
+    for i_sigma, sigma in enumerate(paper.SIGMAS):
+        x0 = np.fft.rfft(gaussian_pulse(t, paper.V0, sigma, paper.TC))[keep]
+        for i_z2, zeta2 in enumerate(paper.ZETA2):
+            t2 = 2.0 * zeta2 * w2 * s + w2 * w2  # strut force per sprung mass per unit stroke, Laplace
+            for i_z1, zeta1 in enumerate(paper.ZETA1):
+                for i_f1, f1 in enumerate(paper.F1):
+                    w1 = 2.0 * math.pi * f1
+                    t1 = 2.0 * zeta1 * w1 * s + w1 * w1  # tire force per unsprung mass per unit deflection
+                    # eq. (14): (s^2 + t1) Y1 - mu t2 Y2 = -X0'' and -t1 Y1 + (s^2 + (1 + mu) t2) Y2 = 0
+                    det = (s2 + t1) * (s2 + (1.0 + mu) * t2) - mu * t1 * t2
+                    y1 = -(s2 + (1.0 + mu) * t2) / det * x0
+                    y2 = -t1 / det * x0
+                    # eq. (2): x1'' = y1'' + x0'' = -t1 Y1 + mu t2 Y2, x2'' = y2'' + y1'' + x0'' = -t2 Y2
+                    x1dd = -t1 * y1 + mu * t2 * y2
+                    x2dd = -t2 * y2
+                    ids[i_sigma, i_z2, i_z1 * len(paper.F1) + i_f1] = baseline_band_index(x1dd, x2dd)
+    # the sigma = 0.01 s cases, then per pulse width the mean over the nine tire cases
+    return np.concatenate([ids[0], ids.mean(axis=2).T], axis=1)
+
+
+def strong_power_law(max_step: float) -> tuple[np.ndarray, int]:
+    """The whole power-law batch in one ``solve_ivp`` call: indices and the right-hand-side evaluations.
+
+    The 100 cases' states ``(y1, y1', y2, y2')`` are stacked in one vector of 400 and the right-hand
+    side of eq. (3) is numpy over the batch; method, tolerances, ``max_step``, ``t_eval`` and the
+    analytic pulse are those of :func:`baseline_power_law_case`. Note that RK45's step control then
+    works on the RMS error of all 400 states together, so all cases share one step sequence.
+    """
+    car = power_law_car()
+    nb = POWER_N_CASES
+
+    def field_(name: str) -> np.ndarray:
+        return np.broadcast_to(np.asarray(getattr(car, name), dtype=float), car.shape).reshape(nb)
+
+    m, M, k1, c1, k2, a2, alpha = (field_(n) for n in ("m", "M", "k1", "c1", "k2", "a2", "alpha"))
+    if not np.all(alpha == alpha[0]):
+        raise ValueError("the strong baseline takes one damper exponent for the whole batch")
+    exponent = float(alpha[0])
+    mu = M / m
+    w1s, w2s = k1 / m, k2 / M
+    c1m, gain = c1 / m, a2 / M
+    v0 = float(np.asarray(POWER_PULSE.V0))
+    sigma = float(np.asarray(POWER_PULSE.sigma))
+    tc = float(np.asarray(POWER_PULSE.tc))
+    amp = v0 / (sigma * math.sqrt(2.0 * math.pi))
+
+    def rhs(t: float, z: np.ndarray) -> np.ndarray:
+        y1, v1, y2, v2 = z.reshape(4, nb)
+        x0dd = amp * math.exp(-0.5 * ((t - tc) / sigma) ** 2)
+        f1 = c1m * v1 + w1s * y1
+        s2 = gain * np.sign(v2) * np.abs(v2) ** exponent + w2s * y2  # damper, eq. (5), and spring per M
+        return np.concatenate([v1, mu * s2 - f1 - x0dd, v2, f1 - (1.0 + mu) * s2])
+
+    n = round(DURATION * FS)
+    t = np.arange(n) / FS
+    sol = solve_ivp(rhs, (0.0, t[-1]), np.zeros(4 * nb), method="RK45", t_eval=t, rtol=1e-6, atol=1e-9, max_step=max_step)
+    if not sol.success:
+        raise RuntimeError(f"solve_ivp failed on the stacked power-law batch: {sol.message}")
+    y1, v1, y2, v2 = sol.y.reshape(4, nb, n)
+    s2 = gain[:, None] * np.sign(v2) * np.abs(v2) ** exponent + w2s[:, None] * y2
+    # absolute accelerations, eq. (2): x2'' = -s2, x1'' = mu s2 - c1/m y1' - w1^2 y1
+    x2dd = -s2
+    x1dd = mu[:, None] * s2 - c1m[:, None] * v1 - w1s[:, None] * y1
+    fc = math.sqrt(float(w2s[0])) / (2.0 * math.pi)
+    if not np.allclose(w2s, w2s[0], rtol=1e-12, atol=0.0):
+        raise ValueError("the strong baseline takes one suspension frequency for the whole batch")
+    f = np.fft.rfftfreq(n, 1.0 / FS)
+    keep = (f >= BAND_LO * fc) & (f <= BAND_HI * fc)
+    ids = baseline_band_index(np.fft.rfft(x1dd, axis=-1)[:, keep], np.fft.rfft(x2dd, axis=-1)[:, keep])
+    return ids, int(sol.nfev)
+
+
 # -- cases ----------------------------------------------------------------------------------------
 def verdict(seconds: float, ratio: float, target_seconds: float, target_ratio: float) -> dict[str, Any]:
     meets_seconds = seconds <= target_seconds
@@ -293,11 +465,22 @@ def verdict(seconds: float, ratio: float, target_seconds: float, target_ratio: f
 
 
 def bench_table1(repeat: int, baseline_cases: int, log: Callable[[str], None]) -> dict[str, Any]:
-    seconds, times, table = time_median(paper.table1, repeat)
-
     all_cases = table1_case_list()
     picked = [all_cases[i] for i in spread_indices(len(all_cases), baseline_cases)]
-    b_median, b_times, b_ids = time_median(lambda: [baseline_table1_case(c) for c in picked], repeat)
+    load_before = load_average()
+    timed = time_interleaved(
+        {
+            "gearmon": (paper.table1, TABLE1_INNER),
+            "naive": (lambda: [baseline_table1_case(c) for c in picked], 1),
+            "strong": (strong_table1, TABLE1_INNER),
+        },
+        repeat,
+    )
+    load_after = load_average()
+    ours, naive, strong = timed["gearmon"], timed["naive"], timed["strong"]
+    seconds, times, table = ours["seconds"], ours["times"], ours["result"]
+    b_median, b_times, b_ids = naive["seconds"], naive["times"], naive["result"]
+    s_seconds, s_times, s_index = strong["seconds"], strong["times"], strong["result"]
     per_case = b_median / len(picked)
     baseline_seconds = per_case * TABLE1_N_CASES
     ratio = baseline_seconds / seconds
@@ -322,37 +505,92 @@ def bench_table1(repeat: int, baseline_cases: int, log: Callable[[str], None]) -
             f"f1={case['f1']:.2f}: lsim {b_id:.6f}  gearmon {lib_id:.6f}  |diff| {abs(b_id - lib_id):.2e}"
         )
     max_diff = max(c["abs_diff"] for c in checks)
-    log(f"  table1 baseline vs gearmon: max |Id diff| = {max_diff:.2e} over {len(checks)} cases (tolerance {ID_AGREEMENT_TOL:g})")
+    log(
+        f"  table1 naive (lsim) vs gearmon: max |Id diff| = {max_diff:.2e} over {len(checks)} cases "
+        f"(tolerance {ID_AGREEMENT_TOL:g})"
+    )
+    s_diff = float(np.max(np.abs(s_index - table.index)))
+    log(
+        f"  table1 strong (numpy frequency domain) vs gearmon: max |Id diff| = {s_diff:.2e} over all "
+        f"{table.index.size} entries of the table (tolerance {STRONG_FREQ_AGREEMENT_TOL:g})"
+    )
+    s_ratio = s_seconds / seconds
+    log(
+        f"  table1: gearmon {seconds * 1e3:.2f} ms (CPU {ours['cpu_seconds'] * 1e3:.2f}), naive {baseline_seconds:.2f} s "
+        f"({ratio:.0f}x), strong {s_seconds * 1e3:.2f} ms (CPU {strong['cpu_seconds'] * 1e3:.2f}; {s_ratio:.2f}x); "
+        f"load average {load_before} -> {load_after}"
+    )
+    require_agreement("table1 naive baseline (lsim)", max_diff, ID_AGREEMENT_TOL)
+    require_agreement("table1 strong baseline (numpy frequency domain)", s_diff, STRONG_FREQ_AGREEMENT_TOL)
 
     return {
         "seconds": seconds,
         "baseline_seconds": baseline_seconds,
         "ratio": ratio,
+        "baseline_kind": "naive",
         "n_cases": TABLE1_N_CASES,
         "baseline_cases_timed": len(picked),
         **verdict(seconds, ratio, TABLE1_TARGET_SECONDS, TABLE1_TARGET_RATIO),
         "repeat": repeat,
+        "calls_per_run": TABLE1_INNER,
         "seconds_min": min(times),
         "seconds_all": times,
+        "cpu_seconds": ours["cpu_seconds"],
+        "cpu_seconds_all": ours["cpu_times"],
         "baseline_seconds_timed": b_median,
         "baseline_seconds_per_case": per_case,
         "baseline_seconds_timed_all": b_times,
+        "baseline_cpu_seconds": naive["cpu_seconds"] / len(picked) * TABLE1_N_CASES,
+        "cpu_ratio": naive["cpu_seconds"] / len(picked) * TABLE1_N_CASES / ours["cpu_seconds"],
         "baseline_scaled": f"median time of {len(picked)} cases / {len(picked)} x {TABLE1_N_CASES}",
-        "workload": "gearmon.paper.table1(): 9 zeta2 x 9 tire cases x 2 pulse widths, 15 s at 1 kHz, exact frequency domain",
-        "baseline": "per case: state space of eq. (14), scipy.signal.lsim on the sampled pulse, brick-wall FFT band "
+        "workload": "gearmon.paper.table1(): 9 zeta2 x 9 tire cases x 2 pulse widths, 15 s at 1 kHz, exact frequency "
+        f"domain; seconds per call (median of the runs' means over {TABLE1_INNER} calls)",
+        "baseline": "naive, per case: state space of eq. (14), scipy.signal.lsim on the sampled pulse, brick-wall FFT band "
         "[0.65 fc, 1.35 fc], |np.corrcoef|",
         "id_max_abs_diff": max_diff,
+        "id_tolerance": ID_AGREEMENT_TOL,
         "ids_agree": bool(max_diff <= ID_AGREEMENT_TOL),
         "id_checks": checks,
+        "strong": {
+            "baseline_seconds": s_seconds,
+            "baseline_seconds_min": min(s_times),
+            "baseline_seconds_all": s_times,
+            "ratio": s_ratio,
+            "baseline_cpu_seconds": strong["cpu_seconds"],
+            "baseline_cpu_seconds_all": strong["cpu_times"],
+            "cpu_ratio": strong["cpu_seconds"] / ours["cpu_seconds"],
+            "cases_timed": TABLE1_N_CASES,
+            "calls_per_run": TABLE1_INNER,
+            "baseline": "strong (strong_table1): gearmon's algorithm written plainly, a Python loop over the 162 cases, "
+            "each vectorised over the in-band bins: rfft of each sampled pulse (once per width), transfer functions of "
+            "eq. (14), band-limited correlation from the spectra (Parseval)",
+            "id_max_abs_diff": s_diff,
+            "id_tolerance": STRONG_FREQ_AGREEMENT_TOL,
+            "ids_agree": bool(s_diff <= STRONG_FREQ_AGREEMENT_TOL),
+            "id_compared": "all 99 entries of the 9 x 11 table",
+        },
+        "load_average_before": load_before,
+        "load_average_after": load_after,
     }
 
 
 def bench_power_law(repeat: int, baseline_cases: int, max_step: float, log: Callable[[str], None]) -> dict[str, Any]:
-    seconds, times, ids = time_median(ours_power_law, repeat)
-
     car = power_law_car()
     picked = spread_indices(POWER_N_CASES, baseline_cases)
-    b_median, b_times, b_ids = time_median(lambda: [baseline_power_law_case(car, i, max_step) for i in picked], repeat)
+    load_before = load_average()
+    timed = time_interleaved(
+        {
+            "gearmon": (ours_power_law, 1),
+            "naive": (lambda: [baseline_power_law_case(car, i, max_step) for i in picked], 1),
+            "strong": (lambda: strong_power_law(max_step), 1),
+        },
+        repeat,
+    )
+    load_after = load_average()
+    ours, naive, strong = timed["gearmon"], timed["naive"], timed["strong"]
+    seconds, times, ids = ours["seconds"], ours["times"], ours["result"]
+    b_median, b_times, b_ids = naive["seconds"], naive["times"], naive["result"]
+    s_seconds, s_times, (s_ids, s_nfev) = strong["seconds"], strong["times"], strong["result"]
     per_case = b_median / len(picked)
     baseline_seconds = per_case * POWER_N_CASES
     ratio = baseline_seconds / seconds
@@ -374,32 +612,73 @@ def bench_power_law(repeat: int, baseline_cases: int, max_step: float, log: Call
         )
     max_diff = max(c["abs_diff"] for c in checks)
     log(
-        f"  power_law solve_ivp vs batched: max |Id diff| = {max_diff:.2e} over {len(checks)} cases "
+        f"  power_law naive (solve_ivp per case) vs batched: max |Id diff| = {max_diff:.2e} over {len(checks)} cases "
         f"(tolerance {ID_AGREEMENT_TOL:g})"
     )
+    s_diffs = np.abs(s_ids - ids)
+    s_diff = float(np.max(s_diffs))
+    log(
+        f"  power_law strong (one stacked solve_ivp) vs batched: max |Id diff| = {s_diff:.2e} over all "
+        f"{POWER_N_CASES} cases, at lambda2={lambda2[int(np.argmax(s_diffs))]:.4f} (tolerance {ID_AGREEMENT_TOL:g}); "
+        f"{s_nfev} right-hand-side calls"
+    )
+    s_ratio = s_seconds / seconds
+    log(
+        f"  power_law: gearmon {seconds:.3f} s (CPU {ours['cpu_seconds']:.3f}), naive {baseline_seconds:.2f} s "
+        f"({ratio:.1f}x), strong {s_seconds:.3f} s (CPU {strong['cpu_seconds']:.3f}; {s_ratio:.2f}x); "
+        f"load average {load_before} -> {load_after}"
+    )
+    require_agreement("power_law_batch naive baseline (solve_ivp per case)", max_diff, ID_AGREEMENT_TOL)
+    require_agreement("power_law_batch strong baseline (one stacked solve_ivp)", s_diff, ID_AGREEMENT_TOL)
 
     return {
         "seconds": seconds,
         "baseline_seconds": baseline_seconds,
         "ratio": ratio,
+        "baseline_kind": "naive",
         "n_cases": POWER_N_CASES,
         "baseline_cases_timed": len(picked),
         **verdict(seconds, ratio, POWER_TARGET_SECONDS, POWER_TARGET_RATIO),
         "repeat": repeat,
         "seconds_min": min(times),
         "seconds_all": times,
+        "cpu_seconds": ours["cpu_seconds"],
+        "cpu_seconds_all": ours["cpu_times"],
         "baseline_seconds_timed": b_median,
         "baseline_seconds_per_case": per_case,
         "baseline_seconds_timed_all": b_times,
+        "baseline_cpu_seconds": naive["cpu_seconds"] / len(picked) * POWER_N_CASES,
+        "cpu_ratio": naive["cpu_seconds"] / len(picked) * POWER_N_CASES / ours["cpu_seconds"],
         "baseline_scaled": f"median time of {len(picked)} cases / {len(picked)} x {POWER_N_CASES}",
         "baseline_max_step": max_step,
         "workload": f"one gearmon.strut.simulate call on {POWER_N_CASES} power-law struts (alpha={POWER_ALPHA:g}, "
         f"lambda2 {POWER_LAMBDA2[0]}..{POWER_LAMBDA2[1]}), 15 s at 1 kHz, then gearmon.dsp.damping_index",
-        "baseline": f"per case: scipy.integrate.solve_ivp RK45 on eq. (3), t_eval 1 kHz grid, rtol 1e-6, atol 1e-9, "
+        "baseline": f"naive, per case: scipy.integrate.solve_ivp RK45 on eq. (3), t_eval 1 kHz grid, rtol 1e-6, atol 1e-9, "
         f"max_step {max_step:g} s, analytic pulse; brick-wall FFT band [0.65 fc, 1.35 fc], |np.corrcoef|",
         "id_max_abs_diff": max_diff,
+        "id_tolerance": ID_AGREEMENT_TOL,
         "ids_agree": bool(max_diff <= ID_AGREEMENT_TOL),
         "id_checks": checks,
+        "strong": {
+            "baseline_seconds": s_seconds,
+            "baseline_seconds_min": min(s_times),
+            "baseline_seconds_all": s_times,
+            "ratio": s_ratio,
+            "baseline_cpu_seconds": strong["cpu_seconds"],
+            "baseline_cpu_seconds_all": strong["cpu_times"],
+            "cpu_ratio": strong["cpu_seconds"] / ours["cpu_seconds"],
+            "cases_timed": POWER_N_CASES,
+            "rhs_evaluations": s_nfev,
+            "baseline": f"strong (strong_power_law): one scipy.integrate.solve_ivp call over the whole batch, the "
+            f"{POWER_N_CASES} cases' states stacked in one vector, numpy right-hand side, RK45, t_eval 1 kHz grid, rtol 1e-6, "
+            f"atol 1e-9, max_step {max_step:g} s, analytic pulse; brick-wall index of all cases from their in-band spectra",
+            "id_max_abs_diff": s_diff,
+            "id_tolerance": ID_AGREEMENT_TOL,
+            "ids_agree": bool(s_diff <= ID_AGREEMENT_TOL),
+            "id_compared": f"all {POWER_N_CASES} cases",
+        },
+        "load_average_before": load_before,
+        "load_average_after": load_after,
     }
 
 
@@ -795,6 +1074,7 @@ def machine_info() -> dict[str, Any]:
         "scipy": scipy.__version__,
         "gearmon": gearmon.__version__,
         "OPENBLAS_CORETYPE": os.environ.get("OPENBLAS_CORETYPE"),
+        "load_average": load_average(),
     }
 
 
@@ -818,7 +1098,41 @@ def print_table(results: dict[str, dict[str, Any]]) -> None:
             print(f"  {name}: " + "; ".join(misses))
     print(
         "seconds: median of the whole workload; baseline_s: median of the baseline on "
-        "a few cases, scaled per case to the full case count."
+        "a few cases, scaled per case to the full case count (for table1 and power_law_batch the naive "
+        "baseline, against which their targets are set)."
+    )
+    paired = {name: r for name, r in results.items() if "strong" in r}
+    if not paired:
+        return
+    print()
+    print(
+        "baselines of table1 and power_law_batch, timed interleaved with gearmon in this run "
+        "(ratio = baseline / gearmon, wall clock and process CPU time):"
+    )
+    header = (
+        f"{'case':<16} {'baseline':<8} {'seconds':>9} {'baseline_s':>10} {'ratio':>9} {'cpu_ratio':>9} "
+        f"{'max|dId|':>9} {'tol':>6} {'cases':>5}"
+    )
+    print(header)
+    print("-" * len(header))
+    for name, r in paired.items():
+        s = r["strong"]
+        rows = (
+            ("naive", r["baseline_seconds"], r["ratio"], r["cpu_ratio"], r["id_max_abs_diff"], r["id_tolerance"],
+             r["baseline_cases_timed"]),
+            ("strong", s["baseline_seconds"], s["ratio"], s["cpu_ratio"], s["id_max_abs_diff"], s["id_tolerance"],
+             s["cases_timed"]),
+        )  # fmt: skip
+        for kind, b_seconds, ratio, cpu_ratio, diff, tol, cases in rows:
+            print(
+                f"{name:<16} {kind:<8} {r['seconds']:>9.4f} {b_seconds:>10.4f} {ratio:>8.2f}x {cpu_ratio:>8.2f}x "
+                f"{diff:>9.1e} {tol:>6g} {cases:>5}"
+            )
+        print(f"  load average (1, 5, 15 min) before {r['load_average_before']}, after {r['load_average_after']}")
+    print(
+        "naive: lsim / solve_ivp per case (a few cases timed, scaled); strong: the same algorithm as gearmon written "
+        "plainly (table1: per-case numpy frequency domain) or one solve_ivp over the stacked batch (power_law_batch), "
+        "whole workload timed. max|dId|: largest index difference from gearmon (above tol is an error)."
     )
 
 
@@ -826,9 +1140,11 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
     parser = argparse.ArgumentParser(
         description=(
             "Time gearmon's Table 1 (162 linear cases, exact frequency-domain path) and a batch of 100 "
-            "power-law landings (one batched RK4 simulate call) against straightforward per-case "
-            "baselines (scipy.signal.lsim, scipy.integrate.solve_ivp) measured in the same run. "
-            "Reports medians, ratios and pass/fail against the targets; always exits 0 unless an error occurs."
+            "power-law landings (one batched RK4 simulate call) against naive per-case baselines "
+            "(scipy.signal.lsim, scipy.integrate.solve_ivp) and strong ones (Table 1 per case in numpy's "
+            "frequency domain; one solve_ivp over the stacked batch) measured in the same run. "
+            "Reports medians, ratios and pass/fail against the targets; always exits 0 unless an error occurs "
+            "(a baseline whose indices disagree with gearmon's is one: exit 1)."
         ),
         epilog="Example: python scripts/bench.py --json > bench.json",
     )
@@ -841,28 +1157,30 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
         help="timed runs per workload, median reported (default 5; 1 with --quick)",
     )
     parser.add_argument(
-        "--quick", action="store_true", help="fast smoke run: 1 repeat, 2 lsim and 1 solve_ivp baseline cases (same workloads)"
+        "--quick",
+        action="store_true",
+        help="fast smoke run: 1 repeat, 2 lsim and 1 solve_ivp naive baseline cases (same workloads, strong baselines whole)",
     )
     parser.add_argument(
         "--table1-baseline-cases",
         type=int,
         default=None,
         metavar="K",
-        help="Table 1 cases the lsim baseline runs (default 6; 2 with --quick)",
+        help="Table 1 cases the naive lsim baseline runs (default 6; 2 with --quick)",
     )
     parser.add_argument(
         "--power-baseline-cases",
         type=int,
         default=None,
         metavar="K",
-        help="power-law cases the solve_ivp baseline runs (default 3; 1 with --quick)",
+        help="power-law cases the naive per-case solve_ivp baseline runs (default 3; 1 with --quick)",
     )
     parser.add_argument(
         "--ivp-max-step",
         type=float,
         default=float(np.asarray(POWER_PULSE.sigma)),
         metavar="S",
-        help="max_step of the solve_ivp baseline in seconds (default: the pulse sigma, 0.01 s)",
+        help="max_step of both solve_ivp baselines in seconds (default: the pulse sigma, 0.01 s)",
     )
     args = parser.parse_args(argv)
     if args.repeat is None:
@@ -886,9 +1204,16 @@ def main(argv: list[str] | None = None) -> int:
         # progress and agreement checks: stderr under --json so that stdout holds only the JSON
         print(msg, file=sys.stderr if args.json else sys.stdout, flush=True)
 
-    log(f"table1: {args.repeat} repeat(s), lsim baseline on {args.table1_baseline_cases} case(s)")
+    log(f"load average (1, 5, 15 min) at start: {load_average()}")
+    log(
+        f"table1: {args.repeat} repeat(s), naive lsim baseline on {args.table1_baseline_cases} case(s), "
+        "strong numpy baseline on all"
+    )
     table1 = bench_table1(args.repeat, args.table1_baseline_cases, log)
-    log(f"power_law_batch: {args.repeat} repeat(s), solve_ivp baseline on {args.power_baseline_cases} case(s)")
+    log(
+        f"power_law_batch: {args.repeat} repeat(s), naive solve_ivp baseline on {args.power_baseline_cases} case(s), "
+        "strong stacked solve_ivp on all"
+    )
     power = bench_power_law(args.repeat, args.power_baseline_cases, args.ivp_max_step, log)
     log(f"touchdown: {args.repeat} repeat(s)")
     touchdown = bench_touchdown(args.repeat, log)
@@ -914,7 +1239,7 @@ def main(argv: list[str] | None = None) -> int:
         print()
         print(
             f"{m['date_utc']}  {m['cpu_model']}  cpus={m['cpu_count']}  python {m['python']}  "
-            f"numpy {m['numpy']}  scipy {m['scipy']}{'  (quick)' if args.quick else ''}"
+            f"numpy {m['numpy']}  scipy {m['scipy']}  load {m['load_average']}{'  (quick)' if args.quick else ''}"
         )
         print_table(results)
     return 0

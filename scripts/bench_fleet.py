@@ -71,7 +71,7 @@ from gearmon.analyze import LandingResult, LogAnalysis, StrutResult
 from gearmon.assess import StrutAssessment
 from gearmon.detect import Touchdown
 from gearmon.landing import verdict
-from gearmon.store import open_store
+from gearmon.store import open_store, table_counts
 from gearmon.telemetry.readers import LogData
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
@@ -308,6 +308,7 @@ def _bench(
     with store:
         rows = store.db.execute("SELECT COUNT(*) FROM landings").fetchone()[0]
         tracks = store.db.execute("SELECT COUNT(*) FROM tracks").fetchone()[0]
+        store_rows = sum(table_counts(store).values())
         mismatched = []
         for tail, struts in expected.items():
             got = {s.strut: s.state for s in store.status(tail).struts}
@@ -390,6 +391,8 @@ def _bench(
             "baseline_ms_per_landing": 1e3 * track_s / landings,
             "ratio_to_baseline": ingest_s / track_s if track_s else None,
             "synchronous": ingest["synchronous"],
+            "store_rows": store_rows,
+            "store_rows_per_second": store_rows / ingest_s,
             "variant_synchronous_full": None
             if sync_full is None
             else sync_full
@@ -418,6 +421,124 @@ def _bench(
         },
         "checks": checks,
     }
+
+
+# -- the PostgreSQL backend ------------------------------------------------------------------------
+#: The acceptance of issue 14: 10,000 landings ingested into PostgreSQL. [s]
+PG_INGEST_TARGET_SECONDS = 60.0
+
+
+def bench_postgres(
+    landings: int, airframes: int, log: Callable[[str], None], commits: Sequence[str] = ("off", "on")
+) -> dict[str, Any]:
+    """The same fleet, ingested into a fresh database on a throw-away PostgreSQL server (``tests/pgserver.py``).
+
+    The server runs with PostgreSQL's crash-safe defaults (``fsync``, ``full_page_writes``) on
+    loopback TCP, as a fleet's server would, but for the commit: the store's session sets
+    ``synchronous_commit = off``, PostgreSQL's counterpart of the SQLite store's ``synchronous =
+    NORMAL`` (a crash of the server's machine may lose the last commits, never corrupts; a rerun of
+    the ingest restores them). A second run with ``synchronous_commit = on`` (each commit waits for
+    its WAL flush) is reported beside it. One client, one transaction per log; the tracked states
+    are checked against ``gearmon.health.track`` as for SQLite.
+    """
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
+    from pgserver import PgServer  # the tests' throw-away server
+
+    frame = load_airframe(AIRCRAFT)
+    fleet = build_fleet(landings, airframes, frame=frame)
+    per = measurements(fleet)
+    expected = {tail: {name: hl.track(m)[-1] for name, m in struts.items()} for tail, struts in per.items()}
+    hl._kalman()
+    server = PgServer(durable=True).start()
+    runs: dict[str, dict[str, Any]] = {}
+    try:
+        log(f"postgresql: server {server.bindir.parent.name} on 127.0.0.1:{server.port} (fsync on)")
+        for commit in commits:
+            url = server.create_database("bench")
+            t0 = time.perf_counter()
+            store = open_store(url)
+            open_s = time.perf_counter() - t0
+            store.db.execute(f"SET synchronous_commit = {commit}")
+            stored = new = 0
+            server0, cpu0 = _server_cpu_seconds(server), time.process_time()
+            t0 = time.perf_counter()
+            for item in fleet:
+                result = store.ingest(item.analysis, tail=item.tail, aircraft=AIRCRAFT, digest=item.digest, size=item.size)
+                new += result.status == "new"
+                stored += result.landings
+            seconds = time.perf_counter() - t0
+            client_cpu, server_cpu = time.process_time() - cpu0, _server_cpu_seconds(server) - server0
+            with store:
+                rows = sum(table_counts(store).values())
+                mismatched = [
+                    tail
+                    for tail, struts in expected.items()
+                    if not (
+                        set(got := {s.strut: s.state for s in store.status(tail).struts}) == set(struts)
+                        and all(_states_equal(got[n], st) for n, st in struts.items())
+                    )
+                ]
+                t1 = time.perf_counter()
+                store.fleet()
+                fleet_s = time.perf_counter() - t1
+            target = PG_INGEST_TARGET_SECONDS * landings / INGEST_TARGET_LANDINGS
+            runs[commit] = {
+                "synchronous_commit": commit,
+                "seconds": seconds,
+                "ms_per_landing": 1e3 * seconds / landings,
+                "client_cpu_seconds": client_cpu,
+                "server_cpu_seconds": server_cpu,
+                "open_store_seconds": open_s,
+                "store_rows": rows,
+                "store_rows_per_second": rows / seconds,
+                "fleet_in_process_seconds": fleet_s,
+                "target_seconds_scaled": target,
+                "meets_target": seconds <= target,
+                "landings_ok": stored == new == landings,
+                "tails_mismatched": mismatched,
+                "states_ok": not mismatched,
+            }
+            log(
+                f"  synchronous_commit = {commit}: {seconds:.2f} s ({1e3 * seconds / landings:.2f} ms per landing); "
+                f"CPU: client {client_cpu:.2f} s, server {server_cpu:.2f} s"
+            )
+    finally:
+        server.stop()
+    return {"server": str(server.bindir), "target_seconds": PG_INGEST_TARGET_SECONDS, "runs": runs}
+
+
+def _server_cpu_seconds(server: Any) -> float:
+    """CPU time used so far by the server's processes (the postmaster and its children; Linux /proc). [s]"""
+    tick = os.sysconf("SC_CLK_TCK")
+    root = int((server.datadir / "postmaster.pid").read_text().split()[0])
+    total = 0.0
+    for stat in Path("/proc").glob("[0-9]*/stat"):
+        try:
+            fields = stat.read_text().rsplit(")", 1)[1].split()
+        except OSError:
+            continue  # the process ended meanwhile
+        pid, ppid = int(stat.parent.name), int(fields[1])
+        if root in (pid, ppid):
+            total += (int(fields[11]) + int(fields[12])) / tick  # utime + stime
+    return total
+
+
+def print_postgres(p: dict[str, Any], sqlite_ingest: dict[str, Any]) -> None:
+    print(f"postgresql ({p['server']}, loopback TCP, one client, one transaction per log):")
+    print(f"  {'backend':<34} {'ingest_s':>9} {'ms/landing':>11} {'rows/s':>9} {'target':>9} {'result':>6}  cpu, checks")
+    print(
+        f"  {'sqlite (synchronous ' + sqlite_ingest['synchronous'] + ')':<34} {sqlite_ingest['seconds']:>9.2f} "
+        f"{sqlite_ingest['ms_per_landing']:>11.2f} {sqlite_ingest['store_rows_per_second']:>9.0f}"
+    )
+    for run_ in p["runs"].values():
+        ok = run_["landings_ok"] and run_["states_ok"]
+        print(
+            f"  {'postgresql (synchronous_commit ' + run_['synchronous_commit'] + ')':<34} {run_['seconds']:>9.2f} "
+            f"{run_['ms_per_landing']:>11.2f} {run_['store_rows_per_second']:>9.0f} "
+            f"{'<=' + format(run_['target_seconds_scaled'], 'g') + ' s':>9} {'pass' if run_['meets_target'] else 'FAIL':>6}  "
+            f"client {run_['client_cpu_seconds']:.1f} s + server {run_['server_cpu_seconds']:.1f} s; "
+            f"{'states equal health.track' if ok else 'MISMATCH ' + ', '.join(run_['tails_mismatched'])}"
+        )
 
 
 def print_report(r: dict[str, Any], machine: dict[str, Any]) -> None:
@@ -452,7 +573,8 @@ def print_report(r: dict[str, Any], machine: dict[str, Any]) -> None:
     f = st["fleet_in_process"]
     print(f"{'Store.fleet() in-proc':<22} {f['seconds']:>9.3f} {f['seconds_max']:>8.3f}")
     print(
-        f"ingest: {ing['ms_per_landing']:.2f} ms per landing, {ing['ratio_to_target']:.2f} of the target; bare track "
+        f"ingest: {ing['ms_per_landing']:.2f} ms per landing, {ing['store_rows_per_second']:.0f} store rows/s "
+        f"({ing['store_rows']} rows), {ing['ratio_to_target']:.2f} of the target; bare track "
         f"{ing['baseline_ms_per_landing']:.2f} ms per landing; filterpy import {r['filterpy_import_seconds']:.2f} s "
         "(not timed in ingest)"
     )
@@ -498,6 +620,17 @@ def parse_args(argv: Sequence[str] | None = None) -> argparse.Namespace:
         help="skip the second ingest (into another fresh database) with PRAGMA synchronous = FULL",
     )
     parser.add_argument("--db", metavar="PATH", type=Path, help="build the database at PATH (must not exist) and keep it")
+    parser.add_argument(
+        "--no-postgres",
+        dest="postgres",
+        action="store_false",
+        help="skip the PostgreSQL backend (the same ingest into a throw-away server, tests/pgserver.py)",
+    )
+    parser.add_argument(
+        "--cluster",
+        action="store_true",
+        help="also time distributed analysis: 200 real-size logs on 1 and 2 Dask workers (scripts/bench_cluster.py)",
+    )
     args = parser.parse_args(argv)
     if args.landings < 1 or args.airframes < 1 or args.repeat < 1:
         parser.error("--landings, --airframes and --repeat must be at least 1")
@@ -511,6 +644,12 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(text, file=sys.stderr, flush=True)
 
     result = bench_fleet(args.landings, args.airframes, args.repeat, log, args.db, args.sync_variant)
+    if args.postgres:
+        result["postgres"] = bench_postgres(args.landings, args.airframes, log)
+    if args.cluster:
+        import bench_cluster  # scripts/bench_cluster.py, beside this file
+
+        result["cluster"] = bench_cluster.bench_cluster(log=log)
     machine = bench.machine_info()
     doc = json.dumps({"machine": machine} | result, indent=2)
     if args.json == "-":
@@ -519,6 +658,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     if args.json:
         Path(args.json).write_text(doc + "\n")
     print_report(result, machine)
+    if "postgres" in result:
+        print_postgres(result["postgres"], result["ingest"])
+    if "cluster" in result:
+        bench_cluster.print_report(result["cluster"])
     return 0
 
 

@@ -24,6 +24,16 @@ settings.load_profile("gearmon")
 SHARED = Path(__file__).resolve().parents[1].parent / "shared"
 
 
+@pytest.hookimpl(tryfirst=True)
+def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:
+    """``make test`` runs on two processes (``pytest -n 2 --dist loadgroup``): each test file's tests
+    stay on one process, so that its module fixtures (the sweeps) are computed once, and the tests
+    of the 200-landing degradation scenario share one process, which computes it once."""
+    for item in items:
+        uses = "degradation" in getattr(item, "fixturenames", ())
+        item.add_marker(pytest.mark.xdist_group("degradation" if uses else item.nodeid.split("::")[0]))
+
+
 @pytest.fixture(scope="session")
 def shared_dir() -> Path:
     """The project's shared folder; tests that need it skip with the reason when it is absent."""
@@ -48,3 +58,29 @@ def degradation() -> list[dict[str, Any]]:
     from scenario import run_scenario
 
     return run_scenario()
+
+
+@pytest.fixture(scope="session")
+def pg_server() -> Any:
+    """A throw-away PostgreSQL server for this test process (``tests/pgserver.py``): initdb into a
+    temporary folder, loopback and a Unix socket, stopped and removed at the end of the session.
+    Each pytest-xdist worker gets its own. Missing PostgreSQL binaries or psycopg FAIL the test (CI
+    installs both; a skip would hide a missing feature)."""
+    from pgserver import PgServer, PgServerError
+
+    try:
+        import psycopg  # noqa: F401
+    except ImportError:
+        pytest.fail("psycopg is not installed: pip install 'gearmon[scale]' (the test extra includes it)")
+    try:
+        server = PgServer().start()
+    except PgServerError as exc:
+        pytest.fail(f"cannot start the throw-away PostgreSQL server: {exc}")
+    yield server
+    server.stop()
+
+
+@pytest.fixture
+def pg_url(pg_server: Any) -> str:
+    """A fresh, empty database on the session's PostgreSQL server: its ``postgresql://`` URL."""
+    return str(pg_server.create_database())

@@ -1,6 +1,7 @@
 """Struts identified from the CG IMU alone (issue 16, acceptance 1): ``gearmon.cg_only``.
 
-Every shipped airframe at sink rates 1 and 3 m/s (one JSBSim run each, reused over the strut
+Every shipped airframe (``template_ga`` is ``pa28``'s file without its gear streams, which
+``cg_only=True`` ignores anyway: the same case) at sink rates 1 and 3 m/s (one JSBSim run each, reused over the strut
 conditions), every strut worn to h in {0.05, 0.2, 0.45, 0.8, 1.2}, the airframe's default noise on
 every sensor (the gyros' included, which the rigid-body transfer differentiates). Each landing is
 written as a MAVLink log by ``gearmon simulate --tlog``'s writer and analysed by ``analyze_log``
@@ -18,7 +19,7 @@ from typing import Any
 import numpy as np
 import pytest
 
-AIRFRAMES = ("737", "pa28", "uav20")
+AIRFRAMES = ("737", "pa28", "uav20", "template_uav")
 SINK_RATES = (1.0, 3.0)
 HEALTH = (0.05, 0.2, 0.45, 0.8, 1.2)
 SEED = 16
@@ -94,22 +95,22 @@ def test_every_strut_is_identified_from_the_cg_imu_or_refused_with_why(sweep: li
 
 
 def test_cg_only_reads_the_truth(sweep: list[dict[str, Any]]) -> None:
-    """Main struts within the issue's limits everywhere. Noses: within them, or (the open gap of
-    issue 16's acceptance 1, measured: two of 30, both healthy noses at h 1.2 read with little
-    signal, the 737's 12 m ahead of the CG at 0.2 m/s and the uav20's overdamped at 0.4 m/s) within
-    their own 99 % interval, 2.58 sigma: the reading is uncertain and says so."""
+    """Every strut the CG IMU reads is within the issue's limits. A reading whose own 90 % interval
+    is wider than them is refused as imprecise (``assess.CG_ONLY_HEALTH_PRECISION``): measured, 5 of
+    40 noses, all healthy, none failed, no main (the mains are all read, the test above)."""
     assessed = [r for r in sweep if r["cg"]["assessable"]]
 
     def within(r: dict[str, Any]) -> bool:
         return abs(r["cg"]["health"] - r["health_true"]) <= HEALTH_LIMIT and abs(r["cg"]["zeta2"] - r["zeta2_true"]) <= ZETA_LIMIT
 
-    bad = [_label(r) for r in assessed if r["strut"].endswith("main") and not within(r)]
-    assert not bad, f"{len(bad)} main struts beyond health {HEALTH_LIMIT} or zeta2 {ZETA_LIMIT}: {bad}"
-    noses = [r for r in assessed if not r["strut"].endswith("main")]
-    outside = [r for r in noses if not within(r)]
-    bad = [_label(r) for r in outside if abs(r["cg"]["health"] - r["health_true"]) > 2.58 * r["cg"]["health_sigma"]]
-    assert not bad, f"noses beyond the limits and their own 99 % interval: {bad}"
-    assert len(outside) <= 2, [_label(r) for r in outside]
+    bad = [_label(r) for r in assessed if not within(r)]
+    assert not bad, f"{len(bad)} struts beyond health {HEALTH_LIMIT} or zeta2 {ZETA_LIMIT}: {bad}"
+    imprecise = [r for r in sweep if "imprecise" in (r["cg"]["reason"] or "")]
+    # the gate refuses healthy noses only: a failed strut is never hidden behind "imprecise"
+    assert all(r["strut"] == "nose" and r["health_true"] >= r["service"] for r in imprecise), [_label(r) for r in imprecise]
+    noses = [r for r in sweep if r["strut"] == "nose"]
+    # the CG IMU must still read most noses: at least 80 % of them (measured: 35 of 40)
+    assert len(imprecise) <= len(noses) // 5, [_label(r) for r in imprecise]
 
 
 def test_no_failed_strut_reads_ok_from_the_cg_imu(sweep: list[dict[str, Any]]) -> None:

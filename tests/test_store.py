@@ -326,8 +326,8 @@ KILLED_CHILD = textwrap.dedent(
         db.execute("PRAGMA cache_size = 1")
         return db
 
-    def stalled(db, airframe_id, orders):
-        update_tracks(db, airframe_id, orders)
+    def stalled(db, airframe_id, orders, relative=False):
+        update_tracks(db, airframe_id, orders, relative)
         calls.append(airframe_id)
         if len(calls) == 2:
             marker.write_text("in the transaction of the second log")

@@ -82,9 +82,13 @@ SATURATION_CHANCE = 1e-3
 CONSISTENCY_PRE = 0.5
 #: ... or as much as the streams hold, at least this (else the check is not made). [s]
 CONSISTENCY_PRE_MIN = 0.05
-#: The fuselage's velocity change over the gear's must lie in this range (valid landings 0.876-1.047;
-#: a sign error gives -1, a record in g 9.8, the next sink rate's landing about 1.5 or 0.5). [-]
-VELOCITY_RATIO_RANGE = (0.75, 1.33)
+#: The fuselage's velocity change over the gear's must lie in this range (the study's valid landings
+#: 0.876-1.047; but the 737 nose, its fuselage the CG IMU moved 12 m while the mains pitch the
+#: airframe, read 0.72-0.74 in valid tlog landings of ``tests/test_identification_landings.py`` at
+#: 2 m/s, so the range leaves a factor 1.67 either way; a sign error gives -1, a record in g 9.8 or
+#: 0.1, another landing whose sink rate differs by more than that factor is caught, a closer one only
+#: by the lag). [-]
+VELOCITY_RATIO_RANGE = (0.6, 1.67)
 #: The fuselage must make half its velocity change at least this long after the gear (valid landings
 #: 15-155 ms after; swapped records make it before, which caught 69 of the study's 81). [s]
 LAG_MIN = 0.0

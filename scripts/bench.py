@@ -452,6 +452,22 @@ def strong_power_law(max_step: float) -> tuple[np.ndarray, int]:
 
 
 # -- cases ----------------------------------------------------------------------------------------
+def _strong_summary(strong: dict[str, Any], ours: dict[str, Any], ratio: float, diff: float, tolerance: float) -> dict[str, Any]:
+    """The JSON keys both cases give their strong baseline: its times, its ratios, its agreement with gearmon."""
+    return {
+        "baseline_seconds": strong["seconds"],
+        "baseline_seconds_min": min(strong["times"]),
+        "baseline_seconds_all": strong["times"],
+        "ratio": ratio,
+        "baseline_cpu_seconds": strong["cpu_seconds"],
+        "baseline_cpu_seconds_all": strong["cpu_times"],
+        "cpu_ratio": strong["cpu_seconds"] / ours["cpu_seconds"],
+        "id_max_abs_diff": diff,
+        "id_tolerance": tolerance,
+        "ids_agree": bool(diff <= tolerance),
+    }
+
+
 def verdict(seconds: float, ratio: float, target_seconds: float, target_ratio: float) -> dict[str, Any]:
     meets_seconds = seconds <= target_seconds
     meets_ratio = ratio >= target_ratio
@@ -480,7 +496,7 @@ def bench_table1(repeat: int, baseline_cases: int, log: Callable[[str], None]) -
     ours, naive, strong = timed["gearmon"], timed["naive"], timed["strong"]
     seconds, times, table = ours["seconds"], ours["times"], ours["result"]
     b_median, b_times, b_ids = naive["seconds"], naive["times"], naive["result"]
-    s_seconds, s_times, s_index = strong["seconds"], strong["times"], strong["result"]
+    s_seconds, s_index = strong["seconds"], strong["result"]
     per_case = b_median / len(picked)
     baseline_seconds = per_case * TABLE1_N_CASES
     ratio = baseline_seconds / seconds
@@ -552,21 +568,12 @@ def bench_table1(repeat: int, baseline_cases: int, log: Callable[[str], None]) -
         "ids_agree": bool(max_diff <= ID_AGREEMENT_TOL),
         "id_checks": checks,
         "strong": {
-            "baseline_seconds": s_seconds,
-            "baseline_seconds_min": min(s_times),
-            "baseline_seconds_all": s_times,
-            "ratio": s_ratio,
-            "baseline_cpu_seconds": strong["cpu_seconds"],
-            "baseline_cpu_seconds_all": strong["cpu_times"],
-            "cpu_ratio": strong["cpu_seconds"] / ours["cpu_seconds"],
+            **_strong_summary(strong, ours, s_ratio, s_diff, STRONG_FREQ_AGREEMENT_TOL),
             "cases_timed": TABLE1_N_CASES,
             "calls_per_run": TABLE1_INNER,
             "baseline": "strong (strong_table1): gearmon's algorithm written plainly, a Python loop over the 162 cases, "
             "each vectorised over the in-band bins: rfft of each sampled pulse (once per width), transfer functions of "
             "eq. (14), band-limited correlation from the spectra (Parseval)",
-            "id_max_abs_diff": s_diff,
-            "id_tolerance": STRONG_FREQ_AGREEMENT_TOL,
-            "ids_agree": bool(s_diff <= STRONG_FREQ_AGREEMENT_TOL),
             "id_compared": "all 99 entries of the 9 x 11 table",
         },
         "load_average_before": load_before,
@@ -590,7 +597,7 @@ def bench_power_law(repeat: int, baseline_cases: int, max_step: float, log: Call
     ours, naive, strong = timed["gearmon"], timed["naive"], timed["strong"]
     seconds, times, ids = ours["seconds"], ours["times"], ours["result"]
     b_median, b_times, b_ids = naive["seconds"], naive["times"], naive["result"]
-    s_seconds, s_times, (s_ids, s_nfev) = strong["seconds"], strong["times"], strong["result"]
+    s_seconds, (s_ids, s_nfev) = strong["seconds"], strong["result"]
     per_case = b_median / len(picked)
     baseline_seconds = per_case * POWER_N_CASES
     ratio = baseline_seconds / seconds
@@ -660,21 +667,12 @@ def bench_power_law(repeat: int, baseline_cases: int, max_step: float, log: Call
         "ids_agree": bool(max_diff <= ID_AGREEMENT_TOL),
         "id_checks": checks,
         "strong": {
-            "baseline_seconds": s_seconds,
-            "baseline_seconds_min": min(s_times),
-            "baseline_seconds_all": s_times,
-            "ratio": s_ratio,
-            "baseline_cpu_seconds": strong["cpu_seconds"],
-            "baseline_cpu_seconds_all": strong["cpu_times"],
-            "cpu_ratio": strong["cpu_seconds"] / ours["cpu_seconds"],
+            **_strong_summary(strong, ours, s_ratio, s_diff, ID_AGREEMENT_TOL),
             "cases_timed": POWER_N_CASES,
             "rhs_evaluations": s_nfev,
             "baseline": f"strong (strong_power_law): one scipy.integrate.solve_ivp call over the whole batch, the "
             f"{POWER_N_CASES} cases' states stacked in one vector, numpy right-hand side, RK45, t_eval 1 kHz grid, rtol 1e-6, "
             f"atol 1e-9, max_step {max_step:g} s, analytic pulse; brick-wall index of all cases from their in-band spectra",
-            "id_max_abs_diff": s_diff,
-            "id_tolerance": ID_AGREEMENT_TOL,
-            "ids_agree": bool(s_diff <= ID_AGREEMENT_TOL),
             "id_compared": f"all {POWER_N_CASES} cases",
         },
         "load_average_before": load_before,

@@ -239,6 +239,17 @@ def _states_equal(a: hl.TrackState, b: hl.TrackState) -> bool:
     return close and a.landings == b.landings and a.assessed == b.assessed
 
 
+def _ingest_fleet(store: Any, fleet: Sequence[FleetLog]) -> tuple[float, int, int]:
+    """``Store.ingest`` of every log, timed: (seconds, landings stored, new logs). [s], [-], [-]"""
+    stored = new = 0
+    t0 = time.perf_counter()
+    for item in fleet:
+        result = store.ingest(item.analysis, tail=item.tail, aircraft=AIRCRAFT, digest=item.digest, size=item.size)
+        new += result.status == "new"
+        stored += result.landings
+    return time.perf_counter() - t0, stored, new
+
+
 def _ingest(path: Path, fleet: Sequence[FleetLog], synchronous: str | None = None) -> tuple[Any, dict[str, Any]]:
     """Open a fresh store at ``path`` and ingest every log, timed; the open store and the figures.
 
@@ -250,13 +261,7 @@ def _ingest(path: Path, fleet: Sequence[FleetLog], synchronous: str | None = Non
     if synchronous is not None:
         store.db.execute(f"PRAGMA synchronous = {synchronous}")
     mode = {0: "OFF", 1: "NORMAL", 2: "FULL", 3: "EXTRA"}[store.db.execute("PRAGMA synchronous").fetchone()[0]]
-    stored = new = 0
-    t0 = time.perf_counter()
-    for item in fleet:
-        result = store.ingest(item.analysis, tail=item.tail, aircraft=AIRCRAFT, digest=item.digest, size=item.size)
-        new += result.status == "new"
-        stored += result.landings
-    seconds = time.perf_counter() - t0
+    seconds, stored, new = _ingest_fleet(store, fleet)
     return store, {"seconds": seconds, "open_store_seconds": open_s, "synchronous": mode, "stored": stored, "new": new}
 
 
@@ -459,14 +464,8 @@ def bench_postgres(
             store = open_store(url)
             open_s = time.perf_counter() - t0
             store.db.execute(f"SET synchronous_commit = {commit}")
-            stored = new = 0
             server0, cpu0 = _server_cpu_seconds(server), time.process_time()
-            t0 = time.perf_counter()
-            for item in fleet:
-                result = store.ingest(item.analysis, tail=item.tail, aircraft=AIRCRAFT, digest=item.digest, size=item.size)
-                new += result.status == "new"
-                stored += result.landings
-            seconds = time.perf_counter() - t0
+            seconds, stored, new = _ingest_fleet(store, fleet)
             client_cpu, server_cpu = time.process_time() - cpu0, _server_cpu_seconds(server) - server0
             with store:
                 rows = sum(table_counts(store).values())

@@ -8,7 +8,7 @@ Cases
 -----
 ``table1``
     The whole Table 1 of the paper, including both sigma-averaged columns: 162 cases (9 zeta2 x
-    9 tire cases x 2 pulse widths) of 15 s at 1 kHz, by ``gearmon.paper.table1()`` (exact
+    9 tire cases x 2 pulse widths) of 15 s at 1 kHz, by ``gearmon.core.paper.table1()`` (exact
     frequency-domain path). Naive baseline: per case, the linear state space of eq. (14)
     integrated by ``scipy.signal.lsim`` on the sampled Gaussian pulse, both absolute accelerations
     band-passed by a brick-wall FFT filter (rfft bins in ``[0.65 fc, 1.35 fc]``) and
@@ -22,11 +22,11 @@ Cases
     ``gearmon analyze LOG --aircraft pa28`` of one simulated 2 m/s landing as a whole process, each
     run with an empty calibration cache. Baseline: what the analysis cost before the
     identification replaced the power-law health calibrations (their cold time for the same struts
-    in this process, plus the start-up of a process importing ``gearmon.analyze``). Target: at
+    in this process, plus the start-up of a process importing ``gearmon.pipeline.analyze``). Target: at
     most 2 s.
 
 ``identify_strut``
-    ``gearmon.identify.identify`` of one strut from one 15 s, 200 Hz landing (a 2 m/s power-law
+    ``gearmon.core.identify.identify`` of one strut from one 15 s, 200 Hz landing (a 2 m/s power-law
     landing, alpha = 2, with 0.05 m/s^2 noise), the exponent fixed and, reported beside, searched.
     Baseline: the same algorithm written plainly in this file (``baseline_identify``: filters
     designed per call, ``sosfilt`` per column, ``lstsq`` per candidate and exponent, the Newey-West
@@ -34,7 +34,7 @@ Cases
 
 ``power_law_batch``
     100 power-law (alpha = 2) landings of 15 s at 1 kHz in one batched call of
-    ``gearmon.strut.simulate``, followed by ``gearmon.dsp.damping_index`` of each. Naive baseline:
+    ``gearmon.core.strut.simulate``, followed by ``gearmon.core.dsp.damping_index`` of each. Naive baseline:
     per case, ``scipy.integrate.solve_ivp`` (RK45, ``t_eval`` on the 1 kHz grid, rtol 1e-6, atol
     1e-9, ``max_step`` = the pulse sigma by default, analytic pulse input) on the same equations
     (eq. 3), then the same brick-wall filter and ``|np.corrcoef|``. Strong baseline
@@ -79,9 +79,9 @@ from scipy import signal
 from scipy.integrate import solve_ivp
 
 import gearmon
-from gearmon import calibration, dsp, paper
-from gearmon.shock import GaussianPulse
-from gearmon.strut import QuarterCar, simulate
+from gearmon.core import calibration, dsp, paper
+from gearmon.core.shock import GaussianPulse
+from gearmon.core.strut import QuarterCar, simulate
 
 # -- workload constants -------------------------------------------------------------------------
 FS = paper.FS  # 1 kHz
@@ -559,7 +559,7 @@ def bench_table1(repeat: int, baseline_cases: int, log: Callable[[str], None]) -
         "baseline_cpu_seconds": naive["cpu_seconds"] / len(picked) * TABLE1_N_CASES,
         "cpu_ratio": naive["cpu_seconds"] / len(picked) * TABLE1_N_CASES / ours["cpu_seconds"],
         "baseline_scaled": f"median time of {len(picked)} cases / {len(picked)} x {TABLE1_N_CASES}",
-        "workload": "gearmon.paper.table1(): 9 zeta2 x 9 tire cases x 2 pulse widths, 15 s at 1 kHz, exact frequency "
+        "workload": "gearmon.core.paper.table1(): 9 zeta2 x 9 tire cases x 2 pulse widths, 15 s at 1 kHz, exact frequency "
         f"domain; seconds per call (median of the runs' means over {TABLE1_INNER} calls)",
         "baseline": "naive, per case: state space of eq. (14), scipy.signal.lsim on the sampled pulse, brick-wall FFT band "
         "[0.65 fc, 1.35 fc], |np.corrcoef|",
@@ -658,8 +658,8 @@ def bench_power_law(repeat: int, baseline_cases: int, max_step: float, log: Call
         "cpu_ratio": naive["cpu_seconds"] / len(picked) * POWER_N_CASES / ours["cpu_seconds"],
         "baseline_scaled": f"median time of {len(picked)} cases / {len(picked)} x {POWER_N_CASES}",
         "baseline_max_step": max_step,
-        "workload": f"one gearmon.strut.simulate call on {POWER_N_CASES} power-law struts (alpha={POWER_ALPHA:g}, "
-        f"lambda2 {POWER_LAMBDA2[0]}..{POWER_LAMBDA2[1]}), 15 s at 1 kHz, then gearmon.dsp.damping_index",
+        "workload": f"one gearmon.core.strut.simulate call on {POWER_N_CASES} power-law struts (alpha={POWER_ALPHA:g}, "
+        f"lambda2 {POWER_LAMBDA2[0]}..{POWER_LAMBDA2[1]}), 15 s at 1 kHz, then gearmon.core.dsp.damping_index",
         "baseline": f"naive, per case: scipy.integrate.solve_ivp RK45 on eq. (3), t_eval 1 kHz grid, rtol 1e-6, atol 1e-9, "
         f"max_step {max_step:g} s, analytic pulse; brick-wall FFT band [0.65 fc, 1.35 fc], |np.corrcoef|",
         "id_max_abs_diff": max_diff,
@@ -691,8 +691,8 @@ def bench_touchdown(repeat: int, log: Callable[[str], None]) -> dict[str, Any]:
 
     The baseline is real time: the simulated span (release to the end of the record).
     """
-    from gearmon.airframe import DEFAULT_AIRFRAME, load_airframe
-    from gearmon.touchdown import run_touchdown
+    from gearmon.sim.airframe import DEFAULT_AIRFRAME, load_airframe
+    from gearmon.sim.touchdown import run_touchdown
 
     frame = load_airframe(DEFAULT_AIRFRAME)
 
@@ -722,7 +722,7 @@ def bench_simulate_process(repeat: int, log: Callable[[str], None]) -> dict[str,
     """`gearmon simulate --sink-rate 2` as a whole process, each run with an empty calibration cache.
 
     The baseline is the bare start-up of a process importing what the command imports
-    (``python -c "import gearmon.landing"``); the JSON also gives the warm-cache median.
+    (``python -c "import gearmon.sim.landing"``); the JSON also gives the warm-cache median.
     """
     import subprocess
     import tempfile
@@ -747,7 +747,7 @@ def bench_simulate_process(repeat: int, log: Callable[[str], None]) -> dict[str,
             run(folder)
             warm.append(time.perf_counter() - t0)
     startup, startup_all, _ = time_median(
-        lambda: subprocess.run([sys.executable, "-c", "import gearmon.landing"], check=True, timeout=120), repeat
+        lambda: subprocess.run([sys.executable, "-c", "import gearmon.sim.landing"], check=True, timeout=120), repeat
     )
     seconds = statistics.median(cold)
     log(f"  simulate process: cold cache {seconds:.2f} s, warm {statistics.median(warm):.2f} s, start-up {startup:.2f} s")
@@ -762,7 +762,7 @@ def bench_simulate_process(repeat: int, log: Callable[[str], None]) -> dict[str,
         "warm_cache_seconds_all": warm,
         "baseline_seconds_all": startup_all,
         "workload": "python -m gearmon.cli simulate --sink-rate 2 (default airframe), empty calibration cache per run",
-        "baseline": "process start-up: python -c 'import gearmon.landing' (the ratio is the share of start-up)",
+        "baseline": "process start-up: python -c 'import gearmon.sim.landing' (the ratio is the share of start-up)",
     }
 
 
@@ -771,15 +771,15 @@ def bench_analyze_process(repeat: int, log: Callable[[str], None]) -> dict[str, 
 
     The log is written once by ``gearmon simulate --sink-rate 2 --aircraft pa28 --tlog``. The
     baseline is what the same analysis cost before the identification: each strut's damper health
-    read off a power-law calibration at its contact sink rate (``gearmon.assess.health_calibration``,
+    read off a power-law calibration at its contact sink rate (``gearmon.core.assess.health_calibration``,
     the time-domain calibration over 13 healths that the identification replaces), timed in this
-    process with an empty cache, plus the bare start-up of a process importing ``gearmon.analyze``.
+    process with an empty cache, plus the bare start-up of a process importing ``gearmon.pipeline.analyze``.
     """
     import subprocess
     import tempfile
 
-    from gearmon import assess
-    from gearmon.airframe import load_airframe
+    from gearmon.core import assess
+    from gearmon.sim.airframe import load_airframe
 
     with tempfile.TemporaryDirectory() as work:
         tlog = os.path.join(work, "pa28.tlog")
@@ -809,7 +809,7 @@ def bench_analyze_process(repeat: int, log: Callable[[str], None]) -> dict[str, 
 
     calibrations, calibrations_all, _ = time_median(old_health_calibrations, max(1, repeat // 2))
     startup, startup_all, _ = time_median(
-        lambda: subprocess.run([sys.executable, "-c", "import gearmon.analyze"], check=True, timeout=120), repeat
+        lambda: subprocess.run([sys.executable, "-c", "import gearmon.pipeline.analyze"], check=True, timeout=120), repeat
     )
     seconds = statistics.median(cold)
     baseline = startup + calibrations
@@ -824,7 +824,7 @@ def bench_analyze_process(repeat: int, log: Callable[[str], None]) -> dict[str, 
         "baseline_calibration_seconds_all": calibrations_all,
         "baseline_startup_seconds_all": startup_all,
         "workload": "python -m gearmon.cli analyze LOG --aircraft pa28 --json, one simulated 2 m/s landing, empty cache per run",
-        "baseline": "start-up (python -c 'import gearmon.analyze') + the power-law health calibrations it replaced",
+        "baseline": "start-up (python -c 'import gearmon.pipeline.analyze') + the power-law health calibrations it replaced",
     }
 
 
@@ -847,8 +847,8 @@ IDENT_AGREEMENT_TOL = {"zeta2": 1e-3, "frequency": 1e-3, "zeta2_sigma": 0.05, "f
 
 def ident_records() -> tuple[np.ndarray, np.ndarray]:
     """One noisy 2 m/s power-law landing: gear and fuselage specific forces at 200 Hz, 15 s from 0.1 s
-    before contact (gearmon.strut.simulate at 1 kHz, the airframes' anti-aliasing decimation)."""
-    from gearmon.landing import sensor_samples
+    before contact (gearmon.core.strut.simulate at 1 kHz, the airframes' anti-aliasing decimation)."""
+    from gearmon.sim.landing import sensor_samples
 
     car = QuarterCar.from_ratios(
         mu=10.0, omega1=2 * math.pi * 12.0, omega2=2 * math.pi * IDENT_F2, zeta1=0.05, lambda2=0.3, alpha=IDENT_ALPHA
@@ -867,7 +867,7 @@ def ident_records() -> tuple[np.ndarray, np.ndarray]:
 
 
 def baseline_identify(gear: np.ndarray, fuselage: np.ndarray, fs: float, fc: float, alpha: float | None) -> tuple[float, ...]:
-    """The same algorithm as ``gearmon.identify.identify`` written plainly: filters designed per call,
+    """The same algorithm as ``gearmon.core.identify.identify`` written plainly: filters designed per call,
     ``scipy.signal.sosfilt`` forward and backward per column, ``scipy.integrate.cumulative_simpson``,
     ``numpy.linalg.lstsq`` per candidate and exponent, the Newey-West sum lag by lag and the noise
     propagation column by column. Returns ``(zeta2, zeta2_sigma, frequency, frequency_sigma, alpha)``."""
@@ -975,7 +975,7 @@ def baseline_identify(gear: np.ndarray, fuselage: np.ndarray, fs: float, fc: flo
 def bench_identify(repeat: int, log: Callable[[str], None]) -> dict[str, Any]:
     """Identification of one strut from one 15 s, 200 Hz landing, alpha fixed and searched, against the
     same algorithm written plainly (``baseline_identify``), in this process."""
-    from gearmon import identify
+    from gearmon.core import identify
 
     gear, fuselage = ident_records()
     rest = round(IDENT_PRE * IDENT_FS)
@@ -1037,7 +1037,8 @@ def bench_identify(repeat: int, log: Callable[[str], None]) -> dict[str, Any]:
         "fixed_alpha": fixed,
         "searched_alpha": free,
         "cold_call_seconds": cold,
-        "workload": f"gearmon.identify.identify of one strut, {IDENT_DURATION:g} s at {IDENT_FS:g} Hz (alpha {IDENT_ALPHA:g} "
+        "workload": f"gearmon.core.identify.identify of one strut, {IDENT_DURATION:g} s at {IDENT_FS:g} Hz "
+        f"(alpha {IDENT_ALPHA:g} "
         f"fixed; also searched), 2 m/s power-law landing with {IDENT_NOISE:g} m/s^2 noise; seconds per call "
         "(median of the runs' means), filter designs cached per (rate, frequency) as a fleet repeats them",
         "baseline": "the same algorithm written plainly (baseline_identify): filters designed per call, sosfilt per column, "

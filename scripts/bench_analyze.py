@@ -13,7 +13,7 @@ repeat's TimeUS/TimeMS shifted by (the source's clock span + 1 s) so that the cl
 (one boot). On it, each timed as the median of ``--repeat`` runs (``time.perf_counter``):
 
 * ``read_log``: ``gearmon.telemetry.readers.read_log(path)`` with its default messages;
-* ``analyze``: ``gearmon.analyze.analyze_log(path)`` end to end, no airframe (landings and
+* ``analyze``: ``gearmon.pipeline.analyze.analyze_log(path)`` end to end, no airframe (landings and
   hard-landing figures only). Target: at most 10 s on at least 100 MB.
 
 Baseline: pymavlink's ``mavutil.mavlink_connection(path)`` and a ``recv_match(type=[IMU, IMU2,
@@ -48,7 +48,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from gearmon.errors import GearmonError
+from gearmon.core.errors import GearmonError
 from gearmon.telemetry.readers import _DF_FMT_LENGTH, _DF_FMT_TYPE, _df_column, _df_time_column, _walk_dataflash, read_log
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
@@ -281,9 +281,9 @@ def bench_analyze(
         analyze_reason: str | None = None
         analyze_error = False
         try:
-            from gearmon.analyze import analyze_log
+            from gearmon.pipeline.analyze import analyze_log
         except ImportError as exc:
-            analyze_reason = f"gearmon.analyze.analyze_log cannot be imported: {exc}"
+            analyze_reason = f"gearmon.pipeline.analyze.analyze_log cannot be imported: {exc}"
             log(f"analyze: skipped ({analyze_reason})")
         else:
             log(f"analyze: {repeat} run(s)")

@@ -18,9 +18,9 @@ copy ``k`` of base ``k mod distinct`` made distinct by ``k // distinct + 1`` tra
 
 Timed (``time.perf_counter``), for each cluster size in ``--workers`` (default 1 then 2), in the
 same run: a :class:`distributed.LocalCluster` of that many worker processes, one thread each,
-loopback, no dashboard (``gearmon.distributed.cluster_client``, as ``gearmon ingest --workers N``);
+loopback, no dashboard (``gearmon.fleet.distributed.cluster_client``, as ``gearmon ingest --workers N``);
 each worker first analyses one log untimed (imports, calibration cache); then the clock runs over
-``gearmon.distributed.analyse_logs`` of every log: the client's SHA-256 of each file, the
+``gearmon.fleet.distributed.analyse_logs`` of every log: the client's SHA-256 of each file, the
 submission, the workers reading and analysing by path, the summarised results coming back in
 input order. Storing is not included (the store's rate is ``bench_fleet``'s ingest case). Beside
 the wall time, the CPU time the worker processes spent meanwhile (``os.times`` on each worker): its
@@ -88,8 +88,8 @@ def make_logs(folder: Path, count: int, distinct: int, duration: float, log: Cal
 
 def _serial(bases: Sequence[Path], frame: Any) -> tuple[float, dict[int, Any]]:
     """Seconds per log of ``analyze_log`` in this process, after a warm-up; the analyses by base index."""
-    from gearmon.analyze import analyze_log
-    from gearmon.cache import CalibrationCache
+    from gearmon.pipeline.analyze import analyze_log
+    from gearmon.pipeline.cache import CalibrationCache
 
     cache = CalibrationCache()
     analyze_log(bases[0], frame, cache=cache)
@@ -107,7 +107,7 @@ def _fingerprint(analysis: Any) -> list[tuple[Any, ...]]:
 
 def _cluster_run(workers: int, paths: Sequence[Path], frame: Any) -> tuple[float, float, list[Any]]:
     """Wall time of the analysis on a fresh cluster, the CPU time its workers spent meanwhile, the outcomes. [s, s, -]"""
-    from gearmon.distributed import analyse_logs, analyse_task, cluster_client
+    from gearmon.fleet.distributed import analyse_logs, analyse_task, cluster_client
 
     with cluster_client(workers=workers) as client:
         addresses = list(client.scheduler_info()["workers"])
@@ -132,7 +132,7 @@ def bench_cluster(
     log: Callable[[str], None] = lambda text: None,
 ) -> dict[str, Any]:
     """Build the logs in a temporary folder, time the serial baseline and each cluster size."""
-    from gearmon.airframe import load_airframe
+    from gearmon.sim.airframe import load_airframe
 
     frame = load_airframe(AIRCRAFT)
     load_before = os.getloadavg()

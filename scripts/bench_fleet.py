@@ -10,7 +10,7 @@ A synthetic fleet built in memory by :func:`build_fleet` (not timed): ``--airfra
 (default 100), ``--landings`` landings in all (default 10,000), one landing per log, the landings
 dealt round-robin to the tails with the UTC rising by ``LANDING_SPACING_S`` per landing (each tail
 lands every ``airframes x LANDING_SPACING_S`` seconds). Each landing is a
-:class:`gearmon.analyze.LogAnalysis` built directly (``LogData``, ``Touchdown``, ``StrutResult``,
+:class:`gearmon.pipeline.analyze.LogAnalysis` built directly (``LogData``, ``Touchdown``, ``StrutResult``,
 ``StrutAssessment``, ``LandingResult``) for the 737's three struts:
 
 * per tail and strut a true health that starts in ``[0.92, 1.02]`` and drifts linearly, slowly for
@@ -27,7 +27,7 @@ Timed (``time.perf_counter``):
   folder (one transaction per log, including the Kalman tracking); one run. filterpy's one-off
   import (about 1 s) is done and timed before the clock starts and is reported apart.
   Target: at most 30 s for 10,000 landings.
-  Baseline in the same run: ``gearmon.health.track`` over the same measurements (per tail and
+  Baseline in the same run: ``gearmon.fleet.tracking.track`` over the same measurements (per tail and
   strut, no SQL); the ratio ingest / track is the cost of the store around the filter.
 * ``status``: ``python -m gearmon.cli status --db PATH`` as a subprocess, ``--repeat`` runs (median
   and max); also ``status --json`` and ``status TAIL`` (the worst tail), and ``Store.fleet()`` in
@@ -36,7 +36,7 @@ Timed (``time.perf_counter``):
   imports).
 
 Checks (reported, not asserted): the stored landings count equals the built count, every tail's
-tracked strut states equal ``gearmon.health.track`` over its measurements, and ``status --json``
+tracked strut states equal ``gearmon.fleet.tracking.track`` over its measurements, and ``status --json``
 lists every tail.
 
 Usage::
@@ -65,13 +65,13 @@ from typing import Any
 
 import numpy as np
 
-from gearmon import health as hl
-from gearmon.airframe import Airframe, load_airframe
-from gearmon.analyze import LandingResult, LogAnalysis, StrutResult
-from gearmon.assess import StrutAssessment
-from gearmon.detect import Touchdown
-from gearmon.landing import verdict
-from gearmon.store import open_store, table_counts
+from gearmon.core.assess import StrutAssessment
+from gearmon.core.rules import verdict
+from gearmon.fleet import tracking as hl
+from gearmon.fleet.store import open_store, table_counts
+from gearmon.pipeline.analyze import LandingResult, LogAnalysis, StrutResult
+from gearmon.pipeline.detect import Touchdown
+from gearmon.sim.airframe import Airframe, load_airframe
 from gearmon.telemetry.readers import LogData
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
@@ -299,7 +299,7 @@ def _bench(
     hl._kalman()  # filterpy's import, once per process
     import_s = time.perf_counter() - t0
 
-    log("baseline: gearmon.health.track per tail and strut (no SQL)")
+    log("baseline: gearmon.fleet.tracking.track per tail and strut (no SQL)")
     t0 = time.perf_counter()
     expected = {tail: {name: hl.track(m)[-1] for name, m in struts.items()} for tail, struts in per.items()}
     track_s = time.perf_counter() - t0
@@ -444,7 +444,7 @@ def bench_postgres(
     NORMAL`` (a crash of the server's machine may lose the last commits, never corrupts; a rerun of
     the ingest restores them). A second run with ``synchronous_commit = on`` (each commit waits for
     its WAL flush) is reported beside it. One client, one transaction per log; the tracked states
-    are checked against ``gearmon.health.track`` as for SQLite.
+    are checked against ``gearmon.fleet.tracking.track`` as for SQLite.
     """
     sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
     from pgserver import PgServer  # the tests' throw-away server
@@ -599,7 +599,7 @@ def parse_args(argv: Sequence[str] | None = None) -> argparse.Namespace:
     parser = argparse.ArgumentParser(
         description=(
             "Build a synthetic 737 fleet in memory, time Store.ingest of every landing (with the Kalman tracking) into a "
-            "fresh database against bare gearmon.health.track, then `gearmon status` as a subprocess against the CLI's "
+            "fresh database against bare gearmon.fleet.tracking.track, then `gearmon status` as a subprocess against the CLI's "
             "start-up. Reports PASS/FAIL per target and always exits 0 unless an error occurs."
         ),
         epilog="Example: python scripts/bench_fleet.py --json bench_fleet.json",

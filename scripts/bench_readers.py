@@ -25,7 +25,7 @@ from typing import Any
 
 import numpy as np
 
-from gearmon.errors import GearmonError
+from gearmon.core.errors import GearmonError
 from gearmon.telemetry.readers import DATAFLASH_DEFAULTS, MAVLINK_DEFAULTS, read_log
 
 LOGS = Path(__file__).resolve().parents[1].parent / "shared" / "logs"

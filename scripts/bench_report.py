@@ -49,13 +49,14 @@ from typing import Any
 
 import numpy as np
 
-from gearmon.airframe import Airframe, load_airframe
-from gearmon.analyze import LandingResult, LogAnalysis, StrutResult, analyze_log
-from gearmon.assess import StrutAssessment
-from gearmon.cache import CalibrationCache
-from gearmon.detect import Touchdown
-from gearmon.landing import simulate_landing, verdict
-from gearmon.store import file_digest, open_store
+from gearmon.core.assess import StrutAssessment
+from gearmon.core.rules import verdict
+from gearmon.fleet.store import file_digest, open_store
+from gearmon.pipeline.analyze import LandingResult, LogAnalysis, StrutResult, analyze_log
+from gearmon.pipeline.cache import CalibrationCache
+from gearmon.pipeline.detect import Touchdown
+from gearmon.sim.airframe import Airframe, load_airframe
+from gearmon.sim.landing import simulate_landing
 from gearmon.telemetry.readers import LogData
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
@@ -112,7 +113,7 @@ def build_landings(count: int, frame: Airframe, seed: int = SEED) -> list[tuple[
 
 def real_landing(folder: Path, frame: Airframe) -> Path:
     """A JSBSim landing of the airframe at 2 m/s written as a MAVLink log in ``folder``."""
-    from gearmon.telemetry.synthetic import flight_record
+    from gearmon.sim.synthetic import flight_record
     from gearmon.telemetry.writer import write_tlog
 
     landing = simulate_landing(frame, sink_rate=2.0, health={"left_main": 0.62}, noise=frame.noise_rms, seed=SEED)

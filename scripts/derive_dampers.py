@@ -20,10 +20,11 @@ import sys
 import numpy as np
 from scipy.optimize import brentq
 
-from gearmon import airframe, assess, dsp
-from gearmon.errors import GearmonError
-from gearmon.shock import GaussianPulse
-from gearmon.strut import simulate
+from gearmon.core import assess, dsp
+from gearmon.core.errors import GearmonError
+from gearmon.core.shock import GaussianPulse
+from gearmon.core.strut import simulate
+from gearmon.sim import airframe
 
 FS = 500.0  # [Hz]
 DURATION = 15.0  # [s]

@@ -6,7 +6,7 @@ damping ratio of a grid from 0.03 to 1.5, a linear quarter-car (tire 10 Hz, zeta
 1 Hz) is driven by the paper's Gaussian shock (V0 2 m/s, sigma 0.02 s) and sampled at 200 Hz with
 0.05 m/s^2 of seeded white noise on both accelerometers. Each landing is read two ways: the paper's
 ``Id`` through its linear calibration for that mass ratio (tire damping 0-0.1, tire stiffness
-+-10 %, shock widths 0.01-0.035 s), and :func:`gearmon.identify.identify`. The truth is the
++-10 %, shock widths 0.01-0.035 s), and :func:`gearmon.core.identify.identify`. The truth is the
 simulated strut's ``c2 / (2 sqrt(k2 M))``. Writes ``docs/img/identification.png`` (or --out)
 and prints the worst errors.
 
@@ -23,10 +23,10 @@ from pathlib import Path
 
 import numpy as np
 
-from gearmon import calibration, dsp, identify
-from gearmon.shock import GaussianPulse
-from gearmon.strut import QuarterCar, simulate
-from gearmon.units import STANDARD_GRAVITY
+from gearmon.core import calibration, dsp, identify
+from gearmon.core.shock import GaussianPulse
+from gearmon.core.strut import QuarterCar, simulate
+from gearmon.core.units import STANDARD_GRAVITY
 
 MASS_RATIOS = (10.0, 20.0, 40.0)
 ZETA2 = np.round(np.geomspace(0.03, 1.5, 24), 4)

@@ -2,12 +2,12 @@
 """Write ``tests/data/fleet-v1.sqlite``: a fleet database at the store's first schema version.
 
 The migration test (``tests/test_store.py``) opens a copy of this file with the current gearmon and
-checks that nothing was lost on the way to :data:`gearmon.store.SCHEMA_VERSION`.
+checks that nothing was lost on the way to :data:`gearmon.fleet.store.SCHEMA_VERSION`.
 
 How the file is made
 --------------------
-1. Four synthetic 737 logs are written in-process (``gearmon.landing.simulate_landing``,
-   ``gearmon.telemetry.synthetic.flight_record``, ``gearmon.telemetry.writer``), with the airframe's
+1. Four synthetic 737 logs are written in-process (``gearmon.sim.landing.simulate_landing``,
+   ``gearmon.sim.synthetic.flight_record``, ``gearmon.telemetry.writer``), with the airframe's
    default accelerometer noise:
 
    * tail ``N101``: ``day1.tlog`` (2 m/s, left main at health 0.8, boot at
@@ -41,15 +41,15 @@ import sys
 import tempfile
 from pathlib import Path
 
-from gearmon.airframe import load_airframe
-from gearmon.analyze import analyze_log
-from gearmon.landing import simulate_landing
-from gearmon.store import MIGRATIONS, file_digest, open_store
-from gearmon.telemetry.synthetic import BOOT_TIME_UTC, flight_record
+from gearmon.fleet.store import MIGRATIONS, file_digest, open_store
+from gearmon.pipeline.analyze import analyze_log
+from gearmon.sim.airframe import load_airframe
+from gearmon.sim.landing import simulate_landing
+from gearmon.sim.synthetic import BOOT_TIME_UTC, flight_record
 from gearmon.telemetry.writer import write_csv, write_tlog
 
 DEFAULT_OUT = Path(__file__).resolve().parents[1] / "tests" / "data" / "fleet-v1.sqlite"
-#: The tables of schema version 1 (``gearmon.store._migration_1``), parents first.
+#: The tables of schema version 1 (``gearmon.fleet.store._migration_1``), parents first.
 V1_TABLES = ("airframes", "logs", "landings", "assessments")
 DAY = 86400.0  # [s]
 

@@ -1,7 +1,7 @@
 #!/usr/bin/env python
 """Recompute the seed paper (Table 1, eq. 19, eq. 21, Fig. 11) with gearmon and compare with it.
 
-A thin command line over :func:`gearmon.reproduce.reproduce`: parse, call, format, map library errors
+A thin command line over :func:`gearmon.report.reproduce.reproduce`: parse, call, format, map library errors
 to a clean exit.
 """
 
@@ -12,7 +12,7 @@ import json
 import sys
 from collections.abc import Sequence
 
-from gearmon.errors import GearmonError
+from gearmon.core.errors import GearmonError
 
 DESCRIPTION = """\
 Recompute the numerical results of Sireteanu, Mitu & Ghita, "Condition monitoring of vehicle
@@ -53,7 +53,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     """Run the command; returns the exit status."""
     args = build_parser().parse_args(argv)
     try:
-        from gearmon.reproduce import format_report, reproduce
+        from gearmon.report.reproduce import format_report, reproduce
 
         result = reproduce(plots_dir=args.plots)
         text = json.dumps(result, allow_nan=False) if args.json else format_report(result)

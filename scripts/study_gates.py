@@ -4,13 +4,13 @@ Every shipped airframe (``aircraft/*``: 737, pa28, uav20 and the two templates, 
 gear stream and are identified from the CG IMU alone), sink rates 1, 2 and 3 m/s, every strut's
 damper at health 1.0, 0.5 and 0.05 (healthy, worn, failed), with the airframe's default noise and
 without noise. Each landing goes the way a user's does: ``gearmon simulate --tlog`` (one JSBSim run
-per airframe and sink rate), read back and analysed (``gearmon.analyze.analyze_data``, which runs the
+per airframe and sink rate), read back and analysed (``gearmon.pipeline.analyze.analyze_data``, which runs the
 gates). The script prints, over the valid landings, the figures the gates' thresholds rest on:
 
-* saturation (``gearmon.gates.flat_top``): the longest run of samples exactly at a record's extreme
+* saturation (``gearmon.pipeline.gates.flat_top``): the longest run of samples exactly at a record's extreme
   and the step into and out of it (in the record's resolution), per accelerometer (gear streams and
   the CG IMU), and whether any landing was flagged;
-* consistency (``gearmon.gates.consistency``): the fuselage-over-gear velocity-change ratio and
+* consistency (``gearmon.pipeline.gates.consistency``): the fuselage-over-gear velocity-change ratio and
   the lag of the fuselage's half velocity change behind the gear's, per strut with a gear stream.
 
 Then, on the same landings, the faults: each gear record (and the CG IMU) clipped at 60 % of its peak
@@ -52,7 +52,7 @@ CLIP_LEVELS = (0.6, 0.9)
 
 
 def _stream_key(log: Any, spec: Any) -> tuple[str, str]:
-    """The LogData stream name and field of an accelerometer spec (as ``gearmon.analyze.gear_stream`` reads it)."""
+    """The LogData stream name and field of an accelerometer spec (as ``gearmon.pipeline.analyze.gear_stream`` reads it)."""
     from gearmon.telemetry.records import StreamSpec
 
     if log.format == "csv":
@@ -80,8 +80,8 @@ def clip_at(raw: np.ndarray, fraction: float) -> np.ndarray:
 
 def faults(log: Any, frame: Any, analysis: Any, other: Any | None) -> list[tuple[str, str, str | None]]:
     """(fault, strut, the gate's reason or None) for every fault applied to one analysed landing."""
-    from gearmon import gates
-    from gearmon.analyze import cg_imu
+    from gearmon.pipeline import gates
+    from gearmon.pipeline.analyze import cg_imu
     from gearmon.telemetry.records import StreamSpec
 
     out: list[tuple[str, str, str | None]] = []
@@ -117,7 +117,7 @@ def faults(log: Any, frame: Any, analysis: Any, other: Any | None) -> list[tuple
                 out.append((what, strut.name, check(with_field(log, name, key, values), result)))
             # swapped: the gear stream carries the fuselage above the strut (CG IMU moved there), and the CG IMU the gear
             if imu is not None and imu.p is not None and imu.q is not None:
-                from gearmon.kinematics import vertical_at_point
+                from gearmon.core.kinematics import vertical_at_point
 
                 above = vertical_at_point(imu.t, imu.f_up, imu.p, imu.q, strut.position)
                 t_g = log.streams[name].t
@@ -158,14 +158,14 @@ def faults(log: Any, frame: Any, analysis: Any, other: Any | None) -> list[tuple
 
 def one_case(frame_name: str, sink: float) -> list[dict[str, Any]]:
     """Every health and noise of one airframe and sink rate: the valid figures and the faults."""
-    from gearmon import gates
-    from gearmon.airframe import load_airframe
-    from gearmon.analyze import analyze_data, cg_imu
-    from gearmon.cache import CalibrationCache
-    from gearmon.landing import simulate_landing
+    from gearmon.pipeline import gates
+    from gearmon.pipeline.analyze import analyze_data, cg_imu
+    from gearmon.pipeline.cache import CalibrationCache
+    from gearmon.sim.airframe import load_airframe
+    from gearmon.sim.landing import simulate_landing
+    from gearmon.sim.synthetic import flight_record
     from gearmon.telemetry.readers import read_log
     from gearmon.telemetry.records import StreamSpec
-    from gearmon.telemetry.synthetic import flight_record
     from gearmon.telemetry.writer import write_tlog
 
     frame = load_airframe(frame_name)

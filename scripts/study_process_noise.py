@@ -36,7 +36,7 @@ from typing import Any
 
 import numpy as np
 
-from gearmon import health as hl
+from gearmon.fleet import tracking as hl
 
 FLOORS = (0.0, 0.002, 0.005, 0.01, 0.02, 0.03)
 #: Two-sided 90 % normal quantile. [-]
@@ -45,7 +45,7 @@ Z90 = 1.6449
 
 @contextmanager
 def tracker(walk: float, variance: float, scale_low: float, floor: float | None = None) -> Iterator[None]:
-    """``gearmon.health`` with other noise constants for the block."""
+    """``gearmon.fleet.tracking`` with other noise constants for the block."""
     names = ("HEALTH_WALK", "PROCESS_VARIANCE", "SCALE_RANGE", "MEASUREMENT_FLOOR")
     saved = [getattr(hl, n) for n in names]
     hl.HEALTH_WALK, hl.PROCESS_VARIANCE = walk, variance

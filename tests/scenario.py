@@ -37,8 +37,8 @@ def scenario_truth(last: float = LAST_HEALTH) -> tuple[np.ndarray, np.ndarray]:
 def one_landing(i: int) -> dict[str, Any]:
     """Simulate landing ``i`` and assess every strut: landing figures and per-strut assessments (SI),
     for issue 5's wear at the top level and issue 12's under ``"failure"``."""
-    from gearmon.airframe import load_airframe
-    from gearmon.landing import assess_landing, simulate_landing
+    from gearmon.sim.airframe import load_airframe
+    from gearmon.sim.landing import assess_landing, simulate_landing
 
     frame = load_airframe("737")
     sink, truth = scenario_truth()

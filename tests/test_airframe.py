@@ -14,12 +14,12 @@ import numpy as np
 import pytest
 from numpy.testing import assert_allclose
 
-from gearmon.airframe import DEFAULT_AIRFRAME, list_airframes, load_airframe, shipped_root
-from gearmon.damping import equivalent_zeta2
-from gearmon.errors import AirframeError
-from gearmon.shock import GaussianPulse
-from gearmon.strut import simulate
-from gearmon.units import FT_TO_M, STANDARD_GRAVITY
+from gearmon.core.damping import equivalent_zeta2
+from gearmon.core.errors import AirframeError
+from gearmon.core.shock import GaussianPulse
+from gearmon.core.strut import simulate
+from gearmon.core.units import FT_TO_M, STANDARD_GRAVITY
+from gearmon.sim.airframe import DEFAULT_AIRFRAME, list_airframes, load_airframe, shipped_root
 
 ROOT = Path(__file__).resolve().parents[1]
 INCH = FT_TO_M / 12.0

@@ -12,13 +12,13 @@ from typing import Any
 import numpy as np
 import pytest
 
-from gearmon.analyze import analyze_log, suspension_frequency
 from gearmon.cli import main
-from gearmon.detect import FlightSignals, find_touchdowns
-from gearmon.strut import QuarterCar, simulate
+from gearmon.core.strut import QuarterCar, simulate
+from gearmon.core.units import STANDARD_GRAVITY
+from gearmon.pipeline.analyze import analyze_log, suspension_frequency
+from gearmon.pipeline.detect import FlightSignals, find_touchdowns
 from gearmon.telemetry import Channel, FlightRecord, write_tlog
 from gearmon.telemetry.records import LANDED_STATE_IN_AIR, LANDED_STATE_ON_GROUND
-from gearmon.units import STANDARD_GRAVITY
 
 LOGS = Path(__file__).resolve().parents[1].parent / "shared" / "logs"
 needs_logs = pytest.mark.skipif(not LOGS.is_dir(), reason=f"the real flight logs are not at {LOGS} (../shared/logs)")
@@ -51,7 +51,7 @@ def test_closed_loop(tmp_path: Path, capsys: pytest.CaptureFixture[str], aircraf
     (log,) = doc["logs"]
     assert log["format"] == "tlog" and log["bad_packets"] == 0
     (landing,) = log["landings"]
-    # the record's boot precedes the JSBSim release by 60 s (gearmon.telemetry.synthetic.BOOT_LEAD);
+    # the record's boot precedes the JSBSim release by 60 s (gearmon.sim.synthetic.BOOT_LEAD);
     # the first contact of any strut is the touchdown, found at its impact's onset: within 0.1 s
     first_contact = 60.0 + min(s["contact_time"] for s in sim["struts"])
     assert abs(landing["touchdown_time"] - first_contact) < 0.1
@@ -88,7 +88,7 @@ def test_suspension_frequency_closed_form() -> None:
     fs, duration = 200.0, 15.0
     for zeta2 in (0.2, 0.5, 0.9):
         car = QuarterCar.from_ratios(mu=10.0, omega1=2 * math.pi * 10, omega2=2 * math.pi * 1.5, zeta1=0.05, zeta2=zeta2)
-        from gearmon.shock import GaussianPulse
+        from gearmon.core.shock import GaussianPulse
 
         x0dd = GaussianPulse(V0=1.0, sigma=0.02, tc=0.2).sample(fs, duration)
         r = simulate(car, x0dd, fs)
@@ -208,7 +208,7 @@ def test_ground_arm_cycle_is_not_a_landing() -> None:
     disarm and even a land event is no landing; the same span climbing to 5 m is one."""
     t = np.arange(0.0, 60.0, 0.1)
     flat = 0.05 * np.sin(t)
-    from gearmon.detect import Event
+    from gearmon.pipeline.detect import Event
 
     events = (Event(10.0, "arm", "HEARTBEAT"), Event(40.0, "land", "EV 18"), Event(42.0, "disarm", "HEARTBEAT"))
     sig = FlightSignals(0, 0.0, 60.0, t, np.ones_like(t), t, flat, events, ((10.0, 42.0),))
@@ -370,7 +370,7 @@ def test_slow_gear_stream_is_not_assessable(tmp_path: Path, capsys: pytest.Captu
     """The 737's nose gear accelerometer at 10 Hz cannot resolve its band (f_c = 2.1 Hz, band top
     1.35 f_c, 4 samples per top period: dsp.required_sampling_rate): analyze says so with both rates,
     and still assesses the mains (their 1.0 Hz band needs 5.4 Hz)."""
-    from gearmon.dsp import required_sampling_rate
+    from gearmon.core.dsp import required_sampling_rate
 
     frame = tmp_path / "slow737"
     frame.mkdir()

@@ -25,10 +25,10 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from gearmon.analyze import LogAnalysis, analyze_log
 from gearmon.cli import main
-from gearmon.detect import UNCONFIRMED_NOTE
-from gearmon.errors import TelemetryError
+from gearmon.core.errors import TelemetryError
+from gearmon.pipeline.analyze import LogAnalysis, analyze_log
+from gearmon.pipeline.detect import UNCONFIRMED_NOTE
 
 LOGS = Path(__file__).resolve().parents[1].parent / "shared" / "logs"
 needs_logs = pytest.mark.skipif(not LOGS.is_dir(), reason=f"the real flight logs are not at {LOGS} (../shared/logs)")
@@ -244,7 +244,7 @@ def test_ulog_renamed_bin_is_analyzed_as_ulog(tmp_path: Path) -> None:
     rise = np.flatnonzero((land["landed"][1:] == 1) & (land["landed"][:-1] == 0)) + 1
     t_landed = land["timestamp"][rise[-1]] * 1e-6
     lead = t_landed - result.landings[0].touchdown.time
-    assert 0.0 <= lead <= 5.0  # land detectors report 1-3 s after touchdown (gearmon.detect); 5 s for a soft one
+    assert 0.0 <= lead <= 5.0  # land detectors report 1-3 s after touchdown (gearmon.pipeline.detect); 5 s for a soft one
 
 
 @needs_logs
@@ -439,7 +439,7 @@ DISCUSS = "discuss_log_0039_mechanical_failure.bin"
 def imu_sample(name: str) -> float:
     """One sample of the clean log's CG IMU (the stream the detector reads), with a hair for float
     rounding. [s]"""
-    from gearmon.analyze import cg_imu
+    from gearmon.pipeline.analyze import cg_imu
 
     imu = cg_imu(clean(name).log, 1 if name == DRONEKIT else 0, None)
     assert imu is not None

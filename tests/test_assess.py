@@ -7,11 +7,11 @@ import math
 
 import numpy as np
 
-from gearmon import assess
-from gearmon.calibration import Calibration
-from gearmon.landing import verdict
-from gearmon.shock import GaussianPulse
-from gearmon.strut import QuarterCar, simulate
+from gearmon.core import assess
+from gearmon.core.calibration import Calibration
+from gearmon.core.rules import verdict
+from gearmon.core.shock import GaussianPulse
+from gearmon.core.strut import QuarterCar, simulate
 
 CAR = QuarterCar.from_ratios(mu=8.0, omega1=2 * math.pi * 12, omega2=2 * math.pi * 1.5, zeta1=0.05, zeta2=0.5, M=400.0)
 #: A transport main strut: mass ratio 38, where the paper's index has its minimum near zeta2 = 0.28.

@@ -24,10 +24,10 @@ from typing import Any
 
 import pytest
 
-from gearmon import baseline as bl
-from gearmon.airframe import BASELINE_LANDINGS, PLACEHOLDER_ZETA2, load_airframe, shipped_root
 from gearmon.cli import main
-from gearmon.errors import AirframeError
+from gearmon.core.errors import AirframeError
+from gearmon.fleet import baseline as bl
+from gearmon.sim.airframe import BASELINE_LANDINGS, PLACEHOLDER_ZETA2, load_airframe, shipped_root
 
 HEALTHY, WORN = 15, 15
 WEAR_FROM, WEAR_TO = 0.95, 0.2

@@ -1,6 +1,6 @@
 """Correctness of ``scripts/bench_fleet.py`` run small: what it stores, tracks and lists (never its timings).
 
-The expected states are recomputed here from the built analyses with ``gearmon.health.track``,
+The expected states are recomputed here from the built analyses with ``gearmon.fleet.tracking.track``,
 independently of the script's own check; ``status --json`` is read with the real CLI in-process.
 """
 
@@ -19,8 +19,8 @@ from typing import Any
 import pytest
 
 from gearmon import cli
-from gearmon import health as hl
-from gearmon.store import open_store
+from gearmon.fleet import tracking as hl
+from gearmon.fleet.store import open_store
 
 ROOT = Path(__file__).resolve().parents[1]
 LANDINGS = 300

@@ -8,11 +8,11 @@ import numpy as np
 import pytest
 from numpy.testing import assert_allclose
 
-from gearmon import calibration as cb
-from gearmon import damping, dsp
-from gearmon.errors import CalibrationRangeError, ParameterError, SamplingError
-from gearmon.shock import GaussianPulse
-from gearmon.strut import QuarterCar, simulate
+from gearmon.core import calibration as cb
+from gearmon.core import damping, dsp
+from gearmon.core.errors import CalibrationRangeError, ParameterError, SamplingError
+from gearmon.core.shock import GaussianPulse
+from gearmon.core.strut import QuarterCar, simulate
 
 # A light-aircraft-like strut: f_c = 1.5 Hz, tire at 12 Hz, sampled at 500 Hz for 15 s.
 MU, W1, W2, M = 8.0, 2 * math.pi * 12.0, 2 * math.pi * 1.5, 400.0

@@ -1,4 +1,4 @@
-"""Struts identified from the CG IMU alone (issue 16, acceptance 1): ``gearmon.cg_only``.
+"""Struts identified from the CG IMU alone (issue 16, acceptance 1): ``gearmon.core.cg_only``.
 
 Every shipped airframe (``template_ga`` is ``pa28``'s file without its gear streams, which
 ``cg_only=True`` ignores anyway: the same case) at sink rates 1 and 3 m/s (one JSBSim run each, reused over the strut
@@ -35,10 +35,10 @@ Z90 = 1.645
 def _one_airframe_sink(args: tuple[str, float, str]) -> list[dict[str, Any]]:
     """Every health for one airframe at one sink rate (one JSBSim run), analysed from the CG IMU."""
     aircraft, sink, tmp = args
-    from gearmon.airframe import load_airframe
-    from gearmon.analyze import analyze_log
-    from gearmon.landing import simulate_landing
-    from gearmon.telemetry.synthetic import flight_record
+    from gearmon.pipeline.analyze import analyze_log
+    from gearmon.sim.airframe import load_airframe
+    from gearmon.sim.landing import simulate_landing
+    from gearmon.sim.synthetic import flight_record
     from gearmon.telemetry.writer import write_tlog
 
     frame = load_airframe(aircraft)
@@ -128,8 +128,8 @@ def test_cg_only_standard_errors_cover_the_truth(sweep: list[dict[str, Any]]) ->
 
 
 def test_a_record_too_slow_for_the_strut_is_refused_with_the_rate_it_needs() -> None:
-    from gearmon import cg_only
-    from gearmon.airframe import load_airframe
+    from gearmon.core import cg_only
+    from gearmon.sim.airframe import load_airframe
 
     frame = load_airframe("737")
     nose = next(s for s in frame.struts if s.name == "nose")
@@ -142,8 +142,8 @@ def test_a_record_too_slow_for_the_strut_is_refused_with_the_rate_it_needs() -> 
 
 
 def test_a_record_without_a_response_is_not_identified() -> None:
-    from gearmon import cg_only
-    from gearmon.airframe import load_airframe
+    from gearmon.core import cg_only
+    from gearmon.sim.airframe import load_airframe
 
     frame = load_airframe("pa28")
     car = frame.quarter_car(frame.struts[1])

@@ -27,10 +27,10 @@ from typing import Any
 import numpy as np
 import pytest
 
-from gearmon import cg_only
-from gearmon.airframe import Airframe, load_airframe, shipped_root
-from gearmon.analyze import cg_imu
 from gearmon.cli import main
+from gearmon.core import cg_only
+from gearmon.pipeline.analyze import cg_imu
+from gearmon.sim.airframe import Airframe, load_airframe, shipped_root
 from gearmon.telemetry.readers import LogData, read_log
 
 LOGS = Path(__file__).resolve().parents[1].parent / "shared" / "logs"
@@ -121,10 +121,10 @@ def landings_16hz(
     slow_737: tuple[Airframe, Path], tmp_path_factory: pytest.TempPathFactory
 ) -> list[tuple[float, Any, dict[str, Any], dict[str, Any], Path]]:
     """Per health: the simulated landing, the tlog's analysis and the CSV export's (JSON views), the export."""
-    from gearmon.analyze import analyze_log
-    from gearmon.landing import simulate_landing
+    from gearmon.pipeline.analyze import analyze_log
+    from gearmon.sim.landing import simulate_landing
+    from gearmon.sim.synthetic import flight_record
     from gearmon.telemetry.columns import parse_columns
-    from gearmon.telemetry.synthetic import flight_record
     from gearmon.telemetry.writer import write_tlog
 
     frame, _ = slow_737
@@ -276,9 +276,9 @@ def test_template_uav_closed_loop(tmp_path):
     """``template_uav`` (no gear streams): simulated at 2 m/s with its default noise, mains worn to 0.5,
     written as a tlog and analysed without ``cg_only``: every strut from the CG IMU alone, zeta2 and
     health within acceptance 1's limits (0.05, 0.15) of the simulation's truth."""
-    from gearmon.analyze import analyze_log
-    from gearmon.landing import simulate_landing
-    from gearmon.telemetry.synthetic import flight_record
+    from gearmon.pipeline.analyze import analyze_log
+    from gearmon.sim.landing import simulate_landing
+    from gearmon.sim.synthetic import flight_record
     from gearmon.telemetry.writer import write_tlog
 
     frame = load_airframe("template_uav")

@@ -10,8 +10,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from gearmon import __version__, paper
+from gearmon import __version__
 from gearmon.cli import build_parser, main
+from gearmon.core import paper
 
 
 def test_version(capsys):

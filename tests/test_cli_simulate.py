@@ -7,8 +7,8 @@ import re
 
 import pytest
 
-from gearmon.airframe import shipped_root
 from gearmon.cli import main
+from gearmon.sim.airframe import shipped_root
 
 
 def run(capsys, *argv):

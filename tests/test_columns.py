@@ -2,7 +2,7 @@
 
 The expected values are the tables' own numbers times the unit definitions (1 g = 9.80665 m/s^2,
 1 ft = 0.3048 m, 1 deg = pi/180 rad), written here from those definitions rather than read back
-from ``gearmon.units``.
+from ``gearmon.core.units``.
 """
 
 from __future__ import annotations
@@ -14,7 +14,7 @@ import pytest
 from numpy.testing import assert_allclose, assert_array_equal
 
 from gearmon.cli import main
-from gearmon.errors import TelemetryError
+from gearmon.core.errors import TelemetryError
 from gearmon.telemetry.columns import parse_columns, read_columns
 from gearmon.telemetry.records import LANDED_STATE_IN_AIR, LANDED_STATE_ON_GROUND
 

@@ -9,8 +9,8 @@ import pytest
 from numpy.testing import assert_allclose
 from scipy.integrate import quad
 
-from gearmon import damping
-from gearmon.errors import ParameterError
+from gearmon.core import damping
+from gearmon.core.errors import ParameterError
 
 ALPHAS = (0.5, 1.0, 2.0)
 

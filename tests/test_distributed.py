@@ -1,4 +1,4 @@
-"""Issue 14, distributed analysis (``gearmon.distributed``) on real Dask clusters on loopback.
+"""Issue 14, distributed analysis (``gearmon.fleet.distributed``) on real Dask clusters on loopback.
 
 Every check compares with the serial path: the same logs ingested by ``gearmon ingest`` without a
 cluster into SQLite give the reference output lines, ``status --json`` and ``history --json``; the
@@ -33,8 +33,8 @@ import pytest
 distributed = pytest.importorskip("distributed", reason="pip install 'gearmon[scale]' (the test extra includes it)")
 
 from gearmon.cli import main  # noqa: E402
-from gearmon.errors import ClusterError  # noqa: E402
-from gearmon.store import file_digest  # noqa: E402
+from gearmon.core.errors import ClusterError  # noqa: E402
+from gearmon.fleet.store import file_digest  # noqa: E402
 
 #: Worker processes of every cluster here. [-]
 WORKERS = 2

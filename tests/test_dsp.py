@@ -10,8 +10,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from numpy.testing import assert_allclose
 
-from gearmon import dsp
-from gearmon.errors import ParameterError, SamplingError, SignalError
+from gearmon.core import dsp
+from gearmon.core.errors import ParameterError, SamplingError, SignalError
 
 FS = 100.0
 FC = 1.0

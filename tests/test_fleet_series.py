@@ -22,9 +22,9 @@ from typing import Any
 import pytest
 
 from gearmon.cli import main
-from gearmon.errors import OutputError
-from gearmon.outputs import atomic_write
-from gearmon.store import APPLICATION_ID
+from gearmon.core.errors import OutputError
+from gearmon.core.outputs import atomic_write
+from gearmon.fleet.store import APPLICATION_ID
 
 #: Issue 13's series: eight landings, the left main from 1.0 to 0.5. [-]
 SERIES = 8
@@ -380,7 +380,7 @@ def test_damaged_records_are_named_refused_and_kept_out_of_the_tracks(
 ) -> None:
     import shutil
 
-    from gearmon.airframe import load_airframe
+    from gearmon.sim.airframe import load_airframe
 
     after = dt.datetime.fromtimestamp(START_UNIX + (SERIES + 1) * DAY, dt.UTC)
     clean, loud = tmp_path / "clean.csv", tmp_path / "loud.tlog"

@@ -1,4 +1,4 @@
-"""The data-quality gates (``gearmon.gates``): their measures against records built here with known faults;
+"""The data-quality gates (``gearmon.pipeline.gates``): their measures against records built here with known faults;
 on a simulated uav20 landing (default noise) that passes them, the same landing with a gear record or
 the CG IMU clipped at 60 % (named in the text and JSON, the strut not assessed, nothing in its track)
 and with each inconsistency between the fuselage and the gear record; and a clipped paper zeta2 marked
@@ -14,7 +14,7 @@ from typing import Any
 import numpy as np
 import pytest
 
-from gearmon import gates
+from gearmon.pipeline import gates
 
 
 def test_backward_steps_finds_each_step_back() -> None:
@@ -109,8 +109,8 @@ def simulated(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Any]:
     """One landing simulated to a CSV table and analysed; another landing (1 m/s) for a record from another landing."""
     import json
 
-    from gearmon.airframe import load_airframe
-    from gearmon.analyze import analyze_data
+    from gearmon.pipeline.analyze import analyze_data
+    from gearmon.sim.airframe import load_airframe
     from gearmon.telemetry.readers import read_log
 
     folder = tmp_path_factory.mktemp("gates")
@@ -146,7 +146,7 @@ def _fault(simulated: dict[str, Any], log: Any, strut: str) -> str | None:
 
 
 def test_a_valid_landing_passes_every_gate(simulated: dict[str, Any]) -> None:
-    from gearmon.analyze import cg_imu
+    from gearmon.pipeline.analyze import cg_imu
     from gearmon.telemetry.records import StreamSpec
 
     (landing,) = simulated["analysis"].landings
@@ -255,8 +255,8 @@ G = 9.80665  # [m/s^2]
     ],
 )
 def test_each_inconsistency_is_caught(simulated: dict[str, Any], fault: str, expected: tuple[str, Any, Any]) -> None:
-    from gearmon.analyze import cg_imu
-    from gearmon.kinematics import vertical_at_point
+    from gearmon.core.kinematics import vertical_at_point
+    from gearmon.pipeline.analyze import cg_imu
 
     log, frame = simulated["landing"]["log"], simulated["frame"]
     gear = log.streams[LEFT_GEAR_STREAM]
@@ -305,9 +305,9 @@ def test_a_clipped_paper_zeta2_is_marked_in_the_text(tmp_path: Path) -> None:
     1e-9), then the text must show it marked ``*`` with a line naming the strut and its ``Id``."""
     import json
 
-    from gearmon.airframe import load_airframe
-    from gearmon.assess import linear_calibration
     from gearmon.cli import _analyze_text
+    from gearmon.core.assess import linear_calibration
+    from gearmon.sim.airframe import load_airframe
 
     path = tmp_path / "stiff.csv"
     rc, _ = _run(

@@ -1,4 +1,4 @@
-"""Tests of gearmon.health: the Kalman step against the filter equations written out, the forecast
+"""Tests of gearmon.fleet.tracking: the Kalman step against the filter equations written out, the forecast
 against its closed form, the status rules, and the degradation scenarios (200 JSBSim landings of the
 737 with the left main strut's damper wearing linearly from 1.0 to 0.5, issue 5, and from 1.0 to a
 failed 0.05, issue 12; ``tests/scenario.py``)."""
@@ -13,8 +13,8 @@ import pytest
 from numpy.testing import assert_allclose
 from scenario import FAILED_HEALTH, LANDINGS, SHAPES, WEARING, scenario_truth, shape_readings
 
-from gearmon import health as hl
-from gearmon.errors import ParameterError
+from gearmon.core.errors import ParameterError
+from gearmon.fleet import tracking as hl
 
 # ============================================================================================
 # the filter step, written out by hand (independent of filterpy)
@@ -169,7 +169,7 @@ def test_degradation_health_follows_the_truth(degradation: list[dict[str, Any]])
 
 
 def test_degradation_service_is_raised_near_the_crossing(degradation: list[dict[str, Any]]) -> None:
-    from gearmon.airframe import load_airframe
+    from gearmon.sim.airframe import load_airframe
 
     threshold = load_airframe("737").service_health
     _, truth = scenario_truth()
@@ -182,7 +182,7 @@ def test_degradation_service_is_raised_near_the_crossing(degradation: list[dict[
 
 
 def test_degradation_forecast_50_landings_ahead(degradation: list[dict[str, Any]]) -> None:
-    from gearmon.airframe import load_airframe
+    from gearmon.sim.airframe import load_airframe
 
     threshold = load_airframe("737").service_health
     # the true crossing, continuous: 1 - 0.5 i / 199 = threshold
@@ -212,7 +212,7 @@ def _tracked_failure(measured: list[dict[str, Any]], strut: str) -> list[hl.Stru
 
 
 def test_failure_service_is_raised_near_the_crossing(degradation: list[dict[str, Any]]) -> None:
-    from gearmon.airframe import load_airframe
+    from gearmon.sim.airframe import load_airframe
 
     threshold = load_airframe("737").service_health
     _, truth = scenario_truth(FAILED_HEALTH)
@@ -262,8 +262,8 @@ def test_power_law_health_does_not_move_with_severity() -> None:
     """What the filter tracks: for the pa28's alpha = 1.5 dampers the equivalent zeta2 grows with the
     stroke velocity (eq. 20) while the damper health a2 / a2_nominal stays that of the strut.
     Noise-free landings at 1 and 3 m/s of a healthy pa28."""
-    from gearmon.airframe import load_airframe
-    from gearmon.landing import assess_landing, simulate_landing
+    from gearmon.sim.airframe import load_airframe
+    from gearmon.sim.landing import assess_landing, simulate_landing
 
     frame = load_airframe("pa28")
     soft, hard = (assess_landing(simulate_landing(frame, sink_rate=v)) for v in (1.0, 3.0))

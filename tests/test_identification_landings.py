@@ -38,10 +38,11 @@ Z90 = 1.645
 def _one_airframe_sink(args: tuple[str, float, str]) -> list[dict[str, Any]]:
     """Every health and both noise levels for one airframe at one sink rate (one JSBSim run)."""
     aircraft, sink, tmp = args
-    from gearmon.airframe import load_airframe
-    from gearmon.analyze import analyze_log
-    from gearmon.landing import assess_landing, simulate_landing, verdict
-    from gearmon.telemetry.synthetic import flight_record
+    from gearmon.core.rules import verdict
+    from gearmon.pipeline.analyze import analyze_log
+    from gearmon.sim.airframe import load_airframe
+    from gearmon.sim.landing import assess_landing, simulate_landing
+    from gearmon.sim.synthetic import flight_record
     from gearmon.telemetry.writer import write_tlog
 
     frame = load_airframe(aircraft)

@@ -1,6 +1,6 @@
-"""Restoring-force identification (gearmon.identify) against an independent two-mass simulator.
+"""Restoring-force identification (gearmon.core.identify) against an independent two-mass simulator.
 
-Issue acceptance point 1. The simulator is written out here, apart from ``gearmon.strut`` on purpose:
+Issue acceptance point 1. The simulator is written out here, apart from ``gearmon.core.strut`` on purpose:
 ``scipy.integrate.solve_ivp`` (LSODA, analytic Jacobian) on the quarter-car's equations of motion with
 a linear tire on a moving ground and the power-law damper of eq. (5), sampled like an integrating
 accelerometer at 200 Hz. The truth of each case (``a2/M``, ``k2/M``, the peak stroke velocity of the
@@ -34,8 +34,8 @@ from hypothesis import strategies as st
 from scipy.integrate import solve_ivp
 from scipy.special import ndtr
 
-from gearmon import identify
-from gearmon.errors import ParameterError, SignalError
+from gearmon.core import identify
+from gearmon.core.errors import ParameterError, SignalError
 
 # -- the independent simulator ------------------------------------------------------------------------
 #: The airframes' accelerometer rate. [Hz]

@@ -6,13 +6,13 @@ import numpy as np
 import pytest
 from numpy.testing import assert_allclose
 
-from gearmon import dsp
-from gearmon.airframe import load_airframe
-from gearmon.errors import SignalError
-from gearmon.kinematics import vertical_at_point
-from gearmon.landing import simulate_landing
-from gearmon.telemetry.synthetic import BOOT_LEAD, flight_record
-from gearmon.units import STANDARD_GRAVITY
+from gearmon.core import dsp
+from gearmon.core.errors import SignalError
+from gearmon.core.kinematics import vertical_at_point
+from gearmon.core.units import STANDARD_GRAVITY
+from gearmon.sim.airframe import load_airframe
+from gearmon.sim.landing import simulate_landing
+from gearmon.sim.synthetic import BOOT_LEAD, flight_record
 
 
 def test_closed_form_pitch_and_roll():

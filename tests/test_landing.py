@@ -9,10 +9,10 @@ import numpy as np
 import pytest
 from pymavlink import mavutil
 
-from gearmon.airframe import load_airframe
-from gearmon.errors import ParameterError
-from gearmon.landing import assess_landing, simulate_landing, to_dict
-from gearmon.telemetry.synthetic import flight_record
+from gearmon.core.errors import ParameterError
+from gearmon.sim.airframe import load_airframe
+from gearmon.sim.landing import assess_landing, simulate_landing, to_dict
+from gearmon.sim.synthetic import flight_record
 from gearmon.telemetry.writer import write_tlog
 
 AIRFRAMES = ("737", "pa28", "uav20")

@@ -12,8 +12,8 @@ import numpy as np
 import pytest
 from numpy.testing import assert_allclose
 
-from gearmon import dsp, paper
-from gearmon.strut import QuarterCar, simulate
+from gearmon.core import dsp, paper
+from gearmon.core.strut import QuarterCar, simulate
 
 ROOT = Path(__file__).resolve().parents[1]
 P = np.polynomial.polynomial

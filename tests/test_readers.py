@@ -18,11 +18,11 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from numpy.testing import assert_allclose, assert_array_equal
 
-from gearmon.errors import TelemetryError
+from gearmon.core.errors import TelemetryError
+from gearmon.core.units import STANDARD_GRAVITY
 from gearmon.telemetry import Channel, FlightRecord, StreamSpec, write_csv, write_tlog
 from gearmon.telemetry.readers import LogData, detect_format, read_log
 from gearmon.telemetry.records import state_at
-from gearmon.units import STANDARD_GRAVITY
 
 LOGS = Path(__file__).resolve().parents[1].parent / "shared" / "logs"
 needs_logs = pytest.mark.skipif(not LOGS.is_dir(), reason=f"the real flight logs are not at {LOGS} (../shared/logs)")

@@ -5,7 +5,7 @@ JSBSim landings of the 737, the left main wearing as ``scenario_truth`` says): a
 from the scenario's assessments (their logs do not exist), the last simulated again with the
 scenario's own parameters, written as a MAVLink log, analysed and ingested, so that the report
 re-reads its records. Expected values come from the scenario and from the store, not from the
-report code: the statuses from the scenario's true health and from :func:`gearmon.health.track`
+report code: the statuses from the scenario's true health and from :func:`gearmon.fleet.tracking.track`
 over its measurements, the counts from SQL, the latest landing's numbers from its analysis. The
 HTML is rendered in headless Chromium (screenshot and DOM), skipped, saying why, only when chromium
 is absent; the PDF (WeasyPrint) is rasterised by pdftoppm (poppler-utils).
@@ -26,15 +26,15 @@ from typing import Any
 import numpy as np
 import pytest
 
-from gearmon import health as hl
-from gearmon.airframe import Airframe, load_airframe
-from gearmon.analyze import LandingResult, LogAnalysis, StrutResult, analyze_log
-from gearmon.assess import StrutAssessment
 from gearmon.cli import main
-from gearmon.detect import Touchdown
-from gearmon.errors import StoreError
-from gearmon.landing import verdict
-from gearmon.store import Store, file_digest, open_store
+from gearmon.core.assess import StrutAssessment
+from gearmon.core.errors import StoreError
+from gearmon.core.rules import verdict
+from gearmon.fleet import tracking as hl
+from gearmon.fleet.store import Store, file_digest, open_store
+from gearmon.pipeline.analyze import LandingResult, LogAnalysis, StrutResult, analyze_log
+from gearmon.pipeline.detect import Touchdown
+from gearmon.sim.airframe import Airframe, load_airframe
 from gearmon.telemetry.readers import LogData
 
 CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
@@ -87,9 +87,9 @@ def fleet(degradation: list[dict[str, Any]], tmp_path_factory: pytest.TempPathFa
     """A store with the scenario (and a few edge cases) as tails; see the module notes."""
     from scenario import SEED, WEARING, scenario_truth
 
-    from gearmon.cache import CalibrationCache
-    from gearmon.landing import simulate_landing
-    from gearmon.telemetry.synthetic import flight_record
+    from gearmon.pipeline.cache import CalibrationCache
+    from gearmon.sim.landing import simulate_landing
+    from gearmon.sim.synthetic import flight_record
     from gearmon.telemetry.writer import write_tlog
 
     folder = tmp_path_factory.mktemp("report")
@@ -147,7 +147,7 @@ def fleet(degradation: list[dict[str, Any]], tmp_path_factory: pytest.TempPathFa
 
 
 def _report(fleet: dict[str, Any], tail: str, name: str, pdf: bool = False) -> tuple[Path, Any]:
-    from gearmon.cache import CalibrationCache
+    from gearmon.pipeline.cache import CalibrationCache
     from gearmon.report import airframe_report
 
     out = fleet["folder"] / f"{name}.html"
@@ -249,7 +249,7 @@ def _expected(degradation: list[dict[str, Any]], upto: int) -> dict[str, hl.Stru
 def test_scenario_report_shows_the_wearing_strut_as_service(fleet: dict[str, Any], degradation: list[dict[str, Any]]) -> None:
     from scenario import WEARING, scenario_truth
 
-    from gearmon.assess import assess_strut
+    from gearmon.core.assess import assess_strut
 
     path, data = _report(fleet, TAILS["scenario"], "scenario")
     html = path.read_text()

@@ -9,8 +9,8 @@ import pytest
 from numpy.testing import assert_allclose
 from scipy.integrate import cumulative_trapezoid, quad
 
-from gearmon.errors import ParameterError, SignalError
-from gearmon.shock import GaussianPulse, SampledShock, time_grid
+from gearmon.core.errors import ParameterError, SignalError
+from gearmon.core.shock import GaussianPulse, SampledShock, time_grid
 
 FS = 10_000.0  # fine grid so that trapezoidal integration errors are far below the tolerances
 

@@ -1,9 +1,9 @@
-"""Acceptance tests of the fleet store (issue 5): ``gearmon.store`` and ``gearmon ingest / status / ack``.
+"""Acceptance tests of the fleet store (issue 5): ``gearmon.fleet.store`` and ``gearmon ingest / status / ack``.
 
 Every check compares the store against a source of its own: what was fed in (each synthetic log holds
 exactly one touchdown; its SHA-256 computed here), SQLite's ``PRAGMA integrity_check`` and
 ``foreign_key_check``, SQL counts on a plain ``sqlite3`` connection, and the tracked health
-recomputed here with :func:`gearmon.health.track` from the stored measurements in landing order.
+recomputed here with :func:`gearmon.fleet.tracking.track` from the stored measurements in landing order.
 
 The synthetic 737 logs are written once per session, in-process (a JSBSim touchdown, then
 ``flight_record`` with the boot moved by whole days so that each log has its own UTC and bytes).
@@ -36,14 +36,14 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from numpy.testing import assert_allclose
 
-from gearmon import health as hl
-from gearmon.airframe import load_airframe
-from gearmon.analyze import LogAnalysis, analyze_log
-from gearmon.cache import CalibrationCache
 from gearmon.cli import main
-from gearmon.landing import simulate_landing
-from gearmon.store import MIGRATIONS, SCHEMA_VERSION, _update_tracks, open_store
-from gearmon.telemetry.synthetic import BOOT_TIME_UTC, flight_record
+from gearmon.fleet import tracking as hl
+from gearmon.fleet.store import MIGRATIONS, SCHEMA_VERSION, _update_tracks, open_store
+from gearmon.pipeline.analyze import LogAnalysis, analyze_log
+from gearmon.pipeline.cache import CalibrationCache
+from gearmon.sim.airframe import load_airframe
+from gearmon.sim.landing import simulate_landing
+from gearmon.sim.synthetic import BOOT_TIME_UTC, flight_record
 from gearmon.telemetry.writer import write_tlog
 
 #: ``scripts/make_fleet_v1_fixture.py`` wrote it: four logs of two 737 tails at schema version 1.
@@ -174,7 +174,7 @@ def assert_consistent(path: Path) -> None:
 
 
 def expected_tracks(path: Path) -> dict[int, hl.TrackState]:
-    """Per assessment id, ``gearmon.health.track`` run over its strut's stored measurements in landing
+    """Per assessment id, ``gearmon.fleet.tracking.track`` run over its strut's stored measurements in landing
     order (``order_utc``, then ingest order), one airframe at a time."""
     db = connect(path)
     try:
@@ -316,10 +316,10 @@ KILLED_CHILD = textwrap.dedent(
     import sqlite3, sys, time
     from pathlib import Path
 
-    import gearmon.store
+    import gearmon.fleet.store
 
     marker, argv = Path(sys.argv[1]), sys.argv[2:]
-    connect, update_tracks, calls = sqlite3.connect, gearmon.store._update_tracks, []
+    connect, update_tracks, calls = sqlite3.connect, gearmon.fleet.store._update_tracks, []
 
     def small_cache_connect(*args, **kwargs):
         db = connect(*args, **kwargs)
@@ -334,7 +334,7 @@ KILLED_CHILD = textwrap.dedent(
             time.sleep(300)
 
     sqlite3.connect = small_cache_connect
-    gearmon.store._update_tracks = stalled
+    gearmon.fleet.store._update_tracks = stalled
     from gearmon.cli import main
 
     sys.exit(main(argv))
@@ -767,7 +767,7 @@ def test_ack_clears_inspect_until_the_next_hard_landing(
 
 
 # --------------------------------------------------------------------------------------------
-# 8. the store's tracking equals gearmon.health.track (hypothesis)
+# 8. the store's tracking equals gearmon.fleet.tracking.track (hypothesis)
 
 measurement = st.one_of(
     st.just((None, None)),  # not assessed: stored as NULL health and spread

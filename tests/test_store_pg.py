@@ -7,7 +7,7 @@ PostgreSQL must give the same ``status --json`` and ``history --json``, the same
 psycopg or sqlite3 connections, none of gearmon's code in between.
 
 The logs are the synthetic fleet of ``scripts/bench_fleet.py`` (:func:`build_fleet`: one landing per
-log, :class:`gearmon.analyze.LogAnalysis` built directly, no log file), small: 60 landings of 3 tails;
+log, :class:`gearmon.pipeline.analyze.LogAnalysis` built directly, no log file), small: 60 landings of 3 tails;
 one real tlog (a JSBSim touchdown) goes through ``gearmon ingest --db URL``.
 """
 
@@ -37,8 +37,8 @@ import pytest
 from numpy.testing import assert_allclose
 
 from gearmon.cli import main
-from gearmon.errors import StoreError
-from gearmon.store import TABLES, open_store
+from gearmon.core.errors import StoreError
+from gearmon.fleet.store import TABLES, open_store
 
 ROOT = Path(__file__).resolve().parents[1]
 LANDINGS, AIRFRAMES = 60, 3
@@ -245,7 +245,7 @@ def test_concurrent_ingests_store_each_log_once_with_the_serial_tracks(tmp_path:
 
 def _stalled_worker(url: str, items: Sequence[Any], stall_at: int, marker: str) -> None:
     """Ingest ``items``; in the transaction of log ``stall_at`` (1-based), after its tracks are written: stall."""
-    import gearmon.store as gs
+    import gearmon.fleet.store as gs
 
     update, calls = gs._update_tracks, []
 
@@ -372,9 +372,9 @@ def test_db_copy_round_trip_sqlite_postgresql_sqlite_is_identical(tmp_path: Path
 @pytest.fixture(scope="module")
 def tlog(tmp_path_factory: pytest.TempPathFactory) -> Path:
     """One simulated 737 touchdown written as a tlog (JSBSim, as ``tests/test_store.py`` makes them)."""
-    from gearmon.airframe import load_airframe
-    from gearmon.landing import simulate_landing
-    from gearmon.telemetry.synthetic import flight_record
+    from gearmon.sim.airframe import load_airframe
+    from gearmon.sim.landing import simulate_landing
+    from gearmon.sim.synthetic import flight_record
     from gearmon.telemetry.writer import write_tlog
 
     frame = load_airframe(AIRCRAFT)

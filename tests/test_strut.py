@@ -8,11 +8,11 @@ import numpy as np
 import pytest
 from numpy.testing import assert_allclose
 
-from gearmon import dsp
-from gearmon.calibration import linear_damping_index
-from gearmon.errors import ParameterError, SignalError, SimulationError
-from gearmon.shock import GaussianPulse
-from gearmon.strut import QuarterCar, frequency_response, gas_spring, simulate, spring_force
+from gearmon.core import dsp
+from gearmon.core.calibration import linear_damping_index
+from gearmon.core.errors import ParameterError, SignalError, SimulationError
+from gearmon.core.shock import GaussianPulse
+from gearmon.core.strut import QuarterCar, frequency_response, gas_spring, simulate, spring_force
 
 FS = 1000.0
 T = 15.0

@@ -20,10 +20,10 @@ import numpy as np
 import pytest
 from numpy.testing import assert_allclose, assert_array_equal
 
-from gearmon.errors import ParameterError, SignalError, TelemetryError
+from gearmon.core.errors import ParameterError, SignalError, TelemetryError
+from gearmon.core.units import STANDARD_GRAVITY
 from gearmon.telemetry import Channel, FlightRecord, StreamSpec, write_csv, write_tlog
 from gearmon.telemetry.writer import LINK_LATENCY
-from gearmon.units import STANDARD_GRAVITY
 
 try:
     from pymavlink import mavutil

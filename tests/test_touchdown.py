@@ -1,4 +1,4 @@
-"""JSBSim touchdown runs (gearmon.touchdown): sink rate, contacts, mass, load factor, bad input.
+"""JSBSim touchdown runs (gearmon.sim.touchdown): sink rate, contacts, mass, load factor, bad input.
 
 Three models: the pa28 and 737 bundled with JSBSim and the repository's own uav20
 (``aircraft/uav20``). Short records (0.5 s after touchdown) cover every model at every sink rate;
@@ -15,9 +15,9 @@ import numpy as np
 import pytest
 from numpy.testing import assert_allclose
 
-from gearmon.errors import ParameterError, SimulationError
-from gearmon.touchdown import TouchdownRun, run_touchdown
-from gearmon.units import LB_TO_KG, STANDARD_GRAVITY
+from gearmon.core.errors import ParameterError, SimulationError
+from gearmon.core.units import LB_TO_KG, STANDARD_GRAVITY
+from gearmon.sim.touchdown import TouchdownRun, run_touchdown
 
 AIRCRAFT = Path(__file__).resolve().parents[1] / "aircraft"
 

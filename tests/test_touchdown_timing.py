@@ -24,10 +24,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from gearmon.airframe import load_airframe
-from gearmon.analyze import analyze_log
-from gearmon.landing import SimulatedLanding, simulate_landing
-from gearmon.telemetry.synthetic import BOOT_LEAD, flight_record
+from gearmon.pipeline.analyze import analyze_log
+from gearmon.sim.airframe import load_airframe
+from gearmon.sim.landing import SimulatedLanding, simulate_landing
+from gearmon.sim.synthetic import BOOT_LEAD, flight_record
 from gearmon.telemetry.writer import write_tlog
 
 AIRFRAMES = ("737", "pa28", "uav20")
@@ -111,7 +111,7 @@ def test_touchdown_within_two_imu_samples_of_the_first_gear_contact(sweep, name:
         assert abs(samples) <= 2.0 + 1e-6, row  # 1e-6: the clocks' float rounding
 
 
-#: Without an airframe the touchdown is the onset of the CG IMU's impact (gearmon.detect.impact_onset):
+#: Without an airframe the touchdown is the onset of the CG IMU's impact (gearmon.pipeline.detect.impact_onset):
 #: the struts' shocks rise smoothly (a Gaussian pulse from the contact, eq. 10), the nose's over
 #: 0.1 s, so the CG record leaves its noise a few samples after the first contact. Measured in
 #: this sweep: 0-9 samples late (737 at 0.5 m/s the latest: 8.8); docs/analyze.md states it. [-]

@@ -7,7 +7,7 @@ UDP. The truth is ``gearmon analyze --aircraft 737 --json`` of the same file.
 
 The live analysis runs in a ``gearmon watch`` process started later than this one: both must run
 the same gearmon. A tree edited during the run (live and post-flight then differ by the edit, e.g.
-a change of :mod:`gearmon.identify`) fails with that said, not with a numeric mismatch.
+a change of :mod:`gearmon.core.identify`) fails with that said, not with a numeric mismatch.
 """
 
 from __future__ import annotations
@@ -49,7 +49,7 @@ STRUT_NUMBERS = ("damping_index", "zeta2", "health", "stiffness_ratio")
 def source_digest() -> str:
     """SHA-256 over gearmon's files and the shipped airframes: what a process importing gearmon now runs."""
     import gearmon
-    from gearmon.airframe import shipped_root
+    from gearmon.sim.airframe import shipped_root
 
     h = hashlib.sha256()
     for root in (Path(gearmon.__file__).resolve().parent, shipped_root().resolve()):
@@ -250,7 +250,7 @@ def test_watch_reports_the_landing_as_analyze_does_and_stores_it(
     assert report["analysed_bytes"] == flight_tlog.stat().st_size
     # the fleet store holds the landing (read back through the store, not the watch's output)
     assert report["ingest"]["status"] == "new" and report["ingest"]["landings"] == 1
-    from gearmon.store import open_store
+    from gearmon.fleet.store import open_store
 
     with open_store(db, create=False) as store:
         history = store.history("N737GM")
@@ -386,7 +386,7 @@ def test_ctrl_c_stops_cleanly(tmp_path: Path) -> None:
 def test_store_options_are_checked_before_listening(
     tmp_path: Path, capsys: pytest.CaptureFixture[str], extra: list[str], message: str
 ) -> None:
-    from gearmon.errors import StoreError
+    from gearmon.core.errors import StoreError
 
     argv = ["watch", "udpin:127.0.0.1:9", *[str(tmp_path / "fleet.db") if a == "DB" else a for a in extra]]
     assert main(argv) == StoreError.exit_code
@@ -430,7 +430,7 @@ def test_mavproxy_console_command(tmp_path: Path, flight_tlog: Path, analyzed: d
     from pymavlink import mavutil
 
     import gearmon
-    from gearmon.store import open_store
+    from gearmon.fleet.store import open_store
 
     mpstate = SimpleNamespace(command_map={}, completions={}, public_modules={}, master=lambda: None)
     module = gearmon.init(mpstate)  # what `module load gearmon` calls

@@ -7,6 +7,10 @@
 * :mod:`gearmon.report.records`: the latest landing's records, re-read from its log (Fig. 9);
 * :mod:`gearmon.report.figures`: the plots (matplotlib, Agg), as PNG bytes;
 * :mod:`gearmon.report.build`: Jinja2 templates (autoescaped) to HTML, WeasyPrint to PDF.
+
+Beside them, the paper's reproduction: :mod:`gearmon.report.reproduce` (Table 1 and the figures'
+data beside the published values) and :mod:`gearmon.report.plots` (its figures, matplotlib).
+Modules here may import ``gearmon.fleet`` and the layers below it; not ``gearmon.live`` or the CLI.
 """
 
 from __future__ import annotations

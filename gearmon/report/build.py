@@ -19,14 +19,13 @@ import jinja2
 import numpy as np
 
 from gearmon import __version__
-from gearmon.calibration import Calibration
-from gearmon.errors import GearmonError
-from gearmon.health import STATUS_ORDER
-from gearmon.landing import DEFAULT_DURATION
-from gearmon.outputs import atomic_write, check_outputs
+from gearmon.core.calibration import Calibration
+from gearmon.core.errors import GearmonError
+from gearmon.core.outputs import atomic_write, check_outputs
+from gearmon.core.rules import DEFAULT_DURATION, STATUS_ORDER
+from gearmon.fleet.store import Store
 from gearmon.report import figures
 from gearmon.report.data import PAPER_REFERENCE, FleetData, ReportData, StrutSummary, collect, collect_fleet
-from gearmon.store import Store
 
 #: Paper sizes ``write_pdf`` accepts (CSS ``@page size``).
 PAGE_SIZES = {"a4": "A4", "letter": "letter"}
@@ -254,7 +253,7 @@ def render_report(data: ReportData) -> str:
             f"linear Id -> zeta2 per strut over {DEFAULT_DURATION:g} s records (frequency domain, brick-wall band f_c +- 35 %), "
             f"nuisance: tire damping ratio {', '.join(f'{z:g}' for z in frame.calibration_zeta1)}, tire stiffness "
             f"0.9/1.0/1.1, shock widths {', '.join(f'{s:g}' for s in frame.calibration_sigma)} s (the paper's zeta2); health, "
-            "stiffness and the identified zeta2 from the restoring-force identification of each landing (gearmon.identify, "
+            "stiffness and the identified zeta2 from the restoring-force identification of each landing (gearmon.core.identify, "
             "the airframe's damper exponent, no calibration); definition " + str(frame.path)
         )
     summaries = {sm.name: sm for sm in data.struts}

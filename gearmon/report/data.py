@@ -1,7 +1,7 @@
 """What a maintenance report shows, read from the fleet store (no plotting, no HTML here).
 
-:func:`collect` gathers one airframe's status (:meth:`gearmon.store.Store.status`), its landings in
-order with each strut's measured and tracked health (:meth:`gearmon.store.Store.history`), the
+:func:`collect` gathers one airframe's status (:meth:`gearmon.fleet.store.Store.status`), its landings in
+order with each strut's measured and tracked health (:meth:`gearmon.fleet.store.Store.history`), the
 stored JSON ``detail`` of every landing and assessment (reasons a strut was not assessed, sampling
 rates, fuselage sources, calibration range), its logs (format, duration, bad packets, warnings such
 as clock gaps), its inspections, the airframe definition and each strut's linear calibration, and
@@ -20,12 +20,12 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from gearmon import __version__
-from gearmon.airframe import Airframe, load_airframe
-from gearmon.calibration import Calibration
-from gearmon.errors import GearmonError
-from gearmon.landing import DEFAULT_DURATION
+from gearmon.core.calibration import Calibration
+from gearmon.core.errors import GearmonError
+from gearmon.core.rules import DEFAULT_DURATION
+from gearmon.fleet.store import AirframeStatus, Store
 from gearmon.report.records import LatestRecords, latest_records
-from gearmon.store import AirframeStatus, Store
+from gearmon.sim.airframe import Airframe, load_airframe
 
 #: The method's reference, printed in every report's footer.
 PAPER_REFERENCE = (
@@ -170,7 +170,7 @@ def collect(
     tail : str
         Tail number.
     cache : mutable mapping, optional
-        Calibration cache (e.g. :class:`gearmon.cache.CalibrationCache`).
+        Calibration cache (e.g. :class:`gearmon.pipeline.cache.CalibrationCache`).
     records : bool
         Re-read the latest landing's log for its records.
 
@@ -179,7 +179,7 @@ def collect(
     StoreError
         For an unknown tail (the stored tails are listed).
     """
-    from gearmon import assess
+    from gearmon.core import assess
 
     status = store.status(tail)
     history = store.history(tail)

@@ -32,11 +32,11 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 from matplotlib.ticker import MaxNLocator
 
-from gearmon import identify
-from gearmon.assess import PRE_CONTACT
-from gearmon.calibration import Calibration
-from gearmon.health import Forecast
-from gearmon.plots import FIG9_WINDOW
+from gearmon.core import identify
+from gearmon.core.assess import PRE_CONTACT
+from gearmon.core.calibration import Calibration
+from gearmon.fleet.tracking import Forecast
+from gearmon.report.plots import FIG9_WINDOW
 from gearmon.report.records import StrutRecords
 
 #: Resolution of the embedded PNGs (a 7.2 in wide figure is about 790 px). [dots per inch]
@@ -217,7 +217,7 @@ def damper_figure(
     """The stored identified damper against stroke velocity beside the nominal curve (latest landing).
 
     The curve is the analysis's own result for this landing (its ``health`` and ``stiffness_ratio``
-    as stored, whichever fit made them: :func:`gearmon.assess.assess_strut`), not a fit made again
+    as stored, whichever fit made them: :func:`gearmon.core.assess.assess_strut`), not a fit made again
     here. The points are the measured damper force ``-M (x2'' - x2''_rest) - k2 g(y)`` from ``rec``
     with the identified spring: the restoring-force picture of Masri and Caughey, which lies along
     the curve when the strut model describes the fuselage record.

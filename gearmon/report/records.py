@@ -2,7 +2,7 @@
 
 The store keeps each landing's figures and assessments, not the accelerometer samples. The report
 re-reads the log from ``logs.path`` and cuts each strut's records exactly as
-:func:`gearmon.analyze.analyze_data` did: from ``PRE_CONTACT`` before the strut's stored contact
+:func:`gearmon.pipeline.analyze.analyze_data` did: from ``PRE_CONTACT`` before the strut's stored contact
 time, at the gear stream's rate, for the longest multiple of ``RECORD_STEP`` up to
 ``DEFAULT_DURATION`` that the log (and the next touchdown) leaves. It then recomputes the damping
 index of those records, which must equal the stored one: the report shows both.
@@ -18,21 +18,19 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
-from numpy.typing import NDArray
 
-from gearmon import dsp
-from gearmon.airframe import Airframe, StrutDefinition
+from gearmon.core import dsp
+from gearmon.core.arrays import FloatArray
+from gearmon.core.assess import PRE_CONTACT
+from gearmon.core.errors import GearmonError
+from gearmon.core.kinematics import vertical_at_point
+from gearmon.core.rules import DEFAULT_DURATION
 
 # analyze's own record cutting, reused so that the plotted records are the assessed ones
-from gearmon.analyze import RECORD_STEP, cg_imu, gear_stream, on_grid
-from gearmon.assess import PRE_CONTACT
-from gearmon.errors import GearmonError
-from gearmon.kinematics import vertical_at_point
-from gearmon.landing import DEFAULT_DURATION
+from gearmon.pipeline.analyze import RECORD_STEP, cg_imu, gear_stream, on_grid
+from gearmon.sim.airframe import Airframe, StrutDefinition
 from gearmon.telemetry.readers import LogData, read_log
 from gearmon.telemetry.records import StreamSpec
-
-FloatArray = NDArray[np.float64]
 
 
 @dataclass(frozen=True)
@@ -48,7 +46,7 @@ class StrutRecords:
     gear, fuselage : numpy.ndarray
         Gear (unsprung) and fuselage-above-the-strut (sprung) vertical accelerations. [m/s^2]
     gear_filtered, fuselage_filtered : numpy.ndarray
-        The same, band-pass filtered around ``fc`` (:func:`gearmon.dsp.bandpass`, brick-wall). [m/s^2]
+        The same, band-pass filtered around ``fc`` (:func:`gearmon.core.dsp.bandpass`, brick-wall). [m/s^2]
     fs : float
         Rate of the records. [Hz]
     fc : float
@@ -191,7 +189,7 @@ def latest_records(
     contacts : dict of str to float or None
         Per strut, the stored contact time (None when none was found). [s]
     """
-    from gearmon.store import file_digest
+    from gearmon.fleet.store import file_digest
 
     file = Path(path)
     if not file.is_file():

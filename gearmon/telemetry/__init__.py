@@ -7,7 +7,9 @@
 * :mod:`gearmon.telemetry.readers` -- :func:`read_log`: ``.tlog``, DataFlash ``.bin``, ULog and our
   CSV, chosen by content, decoded into numpy streams on the autopilot clock.
 
-Units and message fields: ``docs/telemetry.md``, ``docs/readers.md``.
+Units and message fields: ``docs/telemetry.md``, ``docs/readers.md``. This is the only layer that
+imports pymavlink and pyulog (MAVLink mG, cm/s, mm converted to SI here); modules here may import
+``gearmon.core`` only.
 """
 
 from __future__ import annotations

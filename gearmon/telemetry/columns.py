@@ -8,11 +8,11 @@ gearmon needs, the column that holds it and its unit::
 
 or the same in a small TOML file (``[columns]`` with ``nz = "NZ:g"``, optional ``delimiter``).
 :func:`read_columns` reads the table, converts every mapped column to SI once, here (factors from
-:mod:`gearmon.units`), and returns a :class:`~gearmon.telemetry.readers.LogData` of format
+:mod:`gearmon.core.units`), and returns a :class:`~gearmon.telemetry.readers.LogData` of format
 ``"csv"`` with the streams of gearmon's own CSV tables (``IMU``, ``GLOBAL_POSITION_INT``,
 ``VFR_HUD``, ``STATE``, ``UTC``), so that the landing detection, the sink rate and the CG-only
 identification run on it unchanged. Every bad map, missing column, non-numeric cell or implausible
-unit raises one :class:`~gearmon.errors.TelemetryError` line naming the file, the column and what
+unit raises one :class:`~gearmon.core.errors.TelemetryError` line naming the file, the column and what
 was expected. ``docs/readers.md`` lists the quantities and units.
 """
 
@@ -26,14 +26,12 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-from numpy.typing import NDArray
 
-from gearmon.errors import TelemetryError
+from gearmon.core.arrays import FloatArray
+from gearmon.core.errors import TelemetryError
+from gearmon.core.units import DEG_TO_RAD, FPS_TO_MPS, FT_TO_M, MS_TO_S, STANDARD_GRAVITY, US_TO_S
 from gearmon.telemetry.readers import LogData, Stream
 from gearmon.telemetry.records import LANDED_STATE_IN_AIR, LANDED_STATE_ON_GROUND
-from gearmon.units import DEG_TO_RAD, FPS_TO_MPS, FT_TO_M, MS_TO_S, STANDARD_GRAVITY, US_TO_S
-
-FloatArray = NDArray[np.float64]
 
 _ACCELERATION = {"m/s2": 1.0, "m/s^2": 1.0, "g": STANDARD_GRAVITY, "ft/s2": FT_TO_M, "ft/s^2": FT_TO_M}
 _RATE = {"rad/s": 1.0, "deg/s": DEG_TO_RAD}

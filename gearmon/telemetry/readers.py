@@ -28,8 +28,9 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from gearmon.errors import TelemetryError
-from gearmon.units import (
+from gearmon.core.arrays import FloatArray
+from gearmon.core.errors import TelemetryError
+from gearmon.core.units import (
     CDEG_TO_RAD,
     CMPS_TO_MPS,
     DEG_TO_RAD,
@@ -40,8 +41,6 @@ from gearmon.units import (
     MS_TO_S,
     US_TO_S,
 )
-
-FloatArray = NDArray[np.float64]
 
 #: Formats :func:`read_log` recognises. [-]
 FORMATS = ("tlog", "dataflash", "ulog", "csv")

@@ -20,9 +20,8 @@ from typing import Any, ClassVar
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from gearmon.errors import ParameterError, SignalError, TelemetryError
-
-FloatArray = NDArray[np.float64]
+from gearmon.core.arrays import FloatArray
+from gearmon.core.errors import ParameterError, SignalError, TelemetryError
 
 #: Keys of :attr:`FlightRecord.attitude`: roll, pitch, yaw [rad]; body rates [rad/s].
 ATTITUDE_KEYS = ("roll", "pitch", "yaw", "rollspeed", "pitchspeed", "yawspeed")

@@ -7,7 +7,7 @@ table in SI units. Both write atomically: a temporary file in the target's direc
 :func:`os.replace`, so a failure never leaves a half-written file.
 
 The SI values of the record are converted to MAVLink units here, once, with the factors of
-:mod:`gearmon.units`; integer fields are rounded to nearest (ties to even) and saturated at their
+:mod:`gearmon.core.units`; integer fields are rounded to nearest (ties to even) and saturated at their
 range, and every saturated sample is counted (:attr:`TlogSummary.clipped`), never wrapped.
 pymavlink is imported only when a tlog is written.
 """
@@ -27,19 +27,10 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from gearmon.errors import ParameterError, TelemetryError
-from gearmon.outputs import replacing
-from gearmon.telemetry.records import (
-    ACCELEROMETER_KEY,
-    LANDED_STATE_IN_AIR,
-    LANDED_STATE_LANDING,
-    LANDED_STATE_TAKEOFF,
-    Channel,
-    FlightRecord,
-    StreamSpec,
-    state_at,
-)
-from gearmon.units import (
+from gearmon.core.arrays import FloatArray
+from gearmon.core.errors import ParameterError, TelemetryError
+from gearmon.core.outputs import replacing
+from gearmon.core.units import (
     CDEG_TO_RAD,
     CMPS_TO_MPS,
     DEGE7_TO_DEG,
@@ -50,8 +41,17 @@ from gearmon.units import (
     PERCENT_TO_FRACTION,
     US_TO_S,
 )
+from gearmon.telemetry.records import (
+    ACCELEROMETER_KEY,
+    LANDED_STATE_IN_AIR,
+    LANDED_STATE_LANDING,
+    LANDED_STATE_TAKEOFF,
+    Channel,
+    FlightRecord,
+    StreamSpec,
+    state_at,
+)
 
-FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.int64]
 
 #: Fixed delay from the autopilot clock to the ground station's receive stamp. [s]

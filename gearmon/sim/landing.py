@@ -1,0 +1,508 @@
+"""A simulated landing: a JSBSim touchdown drives each strut's oleo model, which yields sensor records.
+
+For each strut of the airframe:
+
+1. **Shock input from the JSBSim run.** ``x0''(t) = V0 p(t; t_c, sigma)``, the paper's G model
+   (eq. 10, ``A0 = 0``), with ``V0`` the strut's own vertical velocity at its first contact in the
+   run (CG sink speed plus pitch and roll rates times the lever arms), ``sigma`` one third of the
+   run's contact-force rise time (first contact to first force peak), the pulse starting at the
+   first contact (``t_c = t_contact + 3 sigma``). The lift deficit after touchdown,
+   ``A0(t) = g (1 - L(t)/W)``, is left out of the shock: it settles the airframe onto its struts over
+   seconds, not as a shock, and with it the JSBSim 737's nose-down rotation (lift falling by half in
+   about 2 s, just as the nose wheel touches at 0.2 m/s) becomes the nose strut's main input,
+   which no shock calibration describes (measured: with ``A0`` the nose's index moves by 0.2 and
+   the mains' by 0.012, see docs/simulate.md). Consistently, lift is taken equal to weight
+   throughout the record in the sensors and the load factor.
+2. **Oleo model.** The strut's quarter-car (gearmon.core.strut) with its power-law damper scaled by the
+   health (``a2 = health * a2_nominal``), simulated at the JSBSim rate over a record that starts
+   ``PRE_CONTACT`` before the contact and lasts ``duration``.
+3. **Sensor records.** The accelerometers measure specific force: ``x'' + g`` vertically (up
+   positive; 1 g in the steady approach), sampled at the airframe file's rates (every k-th sample
+   of the simulation when the rate divides it, linear interpolation otherwise), with optional white
+   noise of ``noise`` m/s^2 RMS from a seeded generator.
+
+The airframe's heave, pitch and roll accelerations are fitted to the struts' sprung accelerations
+(a rigid airframe; exact for three legs); the vertical load factor at the CG is ``n = 1 + a/g``,
+and a hard landing exceeds the airframe's sink-rate or load-factor limit.
+
+The truths are physical, never computed through an estimator: ``zeta2_true`` is
+``c2 / (2 sqrt(k2 M))`` for a linear damper and, for a power law, eq. (8)'s equivalent linear
+coefficient at the landing's actual peak stroke velocity over ``2 sqrt(k2 M)``
+(:func:`gearmon.core.damping.equivalent_zeta2`); ``stiffness_true`` is the spring's stiffness relative
+to nominal as simulated. A strut whose stroke exceeds its travel is flagged ``bottomed`` (the
+quarter-car has no end stop: its response past the travel is not physical, the flag says so).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping, MutableMapping
+from dataclasses import dataclass, field
+from fractions import Fraction
+from typing import Any
+
+import numpy as np
+from scipy import signal
+
+from gearmon.core import assess, damping, dsp
+from gearmon.core.arrays import FloatArray
+from gearmon.core.assess import PRE_CONTACT, StrutAssessment
+from gearmon.core.calibration import Calibration
+from gearmon.core.errors import ParameterError, SimulationError
+from gearmon.core.rules import DEFAULT_DURATION, LATE_CONTACT_MARGIN, verdict
+from gearmon.core.shock import GaussianPulse
+from gearmon.core.strut import QuarterCar, StrutResponse, simulate
+from gearmon.core.units import STANDARD_GRAVITY
+from gearmon.sim.airframe import Airframe, StrutDefinition
+from gearmon.sim.touchdown import TouchdownRun, run_touchdown
+
+#: The JSBSim rate. [Hz]
+DEFAULT_RATE = 1000.0
+#: Health and stiffness fractions ``gearmon simulate`` accepts. [-]
+FRACTION_RANGE = (0.02, 2.0)
+
+
+@dataclass(frozen=True)
+class StrutLanding:
+    """One strut in one simulated landing.
+
+    Attributes
+    ----------
+    definition : StrutDefinition
+        The strut as the airframe file gives it.
+    health : float
+        True damper coefficient relative to nominal. [-]
+    contact_time : float
+        First contact, time since release (NaN if it never touched). [s]
+    contact_sink_rate : float
+        The strut's vertical velocity at contact. [m/s]
+    record_start : float
+        Start of the record, ``contact_time - PRE_CONTACT``. [s]
+    shock : GaussianPulse or None
+        The pulse part of the shock input, on the record's time base. [m/s^2]
+    car : QuarterCar or None
+        The true strut model.
+    response : StrutResponse or None
+        The noise-free oleo response at the simulation rate.
+    fs : float
+        Rate of ``gear`` and ``fuselage``. [Hz]
+    gear, fuselage : numpy.ndarray or None
+        Measured vertical specific force of the gear and of the fuselage above the strut, up
+        positive (``x'' + g``), noise included. [m/s^2]
+    damping_index : float
+        Noise-free index at the simulation rate. [-]
+    stiffness : float
+        True spring stiffness relative to nominal. [-]
+    zeta2_true : float
+        The strut's physical damping ratio in this landing: ``c2 / (2 sqrt(k2 M))``, or eq. (8) at
+        the peak stroke velocity for a power-law damper. [-]
+    peak_stroke_velocity : float
+        Largest stroke velocity of the oleo model. [m/s]
+    bottomed : bool
+        True when the stroke exceeded the strut's travel.
+    travel : float
+        The strut's usable stroke from static at this landing's mass (:meth:`Airframe.travel`). [m]
+    peak_force : float
+        Largest strut force, spring plus damper, from the oleo model. [N]
+    max_stroke : float
+        Largest strut compression from its extended position. [m]
+    """
+
+    definition: StrutDefinition
+    health: float
+    contact_time: float
+    contact_sink_rate: float
+    record_start: float = math.nan
+    shock: GaussianPulse | None = None
+    car: QuarterCar | None = None
+    response: StrutResponse | None = None
+    fs: float = math.nan
+    gear: FloatArray | None = None
+    fuselage: FloatArray | None = None
+    damping_index: float = math.nan
+    zeta2_true: float = math.nan
+    peak_force: float = math.nan
+    max_stroke: float = math.nan
+    stiffness: float = 1.0
+    peak_stroke_velocity: float = math.nan
+    bottomed: bool = False
+    travel: float = math.nan
+
+    @property
+    def name(self) -> str:
+        """The strut's name."""
+        return self.definition.name
+
+    @property
+    def touched(self) -> bool:
+        """Whether the strut touched the runway during the run."""
+        return math.isfinite(self.contact_time)
+
+
+@dataclass(frozen=True)
+class SimulatedLanding:
+    """A JSBSim touchdown with every strut's oleo response and sensor records.
+
+    Attributes
+    ----------
+    airframe : Airframe
+        The airframe.
+    run : TouchdownRun
+        The JSBSim run (SI).
+    struts : tuple of StrutLanding
+        Per strut, in the airframe file's order.
+    mass : float
+        Gross mass. [kg]
+    noise : float
+        Accelerometer noise RMS applied (0: noise-free). [m/s^2]
+    seed : int
+        Seed of the noise generator.
+    duration : float
+        Record length after each contact. [s]
+    rigid_body : numpy.ndarray, shape (3, N)
+        Heave [m/s^2], pitch and roll accelerations [rad/s^2] the struts imply, on the run's grid
+        (:func:`_rigid_body`).
+    """
+
+    airframe: Airframe
+    run: TouchdownRun
+    struts: tuple[StrutLanding, ...]
+    mass: float
+    noise: float
+    seed: int
+    duration: float
+    rigid_body: FloatArray = field(repr=False)
+
+    @property
+    def load_factor(self) -> FloatArray:
+        """Vertical load factor at the CG over the run, ``1 + a/g`` (lift taken equal to weight). [g]"""
+        return np.asarray(1.0 + self.rigid_body[0] / STANDARD_GRAVITY)
+
+    @property
+    def sink_rate(self) -> float:
+        """CG sink speed at the first gear contact (nose or main, whichever touches first). [m/s]"""
+        return float(self.run.sink_rate)
+
+    @property
+    def peak_load_factor(self) -> float:
+        """Largest vertical load factor at the CG after touchdown. [g]"""
+        after = self.run.t >= self.run.touchdown_time
+        return float(np.max(self.load_factor[after]))
+
+    def hard_landing_reasons(self) -> list[str]:
+        """Which airframe limits were exceeded (empty: not a hard landing)."""
+        frame = self.airframe
+        reasons = []
+        if self.sink_rate > frame.sink_rate_limit:
+            reasons.append(f"sink rate {self.sink_rate:.2f} m/s > {frame.sink_rate_limit:g} m/s")
+        if self.peak_load_factor > frame.load_factor_limit:
+            reasons.append(f"peak load factor {self.peak_load_factor:.2f} g > {frame.load_factor_limit:g} g")
+        for s in self.struts:
+            if s.bottomed:
+                reasons.append(f"{s.name} bottomed out: stroke {s.max_stroke:.3f} m > its {s.travel:.3f} m travel")
+        return reasons
+
+    @property
+    def hard_landing(self) -> bool:
+        """True when a hard-landing threshold of the airframe is exceeded."""
+        return bool(self.hard_landing_reasons())
+
+
+def sensor_samples(x: FloatArray, fs_in: float, fs_out: float) -> FloatArray:
+    """The sensor's samples at ``fs_out`` of a signal simulated at ``fs_in`` (time on the last axis).
+
+    Like a real accelerometer's digital output: an anti-aliasing low-pass then decimation, by
+    :func:`scipy.signal.resample_poly` (a zero-phase Kaiser-windowed FIR, cut-off at the output's
+    Nyquist frequency) for a rational rate ratio. Without it the strut's sharp stroke-velocity
+    reversals alias into the band (measured: 2 % on an identified pa28 damper at 200 Hz).
+    """
+    frac = Fraction(fs_out / fs_in).limit_denominator(1000)
+    if frac == 1:
+        return np.asarray(x)
+    n_out = math.floor((x.shape[-1] - 1) / fs_in * fs_out) + 1
+    y = signal.resample_poly(x, frac.numerator, frac.denominator, axis=-1, padtype="line")
+    return np.asarray(y[..., :n_out])
+
+
+def simulate_landing(
+    frame: Airframe,
+    *,
+    sink_rate: float,
+    speed: float | None = None,
+    mass: float | None = None,
+    health: Mapping[str, float] | None = None,
+    stiffness: Mapping[str, float] | None = None,
+    noise: float = 0.0,
+    seed: int = 0,
+    duration: float = DEFAULT_DURATION,
+    rate: float = DEFAULT_RATE,
+    run: TouchdownRun | None = None,
+) -> SimulatedLanding:
+    """Simulate one landing of ``frame`` (see the module notes for the method).
+
+    Parameters
+    ----------
+    frame : Airframe
+        The airframe.
+    sink_rate : float
+        CG sink speed at the first gear contact asked of the JSBSim run. [m/s]
+    speed : float, optional
+        Approach true airspeed (default: the airframe's, times ``sqrt(mass / airframe mass)``). [m/s]
+    mass : float, optional
+        Gross mass (default: the airframe's landing mass). [kg]
+    health : mapping of str to float, optional
+        Damper health per strut name, ``a2`` relative to nominal, in ``FRACTION_RANGE`` (default 1.0). [-]
+    stiffness : mapping of str to float, optional
+        Spring stiffness per strut name relative to nominal (a low gas charge), in ``FRACTION_RANGE``. [-]
+    noise : float
+        Accelerometer noise RMS (0 for none). [m/s^2]
+    seed : int
+        Seed of the noise generator.
+    duration : float
+        Record length after each contact. [s]
+    rate : float
+        JSBSim and oleo-model rate. [Hz]
+    run : TouchdownRun, optional
+        A JSBSim run of this airframe already made (e.g. one per sink rate reused over many strut
+        conditions): ``sink_rate``, ``speed``, ``mass`` and ``rate`` must be the ones it was run with.
+    """
+    if not (math.isfinite(sink_rate) and sink_rate > 0):
+        raise ParameterError(f"sink rate must be a positive number of m/s, got {sink_rate!r}")
+    if noise < 0 or not math.isfinite(noise):
+        raise ParameterError(f"noise must be a non-negative RMS in m/s^2, got {noise!r}")
+    health = dict(health or {})
+    stiffness = dict(stiffness or {})
+    names = {s.name for s in frame.struts}
+    lo, hi = FRACTION_RANGE
+    for what, table in (("health", health), ("stiffness", stiffness)):
+        for name, value in table.items():
+            if name not in names:
+                raise ParameterError(f"{frame.name} has no strut {name!r}; struts are {', '.join(sorted(names))}")
+            if not (math.isfinite(value) and lo <= value <= hi):
+                raise ParameterError(f"{what} of {name} must be in [{lo:g}, {hi:g}], got {value!r}")
+    gross = frame.mass if mass is None else float(mass)
+    if run is None:
+        run = _touchdown(frame, sink_rate=sink_rate, speed=speed, gross=gross, duration=duration, rate=rate)
+    n_record = round(duration * run.fs)
+    return _landing(frame, run, gross, health, stiffness, noise, seed, duration, n_record)
+
+
+def _touchdown(
+    frame: Airframe, *, sink_rate: float, speed: float | None, gross: float, duration: float, rate: float
+) -> TouchdownRun:
+    """The JSBSim run of one landing (see :func:`simulate_landing`)."""
+    return run_touchdown(
+        frame.jsbsim_model,
+        sink_rate=sink_rate,
+        # the same lift coefficient at another mass: speed scales with sqrt(mass)
+        speed=frame.approach_speed * math.sqrt(gross / frame.mass) if speed is None else speed,
+        mass=gross,
+        main_contacts=frame.main_contacts,
+        gear_contacts=[s.contact for s in frame.struts],
+        aircraft_path=frame.jsbsim_root,
+        duration=duration + LATE_CONTACT_MARGIN,
+        rate=rate,
+    )
+
+
+def _landing(
+    frame: Airframe,
+    run: TouchdownRun,
+    gross: float,
+    health: Mapping[str, float],
+    stiffness: Mapping[str, float],
+    noise: float,
+    seed: int,
+    duration: float,
+    n_record: int,
+) -> SimulatedLanding:
+    """Every strut's oleo response and sensor records on a JSBSim run (see :func:`simulate_landing`)."""
+    rng = np.random.default_rng(seed)
+    struts: list[StrutLanding] = []
+    pending: list[tuple[StrutDefinition, float, float, float, float, QuarterCar, GaussianPulse, FloatArray]] = []
+    for strut in frame.struts:
+        contact = run.contacts.get(strut.contact)
+        if contact is None:
+            raise SimulationError(f"{frame.path}: JSBSim model {frame.jsbsim_model} has no contact {strut.contact!r}")
+        h = float(health.get(strut.name, 1.0))
+        kf = float(stiffness.get(strut.name, 1.0))
+        t_contact = float(contact.first_contact_time)
+        # the record may start before the release (the strut at rest, the shock not yet begun)
+        start = round((t_contact - PRE_CONTACT) * run.fs) if math.isfinite(t_contact) else run.t.size
+        if start + n_record > run.t.size:
+            struts.append(
+                StrutLanding(definition=strut, health=h, contact_time=math.nan, contact_sink_rate=math.nan, stiffness=kf)
+            )
+            continue
+        v0 = float(contact.contact_sink_rate)
+        rise = float(contact.force_rise_time)
+        # no force peak within the run (a strut still loading at the end): the airframe's mid width
+        sigma = max(rise / 3.0, 2.0 / run.fs) if math.isfinite(rise) else float(np.mean(frame.calibration_sigma))
+        pulse = GaussianPulse(V0=v0, sigma=sigma, tc=(t_contact - start / run.fs) + 3.0 * sigma)
+        x0dd = pulse.sample(run.fs, duration)
+        car = frame.quarter_car(strut, mass=gross, health=h, stiffness=kf)
+        pending.append((strut, h, kf, start / run.fs, v0, car, pulse, x0dd))
+
+    if pending:
+        batch = QuarterCar.stack([p[5] for p in pending])
+        response = simulate(batch, np.stack([p[7] for p in pending]), run.fs)
+    for i, (strut, h, kf, record_start, v0, car, pulse, _x0dd) in enumerate(pending):
+        resp = StrutResponse(
+            fs=response.fs,
+            x0dd=response.x0dd[i],
+            x1dd=response.x1dd[i],
+            x2dd=response.x2dd[i],
+            stroke=response.stroke[i],
+            stroke_rate=response.stroke_rate[i],
+            damper_force=response.damper_force[i],
+        )
+        max_stroke = float(np.max(resp.stroke))
+        peak_velocity = float(np.max(np.abs(resp.stroke_rate)))
+        fs_out = strut.gear_rate or frame.imu_rate  # no gear accelerometer declared: records at the IMU's rate
+        gear = sensor_samples(resp.x1dd + STANDARD_GRAVITY, run.fs, fs_out)
+        fus = sensor_samples(resp.x2dd + STANDARD_GRAVITY, run.fs, fs_out)
+        if noise > 0:
+            gear = gear + rng.normal(0.0, noise, gear.shape)
+            fus = fus + rng.normal(0.0, noise, fus.shape)
+        index = float(dsp.damping_index(resp.x1dd, resp.x2dd, run.fs, float(car.fc)))
+        strut_force = car.spring_force(-resp.stroke) - resp.damper_force  # upward on the sprung mass
+        struts.append(
+            StrutLanding(
+                definition=strut,
+                health=h,
+                contact_time=float(run.contacts[strut.contact].first_contact_time),
+                contact_sink_rate=v0,
+                record_start=record_start,
+                shock=pulse,
+                car=car,
+                response=resp,
+                fs=fs_out,
+                gear=gear,
+                fuselage=fus,
+                damping_index=index,
+                zeta2_true=float(
+                    damping.equivalent_zeta2(car.a2, car.alpha, peak_velocity, float(car.omega2), float(np.asarray(car.M)))
+                ),
+                peak_force=float(np.max(strut_force)),
+                max_stroke=max_stroke,
+                stiffness=kf,
+                peak_stroke_velocity=peak_velocity,
+                bottomed=max_stroke > frame.travel(strut, gross),
+                travel=frame.travel(strut, gross),
+            )
+        )
+    order = {s.name: i for i, s in enumerate(frame.struts)}
+    struts.sort(key=lambda s: order[s.name])
+    return SimulatedLanding(
+        airframe=frame,
+        run=run,
+        struts=tuple(struts),
+        mass=gross,
+        noise=float(noise),
+        seed=int(seed),
+        duration=float(duration),
+        rigid_body=_rigid_body(run, struts),
+    )
+
+
+def _rigid_body(run: TouchdownRun, struts: list[StrutLanding]) -> FloatArray:
+    """Heave, pitch and roll accelerations of the airframe that the struts' sprung accelerations imply.
+
+    A rigid airframe moves the point above strut i (body x_i forward, y_i right) vertically by
+    ``a + x_i q' - y_i p'``; the three unknowns are fitted (exactly, for three legs) to the struts'
+    ``x2''_i``, taken as zero before a strut's record starts and held after it ends.
+
+    Returns
+    -------
+    numpy.ndarray, shape (3, N)
+        ``a`` (up, [m/s^2]), ``q'`` (pitch up, [rad/s^2]), ``p'`` (right wing down, [rad/s^2]) on the run's grid.
+    """
+    sprung = np.zeros((len(struts), run.t.size))
+    for i, s in enumerate(struts):
+        if s.response is None:
+            continue
+        start = round(s.record_start * run.fs)
+        skip = max(0, -start)  # record samples before the release
+        stop = min(start + s.response.x2dd.size, run.t.size)
+        sprung[i, start + skip : stop] = s.response.x2dd[skip : stop - start]
+        sprung[i, stop:] = s.response.x2dd[stop - start - 1]
+    geometry = np.array([[1.0, s.definition.position[0], -s.definition.position[1]] for s in struts])
+    solution, *_ = np.linalg.lstsq(geometry, sprung, rcond=None)
+    return np.asarray(solution)
+
+
+def assess_landing(landing: SimulatedLanding, cache: MutableMapping[str, Calibration] | None = None) -> list[StrutAssessment]:
+    """Assess every strut of a simulated landing from its sensor records, as ``gearmon analyze`` would.
+
+    Parameters
+    ----------
+    landing : SimulatedLanding
+        The landing.
+    cache : mutable mapping, optional
+        Calibration cache.
+    """
+    frame = landing.airframe
+    out = []
+    for s in landing.struts:
+        if s.gear is None or s.fuselage is None:
+            out.append(StrutAssessment(name=s.name, assessable=False, reason="no contact within the run"))
+            continue
+        nominal = frame.quarter_car(s.definition, mass=landing.mass)
+        out.append(
+            assess.assess_strut(
+                s.name,
+                s.gear,
+                s.fuselage,
+                s.fs,
+                nominal,
+                nominal_a2=s.definition.damper_a2,
+                zeta1=frame.calibration_zeta1,
+                sigmas=frame.calibration_sigma,
+                travel=frame.travel(s.definition, landing.mass),
+                cache=cache,
+            )
+        )
+    return out
+
+
+def to_dict(landing: SimulatedLanding, assessments: list[StrutAssessment]) -> dict[str, Any]:
+    """The ``gearmon simulate --json`` object (keys documented in ``docs/simulate.md``)."""
+    frame = landing.airframe
+    struts = []
+    for s, a in zip(landing.struts, assessments, strict=True):
+        row = a.to_dict()
+        row.update(
+            {
+                "contact_time": s.contact_time if s.touched else None,
+                "contact_sink_rate": s.contact_sink_rate if s.touched else None,
+                "peak_strut_force": s.peak_force if s.touched else None,
+                "max_stroke": s.max_stroke if s.touched else None,
+                "sprung_mass": frame.sprung_mass(s.definition, landing.mass),
+                "zeta2_true": s.zeta2_true if s.touched else None,
+                "stiffness_true": s.stiffness,
+                "peak_stroke_velocity_true": s.peak_stroke_velocity if s.touched else None,
+                "bottomed_true": s.bottomed if s.touched else None,
+                "health_true": s.health,
+                "damping_index_true": s.damping_index if s.touched else None,
+                "verdict": verdict(a, frame.service_health),
+            }
+        )
+        struts.append(row)
+    return {
+        "aircraft": frame.name,
+        "jsbsim_model": frame.jsbsim_model,
+        "mass": landing.mass,
+        "sink_rate": landing.sink_rate,
+        "peak_load_factor": landing.peak_load_factor,
+        "hard_landing": landing.hard_landing,
+        "hard_landing_reasons": landing.hard_landing_reasons(),
+        "thresholds": {
+            "sink_rate": frame.sink_rate_limit,
+            "load_factor": frame.load_factor_limit,
+            "service_health": frame.service_health,
+        },
+        "noise": landing.noise,
+        "seed": landing.seed,
+        "duration": landing.duration,
+        "struts": struts,
+    }

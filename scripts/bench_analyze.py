@@ -18,8 +18,8 @@ repeat's TimeUS/TimeMS shifted by (the source's clock span + 1 s) so that the cl
 
 Baseline: pymavlink's ``mavutil.mavlink_connection(path)`` and a ``recv_match(type=[IMU, IMU2,
 CTUN, EV, BARO, ATT])`` loop over the real source log, scaled by bytes to the built log's size (its
-cost is linear in the bytes: ``--baseline-on-built`` also times one pass over the built log itself,
-about 7 s on 100 MB, to check the scaling).
+cost is linear in the bytes: ``--baseline-on-built`` also times one pass over the built log itself
+to check the scaling).
 
 Check: the built log must hold two EV records with Id 18 (LAND_COMPLETE) per repeat, as read by
 ``read_log``, and ``analyze_log`` must find two landings per repeat.
@@ -37,7 +37,6 @@ import argparse
 import json
 import math
 import os
-import statistics
 import sys
 import tempfile
 import time
@@ -53,6 +52,7 @@ from gearmon.telemetry.readers import _DF_FMT_LENGTH, _DF_FMT_TYPE, _df_column, 
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 import bench  # scripts/bench.py, beside this file: the shared machine block
+from bench_common import time_median  # the shared timer, beside this file
 
 LOGS = Path(__file__).resolve().parents[1].parent / "shared" / "logs"
 SOURCE = LOGS / "beastayyg_sample.bin"
@@ -83,6 +83,103 @@ def _gather(buf: NDArray[np.uint8], starts: NDArray[np.int64], lengths: NDArray[
     out_starts = np.cumsum(lengths) - lengths
     index = np.arange(int(lengths.sum()), dtype=np.int64) + np.repeat(starts - out_starts, lengths)
     return buf[index]
+
+
+def _record_chain(data: bytes, source: Path) -> tuple[Any, ...]:
+    """Every record of a DataFlash log's chain in file order: ``(buf, formats, starts, types, lengths,
+    time_col, timed_types)``, with each type's time column (None: untimed) and the timed types.
+
+    Raises ValueError without an FMT record or a timed record.
+    """
+    offsets, formats, _skips, _unknown, _truncated = _walk_dataflash(data)
+    if _DF_FMT_TYPE not in offsets:
+        raise ValueError(f"{source} holds no DataFlash FMT record")
+    buf = np.frombuffer(data, dtype=np.uint8)
+
+    # every record of the chain in file order: start, type, length, time column
+    types = sorted(offsets)
+    starts = np.concatenate([offsets[t] for t in types])
+    typ = np.concatenate([np.full(offsets[t].size, t, dtype=np.int64) for t in types])
+    order = np.argsort(starts, kind="stable")
+    starts, typ = starts[order], typ[order]
+    length_of = {t: _DF_FMT_LENGTH if t == _DF_FMT_TYPE else formats[t].length for t in types}
+    time_col = {t: _df_time_column(formats[t]) for t in types if t != _DF_FMT_TYPE}
+    lengths = np.array([length_of[t] for t in types], dtype=np.int64)[np.searchsorted(types, typ)]
+    timed_types = [t for t, c in time_col.items() if c]
+    if not np.isin(typ, timed_types).any():
+        raise ValueError(f"{source} holds no record with a TimeUS or TimeMS clock")
+    return buf, formats, starts, typ, lengths, time_col, timed_types
+
+
+def _time_groups(
+    buf: NDArray[np.uint8],
+    formats: Any,
+    time_col: dict[int, str | None],
+    timed_types: list[int],
+    body_typ: NDArray[np.int64],
+    body_starts: NDArray[np.int64],
+    body_at: NDArray[np.int64],
+    source: Path,
+) -> tuple[dict[tuple[str, int], list[tuple[NDArray[np.int64], NDArray[np.int64]]]], int, int]:
+    """The time columns of one repeat grouped by numpy type and tick (byte offsets within the repeat and
+    values), the source's clock span and the period between repeats. [-], [us], [us]"""
+    groups: dict[tuple[str, int], list[tuple[NDArray[np.int64], NDArray[np.int64]]]] = {}
+    lo, hi = math.inf, -math.inf
+    for t in timed_types:
+        fmt, col = formats[t], time_col[t]
+        assert col is not None and fmt.dtype.fields is not None
+        kind, col_offset = fmt.dtype.fields[col][:2]
+        if kind.kind not in "iu":
+            raise ValueError(f"{source}: {fmt.name}.{col} is not an integer column ({fmt.formats})")
+        sel = body_typ == t
+        values = _df_column(buf, body_starts[sel], fmt, col).astype(np.int64)
+        if not values.size:
+            continue
+        tick = TICK_US[col]
+        lo, hi = min(lo, int(values.min()) * tick), max(hi, int(values.max()) * tick)
+        groups.setdefault((kind.str, tick), []).append((body_at[sel] + 3 + col_offset, values))
+    span_us = int(hi - lo)
+    period_us = span_us + REPEAT_GAP_US
+    if any(tick > 1 for _, tick in groups):  # TimeMS columns shift by whole milliseconds
+        period_us = -(-period_us // 1000) * 1000
+    return groups, span_us, period_us
+
+
+def _repeat_block(
+    body: NDArray[np.uint8],
+    groups: dict[tuple[str, int], list[tuple[NDArray[np.int64], NDArray[np.int64]]]],
+    repeats: int,
+    period_us: int,
+    source: Path,
+) -> NDArray[np.uint8]:
+    """``repeats`` copies of one repeat's bytes, repeat ``j``'s time columns raised by ``j x period_us``."""
+    block = np.tile(body, (repeats, 1))  # (repeats, bytes of one repeat)
+    j = np.arange(repeats, dtype=np.int64)[:, None]
+    for (dtype_str, tick), parts in groups.items():
+        kind = np.dtype(dtype_str)
+        at = np.concatenate([p[0] for p in parts])
+        values = np.concatenate([p[1] for p in parts])
+        step = period_us // tick
+        top = int(values.max()) + (repeats - 1) * step
+        if top > np.iinfo(kind).max:
+            raise ValueError(f"{repeats} repeats overflow a {kind} time column of {source} (reaches {top})")
+        shifted = (values[None, :] + j * step).astype(kind).view(np.uint8).reshape(repeats, at.size, kind.itemsize)
+        block[:, at[:, None] + np.arange(kind.itemsize)] = shifted
+    return block
+
+
+def _write_atomic(out: Path, head_bytes: NDArray[np.uint8], block: NDArray[np.uint8]) -> None:
+    """The header bytes then the block, into a temporary file beside ``out`` then ``os.replace``."""
+    out.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=out.parent, prefix=f".{out.name}.", suffix=".tmp")
+    try:
+        with os.fdopen(fd, "wb") as fh:
+            fh.write(head_bytes.tobytes())
+            fh.write(block.reshape(-1).data)  # a view: no copy of the 100 MB
+        os.replace(tmp, out)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
 
 
 def build_dataflash(source: str | Path, out: str | Path, target_bytes: int) -> dict[str, Any]:
@@ -121,76 +218,17 @@ def build_dataflash(source: str | Path, out: str | Path, target_bytes: int) -> d
     t0 = time.perf_counter()
     source, out = Path(source), Path(out)
     data = source.read_bytes()
-    offsets, formats, _skips, _unknown, _truncated = _walk_dataflash(data)
-    if _DF_FMT_TYPE not in offsets:
-        raise ValueError(f"{source} holds no DataFlash FMT record")
-    buf = np.frombuffer(data, dtype=np.uint8)
-
-    # every record of the chain in file order: start, type, length, time column
-    types = sorted(offsets)
-    starts = np.concatenate([offsets[t] for t in types])
-    typ = np.concatenate([np.full(offsets[t].size, t, dtype=np.int64) for t in types])
-    order = np.argsort(starts, kind="stable")
-    starts, typ = starts[order], typ[order]
-    length_of = {t: _DF_FMT_LENGTH if t == _DF_FMT_TYPE else formats[t].length for t in types}
-    time_col = {t: _df_time_column(formats[t]) for t in types if t != _DF_FMT_TYPE}
-    lengths = np.array([length_of[t] for t in types], dtype=np.int64)[np.searchsorted(types, typ)]
-    timed_types = [t for t, c in time_col.items() if c]
-    timed = np.isin(typ, timed_types)
-    if not timed.any():
-        raise ValueError(f"{source} holds no record with a TimeUS or TimeMS clock")
-    first_timed = int(np.argmax(timed))
+    buf, formats, starts, typ, lengths, time_col, timed_types = _record_chain(data, source)
+    first_timed = int(np.argmax(np.isin(typ, timed_types)))
     header = (typ == _DF_FMT_TYPE) | (np.arange(typ.size) < first_timed)
     head_bytes = _gather(buf, starts[header], lengths[header])
     body_starts, body_lengths, body_typ = starts[~header], lengths[~header], typ[~header]
     body = _gather(buf, body_starts, body_lengths)
     body_at = np.cumsum(body_lengths) - body_lengths  # each record's start within one repeat
-
-    # the time columns of one repeat, grouped by their numpy type and tick
-    groups: dict[tuple[str, int], list[tuple[NDArray[np.int64], NDArray[np.int64]]]] = {}
-    lo, hi = math.inf, -math.inf
-    for t in timed_types:
-        fmt, col = formats[t], time_col[t]
-        assert col is not None and fmt.dtype.fields is not None
-        kind, col_offset = fmt.dtype.fields[col][:2]
-        if kind.kind not in "iu":
-            raise ValueError(f"{source}: {fmt.name}.{col} is not an integer column ({fmt.formats})")
-        sel = body_typ == t
-        values = _df_column(buf, body_starts[sel], fmt, col).astype(np.int64)
-        if not values.size:
-            continue
-        tick = TICK_US[col]
-        lo, hi = min(lo, int(values.min()) * tick), max(hi, int(values.max()) * tick)
-        groups.setdefault((kind.str, tick), []).append((body_at[sel] + 3 + col_offset, values))
-    span_us = int(hi - lo)
-    period_us = span_us + REPEAT_GAP_US
-    if any(tick > 1 for _, tick in groups):  # TimeMS columns shift by whole milliseconds
-        period_us = -(-period_us // 1000) * 1000
-
+    groups, span_us, period_us = _time_groups(buf, formats, time_col, timed_types, body_typ, body_starts, body_at, source)
     repeats = max(1, -(-(target_bytes - head_bytes.size) // body.size))
-    block = np.tile(body, (repeats, 1))  # (repeats, bytes of one repeat)
-    j = np.arange(repeats, dtype=np.int64)[:, None]
-    for (dtype_str, tick), parts in groups.items():
-        kind = np.dtype(dtype_str)
-        at = np.concatenate([p[0] for p in parts])
-        values = np.concatenate([p[1] for p in parts])
-        step = period_us // tick
-        top = int(values.max()) + (repeats - 1) * step
-        if top > np.iinfo(kind).max:
-            raise ValueError(f"{repeats} repeats overflow a {kind} time column of {source} (reaches {top})")
-        shifted = (values[None, :] + j * step).astype(kind).view(np.uint8).reshape(repeats, at.size, kind.itemsize)
-        block[:, at[:, None] + np.arange(kind.itemsize)] = shifted
-
-    out.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=out.parent, prefix=f".{out.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "wb") as fh:
-            fh.write(head_bytes.tobytes())
-            fh.write(block.reshape(-1).data)  # a view: no copy of the 100 MB
-        os.replace(tmp, out)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+    block = _repeat_block(body, groups, repeats, period_us, source)
+    _write_atomic(out, head_bytes, block)
     return {
         "repeats": int(repeats),
         "bytes": int(head_bytes.size + block.size),
@@ -205,16 +243,7 @@ def build_dataflash(source: str | Path, out: str | Path, target_bytes: int) -> d
     }
 
 
-# -- timing ---------------------------------------------------------------------------------------
-def time_median(fn: Callable[[], Any], repeat: int) -> tuple[float, list[float], Any]:
-    """Median wall time of ``repeat`` calls of ``fn`` (perf_counter), all times, last result."""
-    times = []
-    result = None
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        result = fn()
-        times.append(time.perf_counter() - t0)
-    return statistics.median(times), times, result
+# -- timing (time_median: bench_common) -----------------------------------------------------------
 
 
 def recv_match_loop(path: Path, types: Sequence[str]) -> tuple[int, int]:
@@ -243,76 +272,64 @@ def machine_info() -> dict[str, Any]:
 
 
 # -- the benchmark --------------------------------------------------------------------------------
-def bench_analyze(
-    source: Path, target_bytes: int, repeat: int, log: Callable[[str], None], baseline_on_built: bool = False
-) -> dict[str, Any]:
-    """Build the big log in a temporary folder, time read_log, analyze_log and the baseline on it."""
-    from pymavlink import mavutil  # noqa: F401 - imported before any clock starts, as gearmon is
+def _time_read_log(path: Path, repeat: int, expected: int, log: Callable[[str], None]) -> tuple[dict[str, Any], int, bool]:
+    """``read_log`` of the built log, timed: its figures, the EV Id 18 records read, whether they are the expected."""
+    log(f"read_log: {repeat} run(s)")
+    r_seconds, r_times, data = time_median(lambda: read_log(path), repeat)
+    ev = data.streams.get("EV")
+    ev18 = int(np.sum(ev.fields["Id"] == LAND_COMPLETE)) if ev is not None else 0
+    events_ok = ev18 == expected
+    log(f"  {r_seconds:.3f} s; EV Id 18: {ev18} read, {expected} expected -> {'ok' if events_ok else 'MISMATCH'}")
+    reader = {
+        "seconds": r_seconds,
+        "seconds_all": r_times,
+        "repeat": repeat,
+        "records": sum(len(s) for s in data.streams.values()),
+        "duration_s": data.duration,
+        "segments": data.segments,
+        "bad_packets": data.bad_packets,
+        "warnings": len(data.warnings),
+    }
+    return reader, ev18, events_ok
 
-    with tempfile.TemporaryDirectory(prefix="gearmon-bench-") as folder:
-        path = Path(folder) / "big.bin"
-        log(f"building {target_bytes / MIB:.0f} MiB from {source.name}")
-        built = build_dataflash(source, path, target_bytes)
-        expected = SOURCE_LANDINGS * built["repeats"]
-        log(
-            f"  {built['bytes'] / 1e6:.1f} MB, {built['records']} records, {built['repeats']} repeats of "
-            f"{built['span_s']:.1f} s (period {built['period_s']:.1f} s), built in {built['seconds']:.2f} s"
-        )
 
-        log(f"read_log: {repeat} run(s)")
-        r_seconds, r_times, data = time_median(lambda: read_log(path), repeat)
-        ev = data.streams.get("EV")
-        ev18 = int(np.sum(ev.fields["Id"] == LAND_COMPLETE)) if ev is not None else 0
-        events_ok = ev18 == expected
-        log(f"  {r_seconds:.3f} s; EV Id 18: {ev18} read, {expected} expected -> {'ok' if events_ok else 'MISMATCH'}")
-        reader = {
-            "seconds": r_seconds,
-            "seconds_all": r_times,
+def _time_analyze(
+    path: Path, repeat: int, expected: int, log: Callable[[str], None]
+) -> tuple[dict[str, Any] | None, str | None, bool]:
+    """``analyze_log`` of the built log, timed: its figures (None when it cannot run), why not, whether it raised."""
+    try:
+        from gearmon.pipeline.analyze import analyze_log
+    except ImportError as exc:
+        reason = f"gearmon.pipeline.analyze.analyze_log cannot be imported: {exc}"
+        log(f"analyze: skipped ({reason})")
+        return None, reason, False
+    log(f"analyze: {repeat} run(s)")
+    try:
+        a_seconds, a_times, result = time_median(lambda: analyze_log(path), repeat)
+    except Exception as exc:  # the analysis is being written: report its failure, not a traceback
+        reason = f"analyze_log raised {type(exc).__name__}: {exc}"
+        log(f"  {reason}")
+        return None, reason, True
+    landings = len(result.landings)
+    log(f"  {a_seconds:.3f} s; landings: {landings} found, {expected} expected")
+    return (
+        {
+            "seconds": a_seconds,
+            "seconds_all": a_times,
             "repeat": repeat,
-            "records": sum(len(s) for s in data.streams.values()),
-            "duration_s": data.duration,
-            "segments": data.segments,
-            "bad_packets": data.bad_packets,
-            "warnings": len(data.warnings),
-        }
-        del data
+            "landings": landings,
+            "landings_expected": expected,
+            "landings_ok": landings == expected,
+        },
+        None,
+        False,
+    )
 
-        analyze: dict[str, Any] | None = None
-        analyze_reason: str | None = None
-        analyze_error = False
-        try:
-            from gearmon.pipeline.analyze import analyze_log
-        except ImportError as exc:
-            analyze_reason = f"gearmon.pipeline.analyze.analyze_log cannot be imported: {exc}"
-            log(f"analyze: skipped ({analyze_reason})")
-        else:
-            log(f"analyze: {repeat} run(s)")
-            try:
-                a_seconds, a_times, result = time_median(lambda: analyze_log(path), repeat)
-            except Exception as exc:  # the analysis is being written: report its failure, not a traceback
-                analyze_reason = f"analyze_log raised {type(exc).__name__}: {exc}"
-                analyze_error = True
-                log(f"  {analyze_reason}")
-            else:
-                landings = len(result.landings)
-                analyze = {
-                    "seconds": a_seconds,
-                    "seconds_all": a_times,
-                    "repeat": repeat,
-                    "landings": landings,
-                    "landings_expected": expected,
-                    "landings_ok": landings == expected,
-                }
-                log(f"  {a_seconds:.3f} s; landings: {landings} found, {expected} expected")
 
-        on_built: dict[str, Any] | None = None
-        if baseline_on_built:
-            log("baseline check: pymavlink recv_match over the built log, 1 run")
-            t0 = time.perf_counter()
-            count, landed = recv_match_loop(path, BASELINE_TYPES)
-            on_built = {"seconds": time.perf_counter() - t0, "messages": count, "ev18": landed}
-            log(f"  {on_built['seconds']:.2f} s, {count} messages, EV Id 18: {landed}")
-
+def _time_baseline(
+    source: Path, built: dict[str, Any], repeat: int, on_built: dict[str, Any] | None, log: Callable[[str], None]
+) -> dict[str, Any]:
+    """pymavlink's ``recv_match`` loop over the source log, timed and scaled by bytes to the built log."""
     b_runs = max(repeat, BASELINE_MIN_RUNS)
     log(f"baseline: pymavlink recv_match over {source.name}, {b_runs} run(s)")
     b_seconds, b_times, (b_count, b_ev18) = time_median(lambda: recv_match_loop(source, BASELINE_TYPES), b_runs)
@@ -331,6 +348,34 @@ def bench_analyze(
         "on_built": on_built,
     }
     log(f"  {b_seconds:.3f} s over the source, {baseline['seconds']:.2f} s scaled to the built log")
+    return baseline
+
+
+def bench_analyze(
+    source: Path, target_bytes: int, repeat: int, log: Callable[[str], None], baseline_on_built: bool = False
+) -> dict[str, Any]:
+    """Build the big log in a temporary folder, time read_log, analyze_log and the baseline on it."""
+    from pymavlink import mavutil  # noqa: F401 - imported before any clock starts, as gearmon is
+
+    with tempfile.TemporaryDirectory(prefix="gearmon-bench-") as folder:
+        path = Path(folder) / "big.bin"
+        log(f"building {target_bytes / MIB:.0f} MiB from {source.name}")
+        built = build_dataflash(source, path, target_bytes)
+        expected = SOURCE_LANDINGS * built["repeats"]
+        log(
+            f"  {built['bytes'] / 1e6:.1f} MB, {built['records']} records, {built['repeats']} repeats of "
+            f"{built['span_s']:.1f} s (period {built['period_s']:.1f} s), built in {built['seconds']:.2f} s"
+        )
+        reader, ev18, events_ok = _time_read_log(path, repeat, expected, log)
+        analyze, analyze_reason, analyze_error = _time_analyze(path, repeat, expected, log)
+        on_built: dict[str, Any] | None = None
+        if baseline_on_built:
+            log("baseline check: pymavlink recv_match over the built log, 1 run")
+            t0 = time.perf_counter()
+            count, landed = recv_match_loop(path, BASELINE_TYPES)
+            on_built = {"seconds": time.perf_counter() - t0, "messages": count, "ev18": landed}
+            log(f"  {on_built['seconds']:.2f} s, {count} messages, EV Id 18: {landed}")
+    baseline = _time_baseline(source, built, repeat, on_built, log)
 
     seconds = analyze["seconds"] if analyze else None
     meets_bytes = built["bytes"] >= TARGET_BYTES
@@ -344,7 +389,7 @@ def bench_analyze(
         "analyze_error": analyze_error,
         "baseline": baseline,
         "ratio": baseline["seconds"] / seconds if seconds else None,
-        "ratio_read_log": baseline["seconds"] / r_seconds,
+        "ratio_read_log": baseline["seconds"] / reader["seconds"],
         "ev18_read_log": ev18,
         "ev18_expected": expected,
         "events_ok": bool(events_ok),

@@ -25,7 +25,7 @@ Timed (``time.perf_counter``):
 
 * ``ingest``: ``Store.ingest`` of every log, in landing order, into a fresh database in a temporary
   folder (one transaction per log, including the Kalman tracking); one run. filterpy's one-off
-  import (about 1 s) is done and timed before the clock starts and is reported apart.
+  import is done and timed before the clock starts and is reported apart.
   Target: at most 30 s for 10,000 landings.
   Baseline in the same run: ``gearmon.fleet.tracking.track`` over the same measurements (per tail and
   strut, no SQL); the ratio ingest / track is the cost of the store around the filter.
@@ -39,6 +39,9 @@ Checks (reported, not asserted): the stored landings count equals the built coun
 tracked strut states equal ``gearmon.fleet.tracking.track`` over its measurements, and ``status --json``
 lists every tail.
 
+The fleet builder and the constants live in ``bench_fleet_data.py`` and the PostgreSQL run in
+``bench_fleet_pg.py``, beside this file; their names stay importable from here.
+
 Usage::
 
     python scripts/bench_fleet.py                                   # table on stdout
@@ -49,9 +52,7 @@ Usage::
 from __future__ import annotations
 
 import argparse
-import hashlib
 import json
-import math
 import os
 import statistics
 import subprocess
@@ -59,156 +60,80 @@ import sys
 import tempfile
 import time
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-import numpy as np
-
-from gearmon.core.assess import StrutAssessment
-from gearmon.core.rules import verdict
 from gearmon.fleet import tracking as hl
-from gearmon.fleet.store import open_store, table_counts
-from gearmon.pipeline.analyze import LandingResult, LogAnalysis, StrutResult
-from gearmon.pipeline.detect import Touchdown
+from gearmon.fleet.copy import table_counts
+from gearmon.fleet.store import open_store
 from gearmon.sim.airframe import Airframe, load_airframe
-from gearmon.telemetry.readers import LogData
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 import bench  # scripts/bench.py, beside this file: the shared machine block
+from bench_fleet_data import (  # the builder and the constants, re-exported (tests use bench_fleet.build_fleet)
+    AIRCRAFT,
+    DEFAULT_AIRFRAMES,
+    DEFAULT_LANDINGS,
+    DEFAULT_REPEAT,
+    DEGRADING_FRACTION,
+    FREQUENCY_HZ,
+    HARD_FRACTION,
+    HEALTH_NOISE,
+    HEALTH_SIGMA,
+    INGEST_TARGET_LANDINGS,
+    INGEST_TARGET_SECONDS,
+    LANDING_SPACING_S,
+    LOG_DURATION_S,
+    LOG_SIZE_BYTES,
+    NOT_ASSESSED_FRACTION,
+    PG_INGEST_TARGET_SECONDS,
+    SEED,
+    START_UTC,
+    STATUS_TARGET_AIRFRAMES,
+    STATUS_TARGET_SECONDS,
+    TOUCHDOWN_TIME_S,
+    FleetLog,
+    build_fleet,
+    ingest_fleet,
+    measurements,
+    states_equal,
+    tail_name,
+)
+from bench_fleet_pg import bench_postgres, print_postgres
 
-AIRCRAFT = "737"
-DEFAULT_LANDINGS = 10_000
-DEFAULT_AIRFRAMES = 100
-DEFAULT_REPEAT = 5
-SEED = 20261213
-#: The acceptance of issue 5. [s]
-INGEST_TARGET_SECONDS = 30.0
-INGEST_TARGET_LANDINGS = 10_000
-STATUS_TARGET_SECONDS = 1.0
-STATUS_TARGET_AIRFRAMES = 100
-#: First landing (2026-01-01T00:00:00Z) and the UTC step between consecutive landings of the fleet. [s]
-START_UTC = 1_767_225_600.0
-LANDING_SPACING_S = 180.0
-#: Touchdown on the autopilot clock (the log's own time) and the log's duration. [s]
-TOUCHDOWN_TIME_S = 540.0
-LOG_DURATION_S = 600.0
-#: Stated size of each log (nothing is read: the store only records it). [bytes]
-LOG_SIZE_BYTES = 2_000_000
-#: Measurement noise of the assessed health and the range of its reported spread. [-]
-HEALTH_NOISE = 0.035
-HEALTH_SIGMA = (0.01, 0.02)
-#: Share of tails with one fast-degrading strut, of hard landings, of strut assessments not assessable. [-]
-DEGRADING_FRACTION = 0.2
-HARD_FRACTION = 0.01
-NOT_ASSESSED_FRACTION = 0.02
-#: Nominal suspension frequency written into the results (not used by the store). [Hz]
-FREQUENCY_HZ = 1.6
-
-
-@dataclass(frozen=True)
-class FleetLog:
-    """One built log: its tail, the analysis and its identity."""
-
-    tail: str
-    analysis: LogAnalysis
-    digest: str
-    size: int
-
-
-# -- the builder ----------------------------------------------------------------------------------
-def tail_name(k: int) -> str:
-    """Tail number of the k-th airframe of the synthetic fleet."""
-    return f"N{k:03d}BF"
-
-
-def _strut(frame: Airframe, name: str, h: float, sigma: float, assessable: bool, contact: float) -> StrutResult:
-    if not assessable:
-        a = StrutAssessment(name, False, reason="gear record too short after contact (synthetic)")
-    else:
-        zeta2 = 0.3 * h
-        a = StrutAssessment(
-            name,
-            True,
-            damping_index=0.35 + 0.4 * zeta2,
-            zeta2=zeta2,
-            zeta2_sigma=0.3 * sigma,
-            health=h,
-            health_sigma=sigma,
-            a2=h * next(s.damper_a2 for s in frame.struts if s.name == name),
-            paper_zeta2=zeta2,
-            paper_in_range=True,
-            stiffness_ratio=1.0,
-            stiffness_ratio_sigma=sigma,
-            fit_quality=0.999,
-            fc=FREQUENCY_HZ,
-        )
-    return StrutResult(
-        a,
-        verdict(a, frame.service_health),
-        contact_time=contact,
-        frequency=FREQUENCY_HZ if assessable else math.nan,
-        frequency_nominal=FREQUENCY_HZ,
-        rate=200.0,
-        fuselage_source="CG IMU transfer (SCALED_IMU)",
-    )
-
-
-def build_fleet(landings: int, airframes: int, seed: int = SEED, frame: Airframe | None = None) -> list[FleetLog]:
-    """``landings`` one-landing logs dealt round-robin to ``airframes`` tails, in UTC order (see the module notes)."""
-    if landings < 1 or airframes < 1:
-        raise ValueError("need at least one landing and one airframe")
-    frame = load_airframe(AIRCRAFT) if frame is None else frame
-    names = [s.name for s in frame.struts]
-    rng = np.random.default_rng(seed)
-    h0 = rng.uniform(0.92, 1.02, (airframes, len(names)))
-    wear = rng.uniform(-5e-4, 0.0, (airframes, len(names)))  # per landing
-    per_tail = -(-landings // airframes)
-    degrading = rng.random(airframes) < DEGRADING_FRACTION
-    for d in np.flatnonzero(degrading):
-        # one strut reaches about 0.65 by the tail's last landing
-        wear[d, rng.integers(len(names))] = -(h0[d].max() - 0.65) / per_tail * rng.uniform(0.8, 1.2)
-    thresholds = {"sink_rate": frame.sink_rate_limit, "load_factor": frame.load_factor_limit, "source": frame.name}
-    out = []
-    for i in range(landings):
-        k, n = i % airframes, i // airframes
-        tail = tail_name(k)
-        utc = START_UTC + i * LANDING_SPACING_S
-        hard = rng.random() < HARD_FRACTION
-        sink = float(rng.uniform(3.1, 3.6) if hard else rng.uniform(1.0, 3.0))
-        peak = float(1.0 + 0.35 * sink + rng.normal(0.0, 0.05))
-        reasons = []
-        if sink > frame.sink_rate_limit:
-            reasons.append(f"sink rate {sink:.2f} m/s > {frame.sink_rate_limit:g} m/s")
-        if peak > frame.load_factor_limit:
-            reasons.append(f"peak load factor {peak:.2f} g > {frame.load_factor_limit:g} g")
-        struts = []
-        for j, name in enumerate(names):
-            truth = h0[k, j] + wear[k, j] * n
-            h = float(np.clip(truth + rng.normal(0.0, HEALTH_NOISE), 0.05, 2.0))
-            sigma = float(rng.uniform(*HEALTH_SIGMA))
-            assessable = bool(rng.random() >= NOT_ASSESSED_FRACTION)
-            struts.append(_strut(frame, name, h, sigma, assessable, TOUCHDOWN_TIME_S + 0.01 * j))
-        td = Touchdown(TOUCHDOWN_TIME_S, 0, "impact", confirmed_by=("EV LAND_COMPLETE",))
-        landing = LandingResult(td, utc, sink, peak, tuple(reasons), tuple(struts))
-        path = Path(f"/fleet/{tail}/{n:05d}.bin")
-        log = LogData(path, "dataflash", LOG_DURATION_S)
-        analysis = LogAnalysis(path, log, (landing,), frame, thresholds)
-        digest = hashlib.sha256(f"bench_fleet {seed} {i}".encode()).hexdigest()
-        out.append(FleetLog(tail, analysis, digest, LOG_SIZE_BYTES))
-    return out
-
-
-def measurements(fleet: Sequence[FleetLog]) -> dict[str, dict[str, list[tuple[float | None, float | None]]]]:
-    """Per tail and strut, ``(health, sigma)`` per landing in order (None when not assessed): what the store tracks."""
-    out: dict[str, dict[str, list[tuple[float | None, float | None]]]] = {}
-    for item in sorted(fleet, key=lambda f: f.analysis.landings[0].touchdown_utc):
-        per_strut = out.setdefault(item.tail, {})
-        for landing in item.analysis.landings:
-            for s in landing.struts:
-                a = s.assessment
-                per_strut.setdefault(a.name, []).append((a.health, a.health_sigma) if a.assessable else (None, None))
-    return out
+__all__ = [
+    "AIRCRAFT",
+    "DEFAULT_AIRFRAMES",
+    "DEFAULT_LANDINGS",
+    "DEFAULT_REPEAT",
+    "DEGRADING_FRACTION",
+    "FREQUENCY_HZ",
+    "HARD_FRACTION",
+    "HEALTH_NOISE",
+    "HEALTH_SIGMA",
+    "INGEST_TARGET_LANDINGS",
+    "INGEST_TARGET_SECONDS",
+    "LANDING_SPACING_S",
+    "LOG_DURATION_S",
+    "LOG_SIZE_BYTES",
+    "NOT_ASSESSED_FRACTION",
+    "PG_INGEST_TARGET_SECONDS",
+    "SEED",
+    "START_UTC",
+    "STATUS_TARGET_AIRFRAMES",
+    "STATUS_TARGET_SECONDS",
+    "TOUCHDOWN_TIME_S",
+    "FleetLog",
+    "bench_fleet",
+    "bench_postgres",
+    "build_fleet",
+    "ingest_fleet",
+    "main",
+    "measurements",
+    "print_postgres",
+    "states_equal",
+    "tail_name",
+]
 
 
 # -- timing ---------------------------------------------------------------------------------------
@@ -233,23 +158,6 @@ def _run(cmd: Sequence[str], repeat: int) -> dict[str, Any]:
     }
 
 
-def _states_equal(a: hl.TrackState, b: hl.TrackState) -> bool:
-    fields = ("health", "drift", "p_hh", "p_hd", "p_dd")
-    close = all(math.isclose(getattr(a, f), getattr(b, f), rel_tol=1e-12, abs_tol=1e-15) for f in fields)
-    return close and a.landings == b.landings and a.assessed == b.assessed
-
-
-def _ingest_fleet(store: Any, fleet: Sequence[FleetLog]) -> tuple[float, int, int]:
-    """``Store.ingest`` of every log, timed: (seconds, landings stored, new logs). [s], [-], [-]"""
-    stored = new = 0
-    t0 = time.perf_counter()
-    for item in fleet:
-        result = store.ingest(item.analysis, tail=item.tail, aircraft=AIRCRAFT, digest=item.digest, size=item.size)
-        new += result.status == "new"
-        stored += result.landings
-    return time.perf_counter() - t0, stored, new
-
-
 def _ingest(path: Path, fleet: Sequence[FleetLog], synchronous: str | None = None) -> tuple[Any, dict[str, Any]]:
     """Open a fresh store at ``path`` and ingest every log, timed; the open store and the figures.
 
@@ -261,7 +169,7 @@ def _ingest(path: Path, fleet: Sequence[FleetLog], synchronous: str | None = Non
     if synchronous is not None:
         store.db.execute(f"PRAGMA synchronous = {synchronous}")
     mode = {0: "OFF", 1: "NORMAL", 2: "FULL", 3: "EXTRA"}[store.db.execute("PRAGMA synchronous").fetchone()[0]]
-    seconds, stored, new = _ingest_fleet(store, fleet)
+    seconds, stored, new = ingest_fleet(store, fleet)
     return store, {"seconds": seconds, "open_store_seconds": open_s, "synchronous": mode, "stored": stored, "new": new}
 
 
@@ -282,19 +190,18 @@ def bench_fleet(
         return _bench(path, variant, landings, airframes, repeat, log)
 
 
-def _bench(
-    path: Path, variant: Path | None, landings: int, airframes: int, repeat: int, log: Callable[[str], None]
-) -> dict[str, Any]:
-    load_before = os.getloadavg()
+def _build(landings: int, airframes: int, log: Callable[[str], None]) -> tuple[Airframe, list[FleetLog], float]:
+    """The synthetic fleet, built and timed (not part of any timed figure): airframe, logs, seconds. [-], [-], [s]"""
     frame = load_airframe(AIRCRAFT)
     log(f"building {landings} landings over {airframes} airframes ({AIRCRAFT}, {len(frame.struts)} struts)")
     t0 = time.perf_counter()
     fleet = build_fleet(landings, airframes, frame=frame)
-    build_s = time.perf_counter() - t0
-    per = measurements(fleet)
-    hard = sum(1 for f in fleet if f.analysis.landings[0].hard_landing)
-    log(f"  built in {build_s:.2f} s; {hard} hard landings")
+    return frame, fleet, time.perf_counter() - t0
 
+
+def _track_baseline(per: dict[str, Any], log: Callable[[str], None]) -> tuple[float, dict[str, Any], float, int]:
+    """filterpy's import (timed apart), then bare ``tracking.track`` per tail and strut: import seconds,
+    the expected final states, track seconds and filter steps. [s], [-], [s], [-]"""
     t0 = time.perf_counter()
     hl._kalman()  # filterpy's import, once per process
     import_s = time.perf_counter() - t0
@@ -305,11 +212,11 @@ def _bench(
     track_s = time.perf_counter() - t0
     steps = sum(len(m) for struts in per.values() for m in struts.values())
     log(f"  {track_s:.2f} s for {steps} filter steps")
+    return import_s, expected, track_s, steps
 
-    log(f"ingest: {len(fleet)} logs into {path}")
-    store, ingest = _ingest(path, fleet)
-    ingest_s, open_s, stored, new = ingest["seconds"], ingest["open_store_seconds"], ingest["stored"], ingest["new"]
-    log(f"  {ingest_s:.2f} s ({1e3 * ingest_s / landings:.2f} ms per landing), synchronous = {ingest['synchronous']}")
+
+def _check_store(store: Any, expected: dict[str, Any], repeat: int) -> dict[str, Any]:
+    """What the store holds after the ingest (rows, mismatched tails) and ``Store.fleet()`` timed ``repeat`` times."""
     with store:
         rows = store.db.execute("SELECT COUNT(*) FROM landings").fetchone()[0]
         tracks = store.db.execute("SELECT COUNT(*) FROM tracks").fetchone()[0]
@@ -317,7 +224,7 @@ def _bench(
         mismatched = []
         for tail, struts in expected.items():
             got = {s.strut: s.state for s in store.status(tail).struts}
-            if set(got) != set(struts) or not all(_states_equal(got[n], st) for n, st in struts.items()):
+            if set(got) != set(struts) or not all(states_equal(got[n], st) for n, st in struts.items()):
                 mismatched.append(tail)
 
         fleet_times = []
@@ -329,15 +236,20 @@ def _bench(
         counts: dict[str, int] = {}
         for st in statuses:
             counts[st.status] = counts.get(st.status, 0) + 1
-    db_bytes = sum(p.stat().st_size for p in path.parent.glob(path.name + "*"))
+    return {
+        "rows": rows,
+        "tracks": tracks,
+        "store_rows": store_rows,
+        "mismatched": mismatched,
+        "fleet_times": fleet_times,
+        "worst": worst,
+        "counts": counts,
+    }
 
-    sync_full: dict[str, Any] | None = None
-    if variant is not None:
-        log(f"variant: ingest with PRAGMA synchronous = FULL into {variant}")
-        other, sync_full = _ingest(variant, fleet, "FULL")
-        other.close()
-        log(f"  {sync_full['seconds']:.2f} s ({1e3 * sync_full['seconds'] / landings:.2f} ms per landing)")
 
+def _time_status(path: Path, worst: str, repeat: int, log: Callable[[str], None]) -> dict[str, Any]:
+    """``gearmon status`` (table, ``--json``, the worst tail) and the import baseline as subprocesses, with
+    the tails ``--json`` listed and the table's line count."""
     cli = [sys.executable, "-m", "gearmon.cli"]
     log(f"status: {repeat} run(s) each of status, status --json, status {worst}, and the import baseline")
     startup = _run([sys.executable, "-c", "import gearmon.cli"], repeat)
@@ -349,21 +261,115 @@ def _bench(
     status_tail.pop("stdout")
     startup.pop("stdout")
     log(f"  status {status['seconds']:.3f} s (max {status['seconds_max']:.3f}); start-up {startup['seconds']:.3f} s")
+    return {
+        "startup": startup,
+        "status": status,
+        "status_json": status_json,
+        "status_tail": status_tail,
+        "listed": listed,
+        "table_lines": table_lines,
+    }
 
+
+def _ingest_summary(
+    ingest: dict[str, Any],
+    sync_full: dict[str, Any] | None,
+    track_s: float,
+    store_rows: int,
+    landings: int,
+    logs: int,
+    full: bool,
+) -> dict[str, Any]:
+    """The JSON of the ingest: its time against the (scaled) target and the bare filter, and the FULL variant."""
+    ingest_s = ingest["seconds"]
     target_ingest = INGEST_TARGET_SECONDS * landings / INGEST_TARGET_LANDINGS
+    return {
+        "seconds": ingest_s,
+        "ms_per_landing": 1e3 * ingest_s / landings,
+        "open_store_seconds": ingest["open_store_seconds"],
+        "target_seconds": INGEST_TARGET_SECONDS,
+        "target_seconds_scaled": target_ingest,
+        "ratio_to_target": ingest_s / target_ingest,
+        "full_size": full,
+        "meets_target": ingest_s <= target_ingest,
+        "baseline_track_seconds": track_s,
+        "baseline_ms_per_landing": 1e3 * track_s / landings,
+        "ratio_to_baseline": ingest_s / track_s if track_s else None,
+        "synchronous": ingest["synchronous"],
+        "store_rows": store_rows,
+        "store_rows_per_second": store_rows / ingest_s,
+        "variant_synchronous_full": None
+        if sync_full is None
+        else sync_full
+        | {
+            "ms_per_landing": 1e3 * sync_full["seconds"] / landings,
+            "ratio_to_target": sync_full["seconds"] / target_ingest,
+            "meets_target": sync_full["seconds"] <= target_ingest,
+            "commit_sync_ms_per_log": 1e3 * (sync_full["seconds"] - ingest_s) / logs,
+        },
+    }
+
+
+def _status_summary(timed: dict[str, Any], worst: str, fleet_times: list[float], repeat: int, full: bool) -> dict[str, Any]:
+    """The JSON of ``gearmon status``: the three commands, ``Store.fleet()`` in this process, the target."""
+    status = timed["status"]
+    return {
+        "table": status,
+        "json": timed["status_json"],
+        "tail": timed["status_tail"] | {"tail": worst},
+        "fleet_in_process": {
+            "seconds": statistics.median(fleet_times),
+            "seconds_max": max(fleet_times),
+            "seconds_all": fleet_times,
+            "repeat": repeat,
+        },
+        "baseline_startup": timed["startup"],
+        "target_seconds": STATUS_TARGET_SECONDS,
+        "ratio_to_target": status["seconds"] / STATUS_TARGET_SECONDS,
+        "full_size": full,
+        "meets_target": status["seconds"] <= STATUS_TARGET_SECONDS,
+    }
+
+
+def _bench(
+    path: Path, variant: Path | None, landings: int, airframes: int, repeat: int, log: Callable[[str], None]
+) -> dict[str, Any]:
+    load_before = os.getloadavg()
+    frame, fleet, build_s = _build(landings, airframes, log)
+    per = measurements(fleet)
+    hard = sum(1 for f in fleet if f.analysis.landings[0].hard_landing)
+    log(f"  built in {build_s:.2f} s; {hard} hard landings")
+    import_s, expected, track_s, steps = _track_baseline(per, log)
+
+    log(f"ingest: {len(fleet)} logs into {path}")
+    store, ingest = _ingest(path, fleet)
+    ingest_s, stored, new = ingest["seconds"], ingest["stored"], ingest["new"]
+    log(f"  {ingest_s:.2f} s ({1e3 * ingest_s / landings:.2f} ms per landing), synchronous = {ingest['synchronous']}")
+    held = _check_store(store, expected, repeat)
+    db_bytes = sum(p.stat().st_size for p in path.parent.glob(path.name + "*"))
+
+    sync_full: dict[str, Any] | None = None
+    if variant is not None:
+        log(f"variant: ingest with PRAGMA synchronous = FULL into {variant}")
+        other, sync_full = _ingest(variant, fleet, "FULL")
+        other.close()
+        log(f"  {sync_full['seconds']:.2f} s ({1e3 * sync_full['seconds'] / landings:.2f} ms per landing)")
+
+    timed = _time_status(path, held["worst"], repeat, log)
     full = landings >= INGEST_TARGET_LANDINGS and airframes >= STATUS_TARGET_AIRFRAMES
+    rows, listed = held["rows"], timed["listed"]
     checks = {
         "landings_built": landings,
         "landings_stored": int(rows),
         "landings_reported": stored,
         "new_logs": new,
-        "tracks_stored": int(tracks),
+        "tracks_stored": int(held["tracks"]),
         "landings_ok": rows == landings == stored == new,
-        "tails_mismatched": mismatched,
-        "states_ok": not mismatched,
+        "tails_mismatched": held["mismatched"],
+        "states_ok": not held["mismatched"],
         "status_json_tails": len(listed),
         "status_json_ok": sorted(listed) == sorted(per),
-        "status_table_lines": table_lines,
+        "status_table_lines": timed["table_lines"],
     }
     return {
         "workload": {
@@ -378,166 +384,15 @@ def _bench(
             "seed": SEED,
             "build_seconds": build_s,
             "database_bytes": db_bytes,
-            "statuses": counts,
+            "statuses": held["counts"],
         },
         "filterpy_import_seconds": import_s,
         "loadavg_before": list(load_before),
         "loadavg_after": list(os.getloadavg()),
-        "ingest": {
-            "seconds": ingest_s,
-            "ms_per_landing": 1e3 * ingest_s / landings,
-            "open_store_seconds": open_s,
-            "target_seconds": INGEST_TARGET_SECONDS,
-            "target_seconds_scaled": target_ingest,
-            "ratio_to_target": ingest_s / target_ingest,
-            "full_size": full,
-            "meets_target": ingest_s <= target_ingest,
-            "baseline_track_seconds": track_s,
-            "baseline_ms_per_landing": 1e3 * track_s / landings,
-            "ratio_to_baseline": ingest_s / track_s if track_s else None,
-            "synchronous": ingest["synchronous"],
-            "store_rows": store_rows,
-            "store_rows_per_second": store_rows / ingest_s,
-            "variant_synchronous_full": None
-            if sync_full is None
-            else sync_full
-            | {
-                "ms_per_landing": 1e3 * sync_full["seconds"] / landings,
-                "ratio_to_target": sync_full["seconds"] / target_ingest,
-                "meets_target": sync_full["seconds"] <= target_ingest,
-                "commit_sync_ms_per_log": 1e3 * (sync_full["seconds"] - ingest_s) / len(fleet),
-            },
-        },
-        "status": {
-            "table": status,
-            "json": status_json,
-            "tail": status_tail | {"tail": worst},
-            "fleet_in_process": {
-                "seconds": statistics.median(fleet_times),
-                "seconds_max": max(fleet_times),
-                "seconds_all": fleet_times,
-                "repeat": repeat,
-            },
-            "baseline_startup": startup,
-            "target_seconds": STATUS_TARGET_SECONDS,
-            "ratio_to_target": status["seconds"] / STATUS_TARGET_SECONDS,
-            "full_size": full,
-            "meets_target": status["seconds"] <= STATUS_TARGET_SECONDS,
-        },
+        "ingest": _ingest_summary(ingest, sync_full, track_s, held["store_rows"], landings, len(fleet), full),
+        "status": _status_summary(timed, held["worst"], held["fleet_times"], repeat, full),
         "checks": checks,
     }
-
-
-# -- the PostgreSQL backend ------------------------------------------------------------------------
-#: The acceptance of issue 14: 10,000 landings ingested into PostgreSQL. [s]
-PG_INGEST_TARGET_SECONDS = 60.0
-
-
-def bench_postgres(
-    landings: int, airframes: int, log: Callable[[str], None], commits: Sequence[str] = ("off", "on")
-) -> dict[str, Any]:
-    """The same fleet, ingested into a fresh database on a throw-away PostgreSQL server (``tests/pgserver.py``).
-
-    The server runs with PostgreSQL's crash-safe defaults (``fsync``, ``full_page_writes``) on
-    loopback TCP, as a fleet's server would, but for the commit: the store's session sets
-    ``synchronous_commit = off``, PostgreSQL's counterpart of the SQLite store's ``synchronous =
-    NORMAL`` (a crash of the server's machine may lose the last commits, never corrupts; a rerun of
-    the ingest restores them). A second run with ``synchronous_commit = on`` (each commit waits for
-    its WAL flush) is reported beside it. One client, one transaction per log; the tracked states
-    are checked against ``gearmon.fleet.tracking.track`` as for SQLite.
-    """
-    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
-    from pgserver import PgServer  # the tests' throw-away server
-
-    frame = load_airframe(AIRCRAFT)
-    fleet = build_fleet(landings, airframes, frame=frame)
-    per = measurements(fleet)
-    expected = {tail: {name: hl.track(m)[-1] for name, m in struts.items()} for tail, struts in per.items()}
-    hl._kalman()
-    server = PgServer(durable=True).start()
-    runs: dict[str, dict[str, Any]] = {}
-    try:
-        log(f"postgresql: server {server.bindir.parent.name} on 127.0.0.1:{server.port} (fsync on)")
-        for commit in commits:
-            url = server.create_database("bench")
-            t0 = time.perf_counter()
-            store = open_store(url)
-            open_s = time.perf_counter() - t0
-            store.db.execute(f"SET synchronous_commit = {commit}")
-            server0, cpu0 = _server_cpu_seconds(server), time.process_time()
-            seconds, stored, new = _ingest_fleet(store, fleet)
-            client_cpu, server_cpu = time.process_time() - cpu0, _server_cpu_seconds(server) - server0
-            with store:
-                rows = sum(table_counts(store).values())
-                mismatched = [
-                    tail
-                    for tail, struts in expected.items()
-                    if not (
-                        set(got := {s.strut: s.state for s in store.status(tail).struts}) == set(struts)
-                        and all(_states_equal(got[n], st) for n, st in struts.items())
-                    )
-                ]
-                t1 = time.perf_counter()
-                store.fleet()
-                fleet_s = time.perf_counter() - t1
-            target = PG_INGEST_TARGET_SECONDS * landings / INGEST_TARGET_LANDINGS
-            runs[commit] = {
-                "synchronous_commit": commit,
-                "seconds": seconds,
-                "ms_per_landing": 1e3 * seconds / landings,
-                "client_cpu_seconds": client_cpu,
-                "server_cpu_seconds": server_cpu,
-                "open_store_seconds": open_s,
-                "store_rows": rows,
-                "store_rows_per_second": rows / seconds,
-                "fleet_in_process_seconds": fleet_s,
-                "target_seconds_scaled": target,
-                "meets_target": seconds <= target,
-                "landings_ok": stored == new == landings,
-                "tails_mismatched": mismatched,
-                "states_ok": not mismatched,
-            }
-            log(
-                f"  synchronous_commit = {commit}: {seconds:.2f} s ({1e3 * seconds / landings:.2f} ms per landing); "
-                f"CPU: client {client_cpu:.2f} s, server {server_cpu:.2f} s"
-            )
-    finally:
-        server.stop()
-    return {"server": str(server.bindir), "target_seconds": PG_INGEST_TARGET_SECONDS, "runs": runs}
-
-
-def _server_cpu_seconds(server: Any) -> float:
-    """CPU time used so far by the server's processes (the postmaster and its children; Linux /proc). [s]"""
-    tick = os.sysconf("SC_CLK_TCK")
-    root = int((server.datadir / "postmaster.pid").read_text().split()[0])
-    total = 0.0
-    for stat in Path("/proc").glob("[0-9]*/stat"):
-        try:
-            fields = stat.read_text().rsplit(")", 1)[1].split()
-        except OSError:
-            continue  # the process ended meanwhile
-        pid, ppid = int(stat.parent.name), int(fields[1])
-        if root in (pid, ppid):
-            total += (int(fields[11]) + int(fields[12])) / tick  # utime + stime
-    return total
-
-
-def print_postgres(p: dict[str, Any], sqlite_ingest: dict[str, Any]) -> None:
-    print(f"postgresql ({p['server']}, loopback TCP, one client, one transaction per log):")
-    print(f"  {'backend':<34} {'ingest_s':>9} {'ms/landing':>11} {'rows/s':>9} {'target':>9} {'result':>6}  cpu, checks")
-    print(
-        f"  {'sqlite (synchronous ' + sqlite_ingest['synchronous'] + ')':<34} {sqlite_ingest['seconds']:>9.2f} "
-        f"{sqlite_ingest['ms_per_landing']:>11.2f} {sqlite_ingest['store_rows_per_second']:>9.0f}"
-    )
-    for run_ in p["runs"].values():
-        ok = run_["landings_ok"] and run_["states_ok"]
-        print(
-            f"  {'postgresql (synchronous_commit ' + run_['synchronous_commit'] + ')':<34} {run_['seconds']:>9.2f} "
-            f"{run_['ms_per_landing']:>11.2f} {run_['store_rows_per_second']:>9.0f} "
-            f"{'<=' + format(run_['target_seconds_scaled'], 'g') + ' s':>9} {'pass' if run_['meets_target'] else 'FAIL':>6}  "
-            f"client {run_['client_cpu_seconds']:.1f} s + server {run_['server_cpu_seconds']:.1f} s; "
-            f"{'states equal health.track' if ok else 'MISMATCH ' + ', '.join(run_['tails_mismatched'])}"
-        )
 
 
 def print_report(r: dict[str, Any], machine: dict[str, Any]) -> None:

@@ -7,7 +7,10 @@ current virtual environment's libraries, and compares, byte for byte:
 - ``gearmon analyze --json LOG`` for every log of ``../shared/logs`` (without an airframe, and with
   ``--aircraft template_uav``, which identifies every strut from the CG IMU);
 - ``gearmon simulate --sink-rate 2 --json`` (the default airframe, the 737), with ``--utc`` fixed:
-  its ``boot_utc`` is the clock's time otherwise.
+  its ``boot_utc`` is the clock's time otherwise;
+- ``gearmon analyze --json`` of simulated logs with gear accelerometers, written once by the
+  "before" commit (``SIMULATED``: a worn 737 main, a pa28, a failed uav20 damper, with sensor
+  noise), with their airframe and with ``--cg-only``: the identification's whole path.
 
 Usage::
 
@@ -48,8 +51,31 @@ def extract(ref: str, into: Path) -> Path:
     return into
 
 
+#: Simulated logs: (file name, airframe, simulate's extra arguments).
+SIMULATED = (
+    ("737-worn.tlog", "737", ["--health", "left_main=0.4", "--noise", "--seed", "3"]),
+    ("pa28.tlog", "pa28", ["--sink-rate", "1.5", "--noise", "--seed", "5"]),
+    ("uav20-failed.tlog", "uav20", ["--health", "right_main=0.05", "--noise", "--seed", "7"]),
+)
+
+
+def simulated_logs(source: Path, into: Path, cache: Path) -> list[tuple[str, list[str]]]:
+    """Write the :data:`SIMULATED` logs with the tree at ``source``; the analyses to compare on them."""
+    runs: list[tuple[str, list[str]]] = []
+    for name, aircraft, extra in SIMULATED:
+        path = into / name
+        args = ["simulate", "--aircraft", aircraft, "--utc", "2026-03-01T08:00:00Z", "--tlog", str(path), "--json"]
+        code, _ = run(source, [*args, *(extra if "--sink-rate" in extra else ["--sink-rate", "2", *extra])], cache)
+        if code != 0 or not path.is_file():
+            raise SystemExit(f"error: simulate {name} failed with exit code {code}")
+        for cg in ([], ["--cg-only"]):
+            label = f"analyze --aircraft {aircraft} {' '.join(cg)} {name}".replace("  ", " ")
+            runs.append((label, ["analyze", "--json", "--no-cache", "--aircraft", aircraft, *cg, str(path)]))
+    return runs
+
+
 def cases() -> list[tuple[str, list[str]]]:
-    """The (name, CLI arguments) of every compared run."""
+    """The (name, CLI arguments) of every compared run on the real logs."""
     runs: list[tuple[str, list[str]]] = [
         ("simulate --sink-rate 2", ["simulate", "--sink-rate", "2", "--json", "--utc", "2026-03-01T08:00:00Z"])
     ]
@@ -88,7 +114,9 @@ def main() -> int:
         cache = root / "cache"
         cache.mkdir()
         differ = 0
-        todo = cases()
+        logs = root / "logs"
+        logs.mkdir()
+        todo = cases() + simulated_logs(before, logs, cache)
         for i, (name, args) in enumerate(todo, 1):
             old, new = run(before, args, cache), run(after, args, cache)
             same = old == new

@@ -19,7 +19,7 @@ dead (held at 1 g), swapped with the fuselage record above the strut, the left m
 given the nose's record (mislabelled), and a fuselage record from another landing (the next sink
 rate's). It prints how many of each are caught, and by which gate.
 
-Run: ``python scripts/study_gates.py [--workers 2]`` (about 3 minutes on two idle cores).
+Run: ``python scripts/study_gates.py [--workers 2]``.
 """
 
 from __future__ import annotations
@@ -156,16 +156,72 @@ def faults(log: Any, frame: Any, analysis: Any, other: Any | None) -> list[tuple
     return out
 
 
+def _valid_figures(log: Any, frame: Any, ld: Any) -> tuple[list[dict[str, Any]], dict[str, Any]]:
+    """One valid landing's figures: per strut its assessment, flat top and consistency; the CG IMU's flat top."""
+    from gearmon.pipeline import gates
+    from gearmon.pipeline.analyze import cg_imu
+    from gearmon.telemetry.records import StreamSpec
+
+    imu = cg_imu(log, 0, frame)
+    tops = {}
+    if imu is not None:
+        tops["CG IMU"] = gates.flat_top(imu.t, imu.f_up, ld.touchdown.time - 2.0, ld.touchdown.time + 15.0)
+    struts = []
+    for result in ld.struts:
+        strut = frame.strut(result.assessment.name)
+        entry: dict[str, Any] = {
+            "name": strut.name,
+            "assessable": result.assessment.assessable,
+            "reason": result.assessment.reason,
+        }
+        if strut.gear_stream and result.assessment.identification_method != "cg_only":
+            spec = StreamSpec.parse(strut.gear_stream, strut.gear_rate or 1.0)
+            sources = gates._Sources(log, frame, ld.touchdown)
+            g = sources.stream(spec)
+            c = result.contact_time
+            if g is not None:
+                entry["top"] = gates.flat_top(g[0], g[1], ld.touchdown.time - 2.0, c + 15.0)
+            fus = gates._fuselage(sources, strut)
+            if g is not None and fus is not None:
+                fc = float(frame.quarter_car(strut).fc)
+                c = gates.strut_consistency(g, fus[1], fus[3], fc, c, math.inf)
+                if c is not None:
+                    entry["consistency"] = c
+        struts.append(entry)
+    return struts, tops
+
+
+def _other_log(frame: Any, sink: float, health: float, noise: float, seed: int, other_run: Any, path: Path) -> tuple[Any, Any]:
+    """Another landing of the same airframe and health at the next sink rate, written to ``path`` and read
+    back: the JSBSim run (reused across healths) and the log."""
+    from gearmon.sim.landing import simulate_landing
+    from gearmon.sim.synthetic import flight_record
+    from gearmon.telemetry.readers import read_log
+    from gearmon.telemetry.writer import write_tlog
+
+    next_sink = SINK_RATES[(SINK_RATES.index(sink) + 1) % len(SINK_RATES)]
+    if other_run is None:
+        other_run = simulate_landing(frame, sink_rate=next_sink, noise=noise, seed=seed + 1).run
+    other = simulate_landing(
+        frame,
+        sink_rate=next_sink,
+        health=dict.fromkeys((s.name for s in frame.struts), health),
+        noise=noise,
+        seed=seed + 1,
+        run=other_run,
+    )
+    write_tlog(path, flight_record(other))
+    return other_run, read_log(path)
+
+
 def one_case(frame_name: str, sink: float) -> list[dict[str, Any]]:
     """Every health and noise of one airframe and sink rate: the valid figures and the faults."""
-    from gearmon.pipeline import gates
-    from gearmon.pipeline.analyze import analyze_data, cg_imu
+    from gearmon.pipeline.analyze import analyze_data
     from gearmon.pipeline.cache import CalibrationCache
     from gearmon.sim.airframe import load_airframe
     from gearmon.sim.landing import simulate_landing
     from gearmon.sim.synthetic import flight_record
     from gearmon.telemetry.readers import read_log
-    from gearmon.telemetry.records import StreamSpec
     from gearmon.telemetry.writer import write_tlog
 
     frame = load_airframe(frame_name)
@@ -174,7 +230,6 @@ def one_case(frame_name: str, sink: float) -> list[dict[str, Any]]:
     folder = Path(tempfile.mkdtemp(prefix="gates-"))
     run = None
     other_run = None
-    next_sink = SINK_RATES[(SINK_RATES.index(sink) + 1) % len(SINK_RATES)]
     for health in HEALTHS:
         for noisy in (True, False):
             noise = frame.noise_rms if noisy else 0.0
@@ -206,46 +261,11 @@ def one_case(frame_name: str, sink: float) -> list[dict[str, Any]]:
                 continue
             ld = analysis.landings[0]
             row["notes"] = [n for n in ld.notes if n.startswith("data quality")]
-            imu = cg_imu(log, 0, frame)
-            tops = {}
-            if imu is not None:
-                tops["CG IMU"] = gates.flat_top(imu.t, imu.f_up, ld.touchdown.time - 2.0, ld.touchdown.time + 15.0)
-            for result in ld.struts:
-                strut = frame.strut(result.assessment.name)
-                entry: dict[str, Any] = {
-                    "name": strut.name,
-                    "assessable": result.assessment.assessable,
-                    "reason": result.assessment.reason,
-                }
-                if strut.gear_stream and result.assessment.identification_method != "cg_only":
-                    spec = StreamSpec.parse(strut.gear_stream, strut.gear_rate or 1.0)
-                    sources = gates._Sources(log, frame, ld.touchdown)
-                    g = sources.stream(spec)
-                    c = result.contact_time
-                    if g is not None:
-                        entry["top"] = gates.flat_top(g[0], g[1], ld.touchdown.time - 2.0, c + 15.0)
-                    fus = gates._fuselage(sources, strut)
-                    if g is not None and fus is not None:
-                        fc = float(frame.quarter_car(strut).fc)
-                        c = gates.strut_consistency(g, fus[1], fus[3], fc, c, math.inf)
-                        if c is not None:
-                            entry["consistency"] = c
-                row["struts"].append(entry)
-            row["tops"] = tops
+            row["struts"], row["tops"] = _valid_figures(log, frame, ld)
             if noisy:
-                if other_run is None:
-                    other_run = simulate_landing(frame, sink_rate=next_sink, noise=noise, seed=seed + 1).run
-                other = simulate_landing(
-                    frame,
-                    sink_rate=next_sink,
-                    health=dict.fromkeys((s.name for s in frame.struts), health),
-                    noise=noise,
-                    seed=seed + 1,
-                    run=other_run,
-                )
                 opath = folder / f"other-{frame_name}-{sink}-{health}.tlog"
-                write_tlog(opath, flight_record(other))
-                row["faults"] = faults(log, frame, analysis, read_log(opath))
+                other_run, other_log = _other_log(frame, sink, health, noise, seed, other_run, opath)
+                row["faults"] = faults(log, frame, analysis, other_log)
             rows.append(row)
     return rows
 

@@ -38,7 +38,8 @@ from numpy.testing import assert_allclose
 
 from gearmon.cli import main
 from gearmon.fleet import tracking as hl
-from gearmon.fleet.store import MIGRATIONS, SCHEMA_VERSION, _update_tracks, open_store
+from gearmon.fleet.store import MIGRATIONS, SCHEMA_VERSION, open_store
+from gearmon.fleet.tracks import update_tracks as _update_tracks
 from gearmon.pipeline.analyze import LogAnalysis, analyze_log
 from gearmon.pipeline.cache import CalibrationCache
 from gearmon.sim.airframe import load_airframe
@@ -316,10 +317,10 @@ KILLED_CHILD = textwrap.dedent(
     import sqlite3, sys, time
     from pathlib import Path
 
-    import gearmon.fleet.store
+    import gearmon.fleet.tracks
 
     marker, argv = Path(sys.argv[1]), sys.argv[2:]
-    connect, update_tracks, calls = sqlite3.connect, gearmon.fleet.store._update_tracks, []
+    connect, update_tracks, calls = sqlite3.connect, gearmon.fleet.tracks.update_tracks, []
 
     def small_cache_connect(*args, **kwargs):
         db = connect(*args, **kwargs)
@@ -334,7 +335,7 @@ KILLED_CHILD = textwrap.dedent(
             time.sleep(300)
 
     sqlite3.connect = small_cache_connect
-    gearmon.fleet.store._update_tracks = stalled
+    gearmon.fleet.tracks.update_tracks = stalled
     from gearmon.cli import main
 
     sys.exit(main(argv))
@@ -780,7 +781,7 @@ landing = st.tuples(st.integers(0, 12), st.lists(measurement, min_size=2, max_si
 @given(batches=st.lists(st.lists(landing, min_size=1, max_size=6), min_size=1, max_size=4))
 def test_stored_tracks_equal_health_track(batches: list[list[tuple[int, list[tuple[float | None, float | None]]]]]) -> None:
     """Landings (order time, measurement per strut) arrive in batches, in any order and with ties;
-    after each batch ``_update_tracks`` runs inside the batch's transaction, as ``Store.ingest`` does.
+    after each batch ``update_tracks`` runs inside the batch's transaction, as ``Store.ingest`` does.
     The stored states equal ``health.track`` over each strut's measurements sorted by (order time,
     arrival), and ``Store.rebuild`` gives them again."""
     with tempfile.TemporaryDirectory(prefix="gearmon-store-") as tmp:

@@ -245,9 +245,9 @@ def test_concurrent_ingests_store_each_log_once_with_the_serial_tracks(tmp_path:
 
 def _stalled_worker(url: str, items: Sequence[Any], stall_at: int, marker: str) -> None:
     """Ingest ``items``; in the transaction of log ``stall_at`` (1-based), after its tracks are written: stall."""
-    import gearmon.fleet.store as gs
+    import gearmon.fleet.tracks as gs
 
-    update, calls = gs._update_tracks, []
+    update, calls = gs.update_tracks, []
 
     def stalled(db: Any, airframe_id: int, orders: Any, relative: bool = False) -> None:
         update(db, airframe_id, orders, relative)
@@ -257,7 +257,7 @@ def _stalled_worker(url: str, items: Sequence[Any], stall_at: int, marker: str) 
             Path(marker).write_text(str(pid))
             time.sleep(300)
 
-    gs._update_tracks = stalled
+    gs.update_tracks = stalled
     ingest(url, items)
 
 

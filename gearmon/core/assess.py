@@ -15,14 +15,14 @@ The orchestrator for a strut described by an airframe file, two readings side by
    stroke velocity) and frequency. Verdicts and tracks use these.
 
 Where the two disagree beyond their uncertainties the assessment carries a warning. Calibrations
-are pure functions of their parameters; ``cache`` (any mutable mapping, e.g.
-:class:`gearmon.pipeline.cache.CalibrationCache`) keeps them between calls.
+(:mod:`gearmon.core.assess_calibration`, re-exported here) are pure functions of their parameters;
+``cache`` (any mutable mapping, e.g. :class:`gearmon.pipeline.cache.CalibrationCache`) keeps them
+between calls.
 """
 
 from __future__ import annotations
 
 import dataclasses
-import hashlib
 import math
 from collections.abc import MutableMapping, Sequence
 from dataclasses import dataclass
@@ -30,26 +30,47 @@ from typing import Any
 
 import numpy as np
 
-from gearmon.core import calibration, cg_only, dsp, identify
+from gearmon.core import cg_only, dsp, identify
 from gearmon.core.arrays import FloatArray
+from gearmon.core.assess_calibration import (
+    CALIBRATION_RATE,
+    HEALTH_GRID,
+    PRE_CONTACT,
+    SINK_RATE_STEP,
+    TIRE_STIFFNESS_FACTORS,
+    ZETA2_GRID,
+    equivalent_damping_ratio,
+    health_calibration,
+    linear_calibration,
+    shocks_for,
+)
 from gearmon.core.calibration import Calibration
 from gearmon.core.errors import CalibrationRangeError, SamplingError, SignalError
-from gearmon.core.shock import GaussianPulse
+from gearmon.core.identify import Identification
+from gearmon.core.jsonable import clean
 from gearmon.core.strut import QuarterCar
 
-#: Records start this long before the strut's first contact. [s]
-PRE_CONTACT = 0.1
-#: Tire stiffness factors every calibration spans (section 4 of the paper: +-10 %). [-]
-TIRE_STIFFNESS_FACTORS = (0.9, 1.0, 1.1)
-#: Health grid of the power-law calibrations (a2 relative to nominal). [-]
-HEALTH_GRID = tuple(round(0.3 + 0.1 * i, 2) for i in range(13))
-#: Damping-ratio grid of the linear calibrations (wider than the paper's: oleos run near critical). [-]
-ZETA2_GRID = tuple(round(0.05 + 0.01 * i, 2) for i in range(246))
-#: Power-law calibrations are computed at the contact sink rate rounded to this step, so that
-#: struts touching at nearly the same speed share one (1 % of 2 m/s at most). [m/s]
-SINK_RATE_STEP = 0.05
-#: Rate at which calibrations simulate (the records' band content does not depend on it). [Hz]
-CALIBRATION_RATE = 500.0
+__all__ = [
+    "CALIBRATION_RATE",
+    "CG_ONLY_HEALTH_PRECISION",
+    "CG_ONLY_Z",
+    "CG_ONLY_ZETA2_PRECISION",
+    "DISAGREEMENT_SIGMAS",
+    "HEALTH_GRID",
+    "MODEL_ERROR",
+    "POOR_FIT_QUALITY",
+    "PRE_CONTACT",
+    "SINK_RATE_STEP",
+    "TIRE_STIFFNESS_FACTORS",
+    "ZETA2_GRID",
+    "StrutAssessment",
+    "assess_strut",
+    "assess_strut_cg_only",
+    "equivalent_damping_ratio",
+    "health_calibration",
+    "linear_calibration",
+    "shocks_for",
+]
 
 
 @dataclass(frozen=True)
@@ -136,132 +157,9 @@ class StrutAssessment:
     fc: float = math.nan
 
     def to_dict(self) -> dict[str, Any]:
-        """JSON-ready view (NaN becomes None)."""
-        out = {k: (None if isinstance(v, float) and not math.isfinite(v) else v) for k, v in self.__dict__.items()}
-        out["warnings"] = list(self.warnings)
+        """JSON-ready view (NaN becomes None, the warnings a list: :func:`gearmon.core.jsonable.clean`)."""
+        out: dict[str, Any] = clean(self.__dict__)
         return out
-
-
-def shocks_for(contact_sink_rate: float, sigmas: Sequence[float]) -> list[GaussianPulse]:
-    """The calibration's shock inputs: Gaussian pulses of ``V0 = contact_sink_rate``, starting at contact.
-
-    Each pulse starts ``PRE_CONTACT`` into the record: ``t_c = PRE_CONTACT + 3 sigma``.
-
-    Parameters
-    ----------
-    contact_sink_rate : float
-        The strut's vertical velocity at contact. [m/s]
-    sigmas : sequence of float
-        Pulse widths spanned. [s]
-    """
-    return [GaussianPulse(V0=contact_sink_rate, sigma=s, tc=PRE_CONTACT + 3.0 * s) for s in sigmas]
-
-
-def _key(kind: str, **params: Any) -> str:
-    """A stable cache key: the parameters' exact reprs (floats round-trip), hashed."""
-    blob = repr(sorted((k, repr(v)) for k, v in params.items()))
-    return f"{kind}-{hashlib.sha256(blob.encode()).hexdigest()[:24]}"
-
-
-def linear_calibration(
-    car: QuarterCar,
-    *,
-    duration: float,
-    zeta1: Sequence[float],
-    sigmas: Sequence[float],
-    cache: MutableMapping[str, Calibration] | None = None,
-) -> Calibration:
-    """The strut's ``Id -> zeta2`` calibration (exact frequency-domain path).
-
-    Parameters
-    ----------
-    car : QuarterCar
-        The strut (its ``mu``, ``omega1``, ``omega2`` are used).
-    duration : float
-        Record length. [s]
-    zeta1 : sequence of float
-        Tire damping ratios spanned. [-]
-    sigmas : sequence of float
-        Shock widths spanned. [s]
-    cache : mutable mapping, optional
-        Where calibrations are kept between calls.
-    """
-    mu, w1, w2 = float(car.mu), float(car.omega1), float(car.omega2)
-    key = _key(
-        "linear", mu=mu, omega1=w1, omega2=w2, duration=duration, zeta1=list(zeta1), sigmas=list(sigmas), fs=CALIBRATION_RATE
-    )
-    if cache is not None and key in cache:
-        return cache[key]
-    # the linear index does not depend on the shock amplitude: 1 m/s
-    cal = calibration.calibrate_linear(
-        mu,
-        w1,
-        w2,
-        fs=CALIBRATION_RATE,
-        duration=duration,
-        zeta1=zeta1,
-        tire_stiffness_factors=TIRE_STIFFNESS_FACTORS,
-        shocks=shocks_for(1.0, sigmas),
-    )
-    if cache is not None:
-        cache[key] = cal
-    return cal
-
-
-def health_calibration(
-    car: QuarterCar,
-    *,
-    nominal_a2: float,
-    contact_sink_rate: float,
-    duration: float,
-    zeta1: Sequence[float],
-    sigmas: Sequence[float],
-    cache: MutableMapping[str, Calibration] | None = None,
-) -> Calibration:
-    """``Id -> health`` of a power-law strut at one contact sink rate (time-domain, batched).
-
-    The grid is ``HEALTH_GRID``: ``a2 = health * nominal_a2``, expressed as eq. (20)'s ``lambda2`` at
-    1 m/s; :attr:`Calibration.grid` holds the health values.
-
-    Parameters
-    ----------
-    car : QuarterCar
-        The strut (``alpha`` is the damper's exponent).
-    nominal_a2 : float
-        Damper coefficient at health 1. [N (s/m)^alpha]
-    contact_sink_rate : float
-        Shock velocity V0 of this landing at this strut. [m/s]
-    duration : float
-        Record length. [s]
-    zeta1, sigmas, cache
-        As for :func:`linear_calibration`.
-    """
-    mu, w1, w2, alpha, M = (
-        float(car.mu),
-        float(car.omega1),
-        float(car.omega2),
-        float(np.asarray(car.alpha)),
-        float(np.asarray(car.M)),
-    )
-    key = _key(
-        "health", mu=mu, omega1=w1, omega2=w2, alpha=alpha, M=M, a2=nominal_a2, v0=contact_sink_rate, duration=duration,
-        zeta1=list(zeta1), sigmas=list(sigmas), fs=CALIBRATION_RATE, grid=list(HEALTH_GRID),
-    )  # fmt: skip
-    if cache is not None and key in cache:
-        return cache[key]
-    health = np.asarray(HEALTH_GRID)
-    lambda2 = health * nominal_a2 / (2.0 * w2 * M)
-    # tire damping moves Id by < 1e-3 (Table 1 of the paper; tests/test_paper.py): its two extremes
-    # bound it, the inner values would only cost simulation time
-    extremes = sorted({min(zeta1), max(zeta1)})
-    cal = calibration.calibrate_power_law(
-        mu, w1, w2, alpha, fs=CALIBRATION_RATE, duration=duration, lambda2=lambda2, reference_velocity=1.0,
-        zeta1=extremes, tire_stiffness_factors=TIRE_STIFFNESS_FACTORS, shocks=shocks_for(contact_sink_rate, sigmas),
-    )  # fmt: skip
-    cal = Calibration("health", health, cal.index, cal.cases, cal.omega2, cal.mu, cal.fs, cal.duration, cal.alpha, 1.0)
-    if cache is not None:
-        cache[key] = cal
-    return cal
 
 
 #: The paper's zeta2 and the identified one disagree when they differ by more than this many
@@ -338,8 +236,40 @@ def assess_strut(
         return StrutAssessment(name=name, assessable=False, reason=str(exc).split(": ", 1)[-1], fc=fc)
     except SignalError as exc:
         return StrutAssessment(name=name, assessable=False, reason=str(exc), fc=fc)
-    paper: dict[str, Any] = {"damping_index": index}
     warnings: list[str] = []
+    paper, lin = _paper_reading(index, car, duration, zeta1, sigmas, cache, warnings)
+    alpha = float(np.asarray(car.alpha))
+    rest = round(PRE_CONTACT * fs)
+    gas = {"gas_length": float(np.asarray(car.gas_length)), "gas_exponent": float(np.asarray(car.gas_exponent))}
+    M = float(np.asarray(car.M))
+    nominal = (M, nominal_a2 / M, float(np.asarray(car.k2)) / M)
+    ident = _identified(gear, fuselage, fs, fc, car, alpha, rest, gas, nominal, warnings)
+    if not ident.identified:
+        return StrutAssessment(name=name, assessable=False, reason=f"not identified: {ident.reason}", fc=fc, **paper)
+    free = identify.identify(gear, fuselage, fs, fc, alpha=None, rest_samples=rest, **gas)
+    stroke = identify.stroke_signals(gear, fuselage, fs, fc, rest)
+    peak_stroke = float(-np.min(stroke.stroke))
+    bottomed = bool(peak_stroke > travel)
+    if bottomed:
+        warnings.append(_bottomed(peak_stroke, travel))
+    if ident.fit_quality < POOR_FIT_QUALITY and ident.method == "equation error":
+        warnings.append(f"poor fit: the strut model explains only {ident.fit_quality:.0%} of the fuselage motion in the band")
+    warnings.extend(_paper_warnings(paper, lin, ident, alpha))
+    return _assessment(name, ident, free, nominal, (peak_stroke, bottomed), warnings, fc, paper)
+
+
+def _paper_reading(
+    index: float,
+    car: QuarterCar,
+    duration: float,
+    zeta1: Sequence[float],
+    sigmas: Sequence[float],
+    cache: MutableMapping[str, Calibration] | None,
+    warnings: list[str],
+) -> tuple[dict[str, Any], Calibration | None]:
+    """The paper's reading of ``index``: the :class:`StrutAssessment` fields it fills and the linear
+    calibration (None, with a warning appended, when the calibration cannot read it)."""
+    paper: dict[str, Any] = {"damping_index": index}
     lin: Calibration | None = None
     try:
         lin = linear_calibration(car, duration=duration, zeta1=zeta1, sigmas=sigmas, cache=cache)
@@ -347,13 +277,26 @@ def assess_strut(
         paper.update(paper_zeta2=float(zeta.value), paper_zeta2_sigma=float(zeta.sigma), paper_in_range=bool(zeta.in_range))
     except CalibrationRangeError as exc:
         warnings.append(f"paper's calibration failed: it cannot read this index ({exc})")
-    alpha = float(np.asarray(car.alpha))
-    rest = round(PRE_CONTACT * fs)
-    gas = {"gas_length": float(np.asarray(car.gas_length)), "gas_exponent": float(np.asarray(car.gas_exponent))}
+    return paper, lin
+
+
+def _identified(
+    gear: FloatArray,
+    fuselage: FloatArray,
+    fs: float,
+    fc: float,
+    car: QuarterCar,
+    alpha: float,
+    rest: int,
+    gas: dict[str, float],
+    nominal: tuple[float, float, float],
+    warnings: list[str],
+) -> Identification:
+    """The identification with the airframe's exponent; for a linear strut whose equation-error fit is
+    poor or failed, the output-error fit from the gear record instead (with a warning appended).
+    ``nominal``: the sprung mass and the nominal ``a2/M`` and ``k2/M``. [kg], [model units]"""
     ident = identify.identify(gear, fuselage, fs, fc, alpha=alpha, rest_samples=rest, **gas)
-    M = float(np.asarray(car.M))
-    gain_nominal = nominal_a2 / M
-    stiffness_nominal = float(np.asarray(car.k2)) / M
+    _, gain_nominal, stiffness_nominal = nominal
     linear = alpha == 1.0 and not car.has_gas_spring
     if linear and not (ident.identified and ident.fit_quality >= POOR_FIT_QUALITY):
         # a noisy fuselage record (a CG IMU moved far from the CG) biases the equation-error fit, whose
@@ -368,23 +311,13 @@ def assess_strut(
             )
             peak = ident.peak_stroke_velocity if ident.identified else math.nan
             ident = dataclasses.replace(output, peak_stroke_velocity=peak)
-    if not ident.identified:
-        return StrutAssessment(name=name, assessable=False, reason=f"not identified: {ident.reason}", fc=fc, **paper)
-    free = identify.identify(gear, fuselage, fs, fc, alpha=None, rest_samples=rest, **gas)
-    stroke = identify.stroke_signals(gear, fuselage, fs, fc, rest)
-    peak_stroke = float(-np.min(stroke.stroke))
-    bottomed = bool(peak_stroke > travel)
-    if bottomed:
-        warnings.append(_bottomed(peak_stroke, travel))
-    if ident.fit_quality < POOR_FIT_QUALITY and ident.method == "equation error":
-        warnings.append(f"poor fit: the strut model explains only {ident.fit_quality:.0%} of the fuselage motion in the band")
-    eiv = (1.0 - ident.fit_quality) if ident.method == "equation error" else 0.0
+    return ident
 
-    def allow(value: float, sigma: float, power: float = 1.0) -> float:
-        """The fit's standard error with what its residual cannot show (``MODEL_ERROR``, ``eiv``);
-        ``power`` is the quantity's power of the coefficients (a frequency: 1/2). [same unit]"""
-        return math.sqrt(sigma**2 + (power * math.hypot(MODEL_ERROR, max(eiv, 0.0)) * value) ** 2)
 
+def _paper_warnings(paper: dict[str, Any], lin: Calibration | None, ident: Identification, alpha: float) -> list[str]:
+    """Where the paper's reading and the identification disagree: the index on its descending branch,
+    or (for a linear damper) beyond ``DISAGREEMENT_SIGMAS`` combined standard errors."""
+    warnings: list[str] = []
     pz, ps = paper.get("paper_zeta2", math.nan), paper.get("paper_zeta2_sigma", math.nan)
     if math.isfinite(pz) and lin is not None:
         turn = float(lin.valid_grid_range[0])
@@ -403,19 +336,44 @@ def assess_strut(
                 f"paper's index disagrees: it reads zeta2 {pz:.3f} +- {ps:.3f}, the strut identifies as "
                 f"{ident.zeta2:.3f} +- {ident.zeta2_sigma:.3f}"
             )
+    return warnings
+
+
+def _allow(value: float, sigma: float, eiv: float, power: float = 1.0) -> float:
+    """The fit's standard error with what its residual cannot show (``MODEL_ERROR``, ``eiv``);
+    ``power`` is the quantity's power of the coefficients (a frequency: 1/2). [same unit]"""
+    return math.sqrt(sigma**2 + (power * math.hypot(MODEL_ERROR, max(eiv, 0.0)) * value) ** 2)
+
+
+def _assessment(
+    name: str,
+    ident: Identification,
+    free: Identification,
+    nominal: tuple[float, float, float],
+    stroke: tuple[float, bool],
+    warnings: list[str],
+    fc: float,
+    paper: dict[str, Any],
+) -> StrutAssessment:
+    """The assessable :class:`StrutAssessment` of an identified strut: its values relative to the
+    ``nominal`` (sprung mass, ``a2/M``, ``k2/M``) with their allowances (:func:`_allow`), the free
+    exponent's fit, the peak stroke and whether it bottomed, the warnings and the paper's reading."""
+    M, gain_nominal, stiffness_nominal = nominal
+    peak_stroke, bottomed = stroke
+    eiv = (1.0 - ident.fit_quality) if ident.method == "equation error" else 0.0
     return StrutAssessment(
         name=name,
         assessable=True,
         zeta2=ident.zeta2,
-        zeta2_sigma=allow(ident.zeta2, ident.zeta2_sigma),
+        zeta2_sigma=_allow(ident.zeta2, ident.zeta2_sigma, eiv),
         frequency_identified=ident.frequency,
-        frequency_identified_sigma=allow(ident.frequency, ident.frequency_sigma, 0.5),
+        frequency_identified_sigma=_allow(ident.frequency, ident.frequency_sigma, eiv, 0.5),
         stiffness_ratio=ident.omega2_squared / stiffness_nominal,
-        stiffness_ratio_sigma=allow(ident.omega2_squared, ident.omega2_squared_sigma) / stiffness_nominal,
+        stiffness_ratio_sigma=_allow(ident.omega2_squared, ident.omega2_squared_sigma, eiv) / stiffness_nominal,
         health=ident.damping_per_mass / gain_nominal,
-        health_sigma=allow(ident.damping_per_mass, ident.damping_per_mass_sigma) / gain_nominal,
+        health_sigma=_allow(ident.damping_per_mass, ident.damping_per_mass_sigma, eiv) / gain_nominal,
         a2=ident.damping_per_mass * M,
-        a2_sigma=allow(ident.damping_per_mass, ident.damping_per_mass_sigma) * M,
+        a2_sigma=_allow(ident.damping_per_mass, ident.damping_per_mass_sigma, eiv) * M,
         alpha=free.alpha if free.identified else math.nan,
         alpha_sigma=free.alpha_sigma if free.identified else math.nan,
         fit_quality=ident.fit_quality,
@@ -475,18 +433,9 @@ def assess_strut_cg_only(
     fit = cg_only.identify_cg_only(fuselage, fs, car, pre_contact=pre_contact, sink_rate=sink_rate, sigmas=sigmas)
     if not fit.identified:
         return StrutAssessment(name=name, assessable=False, reason=fit.reason, identification_method="cg_only", fc=fc), fit
-
-    def allow(value: float, sigma: float, power: float = 1.0) -> float:
-        return math.sqrt(sigma**2 + (power * MODEL_ERROR * value) ** 2)
-
-    health_sigma, zeta2_sigma = allow(fit.health, fit.health_sigma), allow(fit.zeta2, fit.zeta2_sigma)
-    if CG_ONLY_Z * health_sigma > CG_ONLY_HEALTH_PRECISION or CG_ONLY_Z * zeta2_sigma > CG_ONLY_ZETA2_PRECISION:
-        reason = (
-            f"imprecise from the CG IMU alone: health {fit.health:.2f} +- {CG_ONLY_Z * health_sigma:.2f}, zeta2 "
-            f"{fit.zeta2:.2f} +- {CG_ONLY_Z * zeta2_sigma:.2f} (90 %), needs +- {CG_ONLY_HEALTH_PRECISION:g} and +- "
-            f"{CG_ONLY_ZETA2_PRECISION:g}: too little response above the strut (contact at {fit.v0:.2f} m/s); a gear "
-            "accelerometer on the leg would resolve it"
-        )
+    health_sigma, zeta2_sigma = _allow_cg_only(fit.health, fit.health_sigma), _allow_cg_only(fit.zeta2, fit.zeta2_sigma)
+    reason = _imprecise(fit, health_sigma, zeta2_sigma)
+    if reason is not None:
         return StrutAssessment(name=name, assessable=False, reason=reason, identification_method="cg_only", fc=fc), fit
     warnings: list[str] = []
     bottomed = bool(fit.peak_stroke > travel)
@@ -503,13 +452,13 @@ def assess_strut_cg_only(
         zeta2=fit.zeta2,
         zeta2_sigma=zeta2_sigma,
         frequency_identified=fit.frequency,
-        frequency_identified_sigma=allow(fit.frequency, fit.frequency_sigma, 0.5),
+        frequency_identified_sigma=_allow_cg_only(fit.frequency, fit.frequency_sigma, 0.5),
         stiffness_ratio=fit.stiffness_ratio,
-        stiffness_ratio_sigma=allow(fit.stiffness_ratio, fit.stiffness_ratio_sigma),
+        stiffness_ratio_sigma=_allow_cg_only(fit.stiffness_ratio, fit.stiffness_ratio_sigma),
         health=fit.health,
         health_sigma=health_sigma,
         a2=fit.health * a2,
-        a2_sigma=allow(fit.health, fit.health_sigma) * a2,
+        a2_sigma=_allow_cg_only(fit.health, fit.health_sigma) * a2,
         fit_quality=fit.fit_quality,
         identification_method="cg_only",
         peak_stroke_velocity=fit.peak_stroke_velocity,
@@ -520,26 +469,18 @@ def assess_strut_cg_only(
     ), fit
 
 
-def equivalent_damping_ratio(car: QuarterCar, x0dd: FloatArray, fs: float, index: float) -> float:
-    """The linear damping ratio whose strut gives ``index`` for exactly this shock and tire. [-]
+def _allow_cg_only(value: float, sigma: float, power: float = 1.0) -> float:
+    """A CG-only standard error with ``MODEL_ERROR`` of the value added (``power`` as for :func:`_allow`). [same unit]"""
+    return math.sqrt(sigma**2 + (power * MODEL_ERROR * value) ** 2)
 
-    Section 5's equivalence ``Id(lambda2) = Id(zeta2e)`` with no nuisance left: the strut's own tire
-    (``car``'s ``mu``, ``omega1``, ``zeta1``, ``omega2``) and the exact shock samples; the "true"
-    ``zeta2`` of a power-law strut in a simulated landing.
 
-    Parameters
-    ----------
-    car : QuarterCar
-        The strut (its damper is replaced by linear ones).
-    x0dd : numpy.ndarray
-        The landing's shock acceleration samples, from the record's start. [m/s^2]
-    fs : float
-        Their sampling rate. [Hz]
-    index : float
-        The strut's noise-free damping index. [-]
-    """
-    grid = np.round(np.arange(0.02, 2.0001, 0.005), 4)
-    lin = QuarterCar.from_ratios(mu=car.mu, omega1=car.omega1, omega2=car.omega2, zeta1=car.zeta1, zeta2=grid, M=car.M)
-    curve = calibration.linear_damping_index(lin, x0dd, fs)
-    single = Calibration("zeta2", grid, curve[None, :], {}, float(car.omega2), float(car.mu), fs, x0dd.shape[-1] / fs)
-    return float(single.estimate(index).value)
+def _imprecise(fit: cg_only.CgOnlyFit, health_sigma: float, zeta2_sigma: float) -> str | None:
+    """Why a CG-only reading is refused: its 90 % intervals wider than the promised precision (None: precise)."""
+    if CG_ONLY_Z * health_sigma > CG_ONLY_HEALTH_PRECISION or CG_ONLY_Z * zeta2_sigma > CG_ONLY_ZETA2_PRECISION:
+        return (
+            f"imprecise from the CG IMU alone: health {fit.health:.2f} +- {CG_ONLY_Z * health_sigma:.2f}, zeta2 "
+            f"{fit.zeta2:.2f} +- {CG_ONLY_Z * zeta2_sigma:.2f} (90 %), needs +- {CG_ONLY_HEALTH_PRECISION:g} and +- "
+            f"{CG_ONLY_ZETA2_PRECISION:g}: too little response above the strut (contact at {fit.v0:.2f} m/s); a gear "
+            "accelerometer on the leg would resolve it"
+        )
+    return None

@@ -26,17 +26,19 @@ import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 from functools import cached_property
-from typing import Any, Protocol
+from typing import TYPE_CHECKING, Any, Protocol
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
-from scipy.interpolate import PchipInterpolator
 
 from gearmon.core import damping, dsp
 from gearmon.core.arrays import FloatArray
 from gearmon.core.errors import CalibrationRangeError, ParameterError, SignalError
 from gearmon.core.shock import GaussianPulse
 from gearmon.core.strut import QuarterCar, frequency_response, simulate
+
+if TYPE_CHECKING:  # scipy.interpolate is imported where it is used (gearmon.core's notes)
+    from scipy.interpolate import PchipInterpolator
 
 
 class Shock(Protocol):
@@ -192,6 +194,8 @@ class Calibration:
 
     @cached_property
     def _inverses(self) -> list[PchipInterpolator]:
+        from scipy.interpolate import PchipInterpolator
+
         curves = [self.mean_index, *self.index]
         out = []
         for curve in curves:
@@ -478,6 +482,8 @@ def estimate_power_law_linearized(
     M : float
         Sprung mass. [kg]
     """
+    from scipy.interpolate import PchipInterpolator
+
     idx = np.asarray(damping_index, dtype=float)
     zeta2e = linear.estimate(idx).value
     c2e = 2.0 * zeta2e * linear.omega2 * M

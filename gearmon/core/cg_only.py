@@ -15,7 +15,7 @@ Gaussian shock of eq. (9) at the tire, predicts it, and
 centre) are fitted by nonlinear least squares (``scipy.optimize.least_squares``, trust-region
 reflective within bounds). The tire and the unsprung mass stay fixed at the airframe's values.
 The shock's width matters where it is not short against the strut's period: a nose wheel set
-down by the airframe's rotation (the JSBSim 737's at 0.2 m/s over a tenth of a second).
+down by the airframe's rotation (``docs/cg_only.md``).
 
 * The model is simulated at ``SIMULATION_RATE`` or faster and decimated to the record's rate
   through the same anti-alias filter as gearmon's sensors (``scipy.signal.resample_poly``).
@@ -40,16 +40,17 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
-from scipy import signal
-from scipy.optimize import least_squares
+from numpy.typing import NDArray
 
 from gearmon.core.arrays import FloatArray
-from gearmon.core.identify import HAC_PERIODS, _hac_covariance
+from gearmon.core.errors import SimulationError
+from gearmon.core.identify_covariance import HAC_PERIODS, _hac_covariance
 from gearmon.core.shock import GaussianPulse
-from gearmon.core.strut import QuarterCar, SimulationError, simulate
+from gearmon.core.strut import QuarterCar, simulate
 
 #: The model is simulated at least this fast, at a whole multiple of the record's rate. [Hz]
 SIMULATION_RATE = 200.0
@@ -113,6 +114,8 @@ def find_onset(t: FloatArray, up: FloatArray, fc: float, t_from: float, t_to: fl
     t_from, t_to : float
         Search window. [s]
     """
+    from scipy import signal
+
     rate = 1.0 / float(np.median(np.diff(t)))
     sos = signal.butter(4, min(LOWPASS * fc, 0.4 * rate), "lowpass", fs=rate, output="sos")
     smooth = signal.sosfiltfilt(sos, up) if up.size > 27 else up
@@ -186,6 +189,8 @@ class CgOnlyFit:
 def _noise_spectrum(rest: FloatArray, fs: float, nfft: int) -> FloatArray:
     """One-sided noise power spectral density on ``rfft`` bins of ``nfft`` from the rest samples
     (Welch, linear detrend), flat at their variance when there are too few. [(m/s^2)^2/Hz]"""
+    from scipy import signal
+
     f = np.fft.rfftfreq(nfft, 1.0 / fs)
     if rest.size < 16:
         var = float(np.var(rest)) if rest.size > 1 else 0.0
@@ -221,6 +226,8 @@ def identify_cg_only(
     sigmas : sequence of float
         The airframe's calibration shock widths. [s]
     """
+    from scipy.optimize import least_squares
+
     x = np.asarray(fuselage, dtype=float)
     fc = float(np.asarray(car.fc))
     if fs < min_rate(fc):
@@ -230,87 +237,24 @@ def identify_cg_only(
     n = x.size
     if n < rest + round(2.0 * fs / fc) or not np.all(np.isfinite(x)):
         return CgOnlyFit(False, reason=f"the record ({n} samples) is too short or not finite for the fit")
-    k = max(1, math.ceil(SIMULATION_RATE / fs))
-    fs_sim = k * fs
-    n_sim = n * k
-    target = x - float(np.mean(x[:rest]))
-    lowpass = signal.butter(4, min(LOWPASS * fc, 0.4 * fs), "lowpass", fs=fs, output="sos")
-    t = np.arange(n) / max(n - 1, 1)
-    poly = np.vstack([t**j for j in range(NUISANCE_DEGREE + 1)]).T
-    pinv = np.linalg.pinv(poly)
-
-    def shaped(y: FloatArray) -> FloatArray:
-        z = signal.sosfiltfilt(lowpass, y, axis=-1)
-        return np.asarray(z - (z @ pinv.T) @ poly.T)
-
-    goal = shaped(target)
-    total = float(goal @ goal)
+    model = _ResponseModel.build(x, rest, fs, fc, car, pre_contact)
+    total = float(model.goal @ model.goal)
     if not total > 0:
         return CgOnlyFit(False, reason="no fuselage motion after the contact")
-    a2, k2, M = float(np.asarray(car.a2)), float(np.asarray(car.k2)), float(np.asarray(car.M))
-    alpha = float(np.asarray(car.alpha))
     sigma0 = math.sqrt(min(sigmas) * max(sigmas))
     s_lo, s_hi = SIGMA_BOUNDS[0] * min(sigmas), max(SIGMA_BOUNDS[1] / fc, 4.0 * max(sigmas))
     v_start = sink_rate if math.isfinite(sink_rate) and sink_rate > 0 else 1.0
-
-    def run(thetas: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
-        """Fuselage response at the record's rate, peak stroke velocity and peak stroke per row."""
-        th = np.atleast_2d(thetas)
-        cars = car.replace(a2=a2 * np.exp(th[:, 0]), k2=k2 * np.exp(th[:, 1]))
-        width = np.exp(th[:, 3])
-        pulse = GaussianPulse(V0=th[:, 2], sigma=width, tc=pre_contact + 3.0 * width + th[:, 4])
-        x0dd = pulse.sample(fs_sim, n_sim / fs_sim)[..., :n_sim]
-        r = simulate(cars, x0dd, fs_sim)
-        out = signal.resample_poly(r.x2dd, 1, k, axis=-1)[..., :n] if k > 1 else r.x2dd
-        return np.asarray(out), np.max(np.abs(r.stroke_rate), axis=-1), np.max(r.stroke, axis=-1)
-
-    # start: the grid, each with the shock amplitude that fits it best (exact for a linear strut)
-    width_grid = (sigma0, math.sqrt(sigma0 * s_hi)) if s_hi > 2.0 * sigma0 else (sigma0,)
-    grid = np.array(
-        [[math.log(h), math.log(s), v_start, math.log(w), 0.0] for h in HEALTH_GRID for s in STIFFNESS_GRID for w in width_grid]
-    )
-    try:
-        responses = shaped(run(grid)[0])
-    except SimulationError as exc:
-        return CgOnlyFit(False, reason=f"the strut model failed on the start grid: {exc}")
-    num, den = responses @ goal, np.einsum("ij,ij->i", responses, responses)
-    scale = np.where(den > 0, num / np.where(den > 0, den, 1.0), 0.0)
-    cost = total - scale * num
-    best = int(np.argmin(np.where(scale > 0, cost, np.inf)))
-    theta0 = grid[best].copy()
-    theta0[2] = float(np.clip(v_start * scale[best], *V0_BOUNDS))
     lower = np.array([math.log(HEALTH_BOUNDS[0]), math.log(STIFFNESS_BOUNDS[0]), V0_BOUNDS[0], math.log(s_lo), -CENTRE_SPAN])
     upper = np.array([math.log(HEALTH_BOUNDS[1]), math.log(STIFFNESS_BOUNDS[1]), V0_BOUNDS[1], math.log(s_hi), CENTRE_SPAN])
-    theta0 = np.clip(theta0, lower + 1e-9, upper - 1e-9)
-    steps = np.array([1e-3, 1e-3, 1e-3, 1e-3, 0.1 / fs_sim])
-
-    memo: dict[bytes, tuple[FloatArray, FloatArray, FloatArray, FloatArray]] = {}
-
-    def evaluate(theta: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
-        """Residual, Jacobian (forward differences), peak stroke velocities and strokes at ``theta``
-        and its steps: one batched simulation (its cost hardly depends on the batch), kept for the
-        Jacobian call the optimiser makes at the same point."""
-        key = theta.tobytes()
-        if key not in memo:
-            rows = np.vstack([theta[None, :], theta[None, :] + np.diag(steps)])
-            out, vmax, stroke = run(rows)
-            shaped_out = shaped(out)
-            jac = ((shaped_out[1:] - shaped_out[0]) / steps[:, None]).T
-            memo.clear()
-            memo[key] = (shaped_out[0] - goal, np.asarray(jac), vmax, stroke)
-        return memo[key]
-
-    def residual(theta: FloatArray) -> FloatArray:
-        return evaluate(theta)[0]
-
-    def jacobian(theta: FloatArray) -> FloatArray:
-        return evaluate(theta)[1]
-
+    try:
+        theta0 = _start(model, total, v_start, (sigma0, s_hi), (lower, upper))
+    except SimulationError as exc:
+        return CgOnlyFit(False, reason=f"the strut model failed on the start grid: {exc}")
     try:
         sol = least_squares(
-            residual,
+            model.residual,
             theta0,
-            jac=jacobian,
+            jac=model.jacobian,
             bounds=(lower, upper),
             x_scale=np.array([1.0, 1.0, 1.0, 1.0, 0.01]),
             ftol=TOLERANCE,
@@ -328,31 +272,156 @@ def identify_cg_only(
     pinned = [name for name, v, lo, hi in zip(PARAMETERS, theta, lower, upper) if v <= lo + 1e-6 or v >= hi - 1e-6]
     if pinned:
         return CgOnlyFit(False, reason=f"the fit ran to the bound of its {', '.join(pinned)}", fit_quality=quality)
-    _, J, vmax, stroke = evaluate(theta)
+    return _fitted(model, theta, r, x[:rest], fc, quality)
+
+
+def _shaped(lowpass: FloatArray, poly: FloatArray, pinv: NDArray[Any], y: FloatArray) -> FloatArray:
+    """``y`` low-passed (zero phase, along the last axis) and cleared of the nuisance polynomial. [m/s^2]"""
+    from scipy import signal
+
+    z = signal.sosfiltfilt(lowpass, y, axis=-1)
+    return np.asarray(z - (z @ pinv.T) @ poly.T)
+
+
+@dataclass
+class _ResponseModel:
+    """The fit's model of the fuselage's response above the strut, and its target.
+
+    The strut's nominal parameters (``a2`` [N (s/m)^alpha], ``k2`` [N/m], ``M`` [kg], ``alpha`` [-]),
+    the record's rate ``fs`` and length ``n``, the simulation's ``k`` times faster rate, the contact
+    guess ``pre_contact`` [s], the shaping filter and polynomial (:func:`_shaped`), the shaped
+    target ``goal`` [m/s^2] and the Jacobian's forward-difference ``steps`` (in ``theta``'s units).
+    ``memo`` keeps the last batched evaluation for the optimiser's Jacobian call at the same point.
+    """
+
+    car: QuarterCar
+    a2: float
+    k2: float
+    M: float
+    alpha: float
+    fs: float
+    n: int
+    k: int
+    pre_contact: float
+    lowpass: FloatArray
+    poly: FloatArray
+    pinv: NDArray[Any]
+    goal: FloatArray
+    steps: FloatArray
+    memo: dict[bytes, tuple[FloatArray, FloatArray, FloatArray, FloatArray]] = field(default_factory=dict)
+
+    @classmethod
+    def build(cls, x: FloatArray, rest: int, fs: float, fc: float, car: QuarterCar, pre_contact: float) -> _ResponseModel:
+        """The model of the record ``x`` (``rest`` samples before the contact) at rate ``fs`` [Hz]."""
+        from scipy import signal
+
+        n = x.size
+        k = max(1, math.ceil(SIMULATION_RATE / fs))
+        fs_sim = k * fs
+        target = x - float(np.mean(x[:rest]))
+        lowpass = signal.butter(4, min(LOWPASS * fc, 0.4 * fs), "lowpass", fs=fs, output="sos")
+        t = np.arange(n) / max(n - 1, 1)
+        poly = np.vstack([t**j for j in range(NUISANCE_DEGREE + 1)]).T
+        pinv = np.linalg.pinv(poly)
+        goal = _shaped(lowpass, poly, pinv, target)
+        a2, k2, M = float(np.asarray(car.a2)), float(np.asarray(car.k2)), float(np.asarray(car.M))
+        alpha = float(np.asarray(car.alpha))
+        steps = np.array([1e-3, 1e-3, 1e-3, 1e-3, 0.1 / fs_sim])
+        return cls(car, a2, k2, M, alpha, fs, n, k, pre_contact, lowpass, poly, pinv, goal, steps)
+
+    def shaped(self, y: FloatArray) -> FloatArray:
+        """:func:`_shaped` with this model's filter and polynomial. [m/s^2]"""
+        return _shaped(self.lowpass, self.poly, self.pinv, y)
+
+    def run(self, thetas: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
+        """Fuselage response at the record's rate, peak stroke velocity and peak stroke per row."""
+        from scipy import signal
+
+        k, n = self.k, self.n
+        fs_sim = k * self.fs
+        n_sim = n * k
+        th = np.atleast_2d(thetas)
+        cars = self.car.replace(a2=self.a2 * np.exp(th[:, 0]), k2=self.k2 * np.exp(th[:, 1]))
+        width = np.exp(th[:, 3])
+        pulse = GaussianPulse(V0=th[:, 2], sigma=width, tc=self.pre_contact + 3.0 * width + th[:, 4])
+        x0dd = pulse.sample(fs_sim, n_sim / fs_sim)[..., :n_sim]
+        r = simulate(cars, x0dd, fs_sim)
+        out = signal.resample_poly(r.x2dd, 1, k, axis=-1)[..., :n] if k > 1 else r.x2dd
+        return np.asarray(out), np.max(np.abs(r.stroke_rate), axis=-1), np.max(r.stroke, axis=-1)
+
+    def evaluate(self, theta: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
+        """Residual, Jacobian (forward differences), peak stroke velocities and strokes at ``theta``
+        and its steps: one batched simulation (its cost hardly depends on the batch), kept for the
+        Jacobian call the optimiser makes at the same point."""
+        key = theta.tobytes()
+        if key not in self.memo:
+            steps = self.steps
+            rows = np.vstack([theta[None, :], theta[None, :] + np.diag(steps)])
+            out, vmax, stroke = self.run(rows)
+            shaped_out = self.shaped(out)
+            jac = ((shaped_out[1:] - shaped_out[0]) / steps[:, None]).T
+            self.memo.clear()
+            self.memo[key] = (shaped_out[0] - self.goal, np.asarray(jac), vmax, stroke)
+        return self.memo[key]
+
+    def residual(self, theta: FloatArray) -> FloatArray:
+        """The shaped model less the shaped record at ``theta``. [m/s^2]"""
+        return self.evaluate(theta)[0]
+
+    def jacobian(self, theta: FloatArray) -> FloatArray:
+        """The residual's Jacobian at ``theta``. [m/s^2 per unit of theta]"""
+        return self.evaluate(theta)[1]
+
+
+def _start(
+    model: _ResponseModel, total: float, v_start: float, widths: tuple[float, float], bounds: tuple[FloatArray, FloatArray]
+) -> FloatArray:
+    """The fit's start: the best of the health, stiffness and shock-width grid, each with the shock
+    amplitude that fits it best (exact for a linear strut), clipped inside the ``bounds``.
+
+    ``total`` is the shaped record's sum of squares [(m/s^2)^2], ``v_start`` the log's sink rate
+    [m/s], ``widths`` the airframe's mid calibration width and the upper width bound [s].
+    """
+    sigma0, s_hi = widths
+    lower, upper = bounds
+    width_grid = (sigma0, math.sqrt(sigma0 * s_hi)) if s_hi > 2.0 * sigma0 else (sigma0,)
+    grid = np.array(
+        [[math.log(h), math.log(s), v_start, math.log(w), 0.0] for h in HEALTH_GRID for s in STIFFNESS_GRID for w in width_grid]
+    )
+    responses = model.shaped(model.run(grid)[0])
+    goal = model.goal
+    num, den = responses @ goal, np.einsum("ij,ij->i", responses, responses)
+    scale = np.where(den > 0, num / np.where(den > 0, den, 1.0), 0.0)
+    cost = total - scale * num
+    best = int(np.argmin(np.where(scale > 0, cost, np.inf)))
+    theta0 = grid[best].copy()
+    theta0[2] = float(np.clip(v_start * scale[best], *V0_BOUNDS))
+    return np.asarray(np.clip(theta0, lower + 1e-9, upper - 1e-9))
+
+
+def _fitted(model: _ResponseModel, theta: FloatArray, r: FloatArray, rest: FloatArray, fc: float, quality: float) -> CgOnlyFit:
+    """The identified strut at the optimum ``theta`` with residual ``r``: its covariance (the rest
+    samples' noise propagated through the fit, plus the residual's Newey-West) and eq. (8)'s zeta2."""
+    from scipy import signal
+
+    fs = model.fs
+    _, J, vmax, stroke = model.evaluate(theta)
     # noise: its spectrum from the rest samples, propagated through the fit (first order)
     try:
         bread = np.linalg.inv(J.T @ J)
     except np.linalg.LinAlgError:
         return CgOnlyFit(False, reason="the fit is singular: the record holds too little of the strut's response")
-    nfft = 1 << int(2 * n).bit_length()
-    W = np.fft.rfft(signal.sosfiltfilt(lowpass, J, axis=0), nfft, axis=0)
-    psd = _noise_spectrum(x[:rest] - float(np.mean(x[:rest])), fs, nfft)
+    nfft = 1 << int(2 * model.n).bit_length()
+    W = np.fft.rfft(signal.sosfiltfilt(model.lowpass, J, axis=0), nfft, axis=0)
+    psd = _noise_spectrum(rest - float(np.mean(rest)), fs, nfft)
     weight = np.full(psd.size, 2.0)
     weight[0] = weight[-1] = 1.0
     meat = np.real((W.conj() * (weight * psd * fs / 2.0)[:, None]).T @ W) / nfft
     cov = bread @ meat @ bread + _hac_covariance(J, r, round(HAC_PERIODS * fs / fc))
-    # zeta2 (eq. 8 at the simulated peak stroke velocity) and its slopes over the parameters
-    near = np.vstack([theta[None, :], theta[None, :] + np.diag(steps)])
-
-    def zeta(th: FloatArray, v: float) -> float:
-        gain = a2 * math.exp(th[0]) * 2.0 * v ** (alpha - 1.0) / (alpha + 1.0)
-        return gain / (2.0 * math.sqrt(k2 * math.exp(th[1]) * M))
-
-    z = zeta(theta, float(vmax[0]))
-    dz = np.array([(zeta(near[i + 1], float(vmax[i + 1])) - z) / steps[i] for i in range(theta.size)])
+    z, dz = _zeta2_slopes(model, theta, vmax)
     h, s = math.exp(theta[0]), math.exp(theta[1])
     sd = np.sqrt(np.maximum(np.diag(cov), 0.0))
-    w2 = math.sqrt(k2 * s / M)
+    w2 = math.sqrt(model.k2 * s / model.M)
     return CgOnlyFit(
         True,
         health=h,
@@ -366,8 +435,24 @@ def identify_cg_only(
         v0=float(theta[2]),
         v0_sigma=float(sd[2]),
         sigma=math.exp(theta[3]),
-        contact=pre_contact + float(theta[4]),
+        contact=model.pre_contact + float(theta[4]),
         peak_stroke_velocity=float(vmax[0]),
         peak_stroke=float(stroke[0]),
         fit_quality=quality,
     )
+
+
+def _zeta2_slopes(model: _ResponseModel, theta: FloatArray, vmax: FloatArray) -> tuple[float, FloatArray]:
+    """Eq. (8)'s zeta2 at the simulated peak stroke velocity and its slopes over the parameters, from
+    the peak velocities ``vmax`` [m/s] of ``theta`` and its forward steps. [-], [1/unit of theta]"""
+    steps = model.steps
+    a2, k2, M, alpha = model.a2, model.k2, model.M, model.alpha
+    near = np.vstack([theta[None, :], theta[None, :] + np.diag(steps)])
+
+    def zeta(th: FloatArray, v: float) -> float:
+        gain = a2 * math.exp(th[0]) * 2.0 * v ** (alpha - 1.0) / (alpha + 1.0)
+        return gain / (2.0 * math.sqrt(k2 * math.exp(th[1]) * M))
+
+    z = zeta(theta, float(vmax[0]))
+    dz = np.array([(zeta(near[i + 1], float(vmax[i + 1])) - z) / steps[i] for i in range(theta.size)])
+    return z, dz

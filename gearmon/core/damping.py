@@ -25,7 +25,6 @@ import math
 
 import numpy as np
 from numpy.typing import ArrayLike
-from scipy.special import gammaln
 
 from gearmon.core.arrays import FloatArray
 from gearmon.core.errors import ParameterError
@@ -92,6 +91,8 @@ def energy_per_cycle(a2: ArrayLike, alpha: ArrayLike, ydot_max: ArrayLike, omega
     omega : float or array
         Circular frequency of the motion. [rad/s]
     """
+    from scipy.special import gammaln
+
     alpha_ = _positive("damper exponent alpha [-]", alpha)
     v = _positive("peak velocity ydot_max [m/s]", ydot_max)
     w = _positive("circular frequency omega [rad/s]", omega)

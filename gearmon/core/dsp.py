@@ -23,7 +23,6 @@ from collections.abc import Callable
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
-from scipy import signal
 
 from gearmon.core.arrays import FloatArray
 from gearmon.core.errors import ParameterError, SamplingError, SignalError
@@ -158,6 +157,8 @@ def _brickwall(x: FloatArray, fs: float, fc: float, half_width: float) -> FloatA
 
 def _butterworth(x: FloatArray, fs: float, fc: float, half_width: float) -> FloatArray:
     # an octave band, as the paper names it; half_width is not used by this reading
+    from scipy import signal
+
     sos = signal.butter(2, [fc / math.sqrt(2.0), fc * math.sqrt(2.0)], btype="bandpass", fs=fs, output="sos")
     return signal.sosfiltfilt(sos, x, axis=-1)
 

@@ -1,6 +1,7 @@
 """JSON-ready values: the one place where results' ``to_dict()`` views are cleaned for ``json.dumps``.
 
-NaN and infinities become None (JSON has neither), numpy scalars plain Python numbers, tuples lists.
+NaN and infinities become None (JSON has neither), numpy scalars plain Python numbers, tuples lists;
+:func:`unclean` reads such a None back as NaN.
 """
 
 from __future__ import annotations
@@ -26,4 +27,9 @@ def clean(value: Any) -> Any:
     return value
 
 
-__all__ = ["clean"]
+def unclean(value: Any) -> float:
+    """The inverse of :func:`clean` for one number: a stored or JSON None back to NaN. [-]"""
+    return math.nan if value is None else float(value)
+
+
+__all__ = ["clean", "unclean"]

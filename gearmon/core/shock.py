@@ -22,7 +22,6 @@ from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import ArrayLike
-from scipy.special import ndtr
 
 from gearmon.core.arrays import FloatArray
 from gearmon.core.errors import ParameterError, SignalError
@@ -123,6 +122,8 @@ class GaussianPulse:
         numpy.ndarray
             Integrated velocity. [m/s]
         """
+        from scipy.special import ndtr
+
         tc = np.asarray(self.tc, dtype=float)
         sigma = np.asarray(self.sigma, dtype=float)
         return np.asarray(self.V0, dtype=float) * ndtr((tc - np.asarray(t0, dtype=float)) / sigma)
@@ -172,6 +173,8 @@ class GaussianPulse:
         t : array
             Times. [s]
         """
+        from scipy.special import ndtr
+
         V0, sigma, tc, A0, t = self._bcast(t)
         return A0 * t + V0 * ndtr((t - tc) / sigma)
 
@@ -183,6 +186,8 @@ class GaussianPulse:
         t : array
             Times. [s]
         """
+        from scipy.special import ndtr
+
         V0, sigma, tc, A0, t = self._bcast(t)
         z = (t - tc) / sigma
         gauss = np.exp(-0.5 * z**2) / math.sqrt(2 * math.pi)

@@ -33,7 +33,7 @@ import os
 import re
 import sqlite3
 import urllib.parse
-from collections.abc import Iterable, Sequence
+from collections.abc import Callable, Iterable, Sequence
 from pathlib import Path
 from typing import Any, ClassVar, Union, cast
 
@@ -175,6 +175,15 @@ class Dialect:
     def insert_id(self, db: Connection, sql: str, params: Sequence[Any]) -> int:
         """Run an ``INSERT`` into a table with an ``id`` key and return the new row's id."""
         raise NotImplementedError
+
+    def insert_later(self, db: Connection, sql: str, params: Sequence[Any]) -> Callable[[], int]:
+        """:meth:`insert_id` whose id is read when the returned function is called.
+
+        PostgreSQL's pipeline then sends the ``INSERT`` with the statements after it, in one round
+        trip; SQLite knows the id at once.
+        """
+        row_id = self.insert_id(db, sql, params)
+        return lambda: row_id
 
     def has_table(self, db: Connection, name: str) -> bool:
         """Whether the database has the table (in its current schema)."""
@@ -383,6 +392,10 @@ class PostgresDialect(Dialect):
 
     def insert_id(self, db: Connection, sql: str, params: Sequence[Any]) -> int:
         return int(db.execute(f"{sql} RETURNING id", params).fetchone()[0])
+
+    def insert_later(self, db: Connection, sql: str, params: Sequence[Any]) -> Callable[[], int]:
+        cur = db.execute(f"{sql} RETURNING id", params)
+        return lambda: int(cur.fetchone()[0])
 
     def has_table(self, db: Connection, name: str) -> bool:
         assert isinstance(db, PgConnection)

@@ -354,31 +354,8 @@ def analyse_logs(
             count += 1
             if progress:
                 progress(index, count)
-    pending = deque(sorted(jobs))
-    running: dict[Future, int] = {}
-    done = as_completed()
-
-    def submit() -> None:
-        window = IN_FLIGHT_PER_THREAD * max(1, sum(client.nthreads().values())) if send_bytes else math.inf
-        while pending and len(running) < window:
-            index = pending.popleft()
-            job = jobs[index]
-            source: str | bytes = str(Path(job.path).resolve())
-            if send_bytes:
-                try:
-                    source = Path(job.path).read_bytes()
-                except OSError as exc:
-                    settled[index] = dataclasses.replace(job, error=f"cannot read the log {job.path}: {exc.strerror or exc}")
-                    continue
-                if hashlib.sha256(source).hexdigest() != job.digest:
-                    settled[index] = dataclasses.replace(job, error=f"{job.path} changed while it was being ingested")
-                    continue
-            key = f"gearmon-analyse-{job.digest}-{uuid.uuid4().hex[:12]}"
-            future = client.submit(analyse_task, job.path, source, frame, use_cache, key=key)
-            running[future] = index
-            done.add(future)
-
-    submit()
+    dispatch = _Dispatch(client, frame, jobs, settled, use_cache, send_bytes)
+    dispatch.submit()
     following = 0
     while following < len(paths):
         if following in repeats:
@@ -392,21 +369,72 @@ def analyse_logs(
             yield outcome
             following += 1
             continue
-        future = next(done)
-        index = running.pop(future)
-        job = jobs[index]
-        try:
-            result = future.result()
-        except Exception as exc:  # a worker-side bug or workers dying on this log: it fails, the rest go on
-            settled[index] = dataclasses.replace(job, error=f"{job.path}: {_failure(exc)}")
-        else:
-            field = "error" if isinstance(result, str) else "analysis"
-            settled[index] = dataclasses.replace(job, **{field: result})
-        future.release()
+        index = dispatch.settle_next()
         count += 1
         if progress:
             progress(index, count)
-        submit()
+        dispatch.submit()
+
+
+class _Dispatch:
+    """The logs of one :func:`analyse_logs` on their way to the workers and back.
+
+    ``settled[i]`` is the outcome of input ``i`` once known (a read or digest error, an analysis,
+    a worker's error); ``jobs`` those still to analyse, submitted in input order. With
+    ``send_bytes`` at most ``IN_FLIGHT_PER_THREAD`` logs per worker thread are in flight, so a
+    backlog of large logs is not all in memory at once.
+    """
+
+    def __init__(
+        self,
+        client: Client,
+        frame: Airframe,
+        jobs: dict[int, LogOutcome],
+        settled: list[LogOutcome | None],
+        use_cache: bool,
+        send_bytes: bool,
+    ) -> None:
+        self.client, self.frame, self.jobs, self.settled = client, frame, jobs, settled
+        self.use_cache, self.send_bytes = use_cache, send_bytes
+        self.pending = deque(sorted(jobs))
+        self.running: dict[Future, int] = {}
+        self.done = as_completed()
+
+    def submit(self) -> None:
+        """Submit pending logs while the window allows."""
+        window = IN_FLIGHT_PER_THREAD * max(1, sum(self.client.nthreads().values())) if self.send_bytes else math.inf
+        while self.pending and len(self.running) < window:
+            index = self.pending.popleft()
+            job = self.jobs[index]
+            source: str | bytes = str(Path(job.path).resolve())
+            if self.send_bytes:
+                try:
+                    source = Path(job.path).read_bytes()
+                except OSError as exc:
+                    self.settled[index] = dataclasses.replace(job, error=f"cannot read the log {job.path}: {exc.strerror or exc}")
+                    continue
+                if hashlib.sha256(source).hexdigest() != job.digest:
+                    self.settled[index] = dataclasses.replace(job, error=f"{job.path} changed while it was being ingested")
+                    continue
+            key = f"gearmon-analyse-{job.digest}-{uuid.uuid4().hex[:12]}"
+            future = self.client.submit(analyse_task, job.path, source, self.frame, self.use_cache, key=key)
+            self.running[future] = index
+            self.done.add(future)
+
+    def settle_next(self) -> int:
+        """Wait for the next finished log, record its outcome and return its input index."""
+        future = next(self.done)
+        index = self.running.pop(future)
+        job = self.jobs[index]
+        try:
+            result = future.result()
+        except Exception as exc:  # a worker-side bug or workers dying on this log: it fails, the rest go on
+            self.settled[index] = dataclasses.replace(job, error=f"{job.path}: {_failure(exc)}")
+        else:
+            field = "error" if isinstance(result, str) else "analysis"
+            self.settled[index] = dataclasses.replace(job, **{field: result})
+        future.release()
+        return index
 
 
 __all__ = [

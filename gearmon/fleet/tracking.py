@@ -49,6 +49,7 @@ from typing import Any
 import numpy as np
 
 from gearmon.core.errors import ParameterError
+from gearmon.core.jsonable import clean
 from gearmon.core.rules import STATUS_ORDER, WATCH_MARGIN, health_status, worst
 
 #: Variance of the white-noise drift acceleration per landing (filterpy ``var``). [1/landing^2]
@@ -288,7 +289,7 @@ class Forecast:
 
     def to_dict(self) -> dict[str, Any]:
         """Plain view (NaN and inf become None)."""
-        return {k: (v if math.isfinite(v) else None) for k, v in self.__dict__.items()}
+        return clean(self.__dict__)
 
 
 def forecast(state: TrackState, threshold: float) -> Forecast:

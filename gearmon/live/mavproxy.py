@@ -5,9 +5,9 @@ and calls its ``init(mpstate)``; :func:`gearmon.init` (the package's) hands over
 here, so an installed gearmon is found without a file inside MAVProxy (``docs/watch.md``).
 
 The module feeds every message MAVProxy receives from the vehicle (``mavlink_packet``) to a
-:class:`gearmon.live.watch.LiveMonitor` and, from MAVProxy's idle loop, prints each landing once it is
+:class:`gearmon.live.monitor.LiveMonitor` and, from MAVProxy's idle loop, prints each landing once it is
 assessed. At the first frame it asks for a larger receive buffer on MAVProxy's UDP links
-(:func:`gearmon.live.watch.raise_receive_buffer`): a burst then waits instead of being dropped. Console command ``gearmon``:
+(:func:`gearmon.telemetry.link.raise_receive_buffer`): a burst then waits instead of being dropped. Console command ``gearmon``:
 
 * ``gearmon`` / ``gearmon status``: the airframe, its struts' last verdicts, the monitor's counts;
 * ``gearmon last``: the last landing in full;
@@ -30,14 +30,16 @@ from typing import Any
 from MAVProxy.modules.lib import mp_module
 
 from gearmon.core.errors import GearmonError
-from gearmon.live.watch import SILENCE, LandingReport, LiveMonitor, format_landing, ingest_reports, raise_receive_buffer
+from gearmon.live.monitor import LandingReport, LiveMonitor
+from gearmon.live.watch import SILENCE, format_landing, ingest_reports
 from gearmon.sim.airframe import Airframe, load_airframe
+from gearmon.telemetry.link import raise_receive_buffer
 
 USAGE = "usage: gearmon [status | last | aircraft NAME|PATH | jsonl PATH | silence SECONDS | tail ID [DB]]"
 
 
 class GearmonModule(mp_module.MPModule):
-    """MAVProxy module running a :class:`gearmon.live.watch.LiveMonitor` on the vehicle's messages.
+    """MAVProxy module running a :class:`gearmon.live.monitor.LiveMonitor` on the vehicle's messages.
 
     Parameters
     ----------

@@ -10,9 +10,8 @@ The method, step by step:
    arm/disarm cycle on the ground is not a landing.
 2. **Anchors.** Each land-complete event inside a flight (ArduPilot EV 18, EV 17 when no 18 follows,
    STATUSTEXT "Land complete", EXTENDED_SYS_STATE / ULog vehicle_land_detected turning to landed), and
-   the disarm ending a flight that has no such event. The vehicle
-   is on the ground at the anchor; the land detectors report 1-3 s (ArduPlane: up to 7 s) after
-   the touchdown.
+   the disarm ending a flight that has no such event. The vehicle is on the ground at the anchor,
+   the land detectors report some seconds after the touchdown (``docs/analyze.md``).
 3. **Settling.** Looking back from an anchor, the touchdown is where the height last came within
    ``HEIGHT_SETTLE`` of its level at the anchor (the height stops falling at the ground).
 4. **Impact.** Within ``IMPACT_BEFORE`` / ``IMPACT_AFTER`` of the settling time (and before the
@@ -45,9 +44,9 @@ from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
-from scipy.signal import find_peaks
 
 from gearmon.core.arrays import FloatArray
+from gearmon.core.peaks import find_peaks
 
 #: A flight's height must rise this much above its lowest value to count as airborne. [m]
 LIFTOFF_HEIGHT = 1.0
@@ -262,7 +261,7 @@ def _first_contact(sig: FlightSignals, dev: FloatArray, i: int, anchor: float) -
         return i
     floor = float(np.min(sig.height[near]))
     dt = float(np.median(np.diff(t)))
-    peaks, _ = find_peaks(dev[lo:i], height=float(dev[i]) * (1.0 + 1e-9), distance=max(1, int(PEAK_SPACING / dt)))
+    peaks = find_peaks(dev[lo:i], height=float(dev[i]) * (1.0 + 1e-9), distance=max(1, int(PEAK_SPACING / dt)))
     for k in (peaks + lo).tolist():
         if float(np.interp(t[k], sig.t_height, sig.height)) - floor <= HEIGHT_SETTLE:
             return int(k)
@@ -343,19 +342,13 @@ def find_touchdowns(sig: FlightSignals) -> list[Touchdown]:
     # (time, method, source)
     found: list[tuple[float, str, str]] = []
 
-    def flight_of(t: float) -> tuple[float, float, bool] | None:
-        for f in flights:
-            if f[0] - 1.0 <= t <= f[1] + 1.0:
-                return f
-        return None
-
     fast = sig.t_load.size > 2 and 1.0 / float(np.median(np.diff(sig.t_load))) >= SIGNATURE_RATE
     anchors = [(e.time, e.source) for e in _land_anchors(sig.events) if math.isfinite(e.time)]
     for a, b, disarmed in flights:
         if disarmed and not any(a <= t <= b + 1.0 for t, _ in anchors):
             anchors.append((b, "disarm"))
     for anchor, source in sorted(anchors):
-        flight = flight_of(anchor)
+        flight = _flight_of(flights, anchor)
         if flight is None:
             continue  # a land event on the ground (e.g. after a ground arm cycle)
         settle = _settle(sig, anchor, flight[0]) if sig.height.size else None
@@ -376,28 +369,52 @@ def find_touchdowns(sig: FlightSignals) -> list[Touchdown]:
 
     # the signature alone: strong impacts at the bottom of a descent, then on the ground
     if fast and sig.height.size:
-        # every peak of the deviation (peaks closer than PEAK_SPACING are one), then the checks
-        dt = float(np.median(np.diff(sig.t_load)))
-        peaks, _ = find_peaks(dev, height=SIGNATURE_MIN, distance=max(1, int(PEAK_SPACING / dt)))
-        for i_peak in peaks:
-            t_hit = impact_onset(sig.t_load, dev, int(i_peak))
-            flight = next((f for f in flights if f[0] <= t_hit <= f[1]), None)
-            if flight is None:
-                continue
-            climb = _climb(sig, t_hit - DESCENT_SPAN[0], t_hit - DESCENT_SPAN[1])
-            if not (climb <= -DESCENT_MIN):
-                continue
-            m = (sig.t_height >= flight[0]) & (sig.t_height <= flight[1])
-            floor = float(np.min(sig.height[m]))
-            h_hit = float(np.interp(t_hit, sig.t_height, sig.height))
-            hold = (sig.t_height >= t_hit + 0.2) & (sig.t_height <= t_hit + 0.2 + GROUND_HOLD)
-            holds = np.count_nonzero(hold) >= 2 and float(np.ptp(sig.height[hold])) <= HEIGHT_SETTLE
-            if holds and h_hit - floor <= SIGNATURE_HEIGHT:
-                found.append((t_hit, "impact", "impact"))
-            elif holds and _holds_to_the_end(sig, flight, t_hit, anchors):
-                found.append((t_hit, "impact", "impact"))
+        found += _signature_hits(sig, dev, flights, anchors)
 
     found.sort()
+    return _group(sig, found, flights)
+
+
+def _flight_of(flights: Sequence[tuple[float, float, bool]], t: float) -> tuple[float, float, bool] | None:
+    """The flight (start, end [s], disarmed) that holds ``t``, give or take 1 s; None when on the ground."""
+    for f in flights:
+        if f[0] - 1.0 <= t <= f[1] + 1.0:
+            return f
+    return None
+
+
+def _signature_hits(
+    sig: FlightSignals, dev: FloatArray, flights: Sequence[tuple[float, float, bool]], anchors: Sequence[tuple[float, str]]
+) -> list[tuple[float, str, str]]:
+    """Touchdowns from the signature alone (step 5 of the module notes): (onset [s], "impact", "impact")."""
+    found: list[tuple[float, str, str]] = []
+    # every peak of the deviation (peaks closer than PEAK_SPACING are one), then the checks
+    dt = float(np.median(np.diff(sig.t_load)))
+    peaks = find_peaks(dev, height=SIGNATURE_MIN, distance=max(1, int(PEAK_SPACING / dt)))
+    for i_peak in peaks:
+        t_hit = impact_onset(sig.t_load, dev, int(i_peak))
+        flight = next((f for f in flights if f[0] <= t_hit <= f[1]), None)
+        if flight is None:
+            continue
+        climb = _climb(sig, t_hit - DESCENT_SPAN[0], t_hit - DESCENT_SPAN[1])
+        if not (climb <= -DESCENT_MIN):
+            continue
+        m = (sig.t_height >= flight[0]) & (sig.t_height <= flight[1])
+        floor = float(np.min(sig.height[m]))
+        h_hit = float(np.interp(t_hit, sig.t_height, sig.height))
+        hold = (sig.t_height >= t_hit + 0.2) & (sig.t_height <= t_hit + 0.2 + GROUND_HOLD)
+        holds = np.count_nonzero(hold) >= 2 and float(np.ptp(sig.height[hold])) <= HEIGHT_SETTLE
+        if holds and h_hit - floor <= SIGNATURE_HEIGHT:
+            found.append((t_hit, "impact", "impact"))
+        elif holds and _holds_to_the_end(sig, flight, t_hit, anchors):
+            found.append((t_hit, "impact", "impact"))
+    return found
+
+
+def _group(
+    sig: FlightSignals, found: list[tuple[float, str, str]], flights: Sequence[tuple[float, float, bool]]
+) -> list[Touchdown]:
+    """The touchdowns found, in time order, grouped into landings (steps 6 and 7 of the module notes)."""
     landings: list[list[tuple[float, str, str]]] = []
     for item in found:
         if landings and item[0] - landings[-1][-1][0] < BOUNCE_GAP:
@@ -414,7 +431,7 @@ def find_touchdowns(sig: FlightSignals) -> list[Touchdown]:
         first = times[0]
         bounces = tuple(impacts[1:])
         sources = tuple(dict.fromkeys(s for _, _, s in group))
-        flight = flight_of(first)
+        flight = _flight_of(flights, first)
         touch_and_go = False
         if flight is not None and sig.height.size and all(s == "impact" for s in sources):
             # no land event nor disarm: did it climb away again?

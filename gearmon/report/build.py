@@ -21,6 +21,7 @@ import numpy as np
 from gearmon import __version__
 from gearmon.core.calibration import Calibration
 from gearmon.core.errors import GearmonError
+from gearmon.core.jsonable import unclean
 from gearmon.core.outputs import atomic_write, check_outputs
 from gearmon.core.rules import DEFAULT_DURATION, STATUS_ORDER
 from gearmon.fleet.store import Store
@@ -103,10 +104,6 @@ def _strut_model(frame: Any, definition: Any) -> dict[str, float]:
     }
 
 
-def _nan(value: Any) -> float:
-    return math.nan if value is None else float(value)
-
-
 def _action_positions(data: ReportData, strut: str) -> list[float]:
     """Where each maintenance action on the strut falls on the landing axis: ``k + 0.5`` after landing ``k``. [-]"""
     times = [float(e["order_utc"]) for e in data.landings]
@@ -143,10 +140,10 @@ def _strut_sections(data: ReportData) -> list[dict[str, Any]]:
                         alpha=definition.damper_alpha,
                         nominal_a2=definition.damper_a2,
                         sprung_mass=data.airframe.sprung_mass(definition),
-                        health=_nan(stored.get("health")),
-                        health_sigma=_nan(stored.get("health_sigma")),
-                        stiffness_ratio=_nan(stored.get("stiffness_ratio")),
-                        fit_quality=_nan(stored.get("fit_quality")),
+                        health=unclean(stored.get("health")),
+                        health_sigma=unclean(stored.get("health_sigma")),
+                        stiffness_ratio=unclean(stored.get("stiffness_ratio")),
+                        fit_quality=unclean(stored.get("fit_quality")),
                         method=stored.get("identification_method"),
                         reason=stored.get("reason"),
                         **_strut_model(data.airframe, definition),

@@ -22,6 +22,7 @@ from typing import Any
 from gearmon import __version__
 from gearmon.core.calibration import Calibration
 from gearmon.core.errors import GearmonError
+from gearmon.core.jsonable import unclean
 from gearmon.core.rules import DEFAULT_DURATION
 from gearmon.fleet.store import AirframeStatus, Store
 from gearmon.report.records import LatestRecords, latest_records
@@ -145,13 +146,157 @@ class ReportData:
         return sum(1 for entry in self.landings if any(s["health"] is not None for s in entry["struts"].values()))
 
 
-def _nan(value: Any) -> float:
-    return math.nan if value is None else float(value)
-
-
 def _strut_order(names: list[str], frame: Airframe | None) -> list[str]:
     defined = [s.name for s in frame.struts] if frame else []
     return [n for n in defined if n in names] + sorted(n for n in names if n not in defined)
+
+
+def _load_frame(aircraft: str) -> tuple[Airframe | None, str | None]:
+    """The airframe definition, or None and why it no longer loads."""
+    try:
+        return load_airframe(aircraft), None
+    except (GearmonError, UnicodeDecodeError) as exc:  # UnicodeDecodeError: the definition is no longer UTF-8 text
+        return None, f"the airframe definition {aircraft!r} no longer loads ({exc}): no calibration curves or records"
+
+
+def _stored_details(
+    db: Any, airframe_id: int
+) -> tuple[dict[int, tuple[int, dict[str, Any]]], dict[tuple[int, str], dict[str, Any]]]:
+    """The stored JSON ``detail`` of every landing (with its log id) and of every assessment, by id."""
+    landing_detail: dict[int, tuple[int, dict[str, Any]]] = {}
+    strut_detail: dict[tuple[int, str], dict[str, Any]] = {}
+    for lid, log_id, ldoc, strut, sdoc in db.execute(
+        "SELECT l.id, l.log_id, l.detail, a.strut, a.detail FROM landings l LEFT JOIN assessments a ON a.landing_id = l.id "
+        "WHERE l.airframe_id = ?",
+        (airframe_id,),
+    ):
+        if lid not in landing_detail:
+            landing_detail[lid] = (log_id, json.loads(ldoc))
+        if strut is not None:
+            strut_detail[(lid, strut)] = json.loads(sdoc)
+    return landing_detail, strut_detail
+
+
+def _add_strut(sm: StrutSummary, number: int, s: dict[str, Any], sdoc: dict[str, Any]) -> None:
+    """Annotate one landing's strut entry ``s`` from its stored detail and add it to the strut's summary."""
+    s["reason"] = sdoc.get("reason")
+    s["in_range"] = sdoc.get("paper_in_range", sdoc.get("in_range"))
+    s["warnings"] = sdoc.get("warnings") or []
+    s["contact_time"] = sdoc.get("contact_time")
+    s["identification_method"] = sdoc.get("identification_method")
+    sm.number.append(number)
+    sm.measured.append(unclean(s["health"]))
+    sm.measured_sigma.append(unclean(s["health_sigma"]))
+    sm.tracked.append(unclean(s["tracked_health"]))
+    sm.tracked_sigma.append(unclean(s["tracked_health_sigma"]))
+    sm.damping_index.append(unclean(s["damping_index"]) if s["health"] is not None else math.nan)
+    sm.zeta2.append(unclean(s["zeta2"]) if s["health"] is not None else math.nan)
+    if s["health"] is None:
+        sm.not_assessed.setdefault(s["reason"] or "not assessed (no reason stored)", []).append(number)
+    else:
+        if s["in_range"] is False:
+            sm.out_of_range.append(number)
+        for warning in s["warnings"]:
+            sm.warned.setdefault(warning.split(":", 1)[0], []).append(number)
+    rate = sdoc.get("rate")
+    if rate is not None and round(rate, 1) not in sm.rates:
+        sm.rates.append(round(rate, 1))
+    source = sdoc.get("fuselage_source")
+    if source and source not in sm.fuselage_sources:
+        sm.fuselage_sources.append(source)
+
+
+def _annotate_landings(
+    landings: list[dict[str, Any]],
+    names: list[str],
+    landing_detail: dict[int, tuple[int, dict[str, Any]]],
+    strut_detail: dict[tuple[int, str], dict[str, Any]],
+) -> list[StrutSummary]:
+    """Number the landings and add their stored details in place; each strut's summary, in ``names`` order."""
+    summaries = {n: StrutSummary(n) for n in names}
+    for number, entry in enumerate(landings, 1):
+        log_id, ldoc = landing_detail[entry["landing_id"]]
+        entry["number"] = number
+        entry["log_id"] = log_id
+        entry["notes"] = ldoc.get("notes", [])
+        entry["segment"] = ldoc.get("segment", 0)
+        entry["confirmed_by"] = ldoc.get("confirmed_by", [])
+        for name, s in entry["struts"].items():
+            _add_strut(summaries[name], number, s, strut_detail.get((entry["landing_id"], name), {}))
+    return [
+        StrutSummary(**{**sm.__dict__, "assessed": sum(1 for h in sm.measured if math.isfinite(h))}) for sm in summaries.values()
+    ]
+
+
+def _stored_logs(db: Any, airframe_id: int, landings: list[dict[str, Any]]) -> list[dict[str, Any]]:
+    """The airframe's stored logs in order, each with its count of landings."""
+    per_log: dict[int, int] = {}
+    for entry in landings:
+        per_log[entry["log_id"]] = per_log.get(entry["log_id"], 0) + 1
+    return [
+        {
+            "id": i,
+            "path": path,
+            "sha256": sha,
+            "format": fmt,
+            "duration_s": duration,
+            "bad_packets": bad,
+            "segments": segments,
+            "warnings": json.loads(warnings),
+            "ingested_utc": ingested,
+            "landings": per_log.get(i, 0),
+        }
+        for i, path, sha, fmt, duration, bad, segments, warnings, ingested in db.execute(
+            "SELECT id, path, sha256, format, duration_s, bad_packets, segments, warnings, ingested_utc FROM logs "
+            "WHERE airframe_id = ? ORDER BY id",
+            (airframe_id,),
+        )
+    ]
+
+
+def _inspections(db: Any, airframe_id: int) -> list[dict[str, Any]]:
+    """The airframe's recorded inspections in order."""
+    return [
+        {"utc": utc, "note": note, "landing_upto": upto}
+        for utc, note, upto in db.execute(
+            "SELECT utc, note, landing_upto FROM inspections WHERE airframe_id = ? ORDER BY id", (airframe_id,)
+        )
+    ]
+
+
+def _calibrations(
+    frame: Airframe | None, struts: list[StrutSummary], cache: MutableMapping[str, Calibration] | None
+) -> dict[str, Calibration]:
+    """Per strut, the linear calibration for ``DEFAULT_DURATION`` records (none when nothing was assessed)."""
+    from gearmon.core import assess
+
+    calibrations: dict[str, Calibration] = {}
+    if frame is not None and any(s.assessed for s in struts):
+        for definition in frame.struts:
+            calibrations[definition.name] = assess.linear_calibration(
+                frame.quarter_car(definition),
+                duration=DEFAULT_DURATION,
+                zeta1=frame.calibration_zeta1,
+                sigmas=frame.calibration_sigma,
+                cache=cache,
+            )
+    return calibrations
+
+
+def _latest(db: Any, frame: Airframe, landings: list[dict[str, Any]], logs: list[dict[str, Any]]) -> LatestRecords | None:
+    """The latest landing's records, re-read from its log."""
+    last = landings[-1]
+    log = next(g for g in logs if g["id"] == last["log_id"])
+    same_log = [
+        float(t)
+        for (t,) in db.execute(
+            "SELECT touchdown_time_s FROM landings WHERE log_id = ? AND id != ?", (last["log_id"], last["landing_id"])
+        )
+    ]
+    contacts = {name: s.get("contact_time") for name, s in last["struts"].items()}
+    return latest_records(
+        log["path"], log["sha256"], frame, int(last["segment"] or 0), float(last["touchdown_time"]), same_log, contacts
+    )
 
 
 def collect(
@@ -179,131 +324,20 @@ def collect(
     StoreError
         For an unknown tail (the stored tails are listed).
     """
-    from gearmon.core import assess
-
     status = store.status(tail)
     history = store.history(tail)
     db = store.db
     (airframe_id,) = db.execute("SELECT id FROM airframes WHERE tail = ?", (tail,)).fetchone()
-
-    frame: Airframe | None = None
-    frame_note: str | None = None
-    try:
-        frame = load_airframe(status.aircraft)
-    except (GearmonError, UnicodeDecodeError) as exc:  # UnicodeDecodeError: the definition is no longer UTF-8 text
-        frame_note = f"the airframe definition {status.aircraft!r} no longer loads ({exc}): no calibration curves or records"
-
-    landing_detail: dict[int, tuple[int, dict[str, Any]]] = {}
-    strut_detail: dict[tuple[int, str], dict[str, Any]] = {}
-    for lid, log_id, ldoc, strut, sdoc in db.execute(
-        "SELECT l.id, l.log_id, l.detail, a.strut, a.detail FROM landings l LEFT JOIN assessments a ON a.landing_id = l.id "
-        "WHERE l.airframe_id = ?",
-        (airframe_id,),
-    ):
-        if lid not in landing_detail:
-            landing_detail[lid] = (log_id, json.loads(ldoc))
-        if strut is not None:
-            strut_detail[(lid, strut)] = json.loads(sdoc)
-
-    names = _strut_order(list(history["struts"]), frame)
-    summaries = {n: StrutSummary(n) for n in names}
+    frame, frame_note = _load_frame(status.aircraft)
+    landing_detail, strut_detail = _stored_details(db, airframe_id)
     landings = history["landings"]
-    for number, entry in enumerate(landings, 1):
-        log_id, ldoc = landing_detail[entry["landing_id"]]
-        entry["number"] = number
-        entry["log_id"] = log_id
-        entry["notes"] = ldoc.get("notes", [])
-        entry["segment"] = ldoc.get("segment", 0)
-        entry["confirmed_by"] = ldoc.get("confirmed_by", [])
-        for name, s in entry["struts"].items():
-            sdoc = strut_detail.get((entry["landing_id"], name), {})
-            s["reason"] = sdoc.get("reason")
-            s["in_range"] = sdoc.get("paper_in_range", sdoc.get("in_range"))
-            s["warnings"] = sdoc.get("warnings") or []
-            s["contact_time"] = sdoc.get("contact_time")
-            s["identification_method"] = sdoc.get("identification_method")
-            sm = summaries[name]
-            sm.number.append(number)
-            sm.measured.append(_nan(s["health"]))
-            sm.measured_sigma.append(_nan(s["health_sigma"]))
-            sm.tracked.append(_nan(s["tracked_health"]))
-            sm.tracked_sigma.append(_nan(s["tracked_health_sigma"]))
-            sm.damping_index.append(_nan(s["damping_index"]) if s["health"] is not None else math.nan)
-            sm.zeta2.append(_nan(s["zeta2"]) if s["health"] is not None else math.nan)
-            if s["health"] is None:
-                sm.not_assessed.setdefault(s["reason"] or "not assessed (no reason stored)", []).append(number)
-            else:
-                if s["in_range"] is False:
-                    sm.out_of_range.append(number)
-                for warning in s["warnings"]:
-                    sm.warned.setdefault(warning.split(":", 1)[0], []).append(number)
-            rate = sdoc.get("rate")
-            if rate is not None and round(rate, 1) not in sm.rates:
-                sm.rates.append(round(rate, 1))
-            source = sdoc.get("fuselage_source")
-            if source and source not in sm.fuselage_sources:
-                sm.fuselage_sources.append(source)
-    struts = [
-        StrutSummary(**{**sm.__dict__, "assessed": sum(1 for h in sm.measured if math.isfinite(h))}) for sm in summaries.values()
-    ]
-
-    per_log: dict[int, int] = {}
-    for entry in landings:
-        per_log[entry["log_id"]] = per_log.get(entry["log_id"], 0) + 1
-    logs = [
-        {
-            "id": i,
-            "path": path,
-            "sha256": sha,
-            "format": fmt,
-            "duration_s": duration,
-            "bad_packets": bad,
-            "segments": segments,
-            "warnings": json.loads(warnings),
-            "ingested_utc": ingested,
-            "landings": per_log.get(i, 0),
-        }
-        for i, path, sha, fmt, duration, bad, segments, warnings, ingested in db.execute(
-            "SELECT id, path, sha256, format, duration_s, bad_packets, segments, warnings, ingested_utc FROM logs "
-            "WHERE airframe_id = ? ORDER BY id",
-            (airframe_id,),
-        )
-    ]
-    inspections = [
-        {"utc": utc, "note": note, "landing_upto": upto}
-        for utc, note, upto in db.execute(
-            "SELECT utc, note, landing_upto FROM inspections WHERE airframe_id = ? ORDER BY id", (airframe_id,)
-        )
-    ]
+    struts = _annotate_landings(landings, _strut_order(list(history["struts"]), frame), landing_detail, strut_detail)
+    logs = _stored_logs(db, airframe_id, landings)
     open_ids = {event["landing_id"] for event in status.inspect}
     hard = [entry | {"acknowledged": entry["landing_id"] not in open_ids} for entry in landings if entry["hard_landing"]]
-
-    calibrations: dict[str, Calibration] = {}
-    if frame is not None and any(s.assessed for s in struts):
-        for definition in frame.struts:
-            calibrations[definition.name] = assess.linear_calibration(
-                frame.quarter_car(definition),
-                duration=DEFAULT_DURATION,
-                zeta1=frame.calibration_zeta1,
-                sigmas=frame.calibration_sigma,
-                cache=cache,
-            )
-
-    latest = None
-    if records and frame is not None and landings:
-        last = landings[-1]
-        log = next(g for g in logs if g["id"] == last["log_id"])
-        same_log = [
-            float(t)
-            for (t,) in db.execute(
-                "SELECT touchdown_time_s FROM landings WHERE log_id = ? AND id != ?", (last["log_id"], last["landing_id"])
-            )
-        ]
-        contacts = {name: s.get("contact_time") for name, s in last["struts"].items()}
-        latest = latest_records(
-            log["path"], log["sha256"], frame, int(last["segment"] or 0), float(last["touchdown_time"]), same_log, contacts
-        )
-
+    inspections = _inspections(db, airframe_id)
+    calibrations = _calibrations(frame, struts, cache)
+    latest = _latest(db, frame, landings, logs) if records and frame is not None and landings else None
     return ReportData(
         status=status,
         landings=landings,

@@ -28,6 +28,7 @@ import math
 from collections.abc import Sequence
 
 import numpy as np
+from matplotlib.axes import Axes
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 from matplotlib.ticker import MaxNLocator
@@ -59,6 +60,49 @@ def _png(fig: Figure) -> bytes:
 def data_uri(png: bytes) -> str:
     """A ``data:image/png;base64,...`` URI of PNG bytes."""
     return "data:image/png;base64," + base64.b64encode(png).decode("ascii")
+
+
+def _draw_forecast(
+    ax: Axes, last: float, latest: float, threshold: float, drift: float, forecast: Forecast, right: float
+) -> float:
+    """The forecast from the latest estimate ``latest`` at landing ``last`` to the threshold; the new right edge.
+
+    A crossing within ``FORECAST_SPAN`` of the landings shown is drawn with its 90 % interval; one
+    further away is drawn as the drift to the plot's edge and said in words.
+    """
+    cross = last + forecast.landings
+    span = FORECAST_SPAN * max(last, FORECAST_MIN)
+    reach = last + span
+    if cross <= reach:
+        # draw to the crossing, the interval up to the plot's edge (its upper end may be unbounded)
+        edge = last + min(forecast.high, 1.5 * forecast.landings + 10.0)
+        ax.plot([last, cross], [latest, threshold], color="tab:purple", ls=":", lw=1.8, label="forecast")
+        ax.plot([cross], [threshold], "D", color="tab:purple", ms=6, zorder=4)
+        ax.hlines(threshold, last + forecast.low, edge, color="tab:purple", lw=4, alpha=0.45, label="90 % interval")
+        ax.annotate(
+            f"about {forecast.landings:.0f} landings", (cross, threshold), textcoords="offset points", xytext=(7, 5),
+            ha="left", color="tab:purple", fontsize=8,
+        )  # fmt: skip
+        return max(right, edge * 1.02)
+    ax.plot([last, reach], [latest, latest + drift * span], color="tab:purple", ls=":", lw=1.8, label="forecast")
+    ax.annotate(
+        f"crossing in about {forecast.landings:.0f} landings (beyond the plot)", (reach, latest + drift * span),
+        textcoords="offset points", xytext=(-4, 6), ha="right", color="tab:purple", fontsize=8,
+    )  # fmt: skip
+    return max(right, reach * 1.01)
+
+
+def _trend_axes(ax: Axes, strut: str, finite: np.ndarray, right: float) -> None:
+    """Limits (around the ``finite`` healths shown), labels, grid and legend of a trend plot."""
+    lo, hi = float(np.min(finite)), float(np.max(finite))
+    pad = 0.08 * max(hi - lo, 0.2)
+    ax.set_ylim(max(lo - pad, 0.0), hi + pad)
+    ax.set_xlim(0.5, right)
+    ax.xaxis.set_major_locator(MaxNLocator(integer=True))
+    ax.set_xlabel("landing of the airframe [-]")
+    ax.set_ylabel(f"{strut} health a2/a2,nom [-]")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=7, loc="lower left", bbox_to_anchor=(0.0, 1.0), ncol=4, frameon=False, borderaxespad=0.2)
 
 
 def trend_figure(
@@ -116,27 +160,7 @@ def trend_figure(
     last = float(n[-1]) if n.size else 0.0
     right = max(last, 1.0) * 1.02 + 1.0
     if math.isfinite(forecast.landings) and forecast.landings > 0 and th.size:
-        cross = last + forecast.landings
-        span = FORECAST_SPAN * max(last, FORECAST_MIN)
-        reach = last + span
-        if cross <= reach:
-            # draw to the crossing, the interval up to the plot's edge (its upper end may be unbounded)
-            edge = last + min(forecast.high, 1.5 * forecast.landings + 10.0)
-            ax.plot([last, cross], [th[-1], threshold], color="tab:purple", ls=":", lw=1.8, label="forecast")
-            ax.plot([cross], [threshold], "D", color="tab:purple", ms=6, zorder=4)
-            ax.hlines(threshold, last + forecast.low, edge, color="tab:purple", lw=4, alpha=0.45, label="90 % interval")
-            ax.annotate(
-                f"about {forecast.landings:.0f} landings", (cross, threshold), textcoords="offset points", xytext=(7, 5),
-                ha="left", color="tab:purple", fontsize=8,
-            )  # fmt: skip
-            right = max(right, edge * 1.02)
-        else:
-            ax.plot([last, reach], [th[-1], th[-1] + drift * span], color="tab:purple", ls=":", lw=1.8, label="forecast")
-            ax.annotate(
-                f"crossing in about {forecast.landings:.0f} landings (beyond the plot)", (reach, th[-1] + drift * span),
-                textcoords="offset points", xytext=(-4, 6), ha="right", color="tab:purple", fontsize=8,
-            )  # fmt: skip
-            right = max(right, reach * 1.01)
+        right = _draw_forecast(ax, last, float(th[-1]), threshold, drift, forecast, right)
     if len(hard):
         # ticks just inside the top edge (axes coordinates in y): visible without hiding the trend
         ax.plot(
@@ -145,16 +169,7 @@ def trend_figure(
         )  # fmt: skip
     for k, at in enumerate(actions):
         ax.axvline(at, color="tab:green", lw=1.2, ls="-.", label="service" if k == 0 else None)
-    finite = np.concatenate([h[ok], th[np.isfinite(th)], [threshold]])
-    lo, hi = float(np.min(finite)), float(np.max(finite))
-    pad = 0.08 * max(hi - lo, 0.2)
-    ax.set_ylim(max(lo - pad, 0.0), hi + pad)
-    ax.set_xlim(0.5, right)
-    ax.xaxis.set_major_locator(MaxNLocator(integer=True))
-    ax.set_xlabel("landing of the airframe [-]")
-    ax.set_ylabel(f"{strut} health a2/a2,nom [-]")
-    ax.grid(alpha=0.3)
-    ax.legend(fontsize=7, loc="lower left", bbox_to_anchor=(0.0, 1.0), ncol=4, frameon=False, borderaxespad=0.2)
+    _trend_axes(ax, strut, np.concatenate([h[ok], th[np.isfinite(th)], [threshold]]), right)
     return _png(fig)
 
 
@@ -196,6 +211,36 @@ def records_figure(rec: StrutRecords, window: float = FIG9_WINDOW) -> bytes:
 
 #: The measured restoring force is shown over this long after the contact (the strut's motion). [s]
 DAMPER_WINDOW = 3.0
+
+
+def _restoring_force(
+    rec: StrutRecords, stiffness_per_mass: float, sprung_mass: float, gas_length: float, gas_exponent: float
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The curve's velocity grid, and the measured stroke velocity and damper force over ``DAMPER_WINDOW``.
+
+    The grid spans the record's peak high-passed stroke velocity [m/s]; the force is
+    ``-M (x2'' - x2''_rest) - k2 g(y)`` with the identified spring ``stiffness_per_mass`` [1/s^2]. [N]
+    """
+    rest = round(PRE_CONTACT * rec.fs)
+    sig = identify.stroke_signals(rec.gear, rec.fuselage, rec.fs, rec.fc, rest)
+    vmax = float(np.max(np.abs(sig.velocity_hp)))
+    v = np.linspace(-vmax, vmax, 201)
+    shown = (rec.t >= PRE_CONTACT) & (rec.t <= PRE_CONTACT + DAMPER_WINDOW)
+    fus = rec.fuselage - float(np.mean(rec.fuselage[:rest])) if rest > 0 else rec.fuselage
+    spring = stiffness_per_mass * identify.spring_shape(sig.stroke, gas_length, gas_exponent)
+    force = -sprung_mass * (fus + spring)
+    return v, sig.velocity_hp[shown], force[shown]
+
+
+def _damper_axes(ax: Axes) -> None:
+    """Zero lines, labels, grid and legend of a damper plot."""
+    ax.axhline(0.0, color="0.8", lw=0.6)
+    ax.axvline(0.0, color="0.8", lw=0.6)
+    ax.set_xlabel("stroke velocity, compression positive [m/s]", fontsize=8)
+    ax.set_ylabel("damper force [kN]", fontsize=8)
+    ax.tick_params(labelsize=8)
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=7, loc="upper left")
 
 
 def damper_figure(
@@ -255,34 +300,21 @@ def damper_figure(
         ax.text(0.5, 0.5, f"not identified: {why}", ha="center", va="center", transform=ax.transAxes, fontsize=9)
         ax.set_axis_off()
         return _png(fig)
-    rest = round(PRE_CONTACT * rec.fs)
-    sig = identify.stroke_signals(rec.gear, rec.fuselage, rec.fs, rec.fc, rest)
-    vmax = float(np.max(np.abs(sig.velocity_hp)))
-    v = np.linspace(-vmax, vmax, 201)
+    v, velocity, force = _restoring_force(
+        rec, stiffness_ratio * nominal_stiffness / sprung_mass, sprung_mass, gas_length, gas_exponent
+    )
     law = np.sign(v) * np.abs(v) ** alpha
     a2 = health * nominal_a2
     a2_sigma = (health_sigma if math.isfinite(health_sigma) else 0.0) * nominal_a2
-    shown = (rec.t >= PRE_CONTACT) & (rec.t <= PRE_CONTACT + DAMPER_WINDOW)
-    fus = rec.fuselage - float(np.mean(rec.fuselage[:rest])) if rest > 0 else rec.fuselage
-    stiffness_per_mass = stiffness_ratio * nominal_stiffness / sprung_mass
-    spring = stiffness_per_mass * identify.spring_shape(sig.stroke, gas_length, gas_exponent)
-    force = -sprung_mass * (fus + spring)
     # compression (stroke velocity y' < 0) drawn to the right, the damper force resisting it upward; the
     # measured points and the nominal curve over the identified one: for a healthy strut all three coincide
     band = (-(a2 - 2 * a2_sigma) * law / 1e3, -(a2 + 2 * a2_sigma) * law / 1e3)
     ax.fill_between(-v, *band, color="tab:blue", alpha=0.25, lw=0, zorder=1)
     label = f"identified a2 = {a2:.4g} +- {a2_sigma:.2g} (2 sigma band)"
     ax.plot(-v, -a2 * law / 1e3, color="tab:blue", lw=2.6, alpha=0.6, zorder=2, label=label)
-    measured = (-sig.velocity_hp[shown], -force[shown] / 1e3)
-    ax.plot(*measured, ".", ms=2.0, color="0.3", zorder=3, label="measured (fuselage less spring)")
+    ax.plot(-velocity, -force / 1e3, ".", ms=2.0, color="0.3", zorder=3, label="measured (fuselage less spring)")
     ax.plot(-v, -nominal_a2 * law / 1e3, color="0.05", lw=1.1, ls="--", zorder=4, label=f"nominal a2 = {nominal_a2:.4g}")
-    ax.axhline(0.0, color="0.8", lw=0.6)
-    ax.axvline(0.0, color="0.8", lw=0.6)
-    ax.set_xlabel("stroke velocity, compression positive [m/s]", fontsize=8)
-    ax.set_ylabel("damper force [kN]", fontsize=8)
-    ax.tick_params(labelsize=8)
-    ax.grid(alpha=0.3)
-    ax.legend(fontsize=7, loc="upper left")
+    _damper_axes(ax)
     how = f" ({method})" if method else ""
     ax.set_title(
         f"{rec.strut}: damper F = a2 |v|^{alpha:g} sgn v identified{how} from the latest landing\n"

@@ -473,50 +473,7 @@ def _parse(doc: Mapping[str, Any], path: Path) -> Airframe:
     struts_raw = doc.get("struts")
     if not isinstance(struts_raw, list) or not struts_raw:
         raise AirframeError(f"{path}: no [[struts]] defined")
-    struts = []
-    for i, raw in enumerate(struts_raw):
-        where = f"struts #{i + 1}"
-        values = {k: _number(path, where, raw, k, s) for k, s in _STRUT_KEYS.items()}
-        given = [k for k in GAS_KEYS if values[k] is not None]
-        if given and len(given) < len(GAS_KEYS):
-            missing = ", ".join(k for k in GAS_KEYS if values[k] is None)
-            raise AirframeError(f"{path}: [{where}] a gas spring needs all of {', '.join(GAS_KEYS)}; missing {missing}")
-        if given and values["strut_stiffness"] is not None:
-            raise AirframeError(
-                f"{path}: [{where}] give strut_stiffness (a linear spring) or the gas_* keys (a gas spring, whose "
-                "stiffness is derived from its charge and load), not both"
-            )
-        if not given and values["strut_stiffness"] is None:
-            lo, hi = _STRUT_KEYS["strut_stiffness"][1:3]
-            raise AirframeError(
-                f"{path}: [{where}] is missing 'strut_stiffness' (allowed range {lo:g} to {hi:g}) or the gas spring keys "
-                f"{', '.join(GAS_KEYS)}"
-            )
-        gear = raw.get("gear_stream")
-        if (gear is None) != (values["gear_rate"] is None):
-            raise AirframeError(
-                f"{path}: [{where}] gear_stream and gear_rate go together (a gear accelerometer and its rate, 1 to "
-                "10000 Hz); leave both out for a leg without one"
-            )
-        fuselage = raw.get("fuselage_stream")
-        if fuselage is not None and gear is None:
-            raise AirframeError(f"{path}: [{where}] fuselage_stream needs a gear_stream (the two-accelerometer pair)")
-        if fuselage is not None and values["fuselage_rate"] is None:
-            raise AirframeError(f"{path}: [{where}] fuselage_stream needs fuselage_rate (allowed range 1 to 10000 Hz)")
-        known = values["damper_a2"] is not None
-        if not known:
-            values["damper_a2"] = 1.0  # the placeholder is set below, once the sprung mass is known
-        struts.append(
-            StrutDefinition(
-                damper_known=known,
-                name=_text(path, where, raw, "name"),
-                contact=_text(path, where, raw, "contact"),
-                position=_numbers(path, where, raw, "position", -200.0, 200.0, 3),  # type: ignore[arg-type]
-                gear_stream=None if gear is None else _text(path, where, raw, "gear_stream"),
-                fuselage_stream=None if fuselage is None else _text(path, where, raw, "fuselage_stream"),
-                **values,  # type: ignore[arg-type]
-            )
-        )
+    struts = [_strut(path, i, raw) for i, raw in enumerate(struts_raw)]
     names = [s.name for s in struts]
     if len(set(names)) != len(names):
         raise AirframeError(f"{path}: strut names repeat: {names}")
@@ -556,6 +513,50 @@ def _parse(doc: Mapping[str, Any], path: Path) -> Airframe:
                 f"({gas.gas_length:.4g} m = gas volume at rest / gas_area): the gas would be compressed to nothing"
             )
     return frame
+
+
+def _strut(path: Path, i: int, raw: Mapping[str, Any]) -> StrutDefinition:
+    """Entry ``i`` (from 0) of ``[[struts]]``, its keys checked; an unknown ``damper_a2`` is set to 1.0 for now."""
+    where = f"struts #{i + 1}"
+    values = {k: _number(path, where, raw, k, s) for k, s in _STRUT_KEYS.items()}
+    given = [k for k in GAS_KEYS if values[k] is not None]
+    if given and len(given) < len(GAS_KEYS):
+        missing = ", ".join(k for k in GAS_KEYS if values[k] is None)
+        raise AirframeError(f"{path}: [{where}] a gas spring needs all of {', '.join(GAS_KEYS)}; missing {missing}")
+    if given and values["strut_stiffness"] is not None:
+        raise AirframeError(
+            f"{path}: [{where}] give strut_stiffness (a linear spring) or the gas_* keys (a gas spring, whose "
+            "stiffness is derived from its charge and load), not both"
+        )
+    if not given and values["strut_stiffness"] is None:
+        lo, hi = _STRUT_KEYS["strut_stiffness"][1:3]
+        raise AirframeError(
+            f"{path}: [{where}] is missing 'strut_stiffness' (allowed range {lo:g} to {hi:g}) or the gas spring keys "
+            f"{', '.join(GAS_KEYS)}"
+        )
+    gear = raw.get("gear_stream")
+    if (gear is None) != (values["gear_rate"] is None):
+        raise AirframeError(
+            f"{path}: [{where}] gear_stream and gear_rate go together (a gear accelerometer and its rate, 1 to "
+            "10000 Hz); leave both out for a leg without one"
+        )
+    fuselage = raw.get("fuselage_stream")
+    if fuselage is not None and gear is None:
+        raise AirframeError(f"{path}: [{where}] fuselage_stream needs a gear_stream (the two-accelerometer pair)")
+    if fuselage is not None and values["fuselage_rate"] is None:
+        raise AirframeError(f"{path}: [{where}] fuselage_stream needs fuselage_rate (allowed range 1 to 10000 Hz)")
+    known = values["damper_a2"] is not None
+    if not known:
+        values["damper_a2"] = 1.0  # _parse sets the placeholder once the sprung mass is known
+    return StrutDefinition(
+        damper_known=known,
+        name=_text(path, where, raw, "name"),
+        contact=_text(path, where, raw, "contact"),
+        position=_numbers(path, where, raw, "position", -200.0, 200.0, 3),  # type: ignore[arg-type]
+        gear_stream=None if gear is None else _text(path, where, raw, "gear_stream"),
+        fuselage_stream=None if fuselage is None else _text(path, where, raw, "fuselage_stream"),
+        **values,  # type: ignore[arg-type]
+    )
 
 
 def _baseline_landings(path: Path, thresholds: Mapping[str, Any]) -> int:

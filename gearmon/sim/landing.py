@@ -8,11 +8,11 @@ For each strut of the airframe:
    run's contact-force rise time (first contact to first force peak), the pulse starting at the
    first contact (``t_c = t_contact + 3 sigma``). The lift deficit after touchdown,
    ``A0(t) = g (1 - L(t)/W)``, is left out of the shock: it settles the airframe onto its struts over
-   seconds, not as a shock, and with it the JSBSim 737's nose-down rotation (lift falling by half in
-   about 2 s, just as the nose wheel touches at 0.2 m/s) becomes the nose strut's main input,
-   which no shock calibration describes (measured: with ``A0`` the nose's index moves by 0.2 and
-   the mains' by 0.012, see docs/simulate.md). Consistently, lift is taken equal to weight
-   throughout the record in the sensors and the load factor.
+   seconds, not as a shock, and with it the JSBSim 737's nose-down rotation (lift falling as the
+   nose wheel touches) becomes the nose strut's main input, which no shock calibration describes
+   (the measured figures: docs/simulate.md).
+   Consistently, lift is taken equal to weight throughout the record in the sensors and the load
+   factor.
 2. **Oleo model.** The strut's quarter-car (gearmon.core.strut) with its power-law damper scaled by the
    health (``a2 = health * a2_nominal``), simulated at the JSBSim rate over a record that starts
    ``PRE_CONTACT`` before the contact and lasts ``duration``.
@@ -305,6 +305,11 @@ def _touchdown(
     )
 
 
+#: One strut that touched, before its oleo simulation: definition, health, stiffness, record
+#: start [s], contact sink rate [m/s], quarter-car, shock and the shock's samples [m/s^2].
+_Pending = tuple[StrutDefinition, float, float, float, float, QuarterCar, GaussianPulse, FloatArray]
+
+
 def _landing(
     frame: Airframe,
     run: TouchdownRun,
@@ -319,7 +324,48 @@ def _landing(
     """Every strut's oleo response and sensor records on a JSBSim run (see :func:`simulate_landing`)."""
     rng = np.random.default_rng(seed)
     struts: list[StrutLanding] = []
-    pending: list[tuple[StrutDefinition, float, float, float, float, QuarterCar, GaussianPulse, FloatArray]] = []
+    pending = _shock_inputs(frame, run, gross, health, stiffness, duration, n_record, struts)
+
+    if pending:
+        batch = QuarterCar.stack([p[5] for p in pending])
+        response = simulate(batch, np.stack([p[7] for p in pending]), run.fs)
+    for i, pend in enumerate(pending):
+        resp = StrutResponse(
+            fs=response.fs,
+            x0dd=response.x0dd[i],
+            x1dd=response.x1dd[i],
+            x2dd=response.x2dd[i],
+            stroke=response.stroke[i],
+            stroke_rate=response.stroke_rate[i],
+            damper_force=response.damper_force[i],
+        )
+        struts.append(_strut_landing(frame, run, gross, noise, rng, pend, resp))
+    order = {s.name: i for i, s in enumerate(frame.struts)}
+    struts.sort(key=lambda s: order[s.name])
+    return SimulatedLanding(
+        airframe=frame,
+        run=run,
+        struts=tuple(struts),
+        mass=gross,
+        noise=float(noise),
+        seed=int(seed),
+        duration=float(duration),
+        rigid_body=_rigid_body(run, struts),
+    )
+
+
+def _shock_inputs(
+    frame: Airframe,
+    run: TouchdownRun,
+    gross: float,
+    health: Mapping[str, float],
+    stiffness: Mapping[str, float],
+    duration: float,
+    n_record: int,
+    struts: list[StrutLanding],
+) -> list[_Pending]:
+    """Each touching strut's quarter-car and shock input; a strut without a full record goes to ``struts``."""
+    pending: list[_Pending] = []
     for strut in frame.struts:
         contact = run.contacts.get(strut.contact)
         if contact is None:
@@ -342,66 +388,50 @@ def _landing(
         x0dd = pulse.sample(run.fs, duration)
         car = frame.quarter_car(strut, mass=gross, health=h, stiffness=kf)
         pending.append((strut, h, kf, start / run.fs, v0, car, pulse, x0dd))
+    return pending
 
-    if pending:
-        batch = QuarterCar.stack([p[5] for p in pending])
-        response = simulate(batch, np.stack([p[7] for p in pending]), run.fs)
-    for i, (strut, h, kf, record_start, v0, car, pulse, _x0dd) in enumerate(pending):
-        resp = StrutResponse(
-            fs=response.fs,
-            x0dd=response.x0dd[i],
-            x1dd=response.x1dd[i],
-            x2dd=response.x2dd[i],
-            stroke=response.stroke[i],
-            stroke_rate=response.stroke_rate[i],
-            damper_force=response.damper_force[i],
-        )
-        max_stroke = float(np.max(resp.stroke))
-        peak_velocity = float(np.max(np.abs(resp.stroke_rate)))
-        fs_out = strut.gear_rate or frame.imu_rate  # no gear accelerometer declared: records at the IMU's rate
-        gear = sensor_samples(resp.x1dd + STANDARD_GRAVITY, run.fs, fs_out)
-        fus = sensor_samples(resp.x2dd + STANDARD_GRAVITY, run.fs, fs_out)
-        if noise > 0:
-            gear = gear + rng.normal(0.0, noise, gear.shape)
-            fus = fus + rng.normal(0.0, noise, fus.shape)
-        index = float(dsp.damping_index(resp.x1dd, resp.x2dd, run.fs, float(car.fc)))
-        strut_force = car.spring_force(-resp.stroke) - resp.damper_force  # upward on the sprung mass
-        struts.append(
-            StrutLanding(
-                definition=strut,
-                health=h,
-                contact_time=float(run.contacts[strut.contact].first_contact_time),
-                contact_sink_rate=v0,
-                record_start=record_start,
-                shock=pulse,
-                car=car,
-                response=resp,
-                fs=fs_out,
-                gear=gear,
-                fuselage=fus,
-                damping_index=index,
-                zeta2_true=float(
-                    damping.equivalent_zeta2(car.a2, car.alpha, peak_velocity, float(car.omega2), float(np.asarray(car.M)))
-                ),
-                peak_force=float(np.max(strut_force)),
-                max_stroke=max_stroke,
-                stiffness=kf,
-                peak_stroke_velocity=peak_velocity,
-                bottomed=max_stroke > frame.travel(strut, gross),
-                travel=frame.travel(strut, gross),
-            )
-        )
-    order = {s.name: i for i, s in enumerate(frame.struts)}
-    struts.sort(key=lambda s: order[s.name])
-    return SimulatedLanding(
-        airframe=frame,
-        run=run,
-        struts=tuple(struts),
-        mass=gross,
-        noise=float(noise),
-        seed=int(seed),
-        duration=float(duration),
-        rigid_body=_rigid_body(run, struts),
+
+def _strut_landing(
+    frame: Airframe,
+    run: TouchdownRun,
+    gross: float,
+    noise: float,
+    rng: np.random.Generator,
+    pend: _Pending,
+    resp: StrutResponse,
+) -> StrutLanding:
+    """One touching strut's sensor records, damping index and truths from its oleo response ``resp``."""
+    strut, h, kf, record_start, v0, car, pulse, _x0dd = pend
+    max_stroke = float(np.max(resp.stroke))
+    peak_velocity = float(np.max(np.abs(resp.stroke_rate)))
+    fs_out = strut.gear_rate or frame.imu_rate  # no gear accelerometer declared: records at the IMU's rate
+    gear = sensor_samples(resp.x1dd + STANDARD_GRAVITY, run.fs, fs_out)
+    fus = sensor_samples(resp.x2dd + STANDARD_GRAVITY, run.fs, fs_out)
+    if noise > 0:
+        gear = gear + rng.normal(0.0, noise, gear.shape)
+        fus = fus + rng.normal(0.0, noise, fus.shape)
+    index = float(dsp.damping_index(resp.x1dd, resp.x2dd, run.fs, float(car.fc)))
+    strut_force = car.spring_force(-resp.stroke) - resp.damper_force  # upward on the sprung mass
+    return StrutLanding(
+        definition=strut,
+        health=h,
+        contact_time=float(run.contacts[strut.contact].first_contact_time),
+        contact_sink_rate=v0,
+        record_start=record_start,
+        shock=pulse,
+        car=car,
+        response=resp,
+        fs=fs_out,
+        gear=gear,
+        fuselage=fus,
+        damping_index=index,
+        zeta2_true=float(damping.equivalent_zeta2(car.a2, car.alpha, peak_velocity, float(car.omega2), float(np.asarray(car.M)))),
+        peak_force=float(np.max(strut_force)),
+        max_stroke=max_stroke,
+        stiffness=kf,
+        peak_stroke_velocity=peak_velocity,
+        bottomed=max_stroke > frame.travel(strut, gross),
+        travel=frame.travel(strut, gross),
     )
 
 

@@ -24,6 +24,7 @@ from gearmon.core.arrays import FloatArray
 from gearmon.core.errors import TelemetryError
 from gearmon.core.units import EARTH_RADIUS, STANDARD_GRAVITY
 from gearmon.sim.landing import SimulatedLanding, sensor_samples
+from gearmon.sim.touchdown_run import TouchdownRun
 from gearmon.telemetry.records import LANDED_STATE_IN_AIR, LANDED_STATE_ON_GROUND, Channel, FlightRecord, StreamSpec
 
 #: The autopilot boots this long before the JSBSim release. [s]
@@ -67,24 +68,58 @@ def flight_record(landing: SimulatedLanding, *, boot_time_utc: float = BOOT_TIME
     run, frame = landing.run, landing.airframe
     rng = np.random.default_rng(landing.seed + 1)  # the struts' noise used landing.seed itself
     t_run = np.asarray(run.t)
+    attitude = _attitude(run, t_run)
+    position, vfr_hud = _position_and_hud(run, t_run)
+    acc_noise = landing.noise
+    gyro_noise = frame.gyro_noise_rms if landing.noise > 0 else 0.0
+    # the random draws in this order: the IMU from the release on, the struts, the IMU's approach
+    imu, t_imu, p, q = _imu_record(landing, t_run, rng, acc_noise, gyro_noise)
+    accelerometers = _strut_streams(landing, rng, acc_noise)
+    imu = _imu_approach(landing, imu, t_imu, p, q, rng, acc_noise, gyro_noise)
+    touchdown = BOOT_LEAD + run.touchdown_time
+    end = BOOT_LEAD + float(t_run[-1])
+    landed = [(0.0, LANDED_STATE_IN_AIR)]
+    if math.isfinite(touchdown) and touchdown + LAND_DETECT_DELAY < end:
+        landed.append((touchdown + LAND_DETECT_DELAY, LANDED_STATE_ON_GROUND))
+    return FlightRecord(
+        boot_time_utc=boot_time_utc,
+        system_id=1,
+        component_id=1,
+        vehicle_type=FIXED_WING,
+        attitude=attitude,
+        position=position,
+        vfr_hud=vfr_hud,
+        imu=imu,
+        imu_message=frame.imu_message,
+        accelerometers=accelerometers,
+        armed=[(0.0, True), (end - DISARM_BEFORE_END, False)],
+        mode=[(0.0, MODE_AUTO)],
+        landed_state=landed,
+    )
 
-    def on_clock(fs_out: float) -> tuple[FloatArray, slice]:
-        sl = slice(None, None, _every(run.fs, fs_out))
-        return BOOT_LEAD + t_run[sl], sl
 
-    def with_approach(channel: Channel, fs_out: float, slopes: dict[str, float] | None = None) -> Channel:
-        """The channel preceded by the steady approach from boot: each value held at its release
-        value, or moved back along ``slopes`` (value per second) from it."""
-        lead = np.arange(math.ceil(BOOT_LEAD * fs_out)) / fs_out
-        lead = lead[lead < channel.t[0] - 0.5 / fs_out]
-        back = channel.t[0] - lead
-        values = {}
-        for k, v in channel.values.items():
-            rate = (slopes or {}).get(k, 0.0)
-            values[k] = np.concatenate([v[0] - rate * back, v])
-        return Channel(np.concatenate([lead, channel.t]), values)
+def _on_clock(run: TouchdownRun, t_run: FloatArray, fs_out: float) -> tuple[FloatArray, slice]:
+    """The autopilot clock [s] of a ``fs_out`` [Hz] stream taken from the run, and its slice of the run."""
+    sl = slice(None, None, _every(run.fs, fs_out))
+    return BOOT_LEAD + t_run[sl], sl
 
-    t_att, sa = on_clock(ATTITUDE_RATE)
+
+def _with_approach(channel: Channel, fs_out: float, slopes: dict[str, float] | None = None) -> Channel:
+    """The channel preceded by the steady approach from boot: each value held at its release
+    value, or moved back along ``slopes`` (value per second) from it."""
+    lead = np.arange(math.ceil(BOOT_LEAD * fs_out)) / fs_out
+    lead = lead[lead < channel.t[0] - 0.5 / fs_out]
+    back = channel.t[0] - lead
+    values = {}
+    for k, v in channel.values.items():
+        rate = (slopes or {}).get(k, 0.0)
+        values[k] = np.concatenate([v[0] - rate * back, v])
+    return Channel(np.concatenate([lead, channel.t]), values)
+
+
+def _attitude(run: TouchdownRun, t_run: FloatArray) -> Channel:
+    """ATTITUDE from boot: angles [rad] and rates [rad/s]."""
+    t_att, sa = _on_clock(run, t_run, ATTITUDE_RATE)
     attitude = Channel(
         t_att,
         {
@@ -96,8 +131,12 @@ def flight_record(landing: SimulatedLanding, *, boot_time_utc: float = BOOT_TIME
             "yawspeed": run.r[sa],
         },
     )
-    attitude = with_approach(attitude, ATTITUDE_RATE)
-    t_pos, sp = on_clock(POSITION_RATE)
+    return _with_approach(attitude, ATTITUDE_RATE)
+
+
+def _position_and_hud(run: TouchdownRun, t_run: FloatArray) -> tuple[Channel, Channel]:
+    """GLOBAL_POSITION_INT (deg, m, m/s, rad) and VFR_HUD (m/s, deg, m) from boot."""
+    t_pos, sp = _on_clock(run, t_run, POSITION_RATE)
     height = np.asarray(run.cg_height)
     relative = height - height[-1]  # home is the CG height at rest on the runway
     heading = np.asarray(run.heading)
@@ -124,7 +163,7 @@ def flight_record(landing: SimulatedLanding, *, boot_time_utc: float = BOOT_TIME
         "alt": -down,
         "relative_alt": -down,
     }
-    position = with_approach(position, POSITION_RATE, slopes)
+    position = _with_approach(position, POSITION_RATE, slopes)
     vfr_hud = Channel(
         t_pos,
         {
@@ -136,7 +175,14 @@ def flight_record(landing: SimulatedLanding, *, boot_time_utc: float = BOOT_TIME
             "climb": -np.asarray(run.vertical_speed)[sp],
         },
     )
-    vfr_hud = with_approach(vfr_hud, POSITION_RATE, {"alt": -down})
+    return position, _with_approach(vfr_hud, POSITION_RATE, {"alt": -down})
+
+
+def _imu_record(
+    landing: SimulatedLanding, t_run: FloatArray, rng: np.random.Generator, acc_noise: float, gyro_noise: float
+) -> tuple[Channel, FloatArray, FloatArray, FloatArray]:
+    """The CG IMU from the release on [m/s^2, rad/s], its clock [s] and the roll and pitch rates [rad/s] on the run's grid."""
+    run, frame = landing.run, landing.airframe
     # CG IMU: specific force -g n (body z down) and the rates, the struts' pitch and roll
     # accelerations integrated from the first contact on (JSBSim's own before it)
     _, qdot, pdot = landing.rigid_body
@@ -145,15 +191,13 @@ def flight_record(landing: SimulatedLanding, *, boot_time_utc: float = BOOT_TIME
     q = np.array(run.q, dtype=float)
     p[first:] = p[first] + cumulative_trapezoid(pdot[first:], t_run[first:], initial=0.0)
     q[first:] = q[first] + cumulative_trapezoid(qdot[first:], t_run[first:], initial=0.0)
-    t_imu, si = on_clock(frame.imu_rate)
+    t_imu, si = _on_clock(run, t_run, frame.imu_rate)
     n = t_imu.size
 
     def imu_samples(x: FloatArray) -> FloatArray:
         # the IMU's own anti-alias filter and decimation, as for the strut accelerometers
         return sensor_samples(np.asarray(x, dtype=float), run.fs, frame.imu_rate)[:n]
 
-    acc_noise = landing.noise
-    gyro_noise = frame.gyro_noise_rms if landing.noise > 0 else 0.0
     imu = Channel(
         t_imu,
         {
@@ -165,6 +209,11 @@ def flight_record(landing: SimulatedLanding, *, boot_time_utc: float = BOOT_TIME
             "zgyro": run.r[si] + (rng.normal(0.0, gyro_noise, n) if gyro_noise else 0.0),
         },
     )
+    return imu, t_imu, p, q
+
+
+def _strut_streams(landing: SimulatedLanding, rng: np.random.Generator, acc_noise: float) -> list[tuple[StreamSpec, Channel]]:
+    """Each strut's gear and fuselage accelerometer streams from the release on. [m/s^2]"""
     accelerometers: list[tuple[StreamSpec, Channel]] = []
     for s in landing.struts:
         if s.gear is None or s.fuselage is None:
@@ -183,7 +232,21 @@ def flight_record(landing: SimulatedLanding, *, boot_time_utc: float = BOOT_TIME
             approach = STANDARD_GRAVITY + (rng.normal(0.0, acc_noise, lead.size) if acc_noise else np.zeros(lead.size))
             channel = Channel(t, {"acc": -np.concatenate([approach, values])})
             accelerometers.append((StreamSpec.parse(stream, rate), channel))
-    # the CG IMU in the steady approach: 1 g and the release rates, with noise
+    return accelerometers
+
+
+def _imu_approach(
+    landing: SimulatedLanding,
+    imu: Channel,
+    t_imu: FloatArray,
+    p: FloatArray,
+    q: FloatArray,
+    rng: np.random.Generator,
+    acc_noise: float,
+    gyro_noise: float,
+) -> Channel:
+    """``imu`` preceded by the steady approach from boot: 1 g and the release rates, with noise."""
+    run, frame = landing.run, landing.airframe
     lead = np.arange(math.ceil(BOOT_LEAD * frame.imu_rate)) / frame.imu_rate
     lead = lead[lead < t_imu[0] - 0.5 / frame.imu_rate]
     k = lead.size
@@ -195,7 +258,7 @@ def flight_record(landing: SimulatedLanding, *, boot_time_utc: float = BOOT_TIME
         "ygyro": float(q[0]),
         "zgyro": float(run.r[0]),
     }
-    imu = Channel(
+    return Channel(
         np.concatenate([lead, t_imu]),
         {
             key: np.concatenate(
@@ -205,23 +268,3 @@ def flight_record(landing: SimulatedLanding, *, boot_time_utc: float = BOOT_TIME
             for key, value in steady.items()
         },
     )  # fmt: skip
-    touchdown = BOOT_LEAD + run.touchdown_time
-    end = BOOT_LEAD + float(t_run[-1])
-    landed = [(0.0, LANDED_STATE_IN_AIR)]
-    if math.isfinite(touchdown) and touchdown + LAND_DETECT_DELAY < end:
-        landed.append((touchdown + LAND_DETECT_DELAY, LANDED_STATE_ON_GROUND))
-    return FlightRecord(
-        boot_time_utc=boot_time_utc,
-        system_id=1,
-        component_id=1,
-        vehicle_type=FIXED_WING,
-        attitude=attitude,
-        position=position,
-        vfr_hud=vfr_hud,
-        imu=imu,
-        imu_message=frame.imu_message,
-        accelerometers=accelerometers,
-        armed=[(0.0, True), (end - DISARM_BEFORE_END, False)],
-        mode=[(0.0, MODE_AUTO)],
-        landed_state=landed,
-    )

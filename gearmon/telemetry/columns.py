@@ -224,6 +224,30 @@ def _numbers(path: Path, name: str, cells: list[str], first_row: int) -> FloatAr
     return out
 
 
+def _table(path: Path, columns: ColumnMap) -> tuple[int, list[str], list[list[str]]]:
+    """The comment and blank lines skipped before the header, the header (stripped) and the rows."""
+    try:
+        text = path.read_bytes().decode("utf-8-sig")
+    except OSError as exc:
+        raise TelemetryError(f"cannot read the log {path}: {exc.strerror or exc}") from None
+    except UnicodeDecodeError:
+        raise TelemetryError(f"{path}: not a text CSV (not UTF-8); --columns reads CSV exports") from None
+    lines = text.splitlines()
+    skip = 0
+    while skip < len(lines) and (not lines[skip].strip() or lines[skip].lstrip().startswith("#")):
+        skip += 1
+    rows = [r for r in csv.reader(io.StringIO("\n".join(lines[skip:])), delimiter=columns.delimiter) if any(x.strip() for x in r)]
+    if not rows:
+        raise TelemetryError(
+            f"{path}: no header row; expected a CSV export with the columns {', '.join(c.name for c in columns.columns)}"
+        )
+    header = [h.strip() for h in rows[0]]
+    body = rows[1:]
+    if not body:
+        raise TelemetryError(f"{path}: a header but no rows")
+    return skip, header, body
+
+
 def read_columns(path: str | Path, columns: ColumnMap) -> LogData:
     """Read a CSV export through a column map into gearmon's streams (SI, see the module notes).
 
@@ -250,26 +274,8 @@ def read_columns(path: str | Path, columns: ColumnMap) -> LogData:
         If the file cannot be read, a mapped column is missing or holds text, or a unit is implausible.
     """
     path = Path(path)
-    try:
-        text = path.read_bytes().decode("utf-8-sig")
-    except OSError as exc:
-        raise TelemetryError(f"cannot read the log {path}: {exc.strerror or exc}") from None
-    except UnicodeDecodeError:
-        raise TelemetryError(f"{path}: not a text CSV (not UTF-8); --columns reads CSV exports") from None
-    lines = text.splitlines()
-    skip = 0
-    while skip < len(lines) and (not lines[skip].strip() or lines[skip].lstrip().startswith("#")):
-        skip += 1
-    rows = [r for r in csv.reader(io.StringIO("\n".join(lines[skip:])), delimiter=columns.delimiter) if any(x.strip() for x in r)]
-    if not rows:
-        raise TelemetryError(
-            f"{path}: no header row; expected a CSV export with the columns {', '.join(c.name for c in columns.columns)}"
-        )
-    header = [h.strip() for h in rows[0]]
+    skip, header, body = _table(path, columns)
     where = {name: i for i, name in reversed(list(enumerate(header)))}
-    body = rows[1:]
-    if not body:
-        raise TelemetryError(f"{path}: a header but no rows")
     data: dict[str, FloatArray] = {}
     for c in columns.columns:
         if c.name not in where:
@@ -293,6 +299,11 @@ def read_columns(path: str | Path, columns: ColumnMap) -> LogData:
     if "nz" in data:  # up positive: the accelerometer's body z is its opposite
         data["az"] = -data.pop("nz")
     _plausible(path, columns, t, data)
+    return LogData(path, "csv", float(np.ptp(t)), 0, warnings, _streams(t, data))
+
+
+def _streams(t: FloatArray, data: dict[str, FloatArray]) -> dict[str, Stream]:
+    """The converted columns grouped into streams on the time column ``t`` [s], states held."""
     groups: dict[str, dict[str, FloatArray]] = {}
     for quantity, values in data.items():
         stream, key, _, _ = QUANTITIES[quantity]
@@ -311,7 +322,7 @@ def read_columns(path: str | Path, columns: ColumnMap) -> LogData:
         else:
             have = np.any(np.isfinite(np.column_stack(list(fields.values()))), axis=1)
         streams[name] = Stream(t[have], {k: v[have] for k, v in fields.items()}, np.zeros(int(have.sum()), dtype=np.int64))
-    return LogData(path, "csv", float(np.ptp(t)), 0, warnings, streams)
+    return streams
 
 
 def _hold(values: FloatArray) -> FloatArray:

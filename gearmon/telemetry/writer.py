@@ -215,11 +215,8 @@ def _check_accelerometers(record: FlightRecord, tlog: bool) -> None:
                 )
 
 
-def _streams(record: FlightRecord, mav: ModuleType, q: _Quantiser) -> list[_Stream]:
-    """Every message type of the log, in the order that breaks ties between equal times."""
-    _check_accelerometers(record, tlog=True)
-    if not record.channels():
-        raise TelemetryError("the flight record holds no samples: nothing to write")
+def _state_streams(record: FlightRecord, mav: ModuleType, q: _Quantiser) -> list[_Stream]:
+    """HEARTBEAT, SYSTEM_TIME and EXTENDED_SYS_STATE at their rates over the record's span."""
     start, stop = record.span
     boot_us = round(record.boot_time_utc / US_TO_S)
     streams: list[_Stream] = []
@@ -253,12 +250,11 @@ def _streams(record: FlightRecord, mav: ModuleType, q: _Quantiser) -> list[_Stre
     streams.append(
         _Stream("EXTENDED_SYS_STATE", t, mav.MAVLink_extended_sys_state_message, [mav.MAV_VTOL_STATE_UNDEFINED, landed])
     )
+    return streams
 
-    ch = record.attitude
-    cols: list[Any] = [q.time("ATTITUDE.time_boot_ms", ch.t, MS_TO_S)]
-    cols += [ch.values[k] for k in ("roll", "pitch", "yaw", "rollspeed", "pitchspeed", "yawspeed")]
-    streams.append(_Stream("ATTITUDE", ch.t, mav.MAVLink_attitude_message, cols))
 
+def _position_stream(record: FlightRecord, mav: ModuleType, q: _Quantiser) -> _Stream:
+    """GLOBAL_POSITION_INT in MAVLink units: degE7, mm, cm/s, cdeg (UINT16_MAX: heading unknown)."""
     ch = record.position
     v = ch.values
     if np.any(np.isinf(v["hdg"])):
@@ -274,8 +270,11 @@ def _streams(record: FlightRecord, mav: ModuleType, q: _Quantiser) -> list[_Stre
         *(q(f"GLOBAL_POSITION_INT.{k}", v[k] / CMPS_TO_MPS, *INT16) for k in ("vx", "vy", "vz")),
         hdg,
     ]
-    streams.append(_Stream("GLOBAL_POSITION_INT", ch.t, mav.MAVLink_global_position_int_message, cols))
+    return _Stream("GLOBAL_POSITION_INT", ch.t, mav.MAVLink_global_position_int_message, cols)
 
+
+def _vfr_hud_stream(record: FlightRecord, mav: ModuleType, q: _Quantiser) -> _Stream:
+    """VFR_HUD: speeds [m/s], heading in whole degrees, throttle [%], altitude [m], climb [m/s]."""
     ch = record.vfr_hud
     v = ch.values
     if not np.all(np.isfinite(v["heading"])):
@@ -288,7 +287,22 @@ def _streams(record: FlightRecord, mav: ModuleType, q: _Quantiser) -> list[_Stre
         v["alt"],
         v["climb"],
     ]
-    streams.append(_Stream("VFR_HUD", ch.t, mav.MAVLink_vfr_hud_message, cols))
+    return _Stream("VFR_HUD", ch.t, mav.MAVLink_vfr_hud_message, cols)
+
+
+def _streams(record: FlightRecord, mav: ModuleType, q: _Quantiser) -> list[_Stream]:
+    """Every message type of the log, in the order that breaks ties between equal times."""
+    _check_accelerometers(record, tlog=True)
+    if not record.channels():
+        raise TelemetryError("the flight record holds no samples: nothing to write")
+    streams = _state_streams(record, mav, q)
+    ch = record.attitude
+    cols: list[Any] = [q.time("ATTITUDE.time_boot_ms", ch.t, MS_TO_S)]
+    cols += [ch.values[k] for k in ("roll", "pitch", "yaw", "rollspeed", "pitchspeed", "yawspeed")]
+    streams.append(_Stream("ATTITUDE", ch.t, mav.MAVLink_attitude_message, cols))
+
+    streams.append(_position_stream(record, mav, q))
+    streams.append(_vfr_hud_stream(record, mav, q))
 
     classes = {"SCALED_IMU": mav.MAVLink_scaled_imu_message, "HIGHRES_IMU": mav.MAVLink_highres_imu_message}
     streams.append(

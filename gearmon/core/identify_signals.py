@@ -1,0 +1,216 @@
+"""The two accelerometer records turned into the identification's inputs: stroke acceleration, velocity, stroke.
+
+:func:`stroke_signals` (and its checked variants) integrate the difference of the gear and fuselage
+records into the strut's stroke velocity and stroke, remove the sensors' relative offset and
+estimate their noise (:class:`StrokeSignals`). Beside it are the filters and integrators every fit
+uses: the band-pass around the nominal suspension frequency and the stroke's high-pass
+(Butterworth designs kept per rate and frequency), the exactly self-adjoint zero-phase filter and a
+third-order cumulative integral. Inputs and outputs are SI: [m/s^2], [m/s], [m], rates in [Hz].
+"""
+
+from __future__ import annotations
+
+import functools
+import math
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from gearmon.core.arrays import FloatArray
+from gearmon.core.errors import ParameterError, SignalError
+
+#: Band of the fit relative to the nominal suspension frequency (lower, upper edge). [-]
+BAND = (0.3, 3.0)
+#: Butterworth order of each edge of the band-pass (applied forward and backward: twice this). [-]
+BAND_ORDER = 2
+#: The integrated stroke velocity and stroke are high-passed (second-order Butterworth, forward and
+#: backward) at this fraction of the nominal suspension frequency (:func:`stroke_signals`). [-]
+VELOCITY_HIGHPASS = 0.1
+#: Fewer rest samples than this give no estimate of the sensors' relative offset and noise
+#: (:func:`stroke_signals`). [-]
+MIN_REST_SAMPLES = 8
+
+
+@dataclass(frozen=True)
+class StrokeSignals:
+    """The records turned into the fit's inputs (all on the records' grid).
+
+    Attributes
+    ----------
+    fs : float
+        Rate. [Hz]
+    fuselage : numpy.ndarray
+        ``x2''`` (the fuselage record as given: specific force or acceleration). [m/s^2]
+    stroke_acceleration, stroke_velocity, stroke : numpy.ndarray
+        ``y''``, ``y'`` and ``y`` (extension positive, from the record's start; ``y'`` and ``y``
+        high-passed at ``VELOCITY_HIGHPASS`` times the nominal suspension frequency, ``y`` about its
+        rest mean). [m/s^2], [m/s], [m]
+    velocity_hp : numpy.ndarray
+        ``stroke_velocity``. [m/s]
+    velocity_raw : numpy.ndarray
+        ``y''`` less the sensors' relative offset, integrated from rest (third order) and not
+        high-passed: the damper regressor's argument (:func:`identify`). The offset is the rest
+        samples' mean; with fewer than ``MIN_REST_SAMPLES``, the drift ``b t`` the integral shows over
+        the record's last tenth, where the strut is at rest again. [m/s]
+    rest_samples : int
+        Rest samples used for the offset and the noise (0: fewer than ``MIN_REST_SAMPLES`` given). [-]
+    gear_noise, fuselage_noise : float
+        Standard deviations of the two records' noise: over the rest samples, else from the first
+        differences over the record's last tenth (where the strut is nearly still). [m/s^2]
+    """
+
+    fs: float
+    fuselage: FloatArray
+    stroke_acceleration: FloatArray
+    stroke_velocity: FloatArray
+    stroke: FloatArray
+    velocity_hp: FloatArray
+    velocity_raw: FloatArray
+    rest_samples: int
+    gear_noise: float
+    fuselage_noise: float
+
+
+def _noise(x: FloatArray, rest: int) -> float:
+    """Standard deviation of a record's noise (see :class:`StrokeSignals`). [m/s^2]"""
+    if rest > 0:
+        return float(np.std(x[:rest]))
+    tail = np.diff(x[-max(3, x.size // 10) :])
+    return float(np.std(tail)) / math.sqrt(2.0) if tail.size > 1 else 0.0
+
+
+def stroke_signals(gear: FloatArray, fuselage: FloatArray, fs: float, fc: float, rest_samples: int = 0) -> StrokeSignals:
+    """Stroke acceleration, velocity and stroke from the gear and fuselage records.
+
+    Parameters
+    ----------
+    gear, fuselage : numpy.ndarray
+        Vertical accelerations (or specific forces, the same convention for both) of the gear
+        (unsprung) and of the fuselage above the strut (sprung), up positive. [m/s^2]
+    fs : float
+        Their rate. [Hz]
+    fc : float
+        Nominal suspension frequency. [Hz]
+    rest_samples : int
+        Samples at the start before the strut's contact (at rest): their mean stroke is the static
+        reference of ``stroke``, their mean stroke acceleration the sensors' relative offset. [-]
+    """
+    x1, x2 = _checked(gear, fuselage, fs, fc)
+    return _stroke_signals(x1, x2, fs, fc, rest_samples, stroke=True)
+
+
+def _end_weights(n: int, dt: float) -> FloatArray:
+    """Weights ``w`` of the offset estimate without rest samples, ``b = w . v`` (the mean velocity over
+    the record's last tenth over its mean time there), for :func:`_noise_covariance`. [1/s]"""
+    k = max(1, n // 10)
+    w = np.zeros(n)
+    t_end = float(np.mean(np.arange(n - k, n))) * dt
+    w[n - k :] = 1.0 / (k * max(t_end, dt))
+    return w
+
+
+def _checked(gear: FloatArray, fuselage: FloatArray, fs: float, fc: float) -> tuple[FloatArray, FloatArray]:
+    """The two records as float arrays, or the error that says why they cannot be used."""
+    x1 = np.asarray(gear, dtype=float)
+    x2 = np.asarray(fuselage, dtype=float)
+    if x1.shape != x2.shape or x1.ndim != 1:
+        raise SignalError(f"gear and fuselage records must be 1-D and of one length, got {x1.shape} and {x2.shape}")
+    if not (np.all(np.isfinite(x1)) and np.all(np.isfinite(x2))):
+        raise SignalError("the records hold NaN or infinite values")
+    if not (math.isfinite(fs) and fs > 0 and math.isfinite(fc) and fc > 0):
+        raise ParameterError(f"rate and suspension frequency must be positive Hz, got {fs!r} and {fc!r}")
+    return x1, x2
+
+
+def _checked_signals(gear: FloatArray, fuselage: FloatArray, fs: float, fc: float, rest_samples: int) -> StrokeSignals:
+    """:func:`stroke_signals` without the stroke (a linear strut's fit does not use it)."""
+    x1, x2 = _checked(gear, fuselage, fs, fc)
+    return _stroke_signals(x1, x2, fs, fc, rest_samples, stroke=False)
+
+
+def _stroke_signals(x1: FloatArray, x2: FloatArray, fs: float, fc: float, rest_samples: int, *, stroke: bool) -> StrokeSignals:
+    """:func:`stroke_signals` on checked records; without ``stroke`` (a linear strut's fit needs neither),
+    ``stroke_velocity`` and ``velocity_hp`` are ``velocity_raw`` high-passed from rest and ``stroke``
+    is empty."""
+    from scipy import signal
+    from scipy.integrate import cumulative_trapezoid
+
+    d = x2 - x1
+    dt = 1.0 / fs
+    hp = _highpass(fs, fc)
+    rest = int(rest_samples) if MIN_REST_SAMPLES <= rest_samples <= d.size else 0
+    if rest:
+        v_raw = _cumulative_simpson(d - float(np.mean(d[:rest])), dt)
+    else:
+        # no rest before contact: the strut is at rest again at the record's end, where the offset's
+        # drift b t is all the integrated velocity holds
+        v_int = _cumulative_simpson(d, dt)
+        t = np.arange(d.size) * dt
+        w = _end_weights(d.size, dt)
+        v_raw = v_int - float(w @ v_int) * t
+    if not stroke:
+        v_hp = _zero_phase(hp, v_raw)
+        return StrokeSignals(fs, x2, d, v_hp, np.empty(0), v_hp, v_raw, rest, _noise(x1, rest), _noise(x2, rest))
+    v = cumulative_trapezoid(d, dx=dt, initial=0.0)
+    # the sensors' offset and noise, integrated, wander off (b t, a random walk); the strut's own
+    # stroke velocity has almost nothing below a fraction of its suspension frequency (its integral,
+    # the stroke, starts and ends at rest), so a zero-phase high-pass there removes the wander
+    v = signal.sosfiltfilt(hp, v)
+    y = cumulative_trapezoid(v, dx=dt, initial=0.0)
+    # the same for the stroke: the velocity's remaining wander, integrated, would move a gas spring's
+    # operating point (measured on a 737 main: the stiffness scatter fell from 2.8 % to 1 %)
+    y = signal.sosfiltfilt(hp, y)
+    if rest_samples > 0:
+        y = y - float(np.mean(y[:rest_samples]))
+    return StrokeSignals(fs, x2, d, v, y, v, v_raw, rest, _noise(x1, rest), _noise(x2, rest))
+
+
+def _band(fs: float, fc: float) -> NDArray[Any]:
+    lo, hi = BAND[0] * fc, min(BAND[1] * fc, 0.45 * fs)
+    if not lo < hi:
+        raise SignalError(f"a {fs:g} Hz record cannot hold the identification band around {fc:.2f} Hz")
+    return _butter(BAND_ORDER, (lo, hi), "bandpass", fs)
+
+
+@functools.lru_cache(maxsize=64)
+def _butter(order: int, edges: float | tuple[float, float], btype: str, fs: float) -> NDArray[Any]:
+    """``scipy.signal.butter`` in second-order sections, kept per design: a strut's rate and nominal
+    frequency repeat landing after landing, and a design costs more than the filtering (callers must
+    not write to it: scipy's filters need a writable array, so it is not frozen). [-]"""
+    from scipy import signal
+
+    return np.asarray(signal.butter(order, edges, btype=btype, fs=fs, output="sos"))
+
+
+def _highpass(fs: float, fc: float) -> NDArray[Any]:
+    """The stroke's high-pass at ``VELOCITY_HIGHPASS * fc`` (:func:`stroke_signals`). [-]"""
+    return _butter(2, VELOCITY_HIGHPASS * fc, "highpass", fs)
+
+
+def _cumulative_simpson(y: FloatArray, dx: float) -> FloatArray:
+    """Cumulative integral from 0 along the last axis, each interval by the parabola through it and the
+    next sample, ``dx/12 (5 y_i + 8 y_(i+1) - y_(i+2))`` (the last through the previous one): third
+    order like :func:`scipy.integrate.cumulative_simpson`, vectorised. [y s]"""
+    y = np.asarray(y, dtype=float)
+    out = np.zeros_like(y)
+    if y.shape[-1] < 3:
+        out[..., 1:] = np.cumsum(0.5 * dx * (y[..., 1:] + y[..., :-1]), axis=-1)
+        return out
+    step = np.empty((*y.shape[:-1], y.shape[-1] - 1))
+    step[..., :-1] = 5.0 * y[..., :-2] + 8.0 * y[..., 1:-1] - y[..., 2:]
+    step[..., -1] = -y[..., -3] + 8.0 * y[..., -2] + 5.0 * y[..., -1]
+    out[..., 1:] = np.cumsum(step, axis=-1) * (dx / 12.0)
+    return out
+
+
+def _zero_phase(sos: NDArray[Any], x: FloatArray) -> FloatArray:
+    """Forward-backward filtering along the last axis from rest, without padding: exactly self-adjoint
+    (``R F R F`` with ``F`` the causal filter and ``R`` time reversal), so the noise propagation of
+    :func:`_noise_covariance` can apply it in adjoint order. Its edge transients need no care: every
+    column passes the same operator and the nuisance columns take what a constant leaves."""
+    from scipy import signal
+
+    forward = signal.sosfilt(sos, x, axis=-1)
+    return np.asarray(signal.sosfilt(sos, forward[..., ::-1], axis=-1)[..., ::-1])

@@ -1,0 +1,346 @@
+"""ArduPilot DataFlash logs (``.bin``): records of the types their FMT records define.
+
+Every ``0xA3 0x95`` is a candidate record; the FMT records give each type its length [bytes] and
+numpy layout, the byte walk (:mod:`gearmon.telemetry.walk`) follows the records, and each wanted
+type is decoded at once. ``TimeUS`` [us] or ``TimeMS`` [ms] become seconds; the format characters'
+own scales (``c``, ``C``, ``e``, ``E`` times 0.01, ``L`` times 1e-7) and ``_DATAFLASH_SI`` (degrees
+to radians, cm/s to m/s) give SI. Also the DataFlash half of format detection (``_df_run``).
+"""
+
+from __future__ import annotations
+
+import struct
+from collections.abc import Mapping
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from gearmon.core.arrays import FloatArray
+from gearmon.core.errors import TelemetryError
+from gearmon.core.units import CMPS_TO_MPS, DEG_TO_RAD, MS_TO_S, US_TO_S
+from gearmon.telemetry.clock import _Clock
+from gearmon.telemetry.logdata import SYNC_RUN, LogData, Stream, _absent, _text
+from gearmon.telemetry.walk import _groups, _skips_warning, _walk_chain
+
+#: DataFlash record types read by default (``IMU`` and ``ACC`` take in every instance).
+DATAFLASH_DEFAULTS: dict[str, tuple[str, ...]] = {
+    "IMU": ("AccX", "AccY", "AccZ", "GyrX", "GyrY", "GyrZ"),
+    "ACC": ("AccX", "AccY", "AccZ"),
+    "ATT": ("Roll", "Pitch", "Yaw"),
+    "BARO": ("Alt", "CRt"),
+    "CTUN": ("Alt", "BAlt", "BarAlt", "CRt", "CRate"),
+    "GPS": ("Lat", "Lng", "Alt", "Spd", "VZ", "GWk", "GMS", "Week", "TimeMS"),
+    "VIBE": ("VibeX", "VibeY", "VibeZ", "Clip0", "Clip1", "Clip2"),
+    "EV": ("Id",),
+    "MODE": ("Mode", "ModeNum"),
+    "MSG": ("Message",),
+}
+
+#: DataFlash fields converted to SI after the format character's own scale (``c``, ``C``, ``e``,
+#: ``E`` times 0.01, ``L`` times 1e-7): degrees to radians, centimetres per second to m/s.
+_DATAFLASH_SI: dict[str, dict[str, float]] = {
+    "ATT": {k: DEG_TO_RAD for k in ("Roll", "Pitch", "Yaw", "DesRoll", "DesPitch", "DesYaw", "ErrRP", "ErrYaw")},
+    "CTUN": {k: CMPS_TO_MPS for k in ("CRt", "DCRt", "CRate", "DCRate")},
+}
+
+_DF_HEAD = b"\xa3\x95"
+_DF_FMT_TYPE = 128
+_DF_FMT_LENGTH = 89
+_DF_TYPES: dict[str, Any] = {
+    "a": ("<i2", (32,)),
+    "b": "i1",
+    "B": "u1",
+    "h": "<i2",
+    "H": "<u2",
+    "i": "<i4",
+    "I": "<u4",
+    "f": "<f4",
+    "d": "<f8",
+    "n": "S4",
+    "N": "S16",
+    "Z": "S64",
+    "c": "<i2",
+    "C": "<u2",
+    "e": "<i4",
+    "E": "<u4",
+    "L": "<i4",
+    "M": "u1",
+    "q": "<i8",
+    "Q": "<u8",
+}
+_DF_SCALE = {"c": 0.01, "C": 0.01, "e": 0.01, "E": 0.01, "L": 1e-7}
+#: Old instance names: record name -> (stream base, instance).
+_DF_INSTANCES = {
+    "IMU2": ("IMU", 1),
+    "IMU3": ("IMU", 2),
+    "ACC1": ("ACC", 0),
+    "ACC2": ("ACC", 1),
+    "ACC3": ("ACC", 2),
+}
+#: Record types whose time always feeds the clock (with every wanted type that has one).
+_DF_CLOCK = ("IMU", "ATT", "BARO", "CTUN")
+#: Streams always named with their instance, ``IMU[0]``.
+_DF_MULTI = ("IMU", "ACC")
+
+
+@dataclass(frozen=True)
+class _DfFormat:
+    name: str
+    length: int
+    formats: str
+    columns: tuple[str, ...]
+    dtype: np.dtype[Any]
+
+
+def _df_format(body: bytes) -> _DfFormat | None:
+    """A FMT record's payload (Type, Length, Name, Format, Columns) as a numpy layout, None if invalid."""
+    try:
+        _, length, name_b, fmt_b, cols_b = struct.unpack("<BB4s16s64s", body)
+        name = name_b.split(b"\0", 1)[0].decode("ascii")
+        fmt = fmt_b.split(b"\0", 1)[0].decode("ascii")
+        cols = tuple(cols_b.split(b"\0", 1)[0].decode("ascii").split(","))
+    except (struct.error, UnicodeDecodeError):
+        return None
+    if not name or len(cols) != len(fmt) or any(c not in _DF_TYPES for c in fmt) or len(set(cols)) != len(cols):
+        return None
+    dtype = np.dtype([(c, _DF_TYPES[f]) for c, f in zip(cols, fmt)])
+    if dtype.itemsize + 3 != length:
+        return None
+    return _DfFormat(name, length, fmt, cols, dtype)
+
+
+def _df_time_column(fmt: _DfFormat) -> str | None:
+    """The column holding time since boot: TimeUS, or TimeMS except in old GPS records (GPS time of week)."""
+    if "TimeUS" in fmt.columns:
+        return "TimeUS"
+    if "TimeMS" in fmt.columns and not fmt.name.startswith("GPS"):
+        return "TimeMS"
+    return None
+
+
+def _df_column(buf: NDArray[np.uint8], offs: NDArray[np.int64], fmt: _DfFormat, column: str) -> NDArray[Any]:
+    """One numeric column of the records at ``offs``, without decoding the rest."""
+    kind, offset = fmt.dtype.fields[column][:2] if fmt.dtype.fields else (np.dtype("u1"), 0)
+    rows = np.ascontiguousarray(buf[(offs + 3 + offset)[:, None] + np.arange(kind.itemsize)])
+    return rows.view(kind).ravel()
+
+
+def _walk_dataflash(
+    data: bytes, start: int = 0
+) -> tuple[dict[int, NDArray[np.int64]], dict[int, _DfFormat], list[tuple[int, int]], int, bool]:
+    """Offsets of the records of each type, their formats, skipped runs, unknown records, truncation.
+
+    Every ``0xA3 0x95`` is a candidate record; the FMT candidates give each type its length (the
+    first valid definition wins); a candidate links to the one where it ends. The log is the chain
+    of links from the first byte; where it breaks, the walk resumes on the next candidate of a
+    known type that links on (or ends the file).
+    """
+    buf = np.frombuffer(data, dtype=np.uint8)
+    n = buf.size
+    heads = np.flatnonzero((buf[:-2] == 0xA3) & (buf[1:-1] == 0x95)).astype(np.int64) if n >= 3 else np.zeros(0, np.int64)
+    types = buf[heads + 2].astype(np.int64)
+    formats: dict[int, _DfFormat] = {}
+    for h in heads[(types == _DF_FMT_TYPE) & (heads + _DF_FMT_LENGTH <= n)].tolist():
+        fmt = _df_format(data[h + 3 : h + _DF_FMT_LENGTH])
+        if fmt is not None and data[h + 3] not in formats:
+            formats[data[h + 3]] = fmt
+    length_of = np.zeros(256, dtype=np.int64)
+    length_of[_DF_FMT_TYPE] = _DF_FMT_LENGTH
+    for t, fmt in formats.items():
+        if t != _DF_FMT_TYPE:
+            length_of[t] = fmt.length
+    length = length_of[types]
+    ends = heads + length
+    link = np.searchsorted(heads, ends)
+    linked = (length > 0) & (link < heads.size) & (heads[np.minimum(link, max(heads.size - 1, 0))] == ends)
+    nxt = np.where(linked, link, -1)
+    resumable = (length > 0) & (linked | (ends >= n))
+    m = heads.size
+
+    def cut_short(pos: int) -> bool:
+        tail = data[pos:]
+        return (len(tail) < 3 and _DF_HEAD.startswith(tail)) or (tail[:2] == _DF_HEAD and length_of[tail[2]] > len(tail))
+
+    chain, skips, truncated = _walk_chain(heads, ends, nxt, resumable, n, cut_short, start, drop_unlinked=True)
+    taken = np.zeros(m, dtype=bool)
+    taken[chain] = True
+    # heads of types no FMT defines, inside the skipped runs (elsewhere they are payload bytes)
+    unknown = 0
+    if skips:
+        unknown_heads = heads[length == 0]
+        for at, count in skips:
+            unknown += int(np.searchsorted(unknown_heads, at + count) - np.searchsorted(unknown_heads, at))
+    offsets = {t: heads[idx] for t, idx in _groups(types, taken).items()}
+    return offsets, formats, skips, unknown, truncated
+
+
+#: One decoded record type: stream base name, instance, format, record offsets [bytes], records.
+_Decoded = tuple[str, int, _DfFormat, NDArray[np.int64], NDArray[Any]]
+#: Part of a stream: record offsets [bytes], times [s] and fields by name [SI].
+_Piece = tuple[NDArray[np.int64], FloatArray, dict[str, NDArray[Any]]]
+
+
+def _df_tick(time_col: str | None) -> float:
+    """Seconds per unit of a time column: ``TimeUS`` counts microseconds, ``TimeMS`` milliseconds. [s]"""
+    return US_TO_S if time_col == "TimeUS" else MS_TO_S
+
+
+def _df_decode(
+    buf: NDArray[np.uint8],
+    offsets: dict[int, NDArray[np.int64]],
+    formats: dict[int, _DfFormat],
+    wanted: dict[str, tuple[str, ...]],
+) -> tuple[list[_Decoded], _Clock]:
+    """The wanted record types decoded, and the clock of the log's ``TimeUS`` [us] or ``TimeMS`` [ms]."""
+    clock_off: list[NDArray[np.int64]] = []
+    clock_t: list[FloatArray] = []
+    decoded: list[_Decoded] = []
+    # the clock: every wanted record type with a time, and the usual carriers (else every timed type)
+    timed = {t for t in offsets if t in formats and t != _DF_FMT_TYPE and _df_time_column(formats[t])}
+    clock_types = {t for t in timed if formats[t].name in wanted or _DF_INSTANCES.get(formats[t].name, ("",))[0] in wanted} | {
+        t for t in timed if formats[t].name in _DF_CLOCK
+    } or timed
+    for typ, offs in offsets.items():
+        fmt = formats.get(typ)
+        if fmt is None or typ == _DF_FMT_TYPE:
+            continue
+        base, instance = _DF_INSTANCES.get(fmt.name, (fmt.name, 0))
+        if base not in wanted and fmt.name not in wanted:
+            base = ""
+        time_col = _df_time_column(fmt)
+        if not base and typ not in clock_types:
+            if time_col:  # its first and last records only: they bound the log's span
+                ends = offs[[0, -1]]
+                clock_off.append(ends)
+                clock_t.append(_df_column(buf, ends, fmt, time_col) * _df_tick(time_col))
+            continue
+        if base:
+            rows = buf[(offs + 3)[:, None] + np.arange(fmt.length - 3)]
+            record = rows.view(fmt.dtype).ravel()
+            decoded.append((base, instance, fmt, offs, record))
+            times = record[time_col] if time_col else None
+        else:
+            assert time_col is not None
+            times = _df_column(buf, offs, fmt, time_col)
+        if times is not None:
+            clock_off.append(offs)
+            clock_t.append(times.astype(np.float64) * _df_tick(time_col))
+    clock = _Clock(
+        np.concatenate(clock_off) if clock_off else np.zeros(0, dtype=np.int64),
+        np.concatenate(clock_t) if clock_t else np.zeros(0),
+    )
+    return decoded, clock
+
+
+def _df_fields(record: NDArray[Any], fmt: _DfFormat, key: str, wanted: dict[str, tuple[str, ...]]) -> dict[str, NDArray[Any]]:
+    """The wanted columns of the records of one type in SI: format scale, then ``_DATAFLASH_SI``; text decoded."""
+    fields_wanted = wanted.get(key, ())
+    fields: dict[str, NDArray[Any]] = {}
+    for col in fields_wanted or fmt.columns:
+        if col not in fmt.columns:
+            continue
+        char = fmt.formats[fmt.columns.index(col)]
+        values = record[col]
+        if values.dtype.kind == "S":
+            fields[col] = _text(values)
+        elif values.ndim == 2:
+            fields[col] = values.astype(np.float64)
+        else:
+            factor = _DF_SCALE.get(char, 1.0) * _DATAFLASH_SI.get(key, {}).get(col, 1.0)
+            with np.errstate(invalid="ignore"):  # signalling NaNs in damaged float fields
+                fields[col] = values.astype(np.float64) * factor
+    return fields
+
+
+def _df_pieces(decoded: list[_Decoded], clock: _Clock, wanted: dict[str, tuple[str, ...]]) -> dict[str, list[_Piece]]:
+    """The decoded records by stream name (``IMU[0]``, ``ATT``), one piece per record type or instance."""
+    pieces: dict[str, list[_Piece]] = {}
+    for base, instance, fmt, offs, record in decoded:
+        time_col = _df_time_column(fmt)
+        if time_col:
+            t = record[time_col].astype(np.float64) * _df_tick(time_col)
+        else:
+            t = clock.fill(offs)
+        key = base if base in wanted else fmt.name
+        fields = _df_fields(record, fmt, key, wanted)
+        if "I" in fmt.columns and fmt.name == base:
+            inst = record["I"].astype(np.int64)
+            for i in np.unique(inst).tolist():
+                m = inst == i
+                pieces.setdefault(f"{key}[{i}]", []).append((offs[m], t[m], {k: v[m] for k, v in fields.items()}))
+        else:
+            name = f"{key}[{instance}]" if key in _DF_MULTI else key
+            pieces.setdefault(name, []).append((offs, t, fields))
+    return pieces
+
+
+def _df_streams(pieces: dict[str, list[_Piece]], clock: _Clock) -> dict[str, Stream]:
+    """Each stream's pieces merged in file order, keeping the fields every piece has."""
+    streams: dict[str, Stream] = {}
+    for name, parts in pieces.items():
+        offs = np.concatenate([p[0] for p in parts])
+        order = np.argsort(offs, kind="stable")
+        t = np.concatenate([p[1] for p in parts])[order]
+        keys = [k for k in parts[0][2] if all(k in p[2] for p in parts)]
+        fields = {k: np.concatenate([p[2][k] for p in parts])[order] for k in keys}
+        streams[name] = Stream(t, fields, clock.segment(offs[order]))
+    return streams
+
+
+def _read_dataflash(path: Path, data: bytes, wanted: dict[str, tuple[str, ...]], explicit: bool, start: int = 0) -> LogData:
+    offsets, formats, skips, unknown, truncated = _walk_dataflash(data, start)
+    buf = np.frombuffer(data, dtype=np.uint8)
+    warnings = _skips_warning(skips, "DataFlash records")
+    if truncated:
+        warnings.append("the last record is cut short (truncated file): dropped")
+    if unknown:
+        warnings.append(f"{unknown} records of a type with no FMT skipped")
+    if _DF_FMT_TYPE not in offsets:
+        raise TelemetryError(f"{path} holds no DataFlash FMT record: not a readable DataFlash log")
+    decoded, clock = _df_decode(buf, offsets, formats, wanted)
+    streams = _df_streams(_df_pieces(decoded, clock, wanted), clock)
+    if explicit:
+        warnings += _absent(wanted, streams, "records")
+    duration, clock_warnings = clock.duration_and_warnings()
+    bad = len(skips)
+    return LogData(path, "dataflash", duration, bad, warnings + clock_warnings, streams)
+
+
+def _df_lengths(window: bytes) -> dict[int, int]:
+    """Record length by type from the valid FMT records in ``window`` (the first definition wins). [bytes]"""
+    buf = np.frombuffer(window, dtype=np.uint8)
+    lengths = {_DF_FMT_TYPE: _DF_FMT_LENGTH}
+    if buf.size < _DF_FMT_LENGTH:
+        return lengths
+    heads = np.flatnonzero((buf[:-2] == 0xA3) & (buf[1:-1] == 0x95) & (buf[2:] == _DF_FMT_TYPE))
+    for h in heads[heads + _DF_FMT_LENGTH <= buf.size].tolist():
+        fmt = _df_format(window[h + 3 : h + _DF_FMT_LENGTH])
+        if fmt is not None:
+            lengths.setdefault(window[h + 3], fmt.length)
+    return lengths
+
+
+def _df_run(data: bytes, at: int, lengths: Mapping[int, int]) -> bool:
+    """Whether ``SYNC_RUN`` consecutive DataFlash records start at ``at``, each of a type defined by
+    ``lengths`` or by a valid FMT record met before it in the run (a log starts with its FMTs)."""
+    n = len(data)
+    known = dict(lengths)
+    known[_DF_FMT_TYPE] = _DF_FMT_LENGTH
+    pos, count = at, 0
+    while count < SYNC_RUN:
+        if n - pos < 3:
+            return count > 0 and _DF_HEAD.startswith(data[pos:])  # the file ends, maybe in a record
+        if data[pos : pos + 2] != _DF_HEAD or data[pos + 2] not in known:
+            return False
+        if data[pos + 2] == _DF_FMT_TYPE and pos + _DF_FMT_LENGTH <= n:
+            fmt = _df_format(data[pos + 3 : pos + _DF_FMT_LENGTH])  # None: old logs' own FMT of FMT, no columns
+            if fmt is not None:
+                known.setdefault(data[pos + 3], fmt.length)
+        pos += known[data[pos + 2]]
+        count += 1
+        if pos > n:
+            return count > 1  # the last record is cut short (a truncated file) after a complete one
+    return True

@@ -1,0 +1,128 @@
+"""What a log reader returns, :class:`LogData` holding :class:`Stream` objects, and what every reader shares.
+
+A :class:`Stream` holds one message type's records: autopilot time [s], fields in SI where the unit
+is known, boot segment [-]. :class:`LogData` holds the streams of one log with its duration [s],
+bad-packet count [-] and warnings. Beside them: the constants and helpers every format module uses
+(``SYNC_RUN`` [-], ``MAX_LISTED`` [-], text decoding, the "no such message" warnings). No pymavlink
+or pyulog here.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Iterable
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from gearmon.core.arrays import FloatArray
+
+#: At most this many gaps or skips are listed one by one in the warnings. [-]
+MAX_LISTED = 5
+#: A log's data begins at the first run of this many consecutive units: stamped MAVLink frames,
+#: each starting where the previous ends, at least half of them CRC-valid (a message whose
+#: definition changed since fails its CRC: the dronekit tlog's id 142), or DataFlash records of
+#: types an FMT record defines. A shorter run that ends the file counts too. [-]
+SYNC_RUN = 4
+
+
+@dataclass(frozen=True, eq=False)
+class Stream:
+    """One message type (or one instance of it) decoded from a log.
+
+    Parameters
+    ----------
+    t
+        Autopilot time of each record: time since boot from the record's own ``time_boot_ms``,
+        ``time_usec``, ``TimeUS``, ``TimeMS`` or ULog ``timestamp``; for records that carry no
+        clock, the time of the nearest preceding record that does (NaN before the first). [s]
+    fields
+        Decoded fields by source name, float64 in SI where the unit is known (``docs/readers.md``),
+        text fields as ``str`` arrays. [SI]
+    segment
+        Boot segment of each record: 0 until the first autopilot reboot, then 1, ... [-]
+    """
+
+    t: FloatArray
+    fields: dict[str, NDArray[Any]] = field(default_factory=dict)
+    segment: NDArray[np.int64] = field(default_factory=lambda: np.zeros(0, dtype=np.int64))
+
+    def __len__(self) -> int:
+        return int(self.t.size)
+
+    def rate(self) -> float:
+        """Median sampling rate over the segment-internal intervals, NaN if under two records. [Hz]"""
+        dt = np.diff(self.t)[np.diff(self.segment) == 0] if self.t.size > 1 else np.zeros(0)
+        dt = dt[np.isfinite(dt) & (dt > 0)]
+        return float(1.0 / np.median(dt)) if dt.size else float("nan")
+
+
+@dataclass(eq=False)
+class LogData:
+    """What :func:`read_log` found in one log.
+
+    Parameters
+    ----------
+    path
+        The log read. [-]
+    format
+        ``"tlog"``, ``"dataflash"``, ``"ulog"`` or ``"csv"``. [-]
+    duration
+        Sum over boot segments of the span of the autopilot clock. [s]
+    bad_packets
+        Frames or records that could not be used: CRC failures, lost synchronisation (each run of
+        skipped bytes counts once), unknown DataFlash record types. [-]
+    warnings
+        What was skipped or looks odd: skipped bytes, truncation, reboots, clock gaps. [-]
+    streams
+        Decoded streams by name (``docs/readers.md``). [-]
+    """
+
+    path: Path
+    format: str
+    duration: float
+    bad_packets: int = 0
+    warnings: list[str] = field(default_factory=list)
+    streams: dict[str, Stream] = field(default_factory=dict)
+
+    @property
+    def segments(self) -> int:
+        """Number of boot segments seen in the decoded streams (at least 1). [-]"""
+        tops = [int(s.segment.max()) for s in self.streams.values() if s.segment.size]
+        return max(tops, default=0) + 1
+
+    def to_dict(self) -> dict[str, Any]:
+        """A JSON-ready summary: format, duration, bad packets, warnings, and per stream its count and rate."""
+        return {
+            "path": str(self.path),
+            "format": self.format,
+            "duration_s": self.duration,
+            "segments": self.segments,
+            "bad_packets": self.bad_packets,
+            "warnings": list(self.warnings),
+            "streams": {
+                name: {"count": len(s), "rate_hz": s.rate(), "fields": list(s.fields)} for name, s in self.streams.items()
+            },
+        }
+
+
+def _text(values: NDArray[Any]) -> NDArray[np.str_]:
+    """Fixed-width byte strings to str, cut at the first NUL, undecodable bytes replaced."""
+    return np.array([bytes(v).split(b"\0", 1)[0].decode("utf-8", "replace") for v in values.tolist()], dtype=np.str_)
+
+
+def _absent(wanted: Iterable[str], streams: Iterable[str], what: str, found: Callable[[str], bool] | None = None) -> list[str]:
+    """``no <name> <what> in the log`` for each wanted name no stream carries.
+
+    By default a name is found as a stream or as an instance of one (``IMU`` in ``IMU[0]``);
+    ``found`` replaces that test.
+    """
+    names = list(streams)
+    if found is None:
+
+        def found(name: str) -> bool:
+            return any(s == name or s.startswith(name + "[") for s in names)
+
+    return [f"no {name} {what} in the log" for name in wanted if not found(name)]

@@ -1,0 +1,543 @@
+"""MAVLink telemetry logs (``.tlog``): each frame after its 8-byte receive stamp [us], CRC-checked.
+
+The frames are located by a byte walk (:mod:`gearmon.telemetry.walk`), checked with MAVLink's
+CRC-16/MCRF4XX and decoded with numpy over all frames of a message type at once; pymavlink's
+ardupilotmega dialect (imported lazily) gives the field layouts and CRC extras. Times from
+``time_boot_ms`` [ms] or a boot ``time_usec`` [us] become seconds; ``MAVLINK_SI`` converts mG,
+mrad/s, mm, cm/s and cdeg to SI and degE7 to degrees. Also the tlog half of format detection (``_tlog_run``).
+"""
+
+from __future__ import annotations
+
+import re
+import struct
+from collections.abc import Mapping
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from gearmon.core.arrays import FloatArray
+from gearmon.core.errors import TelemetryError
+from gearmon.core.units import CDEG_TO_RAD, CMPS_TO_MPS, DEGE7_TO_DEG, MG_TO_MPS2, MM_TO_M, MRADPS_TO_RADPS, MS_TO_S, US_TO_S
+from gearmon.telemetry.clock import _Clock
+from gearmon.telemetry.logdata import SYNC_RUN, LogData, Stream, _absent, _text
+from gearmon.telemetry.walk import _groups, _skips_warning, _walk_chain
+
+_IMU_FIELDS = ("xacc", "yacc", "zacc", "xgyro", "ygyro", "zgyro")
+
+#: MAVLink messages read by default, each with the fields kept (empty: all).
+MAVLINK_DEFAULTS: dict[str, tuple[str, ...]] = {
+    "HEARTBEAT": ("type", "autopilot", "base_mode", "custom_mode", "system_status"),
+    "ATTITUDE": ("roll", "pitch", "yaw", "rollspeed", "pitchspeed", "yawspeed"),
+    "GLOBAL_POSITION_INT": ("lat", "lon", "alt", "relative_alt", "vx", "vy", "vz", "hdg"),
+    "VFR_HUD": ("airspeed", "groundspeed", "alt", "climb"),
+    "SCALED_IMU": _IMU_FIELDS,
+    "SCALED_IMU2": _IMU_FIELDS,
+    "SCALED_IMU3": _IMU_FIELDS,
+    "RAW_IMU": _IMU_FIELDS,
+    "HIGHRES_IMU": _IMU_FIELDS,
+    "NAMED_VALUE_FLOAT": ("value",),
+    "STATUSTEXT": ("severity", "text"),
+    "EXTENDED_SYS_STATE": ("vtol_state", "landed_state"),
+    "SYSTEM_TIME": ("time_unix_usec",),
+}
+
+#: MAVLink fields converted to SI: factor by (message, field). Angles, float fields and the raw
+#: RAW_IMU counts are kept as sent.
+MAVLINK_SI: dict[str, dict[str, float]] = {
+    **{
+        name: {"xacc": MG_TO_MPS2, "yacc": MG_TO_MPS2, "zacc": MG_TO_MPS2}
+        | {"xgyro": MRADPS_TO_RADPS, "ygyro": MRADPS_TO_RADPS, "zgyro": MRADPS_TO_RADPS}
+        for name in ("SCALED_IMU", "SCALED_IMU2", "SCALED_IMU3")
+    },
+    "GLOBAL_POSITION_INT": {
+        "lat": DEGE7_TO_DEG,
+        "lon": DEGE7_TO_DEG,
+        "alt": MM_TO_M,
+        "relative_alt": MM_TO_M,
+        "vx": CMPS_TO_MPS,
+        "vy": CMPS_TO_MPS,
+        "vz": CMPS_TO_MPS,
+        "hdg": CDEG_TO_RAD,
+    },
+}
+
+_STRUCT_DTYPES = {
+    "B": "u1",
+    "b": "i1",
+    "H": "<u2",
+    "h": "<i2",
+    "I": "<u4",
+    "i": "<i4",
+    "Q": "<u8",
+    "q": "<i8",
+    "f": "<f4",
+    "d": "<f8",
+}
+#: time_usec below this is time since boot (above, UNIX time). [us]
+_BOOT_USEC_LIMIT = 10**12
+_GCS_TYPE = 6
+_AUTOPILOT_INVALID = 8
+_ARMED_FLAG = 128
+#: Messages whose time_boot_ms always feeds the clock (with every wanted message that has one).
+_CLOCK_MESSAGES = ("SYSTEM_TIME", "ATTITUDE", "GLOBAL_POSITION_INT")
+_HDG_UNKNOWN = 65535
+
+
+@dataclass(frozen=True)
+class _MavDef:
+    name: str
+    crc_extra: int
+    dtype: np.dtype[Any]
+    names: tuple[str, ...]
+    #: Byte offset of time_boot_ms in the payload, None if the message has none. [-]
+    time_offset: int | None
+
+
+_MAV_DEFS: dict[int, _MavDef] | None = None
+
+
+def _mav_defs() -> dict[int, _MavDef]:
+    """numpy layouts of every message of pymavlink's ardupilotmega dialect (a superset of common)."""
+    global _MAV_DEFS
+    if _MAV_DEFS is None:
+        try:
+            from pymavlink.dialects.v20 import ardupilotmega as mav
+        except ImportError as exc:  # pragma: no cover - pymavlink is a dependency
+            raise TelemetryError(f"reading a .tlog needs pymavlink: {exc}") from exc
+        defs: dict[int, _MavDef] = {}
+        for msgid, cls in mav.mavlink_map.items():
+            tokens = re.findall(r"(\d*)([a-zA-Z])", cls.unpacker.format.lstrip("<"))
+            if len(tokens) != len(cls.ordered_fieldnames):
+                continue  # pragma: no cover - every pymavlink definition matches
+            names, formats, offsets = [], [], []
+            offset = 0
+            for name, (count, char) in zip(cls.ordered_fieldnames, tokens):
+                n = int(count or 1)
+                fmt: Any = f"S{n}" if char in "sc" else (_STRUCT_DTYPES[char] if n == 1 else (_STRUCT_DTYPES[char], (n,)))
+                names.append(name)
+                formats.append(fmt)
+                offsets.append(offset)
+                offset += struct.calcsize("<" + count + char)
+            dtype = np.dtype({"names": names, "formats": formats, "offsets": offsets, "itemsize": offset})
+            time_offset = offsets[names.index("time_boot_ms")] if "time_boot_ms" in names else None
+            defs[int(msgid)] = _MavDef(cls.msgname, int(cls.crc_extra), dtype, tuple(names), time_offset)
+        _MAV_DEFS = defs
+    return _MAV_DEFS
+
+
+def _crc_tables() -> tuple[NDArray[np.uint16], NDArray[np.uint16]]:
+    """CRC-16/MCRF4XX lookup tables: one byte at a time, and two bytes at a time (65536 entries)."""
+    table = np.arange(256, dtype=np.int64)
+    tmp = (table ^ (table << 4)) & 0xFF
+    t8 = (tmp << 8) ^ (tmp << 3) ^ (tmp >> 4)
+    x = np.arange(1 << 16, dtype=np.int64)
+    low = t8[x & 0xFF]
+    t16 = (low >> 8) ^ t8[((x >> 8) ^ low) & 0xFF]  # two steps: the state is then a function of crc ^ word
+    return t8.astype(np.uint16), t16.astype(np.uint16)
+
+
+_CRC8, _CRC16 = _crc_tables()
+
+
+def _x25(data: bytes, starts: NDArray[np.int64], widths: NDArray[np.int64], extra: NDArray[np.int64]) -> NDArray[np.int64]:
+    """MAVLink's CRC-16/MCRF4XX of ``widths`` bytes from each start, then of its CRC-extra byte.
+
+    Table-driven over all frames at once, two bytes per step through little-endian 16-bit views of
+    the file at even and odd offsets. Frames are sorted by width (longest first), so the frames
+    still running at each step are a leading slice.
+    """
+    crc = np.full(starts.size, 0xFFFF, dtype=np.uint16)
+    buf = np.frombuffer(data, dtype=np.uint8)
+    for parity in (0, 1):
+        rows = np.flatnonzero((starts & 1) == parity)
+        if not rows.size:
+            continue
+        rows = rows[np.argsort(-widths[rows], kind="stable")]
+        width = widths[rows]
+        words = np.frombuffer(data[parity : parity + (len(data) - parity) // 2 * 2], dtype="<u2")
+        at = (starts[rows] - parity) >> 1
+        c = crc[rows]
+        scratch = np.empty_like(c)
+        # frames whose width exceeds 2 j + 1 take a word at step j; those of width exactly 2 j + 1 a last byte
+        over = np.searchsorted(-width, -(2 * np.arange(int(width[0]) // 2 + 1) + 1), side="left")
+        exact = np.searchsorted(-width, -(2 * np.arange(int(width[0]) // 2 + 1) + 1), side="right")
+        for j in range(int(width[0]) // 2 + 1):
+            lo, hi = int(over[j]), int(exact[j])
+            if hi > lo:  # odd widths ending here: one byte
+                tail = buf[starts[rows[lo:hi]] + width[lo:hi] - 1]
+                c[lo:hi] = (c[lo:hi] >> 8) ^ _CRC8[(c[lo:hi] ^ tail) & 0xFF]
+            n_words = int(np.searchsorted(-width, -(2 * j + 2), side="right"))
+            if n_words == 0:
+                break
+            head, word = c[:n_words], scratch[:n_words]
+            np.take(words, at[:n_words], out=word)
+            np.bitwise_xor(head, word, out=word)
+            np.take(_CRC16, word, out=head)
+            at[:n_words] += 1
+        crc[rows] = c
+    crc = (crc >> 8) ^ _CRC8[(crc ^ extra.astype(np.uint8)) & 0xFF]
+    return crc.astype(np.int64)
+
+
+def _gather(buf: NDArray[np.uint8], starts: NDArray[np.int64], lengths: NDArray[np.int64], width: int) -> NDArray[np.uint8]:
+    """Rows of ``width`` bytes from ``starts``, each zero past its own length (MAVLink 2 truncation)."""
+    cols = np.arange(width)
+    index = np.minimum(starts[:, None] + cols, buf.size - 1)
+    rows = buf[index]
+    rows[cols[None, :] >= lengths[:, None]] = 0
+    return np.ascontiguousarray(rows)
+
+
+def _walk_tlog(
+    data: bytes, start: int = 0, exclude: NDArray[np.int64] | None = None
+) -> tuple[NDArray[np.int64], list[tuple[int, int]], bool, NDArray[np.int64]]:
+    """Offsets of each ``stamp + frame``; runs of skipped bytes (offset, count); whether the end is
+    cut; every candidate offset.
+
+    Every offset whose byte 8 is a frame magic is a candidate (but those of ``exclude``); a candidate
+    links to the one where its frame ends. The log is the chain of links from ``start``; where it
+    breaks, the walk resynchronises on the next candidate that passes its CRC.
+    """
+    buf = np.frombuffer(data, dtype=np.uint8)
+    n = buf.size
+    if n < 17:
+        return np.zeros(0, dtype=np.int64), [(0, n)] if n else [], n > 0, np.zeros(0, dtype=np.int64)
+    body = buf[8:]
+    # a frame magic 8 bytes on, and a stamp whose top byte is 0 (microseconds since 1970, until 2254)
+    cand = np.flatnonzero(((body == 0xFE) | (body == 0xFD)) & (buf[:-8] == 0)).astype(np.int64)
+    cand = cand[cand + 10 < n]
+    if exclude is not None and exclude.size:
+        cand = cand[~np.isin(cand, exclude)]
+    v2 = buf[cand + 8] == 0xFD
+    flags = np.where(v2, buf[cand + 10], 0).astype(np.int64)
+    good = ~v2 | ((flags & 0xFE) == 0)
+    cand, v2, flags = cand[good], v2[good], flags[good]
+    plen = buf[cand + 9].astype(np.int64)
+    ends = cand + np.where(v2, 20 + plen + 13 * (flags & 1), 16 + plen)
+    link = np.searchsorted(cand, ends)
+    linked = (link < cand.size) & (cand[np.minimum(link, cand.size - 1)] == ends)
+    nxt = np.where(linked, link, -1)
+    # any candidate may resume the walk if it passes its CRC (``accept``): a frame between two
+    # foreign blocks is read too
+    resumable = np.ones(cand.size, dtype=bool)
+
+    chain, skips, truncated = _walk_chain(
+        cand,
+        ends,
+        nxt,
+        resumable,
+        n,
+        lambda pos: n - pos < 17 + 255,
+        start,
+        accept=lambda k: _tlog_frame_end(data, int(cand[k]))[1],
+    )
+    return cand[chain], skips, truncated, cand
+
+
+#: Walks of a tlog at most: a frame that swallowed good ones (its length byte foreign) is excluded
+#: and the log walked again. [-]
+_SWALLOW_PASSES = 4
+
+
+def _frame_lengths(buf: NDArray[np.uint8], frames: NDArray[np.int64]) -> NDArray[np.int64]:
+    """Length of each frame from its magic to its end (CRC and MAVLink 2 signature included). [bytes]"""
+    v2 = buf[frames + 8] == 0xFD
+    plen = buf[frames + 9].astype(np.int64)
+    signed = np.where(v2, buf[np.minimum(frames + 10, buf.size - 1)] & 1, 0).astype(np.int64)
+    return np.where(v2, 12 + plen + 13 * signed, 8 + plen)
+
+
+#: What :func:`_tlog_crc` finds per frame: CRC valid, id known, message id, header length, payload
+#: length and payload offset. [-], [-], [-], [bytes], [bytes], [bytes]
+_Checked = tuple[NDArray[np.bool_], NDArray[np.bool_], NDArray[np.int64], NDArray[np.int64], NDArray[np.int64], NDArray[np.int64]]
+
+
+def _tlog_crc(data: bytes, buf: NDArray[np.uint8], frames: NDArray[np.int64], defs: Mapping[int, _MavDef]) -> _Checked:
+    """Per frame: CRC valid, id known to pymavlink, message id, header length, payload length and offset."""
+    magic = buf[frames + 8]
+    v2 = magic == 0xFD
+    plen = buf[frames + 9].astype(np.int64)
+    msgid = np.where(v2, 0, buf[np.minimum(frames + 13, buf.size - 1)]).astype(np.int64)
+    v2i = np.flatnonzero(v2)
+    f2 = frames[v2i]
+    msgid[v2i] = buf[f2 + 15].astype(np.int64) | (buf[f2 + 16].astype(np.int64) << 8) | (buf[f2 + 17].astype(np.int64) << 16)
+    header = np.where(v2, 10, 6)
+    payload = frames + 8 + header
+    # CRC of every frame, grouped by the number of bytes covered
+    extra_of = np.full(max(defs) + 2, -1, dtype=np.int64)  # the last entry: any id beyond the dialect
+    for k, d in defs.items():
+        extra_of[k] = d.crc_extra
+    extra = extra_of[np.minimum(msgid, extra_of.size - 1)]
+    known = extra >= 0
+    ok = np.zeros(frames.size, dtype=bool)
+    covered = header - 1 + plen
+    stored = buf[payload + plen].astype(np.int64) | (buf[payload + plen + 1].astype(np.int64) << 8)
+    idx = np.flatnonzero(known)
+    ok[idx] = _x25(data, frames[idx] + 9, covered[idx], extra[idx]) == stored[idx]
+    return ok, known, msgid, header, plen, payload
+
+
+def _swallowing(
+    data: bytes, buf: NDArray[np.uint8], defs: Mapping[int, _MavDef], cand: NDArray[np.int64], failed: NDArray[np.int64]
+) -> NDArray[np.int64]:
+    """The frames among ``failed`` (CRC failures) whose claimed length covers a frame that passes its own CRC."""
+    ends = failed + 8 + _frame_lengths(buf, failed)
+    lo, hi = np.searchsorted(cand, failed, side="right"), np.searchsorted(cand, ends)
+    owner = np.repeat(np.arange(failed.size), hi - lo)
+    inside = cand[np.concatenate([np.arange(a, b) for a, b in zip(lo.tolist(), hi.tolist())] or [np.zeros(0, np.int64)])]
+    whole = inside + 8 + _frame_lengths(buf, inside) <= buf.size
+    good = np.zeros(inside.size, dtype=bool)
+    if np.any(whole):
+        crc_ok, crc_known, *_ = _tlog_crc(data, buf, inside[whole], defs)
+        good[whole] = crc_ok & crc_known
+    return np.unique(failed[owner[good]])
+
+
+def _tlog_frames(
+    path: Path, data: bytes, buf: NDArray[np.uint8], defs: Mapping[int, _MavDef], start: int
+) -> tuple[NDArray[np.int64], list[tuple[int, int]], bool, _Checked]:
+    """The frames of the log, skipped runs, truncation and each frame's :func:`_tlog_crc` check.
+
+    A frame failing its CRC whose claimed length covers a frame that passes its own (a foreign byte
+    in its header) swallowed good frames: the log is walked again without it as a candidate.
+    """
+    excluded = np.zeros(0, dtype=np.int64)
+    for _ in range(_SWALLOW_PASSES):
+        frames, skips, truncated, cand = _walk_tlog(data, start, excluded)
+        if frames.size == 0:
+            raise TelemetryError(f"{path} holds no MAVLink frame after its tlog header")
+        checked = _tlog_crc(data, buf, frames, defs)
+        ok, known = checked[0], checked[1]
+        failed = frames[known & ~ok]
+        if failed.size == 0:
+            break
+        swallowing = _swallowing(data, buf, defs, cand, failed)
+        if swallowing.size == 0:
+            break
+        excluded = np.union1d(excluded, swallowing)
+    return frames, skips, truncated, checked
+
+
+def _tlog_warnings(
+    skips: list[tuple[int, int]], truncated: bool, ok: NDArray[np.bool_], known: NDArray[np.bool_], msgid: NDArray[np.int64]
+) -> tuple[list[str], int]:
+    """The warnings about skipped bytes, a cut end, CRC failures and unknown ids; the bad-packet count."""
+    warnings = _skips_warning(skips, "MAVLink frames")
+    if truncated:
+        warnings.append("the last frame is cut short (truncated file): dropped")
+    bad = len(skips)
+    unknown = int((~known).sum())
+    crc_bad = known & ~ok
+    bad += int(crc_bad.sum())
+    if crc_bad.any():
+        ids, counts = np.unique(msgid[crc_bad], return_counts=True)
+        listed = ", ".join(f"{c} on id {i}" for i, c in zip(ids.tolist(), counts.tolist()))
+        warnings.append(f"{int(crc_bad.sum())} frames fail their CRC and were dropped ({listed})")
+    if unknown:
+        ids = np.unique(msgid[~known])
+        warnings.append(
+            f"{unknown} frames of message ids unknown to pymavlink skipped ({', '.join(map(str, ids[:10].tolist()))})"
+        )
+    return warnings, bad
+
+
+def _tlog_decode(
+    buf: NDArray[np.uint8],
+    defs: Mapping[int, _MavDef],
+    frames: NDArray[np.int64],
+    by_id: dict[int, NDArray[np.int64]],
+    wanted_ids: set[int],
+    checked: _Checked,
+) -> tuple[dict[int, NDArray[Any]], _Clock]:
+    """The wanted messages decoded, by id, and the clock of the log's ``time_boot_ms`` [ms]."""
+    _ok, _known, _msgid, _header, plen, payload = checked
+    clocked = np.zeros(frames.size, dtype=bool)
+    clock_t = np.zeros(frames.size)
+    decoded: dict[int, NDArray[Any]] = {}
+    timed = {k for k in by_id if defs[k].time_offset is not None}
+    # the clock: the wanted messages with time_boot_ms and the usual clock carriers (else every timed one)
+    clock_ids = {k for k in timed if k in wanted_ids or defs[k].name in _CLOCK_MESSAGES} or timed
+    for k, idx in by_id.items():
+        d = defs[k]
+        if k not in wanted_ids and k not in clock_ids:
+            if k in timed:  # its first and last frames only: they bound the log's span
+                idx = idx[[0, -1]]
+            else:
+                continue
+        if k in wanted_ids:
+            rows = _gather(buf, payload[idx], plen[idx], d.dtype.itemsize)
+            decoded[k] = rows.view(d.dtype).ravel()
+            record = decoded[k]
+            tb = record["time_boot_ms"] if d.time_offset is not None else None
+        else:
+            off = d.time_offset or 0
+            rows = _gather(buf, payload[idx] + off, np.clip(plen[idx] - off, 0, 4), 4)
+            tb = rows.view("<u4").ravel()
+        if tb is not None:
+            clocked[idx] = True
+            clock_t[idx] = tb * MS_TO_S
+    return decoded, _Clock(frames[clocked], clock_t[clocked], ordered=True)
+
+
+def _mav_time(record: NDArray[Any], offsets: NDArray[np.int64], clock: _Clock) -> FloatArray:
+    """Each message's own ``time_boot_ms`` [ms] or boot ``time_usec`` [us], else the clock's time. [s]"""
+    names = record.dtype.names or ()
+    if "time_boot_ms" in names:
+        return record["time_boot_ms"].astype(np.float64) * MS_TO_S
+    if "time_usec" in names and record.size and int(record["time_usec"].max()) < _BOOT_USEC_LIMIT:
+        return record["time_usec"].astype(np.float64) * US_TO_S
+    return clock.fill(offsets)
+
+
+def _mav_groups(
+    name: str, record: NDArray[Any], keep: NDArray[np.bool_], wanted: dict[str, tuple[str, ...]]
+) -> list[tuple[str, NDArray[np.bool_]]]:
+    """The streams of one message type with their rows: one per wanted ``NAMED_VALUE_FLOAT`` label, else one."""
+    if name != "NAMED_VALUE_FLOAT":
+        return [(name, keep)]
+    groups: list[tuple[str, NDArray[np.bool_]]] = []
+    labels = _text(record["name"])
+    for label in sorted(set(labels.tolist())):
+        stream_name = f"NAMED_VALUE_FLOAT:{label}"
+        if "NAMED_VALUE_FLOAT" in wanted or stream_name in wanted:
+            groups.append((stream_name, keep & (labels == label)))
+    return groups
+
+
+def _tlog_streams(
+    defs: Mapping[int, _MavDef],
+    frames: NDArray[np.int64],
+    by_id: dict[int, NDArray[np.int64]],
+    decoded: dict[int, NDArray[Any]],
+    clock: _Clock,
+    wanted: dict[str, tuple[str, ...]],
+    explicit: bool,
+    warnings: list[str],
+) -> dict[str, Stream]:
+    """The decoded messages as streams in SI; a missing field asked for is added to ``warnings``."""
+    streams: dict[str, Stream] = {}
+    for k, record in decoded.items():
+        d = defs[k]
+        offsets = frames[by_id[k]]
+        keep = np.ones(offsets.size, dtype=bool)
+        if d.name == "HEARTBEAT":  # the vehicle's, not the ground station's
+            keep = (record["type"] != _GCS_TYPE) & (record["autopilot"] != _AUTOPILOT_INVALID)
+        names = record.dtype.names or ()
+        t = _mav_time(record, offsets, clock)
+        seg = clock.segment(offsets)
+        for stream_name, mask in _mav_groups(d.name, record, keep, wanted):
+            fields_wanted = wanted.get(stream_name, wanted.get(d.name, ()))
+            fields: dict[str, NDArray[Any]] = {}
+            for f in fields_wanted or names:
+                if f not in names:
+                    if explicit:
+                        warnings.append(f"{d.name} has no field {f!r}")
+                    continue
+                fields.update(_mav_field(d.name, f, record[f][mask]))
+            if d.name == "HEARTBEAT":
+                fields["armed"] = ((record["base_mode"][mask] & _ARMED_FLAG) != 0).astype(np.float64)
+            streams[stream_name] = Stream(t[mask], fields, seg[mask])
+    return streams
+
+
+def _read_tlog(path: Path, data: bytes, wanted: dict[str, tuple[str, ...]], explicit: bool, start: int = 0) -> LogData:
+    defs = _mav_defs()
+    buf = np.frombuffer(data, dtype=np.uint8)
+    frames, skips, truncated, checked = _tlog_frames(path, data, buf, defs, start)
+    ok, known, msgid = checked[:3]
+    warnings, bad = _tlog_warnings(skips, truncated, ok, known, msgid)
+    by_name = {d.name: k for k, d in defs.items()}
+    wanted_ids = {by_name[n.split(":", 1)[0]] for n in wanted if n.split(":", 1)[0] in by_name}
+    by_id = _groups(msgid, ok)
+    decoded, clock = _tlog_decode(buf, defs, frames, by_id, wanted_ids, checked)
+    streams = _tlog_streams(defs, frames, by_id, decoded, clock, wanted, explicit, warnings)
+    if explicit:
+
+        def found(name: str) -> bool:
+            return name in streams or (name == "NAMED_VALUE_FLOAT" and any(s.startswith(name) for s in streams))
+
+        warnings += _absent(wanted, streams, "messages", found)
+    duration, clock_warnings = clock.duration_and_warnings()
+    return LogData(path, "tlog", duration, bad, warnings + clock_warnings, streams)
+
+
+def _mav_field(message: str, name: str, values: NDArray[Any]) -> dict[str, NDArray[Any]]:
+    """One decoded MAVLink field in SI; arrays split into ``name[i]``, text decoded."""
+    if values.dtype.kind == "S":
+        return {name: _text(values)}
+    factor = MAVLINK_SI.get(message, {}).get(name, 1.0)
+    if message == "GLOBAL_POSITION_INT" and name == "hdg":  # UINT16_MAX: unknown
+        return {name: np.where(values == _HDG_UNKNOWN, np.nan, values * factor)}
+    with np.errstate(invalid="ignore"):  # signalling NaNs in damaged float fields
+        if values.ndim == 2:
+            return {f"{name}[{i}]": values[:, i].astype(np.float64) * factor for i in range(values.shape[1])}
+        return {name: values.astype(np.float64) * factor}
+
+
+#: The receive stamps of a tlog run lie within this of each other. [s]
+SYNC_STAMP_SPAN = 86400.0
+_CRC8_LIST: list[int] = _CRC8.astype(np.int64).tolist()
+_CUT = -2  # a unit cut short by the end of the file
+
+
+def _x25_bytes(chunk: bytes, extra: int) -> int:
+    """MAVLink's CRC-16/MCRF4XX of ``chunk`` then of its CRC-extra byte (one frame, in Python)."""
+    crc = 0xFFFF
+    table = _CRC8_LIST
+    for byte in chunk:
+        crc = (crc >> 8) ^ table[(crc ^ byte) & 0xFF]
+    return (crc >> 8) ^ table[(crc ^ extra) & 0xFF]
+
+
+def _tlog_frame_end(data: bytes, at: int) -> tuple[int, bool]:
+    """Where the stamp + frame at ``at`` ends (``_CUT`` if the file ends inside it, -1 if no frame
+    starts there) and whether it is a CRC-valid frame of a message id pymavlink knows. [bytes], [-]"""
+    n = len(data)
+    if at + 10 > n:
+        return (_CUT if at < n else -1), False
+    if data[at] != 0:  # the stamp's top byte: microseconds since 1970, until 2254
+        return -1, False
+    magic = data[at + 8]
+    if magic == 0xFE:
+        header, plen = 6, data[at + 9]
+        end = at + 16 + plen
+    elif magic == 0xFD:
+        if at + 11 > n:
+            return _CUT, False
+        flags, plen = data[at + 10], data[at + 9]
+        if flags & 0xFE:
+            return -1, False
+        header = 10
+        end = at + 20 + plen + (13 if flags & 1 else 0)
+    else:
+        return -1, False
+    if end > n:
+        return _CUT, False
+    msgid = data[at + 13] if magic == 0xFE else data[at + 15] | data[at + 16] << 8 | data[at + 17] << 16
+    d = _mav_defs().get(msgid)
+    if d is None:
+        return end, False
+    crc_at = at + 8 + header + plen
+    stored = data[crc_at] | data[crc_at + 1] << 8
+    return end, _x25_bytes(data[at + 9 : crc_at], d.crc_extra) == stored
+
+
+def _tlog_run(data: bytes, at: int) -> bool:
+    """Whether ``SYNC_RUN`` consecutive frames with plausible stamps, at least half CRC-valid, start at ``at``."""
+    stamps: list[int] = []
+    valid = 0
+    pos = at
+    while len(stamps) < SYNC_RUN:
+        end, ok = _tlog_frame_end(data, pos) if pos < len(data) else (_CUT, False)
+        if end == _CUT:  # the file ends (or is cut) after a shorter run
+            return valid > 0 and 2 * valid >= len(stamps)
+        if end < 0 or (not stamps and not ok):  # the run starts on a valid frame
+            return False
+        stamps.append(int.from_bytes(data[pos : pos + 8], "big"))
+        valid += ok
+        pos = end
+    return 2 * valid >= SYNC_RUN and max(stamps) - min(stamps) <= SYNC_STAMP_SPAN * 1e6

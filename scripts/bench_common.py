@@ -1,0 +1,194 @@
+"""What scripts/bench.py's cases share: timing, the agreement checks, the brick-wall index, verdicts, the machine.
+
+The timing helpers (a median of runs, and runs of several workloads interleaved so that a change of
+load falls on all of them), the check that a baseline computed gearmon's numbers before its time
+counts, the baselines' brick-wall band-limited index of eq. (16) (from the records and from their
+spectra), the target verdict every case reports and the machine block that ``bench.py``,
+``bench_analyze.py``, ``bench_fleet.py``, ``bench_report.py`` and ``bench_cluster.py`` print (they
+reach it as ``bench.machine_info``).
+"""
+
+from __future__ import annotations
+
+import datetime as dt
+import os
+import platform
+import statistics
+import time
+from collections.abc import Callable
+from typing import Any
+
+import numpy as np
+import scipy
+
+import gearmon
+from gearmon.core import paper
+
+# -- workload constants -------------------------------------------------------------------------
+FS = paper.FS  # 1 kHz
+DURATION = paper.DURATION  # 15 s
+
+#: Time-domain baselines' indices must agree with gearmon's within this (lsim and solve_ivp see the
+#: response gearmon's exact path leaves out at the record's end, or integrate with other errors). [-]
+ID_AGREEMENT_TOL = 1e-3
+
+#: Brick-wall band of the baselines, relative to fc. [-]
+BAND_LO, BAND_HI = 0.65, 1.35
+
+
+# -- timing ---------------------------------------------------------------------------------------
+def time_median(fn: Callable[[], Any], repeat: int) -> tuple[float, list[float], Any]:
+    """Median wall time of ``repeat`` calls of ``fn`` (perf_counter), all times, last result."""
+    times = []
+    result = None
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        result = fn()
+        times.append(time.perf_counter() - t0)
+    return statistics.median(times), times, result
+
+
+def time_interleaved(runs: dict[str, tuple[Callable[[], Any], int]], repeat: int) -> dict[str, dict[str, Any]]:
+    """Time several workloads in turn: one untimed warm-up call each, then ``repeat`` rounds.
+
+    ``runs`` maps a name to ``(fn, calls)``; a timed run makes ``calls`` calls of ``fn`` and
+    counts the wall time (``perf_counter``) and the process's CPU time (``process_time``) per
+    call. Each round runs every workload once, the order rotated from round to round, so that a
+    change of load on a shared machine falls on every workload alike. Returns, per name:
+    ``seconds`` (median wall time per call), ``times``, ``cpu_seconds`` (median CPU time per
+    call), ``cpu_times`` and ``result`` (of the last call).
+    """
+    names = list(runs)
+    wall: dict[str, list[float]] = {name: [] for name in names}
+    cpu: dict[str, list[float]] = {name: [] for name in names}
+    results = {name: fn() for name, (fn, _) in runs.items()}  # warm-up: first-call costs are no one's speed
+    for r in range(repeat):
+        shift = r % len(names)
+        for name in names[shift:] + names[:shift]:
+            fn, calls = runs[name]
+            c0, t0 = time.process_time(), time.perf_counter()
+            for _ in range(calls):
+                results[name] = fn()
+            wall[name].append((time.perf_counter() - t0) / calls)
+            cpu[name].append((time.process_time() - c0) / calls)
+    return {
+        name: {
+            "seconds": statistics.median(wall[name]),
+            "times": wall[name],
+            "cpu_seconds": statistics.median(cpu[name]),
+            "cpu_times": cpu[name],
+            "result": results[name],
+        }
+        for name in names
+    }
+
+
+def load_average() -> list[float] | None:
+    """The machine's 1-, 5- and 15-minute load averages (``os.getloadavg``), None where unknown."""
+    try:
+        return [round(v, 2) for v in os.getloadavg()]
+    except (AttributeError, OSError):
+        return None
+
+
+class AgreementError(RuntimeError):
+    """A baseline computed other numbers than gearmon: its time is no comparison."""
+
+
+def require_agreement(what: str, max_diff: float, tol: float) -> None:
+    """Raise :class:`AgreementError` when ``max_diff`` exceeds ``tol`` (or is NaN)."""
+    if not max_diff <= tol:
+        raise AgreementError(f"{what}: max |Id difference| {max_diff:.3e} exceeds the tolerance {tol:g}")
+
+
+def spread_indices(n_total: int, k: int) -> list[int]:
+    """``k`` distinct indices spread evenly over ``range(n_total)`` (first and last included)."""
+    k = max(1, min(k, n_total))
+    return sorted({round(float(v)) for v in np.linspace(0, n_total - 1, k)})
+
+
+# -- baseline pieces (deliberately independent of gearmon's physics and DSP) ---------------------
+def baseline_brickwall_index(x1dd: np.ndarray, x2dd: np.ndarray, fs: float, fc: float) -> float:
+    """Eq. (16): |corrcoef| of both signals after keeping the rfft bins in [0.65 fc, 1.35 fc]."""
+    n = x1dd.size
+    f = np.fft.rfftfreq(n, 1.0 / fs)
+    keep = (f >= BAND_LO * fc) & (f <= BAND_HI * fc)
+    s1 = np.fft.rfft(x1dd)
+    s2 = np.fft.rfft(x2dd)
+    s1[~keep] = 0.0
+    s2[~keep] = 0.0
+    a = np.fft.irfft(s1, n=n)
+    b = np.fft.irfft(s2, n=n)
+    return float(abs(np.corrcoef(a, b)[0, 1]))
+
+
+def baseline_band_index(s1: np.ndarray, s2: np.ndarray) -> np.ndarray:
+    """Eq. (16) from the gear and fuselage spectra at the in-band rfft bins (last axis). [-]
+
+    Parseval: the brick-wall-filtered records' cross and auto sums are ``Re sum S1 conj(S2)``,
+    ``sum |S1|^2`` and ``sum |S2|^2`` over the band (the common factor 2/N cancels; no DC bin, so the
+    filtered means are zero).
+    """
+    num = np.sum((s1 * np.conj(s2)).real, axis=-1)
+    den = np.sqrt(np.sum(np.abs(s1) ** 2, axis=-1) * np.sum(np.abs(s2) ** 2, axis=-1))
+    return np.abs(num) / den
+
+
+# -- verdicts and the machine ----------------------------------------------------------------------
+def strong_summary(strong: dict[str, Any], ours: dict[str, Any], ratio: float, diff: float, tolerance: float) -> dict[str, Any]:
+    """The JSON keys both cases give their strong baseline: its times, its ratios, its agreement with gearmon."""
+    return {
+        "baseline_seconds": strong["seconds"],
+        "baseline_seconds_min": min(strong["times"]),
+        "baseline_seconds_all": strong["times"],
+        "ratio": ratio,
+        "baseline_cpu_seconds": strong["cpu_seconds"],
+        "baseline_cpu_seconds_all": strong["cpu_times"],
+        "cpu_ratio": strong["cpu_seconds"] / ours["cpu_seconds"],
+        "id_max_abs_diff": diff,
+        "id_tolerance": tolerance,
+        "ids_agree": bool(diff <= tolerance),
+    }
+
+
+def verdict(seconds: float, ratio: float, target_seconds: float, target_ratio: float) -> dict[str, Any]:
+    meets_seconds = seconds <= target_seconds
+    meets_ratio = ratio >= target_ratio
+    return {
+        "target_seconds": target_seconds,
+        "target_ratio": target_ratio,
+        "meets_seconds": bool(meets_seconds),
+        "meets_ratio": bool(meets_ratio),
+        "meets_target": bool(meets_seconds and meets_ratio),
+    }
+
+
+def cpu_model() -> str:
+    try:
+        with open("/proc/cpuinfo", encoding="utf-8") as fh:
+            for line in fh:
+                if line.lower().startswith("model name"):
+                    return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return platform.processor() or "unknown"
+
+
+def machine_info() -> dict[str, Any]:
+    try:
+        affinity = len(os.sched_getaffinity(0))
+    except AttributeError:
+        affinity = None
+    return {
+        "date_utc": dt.datetime.now(dt.UTC).isoformat(timespec="seconds"),
+        "cpu_count": os.cpu_count(),
+        "cpus_usable": affinity,
+        "cpu_model": cpu_model(),
+        "platform": platform.platform(),
+        "python": platform.python_version(),
+        "numpy": np.__version__,
+        "scipy": scipy.__version__,
+        "gearmon": gearmon.__version__,
+        "OPENBLAS_CORETYPE": os.environ.get("OPENBLAS_CORETYPE"),
+        "load_average": load_average(),
+    }

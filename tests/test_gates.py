@@ -305,7 +305,7 @@ def test_a_clipped_paper_zeta2_is_marked_in_the_text(tmp_path: Path) -> None:
     1e-9), then the text must show it marked ``*`` with a line naming the strut and its ``Id``."""
     import json
 
-    from gearmon.cli import _analyze_text
+    from gearmon.cli.format import analyze_text
     from gearmon.core.assess import linear_calibration
     from gearmon.sim.airframe import load_airframe
 
@@ -331,7 +331,7 @@ def test_a_clipped_paper_zeta2_is_marked_in_the_text(tmp_path: Path) -> None:
     assert rc == 0
     (doc,) = json.loads(out)["logs"]
     (landing,) = doc["landings"]
-    text = _analyze_text(doc)  # what `gearmon analyze` prints for this JSON entry (one analysis, not two)
+    text = analyze_text(doc)  # what `gearmon analyze` prints for this JSON entry (one analysis, not two)
     frame = load_airframe(AIRFRAME)
     clipped = [s for s in landing["struts"] if s["paper_in_range"] is False]
     assert clipped, landing["struts"]  # Id beyond the calibration for these dampers (the case under test)

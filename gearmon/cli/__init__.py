@@ -36,11 +36,10 @@ import numpy as np
 
 from gearmon import __version__
 from gearmon.cli import aircraft, analyze, docs, fleet, ingest, paper, report, simulate, watch
-from gearmon.cli.format import analyze_text as _analyze_text
 from gearmon.cli.progress import PROGRESS_BYTES
 from gearmon.core.errors import GearmonError
 
-__all__ = ["PROGRESS_BYTES", "_analyze_text", "build_parser", "main"]
+__all__ = ["PROGRESS_BYTES", "build_parser", "main"]
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -77,20 +77,28 @@ def with_baselines(db: Connection, airframe_id: int, rows: list[tuple[Any, ...]]
     return [r[:4] + health[r[2]] if r[2] in health else r for r in rows]
 
 
-#: An airframe's maintenance actions, (order_utc, strut, health) in order.
-_MAINTENANCE_SQL = "SELECT order_utc, strut, health FROM maintenance WHERE airframe_id = ?"
+def _queue_maintenance(db: Connection, airframe_id: int) -> Any:
+    """Send the query of the airframe's maintenance actions (None before version 4's tables); read by :func:`_actions`.
+
+    PostgreSQL's pipeline sends it with the statements after it, in one round trip.
+    """
+    if before_v4(db):
+        return None
+    return db.execute(
+        "SELECT order_utc, strut, health FROM maintenance WHERE airframe_id = ? ORDER BY order_utc, id", (airframe_id,)
+    )
+
+
+def _actions(queued: Any, after: float | None) -> list[tuple[float, str, float]]:
+    """(order_utc, strut, health) of the queued actions after ``after`` (all for None), in order."""
+    if queued is None:
+        return []
+    return [(float(o), str(n), float(h)) for o, n, h in queued if after is None or o > after]
 
 
 def maintenance(db: Connection, airframe_id: int, after: float | None) -> list[tuple[float, str, float]]:
     """(order_utc, strut, health) of the airframe's maintenance actions after ``after`` (all for None), in order."""
-    if before_v4(db):
-        return []
-    sql = _MAINTENANCE_SQL
-    args: list[Any] = [airframe_id]
-    if after is not None:
-        sql += " AND order_utc > ?"
-        args.append(after)
-    return [(float(o), str(n), float(h)) for o, n, h in db.execute(sql + " ORDER BY order_utc, id", args)]
+    return _actions(_queue_maintenance(db, airframe_id), after)
 
 
 def apply(actions: list[tuple[float, str, float]], upto: float, states: dict[str, hl.TrackState]) -> None:
@@ -202,11 +210,10 @@ def update_tracks(db: Connection, airframe_id: int, new_orders: Sequence[float],
     """Continue the airframe's tracks over newly stored landings, or rebuild them if any is out of order
     or ``relative`` (the new landings hold struts without a nominal damper: their earlier landings
     enter the track once the baseline is formed, relative to it)."""
-    # every action, read with the latest states (one round trip on PostgreSQL) and kept if after them
-    actions = None if before_v4(db) else db.execute(_MAINTENANCE_SQL + " ORDER BY order_utc, id", (airframe_id,))
+    queued = _queue_maintenance(db, airframe_id)  # read with the latest states: one round trip on PostgreSQL
     last, states = latest_states(db, airframe_id)
     if relative or (last is not None and min(new_orders, default=math.inf) < last[0]):
         rebuild(db, airframe_id)
         return
-    pending = [] if actions is None else [(float(o), str(n), float(h)) for o, n, h in actions if last is None or o > last[0]]
+    pending = _actions(queued, None if last is None else last[0])
     write_tracks(db, track_rows(db, airframe_id, last), states, pending)

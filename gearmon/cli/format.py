@@ -72,7 +72,7 @@ def simulate_table(doc: dict[str, Any]) -> str:
     """The text report of one ``simulate --json`` document."""
     rows = [
         f"gearmon simulate: {doc['aircraft']} (JSBSim {doc['jsbsim_model']}), {doc['mass']:.0f} kg, "
-        f"noise {doc['noise']:g} m/s^2 RMS, record {doc['duration']:g} s",
+        f"noise {doc['noise']:g} m/s^2 RMS, record {doc['duration']:g} s, world {doc.get('world', 'quarter-car')}",
         "",
         f"{'strut':<11} {'contact':>7} {'force':>6} {'stroke':>6} {'Id':>6} {'paper':>6} {'zeta2 est':>13} {'zeta2':>6} "
         f"{'health est':>11} {'health':>6} {'stiff est':>11} {'stiff':>5}  verdict",

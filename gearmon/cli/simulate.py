@@ -82,6 +82,38 @@ def _wear_option(text: str) -> tuple[str, float, float]:
     return name, a, b
 
 
+def _stream_value(text: str) -> tuple[str, float]:
+    """``STREAM=VALUE`` of ``--skew`` (milliseconds) and ``--gain`` (a factor): a finite number."""
+    name, sep, value = text.partition("=")
+    try:
+        number = float(value)
+    except ValueError:
+        number = math.nan
+    if not sep or not name or not math.isfinite(number):
+        raise argparse.ArgumentTypeError(f"expected STREAM=NUMBER (STREAM: imu, gear, fuselage or a strut), got {text!r}")
+    return name, number
+
+
+def _coupled_options(args: argparse.Namespace) -> dict[str, Any]:
+    """The coupled world's keyword arguments from ``--skew``, ``--gain``, ``--friction``, ``--rebound``;
+    those options given in the quarter-car world are an error (its struts do not move the airframe)."""
+    given = [
+        o
+        for o, v in (("--skew", args.skew), ("--gain", args.gain), ("--friction", args.friction), ("--rebound", args.rebound))
+        if v
+    ]
+    if args.world != "coupled":
+        if given:
+            raise GearmonError(f"{', '.join(given)} need --world coupled (the quarter-car world has no such sensors or seals)")
+        return {}
+    return {
+        "skew": {name: ms * 1e-3 for name, ms in args.skew or []},
+        "gain": dict(args.gain or []),
+        "friction": args.friction or 0.0,
+        "rebound": args.rebound or 1.0,
+    }
+
+
 def _seed_option(text: str) -> int:
     """``type=`` of ``--seed``: a whole number from 0 to 2^32 - 1."""
     try:
@@ -138,6 +170,7 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
     from gearmon.sim.landing import assess_landing, simulate_landing, to_dict
 
     frame = load_airframe(args.aircraft)
+    coupled = _coupled_options(args)
     unknown = [s.name for s in frame.struts if not s.damper_known]
     if unknown:
         raise GearmonError(
@@ -166,19 +199,23 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
             args,
             f"JSBSim touchdown of {frame.jsbsim_model} at {args.sink_rate:g} m/s" + (f", {k + 1}/{count}" if count > 1 else ""),
         )
-        landing = simulate_landing(
-            frame,
-            sink_rate=args.sink_rate,
-            speed=args.speed,
-            mass=args.weight,
-            health=healths,
-            stiffness=stiffness,
-            noise=noise,
-            seed=args.seed + k,
-            duration=args.duration,
-            run=run,  # one JSBSim run for the series: the oleo models do not feed back into it
-        )
-        run = landing.run
+        common = {
+            "sink_rate": args.sink_rate,
+            "speed": args.speed,
+            "mass": args.weight,
+            "health": healths,
+            "stiffness": stiffness,
+            "noise": noise,
+            "seed": args.seed + k,
+            "duration": args.duration,
+        }
+        if args.world == "coupled":  # the struts carry the airframe: every landing is flown anew
+            from gearmon.sim.coupled_landing import coupled_landing
+
+            landing = coupled_landing(frame, **common, **coupled)
+        else:  # one JSBSim run for the series: the oleo models do not feed back into it
+            landing = simulate_landing(frame, **common, run=run)
+            run = landing.run
         progress_message(args, "assessing the struts (calibrations are cached)")
         doc = to_dict(landing, assess_landing(landing, cache=cache))
         start = boot + k * args.interval
@@ -217,7 +254,44 @@ def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None
         help="shipped airframe name or a folder holding gearmon.toml (default 737)",
     )
     sim.add_argument("--speed", type=positive_float, help="approach true airspeed [m/s] (default: the airframe's)")
-    sim.add_argument("--weight", type=positive_float, help="landing mass [kg] (default: the airframe's)")
+    sim.add_argument(
+        "--mass", "--weight", dest="weight", type=positive_float, help="landing mass [kg] (default: the airframe file's)"
+    )
+    sim.add_argument(
+        "--world",
+        choices=("quarter-car", "coupled"),
+        default="quarter-car",
+        help="quarter-car: JSBSim's touchdown drives an independent quarter car per strut on its static mass share (the "
+        "estimators' own model); coupled: JSBSim flies the airframe on gearmon's struts, one rigid body "
+        "(docs/simulate.md; default quarter-car)",
+    )
+    sim.add_argument(
+        "--skew",
+        type=_stream_value,
+        action="append",
+        metavar="STREAM=MS",
+        help="coupled world: the stream's clock late by MS milliseconds (STREAM: imu, gear, fuselage or a strut's gear "
+        "accelerometer; repeatable)",
+    )
+    sim.add_argument(
+        "--gain",
+        type=_stream_value,
+        action="append",
+        metavar="STREAM=X",
+        help="coupled world: the stream reads X times its specific force, 0.1-10 (STREAM as for --skew; repeatable)",
+    )
+    sim.add_argument(
+        "--friction",
+        type=nonnegative_float,
+        metavar="FRACTION",
+        help="coupled world: Coulomb seal friction of every strut, a fraction of its static load, 0-0.5 (default 0)",
+    )
+    sim.add_argument(
+        "--rebound",
+        type=positive_float,
+        metavar="RATIO",
+        help="coupled world: damper coefficient in extension relative to compression, 0.1-10 (default 1)",
+    )
     sim.add_argument(
         "--health",
         type=_fraction_pair,

@@ -63,6 +63,7 @@ _SENSOR_KEYS: dict[str, tuple[type, float, float, bool]] = {
     "imu_rate": (float, 1.0, 10000.0, True),  # [Hz]
     "noise_rms": (float, 0.0, 10.0, True),  # [m/s^2]
     "gyro_noise_rms": (float, 0.0, 1.0, True),  # [rad/s]
+    "imu_lowpass": (float, 0.1, 10000.0, False),  # [Hz] the autopilot's accelerometer low-pass, if any
 }
 _STRUT_KEYS: dict[str, tuple[type, float, float, bool]] = {
     "unsprung_mass": (float, 0.01, 1.0e4, True),  # [kg]
@@ -208,6 +209,9 @@ class Airframe:
         Shock pulse widths (Gaussian sigma) the calibrations span. [s]
     struts : tuple of StrutDefinition
         The legs.
+    imu_lowpass : float or None
+        Cut-off of the autopilot's second-order accelerometer low-pass on the CG IMU stream
+        (ArduPilot's ``INS_ACCEL_FILTER``); None: none. The coupled world applies it. [Hz]
     baseline_landings : int
         Assessed landings that form the baseline of a strut without ``damper_a2`` (default
         ``BASELINE_LANDINGS``; again after each ``gearmon service`` of it). [landings]
@@ -232,6 +236,7 @@ class Airframe:
     calibration_sigma: tuple[float, ...]
     struts: tuple[StrutDefinition, ...] = field(default_factory=tuple)
     baseline_landings: int = BASELINE_LANDINGS
+    imu_lowpass: float | None = None
 
     def strut(self, name: str) -> StrutDefinition:
         """The strut called ``name``; :class:`AirframeError` listing the known names otherwise."""
@@ -501,6 +506,7 @@ def _parse(doc: Mapping[str, Any], path: Path) -> Airframe:
         calibration_sigma=_numbers(path, "calibration", cal, "shock_sigma", 1e-4, 1.0),
         struts=tuple(struts),
         baseline_landings=_baseline_landings(path, thr),
+        imu_lowpass=sensors["imu_lowpass"],
     )
     frame.load_shares()  # positions must surround the CG
     if not all(s.damper_known for s in frame.struts):

@@ -161,7 +161,14 @@ class SimulatedLanding:
         Record length after each contact. [s]
     rigid_body : numpy.ndarray, shape (3, N)
         Heave [m/s^2], pitch and roll accelerations [rad/s^2] the struts imply, on the run's grid
-        (:func:`_rigid_body`).
+        (:func:`_rigid_body`); in the coupled world, JSBSim's airframe's.
+    world : str
+        ``quarter-car`` (this module) or ``coupled`` (:mod:`gearmon.sim.coupled_landing`). [-]
+    imu : dict of str to numpy.ndarray, optional
+        Coupled world: the CG IMU on the run's grid, ``xacc``, ``yacc``, ``zacc`` (body specific
+        force, z down) [m/s^2] and ``xgyro``, ``ygyro``, ``zgyro`` [rad/s], faults applied.
+    estimate : dict of str to numpy.ndarray, optional
+        Coupled world: the autopilot's ``height`` [m] and ``vertical_speed`` (down) [m/s] on the run's grid.
     """
 
     airframe: Airframe
@@ -172,6 +179,9 @@ class SimulatedLanding:
     seed: int
     duration: float
     rigid_body: FloatArray = field(repr=False)
+    world: str = "quarter-car"
+    imu: dict[str, FloatArray] | None = field(default=None, repr=False)
+    estimate: dict[str, FloatArray] | None = field(default=None, repr=False)
 
     @property
     def load_factor(self) -> FloatArray:
@@ -520,6 +530,7 @@ def to_dict(landing: SimulatedLanding, assessments: list[StrutAssessment]) -> di
         struts.append(row)
     return {
         "aircraft": frame.name,
+        "world": landing.world,
         "jsbsim_model": frame.jsbsim_model,
         "mass": landing.mass,
         "sink_rate": landing.sink_rate,

@@ -69,7 +69,7 @@ def flight_record(landing: SimulatedLanding, *, boot_time_utc: float = BOOT_TIME
     rng = np.random.default_rng(landing.seed + 1)  # the struts' noise used landing.seed itself
     t_run = np.asarray(run.t)
     attitude = _attitude(run, t_run)
-    position, vfr_hud = _position_and_hud(run, t_run)
+    position, vfr_hud = _position_and_hud(run, t_run, landing.estimate)
     acc_noise = landing.noise
     gyro_noise = frame.gyro_noise_rms if landing.noise > 0 else 0.0
     # the random draws in this order: the IMU from the release on, the struts, the IMU's approach
@@ -134,10 +134,14 @@ def _attitude(run: TouchdownRun, t_run: FloatArray) -> Channel:
     return _with_approach(attitude, ATTITUDE_RATE)
 
 
-def _position_and_hud(run: TouchdownRun, t_run: FloatArray) -> tuple[Channel, Channel]:
-    """GLOBAL_POSITION_INT (deg, m, m/s, rad) and VFR_HUD (m/s, deg, m) from boot."""
+def _position_and_hud(
+    run: TouchdownRun, t_run: FloatArray, estimate: dict[str, FloatArray] | None = None
+) -> tuple[Channel, Channel]:
+    """GLOBAL_POSITION_INT (deg, m, m/s, rad) and VFR_HUD (m/s, deg, m) from boot; height and
+    vertical speed from ``estimate`` (the autopilot's, coupled world) where given, else JSBSim's."""
     t_pos, sp = _on_clock(run, t_run, POSITION_RATE)
-    height = np.asarray(run.cg_height)
+    height = np.asarray(run.cg_height if estimate is None else estimate["height"])
+    sink = np.asarray(run.vertical_speed if estimate is None else estimate["vertical_speed"])
     relative = height - height[-1]  # home is the CG height at rest on the runway
     heading = np.asarray(run.heading)
     ground = np.asarray(run.groundspeed)
@@ -146,11 +150,11 @@ def _position_and_hud(run: TouchdownRun, t_run: FloatArray) -> tuple[Channel, Ch
         {
             "lat": run.latitude[sp],
             "lon": run.longitude[sp],
-            "alt": run.altitude_msl[sp],
+            "alt": (run.altitude_msl - run.cg_height + height)[sp],
             "relative_alt": relative[sp],
             "vx": (ground * np.cos(heading))[sp],
             "vy": (ground * np.sin(heading))[sp],
-            "vz": run.vertical_speed[sp],
+            "vz": sink[sp],
             "hdg": heading[sp],
         },
     )
@@ -171,8 +175,8 @@ def _position_and_hud(run: TouchdownRun, t_run: FloatArray) -> tuple[Channel, Ch
             "groundspeed": ground[sp],
             "heading": np.degrees(heading[sp]) % 360.0,
             "throttle": np.clip(run.throttle[sp], 0.0, 1.0),
-            "alt": run.altitude_msl[sp],
-            "climb": -np.asarray(run.vertical_speed)[sp],
+            "alt": (run.altitude_msl - run.cg_height + height)[sp],
+            "climb": -sink[sp],
         },
     )
     return position, _with_approach(vfr_hud, POSITION_RATE, {"alt": -down})
@@ -183,6 +187,8 @@ def _imu_record(
 ) -> tuple[Channel, FloatArray, FloatArray, FloatArray]:
     """The CG IMU from the release on [m/s^2, rad/s], its clock [s] and the roll and pitch rates [rad/s] on the run's grid."""
     run, frame = landing.run, landing.airframe
+    if landing.imu is not None:
+        return _coupled_imu(landing, t_run, rng, acc_noise, gyro_noise)
     # CG IMU: specific force -g n (body z down) and the rates, the struts' pitch and roll
     # accelerations integrated from the first contact on (JSBSim's own before it)
     _, qdot, pdot = landing.rigid_body
@@ -210,6 +216,22 @@ def _imu_record(
         },
     )
     return imu, t_imu, p, q
+
+
+def _coupled_imu(
+    landing: SimulatedLanding, t_run: FloatArray, rng: np.random.Generator, acc_noise: float, gyro_noise: float
+) -> tuple[Channel, FloatArray, FloatArray, FloatArray]:
+    """The coupled world's CG IMU (``landing.imu``, JSBSim's airframe) at the IMU rate, noise added:
+    the channel [m/s^2, rad/s], its clock [s] and the roll and pitch rates on the run's grid [rad/s]."""
+    run, frame, imu = landing.run, landing.airframe, landing.imu
+    assert imu is not None
+    values = {k: sensor_samples(np.asarray(v, dtype=float), run.fs, frame.imu_rate) for k, v in imu.items()}
+    n = min(v.size for v in values.values())
+    t_imu = BOOT_LEAD + np.arange(n) / frame.imu_rate
+    for key in values:
+        sd = acc_noise if key.endswith("acc") else gyro_noise
+        values[key] = values[key][:n] + (rng.normal(0.0, sd, n) if sd else 0.0)
+    return Channel(t_imu, values), t_imu, np.asarray(imu["xgyro"]), np.asarray(imu["ygyro"])
 
 
 def _strut_streams(landing: SimulatedLanding, rng: np.random.Generator, acc_noise: float) -> list[tuple[StreamSpec, Channel]]:
@@ -251,8 +273,8 @@ def _imu_approach(
     lead = lead[lead < t_imu[0] - 0.5 / frame.imu_rate]
     k = lead.size
     steady = {
-        "xacc": 0.0,
-        "yacc": 0.0,
+        "xacc": float(imu.values["xacc"][0]) if landing.imu is not None else 0.0,
+        "yacc": float(imu.values["yacc"][0]) if landing.imu is not None else 0.0,
         "zacc": float(imu.values["zacc"][0]) if not acc_noise else -STANDARD_GRAVITY * float(landing.load_factor[0]),
         "xgyro": float(p[0]),
         "ygyro": float(q[0]),

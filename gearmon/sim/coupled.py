@@ -1,0 +1,403 @@
+"""The coupled world's JSBSim session: JSBSim flies the airframe, gearmon's legs carry it.
+
+:func:`run_coupled` flies the descent, the touchdown and the rollout as :func:`gearmon.sim.touchdown.run_touchdown`
+does (same trim, release, sink-rate correction and free run), on the model of
+:mod:`gearmon.sim.coupled_model`: JSBSim integrates the airframe (its 6-DOF rigid body, inertia,
+aerodynamics, lift, ground effect, engines) without the struts' contacts, and at every JSBSim
+step gearmon
+
+1. reads the airframe's state (CG height, NED velocity, attitude, body rates) and from it each
+   strut's attachment point: its height ``h_a = h_cg - d(R r)`` and vertical velocity
+   ``-(v_d + d(R (w x r)))`` (``r`` the point in body axes, ``R`` body to NED, ``d`` the down
+   component), its acceleration from the last two steps;
+2. integrates each leg (:func:`gearmon.core.leg.advance`: unsprung mass, unilateral tire, oleo,
+   stops) over the step, RK4 substeps, the attachment point moving as read;
+3. returns the step's mean strut force to JSBSim as the external force at the strut's contact
+   point (vertical) and the tire's rolling resistance ``ROLLING_RESISTANCE x F_tire`` along the
+   runway, then steps JSBSim.
+
+The strut forces are held over each JSBSim step and are the legs' step means, so the airframe
+receives exactly the impulse the legs gave; the coupling lags by the extrapolation of the
+attachment over one step (docs/simulate.md: halving the step moves the peaks by < 0.1 %).
+JSBSim's mass is the landing mass less the unsprung masses, which only gearmon integrates
+(vertically; their horizontal inertia is neglected, under 3 % of the airframe's).
+
+With :mod:`gearmon.sim.jsbsim_session` and :mod:`gearmon.sim.touchdown`, one of the modules of
+gearmon that import :mod:`jsbsim`; JSBSim's units are converted here (ft, lbf, slug).
+"""
+
+from __future__ import annotations
+
+import math
+import tempfile
+from array import array
+from collections.abc import Callable, Sequence
+from pathlib import Path
+
+import jsbsim
+import numpy as np
+
+from gearmon.core.arrays import FloatArray
+from gearmon.core.errors import ParameterError, SimulationError
+from gearmon.core.leg import Leg, LegState, advance, hanging, substeps_for
+from gearmon.core.units import FPS_TO_MPS, FT_TO_M, LBF_TO_N, SLUG_TO_KG, STANDARD_GRAVITY
+from gearmon.sim.coupled_model import coupled_model, roll_property, strut_property
+from gearmon.sim.jsbsim_session import _DiscardingLogger, _Recorder, _Simulation
+from gearmon.sim.touchdown import LANDING_CONFIGS, MIN_RATE
+from gearmon.sim.touchdown_run import _VD
+
+__all__ = ["COUPLED_PROPERTIES", "LEG_COLUMNS", "ROLLING_RESISTANCE", "ROLL_VELOCITY", "CoupledRaw", "run_coupled"]
+
+#: Rolling resistance of a tire on a dry runway, a fraction of its load. [-]
+ROLLING_RESISTANCE = 0.02
+#: Velocity scale of the rolling resistance's sign, ``tanh(v / ROLL_VELOCITY)``. [m/s]
+ROLL_VELOCITY = 0.1
+
+#: Properties recorded after every step beside the touchdown record's (JSBSim units).
+COUPLED_PROPERTIES = (
+    "velocities/v-north-fps",
+    "velocities/v-east-fps",
+    "velocities/u-fps",
+    "velocities/v-fps",
+    "velocities/w-fps",
+    "forces/fbx-total-lbs",
+    "forces/fby-total-lbs",
+    "forces/fbz-total-lbs",
+    "accelerations/pdot-rad_sec2",
+    "accelerations/qdot-rad_sec2",
+    "accelerations/rdot-rad_sec2",
+    "accelerations/a-pilot-x-ft_sec2",
+    "accelerations/a-pilot-y-ft_sec2",
+    "accelerations/a-pilot-z-ft_sec2",
+    "forces/fbx-aero-lbs",
+    "forces/fby-aero-lbs",
+    "forces/fbz-aero-lbs",
+    "forces/fbx-prop-lbs",
+    "forces/fby-prop-lbs",
+    "forces/fbz-prop-lbs",
+    "moments/l-aero-lbsft",
+    "moments/m-aero-lbsft",
+    "moments/n-aero-lbsft",
+    "moments/l-prop-lbsft",
+    "moments/m-prop-lbsft",
+    "moments/n-prop-lbsft",
+    "accelerations/gravity-ft_sec2",
+)
+#: Per leg, after the properties: SI values at the step's end (forces: the step's means).
+LEG_COLUMNS = (
+    "strut_force",
+    "tire_force",
+    "stroke",
+    "stroke_rate",
+    "acceleration",
+    "y",
+    "ydot",
+    "h_a",
+    "v_a",
+    "damper_work",
+    "friction_work",
+    "tire_work",
+    "stop_work",
+    "roll_force",
+    "v_north",
+)
+_KINEMATICS = (
+    "position/h-agl-ft",
+    "velocities/v-north-fps",
+    "velocities/v-east-fps",
+    "velocities/v-down-fps",
+    "attitude/phi-rad",
+    "attitude/theta-rad",
+    "attitude/psi-rad",
+    "velocities/p-rad_sec",
+    "velocities/q-rad_sec",
+    "velocities/r-rad_sec",
+)
+
+
+def _body_to_ned(phi: float, theta: float, psi: float) -> tuple[tuple[float, float, float], ...]:
+    """Rotation matrix body -> NED of the Euler angles (rows: N, E, D). [-]"""
+    cf, sf, ct, st, cp, sp = math.cos(phi), math.sin(phi), math.cos(theta), math.sin(theta), math.cos(psi), math.sin(psi)
+    return (
+        (ct * cp, sf * st * cp - cf * sp, cf * st * cp + sf * sp),
+        (ct * sp, sf * st * sp + cf * cp, cf * st * sp - sf * cp),
+        (-st, sf * ct, cf * ct),
+    )
+
+
+class CoupledRaw:
+    """The raw record of a coupled run: the touchdown record's columns, the coupled properties and
+    the legs' columns, row after row (:func:`gearmon.sim.coupled_landing.coupled_run` converts it)."""
+
+    def __init__(
+        self,
+        data: array[float],
+        width: int,
+        base_width: int,
+        legs: tuple[Leg, ...],
+        positions: FloatArray,
+        sim: _Simulation,
+        mass: float,
+        inertia: FloatArray,
+        touchdown_index: int,
+        kept: tuple[str, ...],
+    ) -> None:
+        self.data, self.width, self.base_width = data, width, base_width
+        self.legs, self.positions, self.mass, self.inertia = legs, positions, mass, inertia
+        self.model, self.fs = sim.model, sim.rate
+        self.contact_names, self.contact_positions = list(sim.contact_names), sim.body_positions()
+        self.touchdown_index, self.kept_contacts = touchdown_index, kept
+
+
+class _CoupledRecorder(_Recorder):
+    """Steps JSBSim and gearmon's legs together and stores both sides' samples."""
+
+    def __init__(self, sim: _CoupledSimulation, gear: list[int]) -> None:
+        super().__init__(sim, [], [])
+        self.csim = sim
+        self.base_width = self.width
+        self.getters += [sim.node(name).get_double_value for name in COUPLED_PROPERTIES]
+        self.width = len(self.getters) + len(LEG_COLUMNS) * len(sim.legs)
+        self.kin: list[Callable[[], float]] = [sim.node(name).get_double_value for name in _KINEMATICS]
+        self.leg_gear = gear
+        self.substeps = substeps_for(sim.legs, 1.0 / sim.rate)
+        self.states: list[LegState] = []
+        self.previous_va: list[float] | None = None
+        self.touched = False
+
+    def _attachments(self) -> tuple[list[float], list[float], list[float]]:
+        """Each strut's attachment height [m], vertical velocity (up) [m/s] and north velocity [m/s] now."""
+        h, vn, ve, vd, phi, theta, psi, p, q, r = (g() for g in self.kin)
+        h *= FT_TO_M
+        vn, ve, vd = vn * FPS_TO_MPS, ve * FPS_TO_MPS, vd * FPS_TO_MPS
+        rot = _body_to_ned(phi, theta, psi)
+        heights, ups, norths = [], [], []
+        for x, y, z in self.csim.positions:
+            wx, wy, wz = q * z - r * y, r * x - p * z, p * y - q * x  # w x r, body axes
+            heights.append(h - (rot[2][0] * x + rot[2][1] * y + rot[2][2] * z))
+            ups.append(-(vd + rot[2][0] * wx + rot[2][1] * wy + rot[2][2] * wz))
+            norths.append(vn + rot[0][0] * wx + rot[0][1] * wy + rot[0][2] * wz)
+        return heights, ups, norths
+
+    def start(self) -> None:
+        """The legs hanging topped out below the released airframe; sample 0."""
+        heights, ups, _ = self._attachments()
+        self.states = [hanging(leg, h) for leg, h in zip(self.csim.legs, heights, strict=True)]
+        for state, v in zip(self.states, ups, strict=True):
+            state.ydot = v
+        self.previous_va = None
+        self.touched = False
+        self.csim.hang_forces()
+        self.data = array("d")
+        row = [g() for g in self.getters]
+        for leg, state, h, v in zip(self.csim.legs, self.states, heights, ups, strict=True):
+            strut = -leg.m * STANDARD_GRAVITY
+            row += [strut, 0.0, h - state.y, v - state.ydot, 0.0, state.y, state.ydot, h, v, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]
+        self.data.extend(row)
+
+    def _step(self) -> None:
+        sim = self.csim
+        dt = 1.0 / sim.rate
+        heights, ups, norths = self._attachments()
+        accels = (
+            [0.0] * len(ups)
+            if self.previous_va is None
+            else [(u - p) * sim.rate for u, p in zip(ups, self.previous_va, strict=True)]
+        )
+        self.previous_va = ups
+        results = advance(sim.legs, self.states, heights, ups, accels, dt, self.substeps)
+        row_legs: list[float] = []
+        for i, (res, st, h, v, vn) in enumerate(zip(results, self.states, heights, ups, norths, strict=True)):
+            roll = ROLLING_RESISTANCE * res.tire_force * math.tanh(vn / ROLL_VELOCITY)
+            sim.strut_nodes[i].set_double_value(res.strut_force / LBF_TO_N)
+            sim.roll_nodes[i].set_double_value(roll / LBF_TO_N)
+            row_legs += [
+                res.strut_force,
+                res.tire_force,
+                res.stroke,
+                res.stroke_rate,
+                res.acceleration,
+                st.y,
+                st.ydot,
+                h,
+                v,
+                st.damper_work,
+                st.friction_work,
+                st.tire_work,
+                st.stop_work,
+                roll,
+                vn,
+            ]
+            if i in self.leg_gear and res.tire_force_end > 0.0:
+                self.touched = True
+        sim.fdm.run()
+        self.data.extend([g() for g in self.getters])
+        self.data.extend(row_legs)
+
+    def run_until_touchdown(self, max_steps: int) -> int:
+        """Step until a strut's tire bears load: its sample index; -1 if the CG climbs first or after ``max_steps``."""
+        for _ in range(max_steps):
+            self._step()
+            k = len(self.data) // self.width - 1
+            if self.touched:
+                return k
+            if self.value(k, _VD) < 0.0:
+                return -1
+        return -1
+
+    def run_to(self, n_samples: int) -> None:
+        """Step until the record holds ``n_samples`` samples."""
+        for _ in range(n_samples - self.n):
+            self._step()
+
+
+class _CoupledSimulation(_Simulation):
+    """A loaded coupled model (:mod:`gearmon.sim.coupled_model`) and gearmon's legs under it."""
+
+    def __init__(
+        self,
+        model: str,
+        root: Path,
+        rate: float,
+        logger: _DiscardingLogger,
+        legs: Sequence[Leg],
+        structure: Sequence[tuple[float, float, float]],
+    ) -> None:
+        super().__init__(model, root, rate, logger)
+        self.legs = tuple(legs)
+        self.structure = np.asarray(structure, dtype=float)
+        self.strut_nodes = [self.node(strut_property(i)) for i in range(len(self.legs))]
+        self.roll_nodes = [self.node(roll_property(i)) for i in range(len(self.legs))]
+        self.positions = self.strut_positions()
+
+    def strut_positions(self) -> FloatArray:
+        """The struts' contact points relative to the CG, body axes (x fwd, y right, z down). [m]"""
+        cg = np.array([self.get("inertia/cg-x-in"), self.get("inertia/cg-y-in"), self.get("inertia/cg-z-in")]) * 0.0254
+        s = self.structure - cg
+        return np.column_stack([-s[:, 0], s[:, 1], -s[:, 2]])
+
+    def hang_forces(self) -> None:
+        """The legs' force in the air: each unsprung weight pulls its attachment down."""
+        for leg, strut, roll in zip(self.legs, self.strut_nodes, self.roll_nodes, strict=True):
+            strut.set_double_value(-leg.m * STANDARD_GRAVITY / LBF_TO_N)
+            roll.set_double_value(0.0)
+
+    def inertia(self) -> FloatArray:
+        """The airframe's inertia tensor about the CG, body axes (x fwd, y right, z down). [kg m^2]"""
+        f = SLUG_TO_KG * FT_TO_M**2
+        ixx, iyy, izz = (self.get(f"inertia/i{a}{a}-slugs_ft2") for a in "xyz")
+        ixy, ixz, iyz = (self.get(f"inertia/i{a}-slugs_ft2") for a in ("xy", "xz", "yz"))
+        return f * np.array([[ixx, -ixy, -ixz], [-ixy, iyy, -iyz], [-ixz, -iyz, izz]])
+
+    def land_coupled(
+        self, *, sink_rate: float, speed: float, gear: list[int], mains: list[int], duration: float, release_height: float
+    ) -> CoupledRaw:
+        self.positions = self.strut_positions()
+        positions = self.positions
+        gamma = -math.asin(sink_rate / speed)
+        self.hang_forces()
+        trim = self._trim(speed, gamma, sink_rate, positions, mains, release_height)
+        recorder = _CoupledRecorder(self, gear)
+        k_td = self._correct_sink(recorder, trim, sink_rate, speed, positions, mains, release_height)  # type: ignore[arg-type]
+        for i in range(self.n_engines):
+            self.set(f"fcs/throttle-cmd-norm[{i}]", 0.0)
+        recorder.run_to(k_td + round(duration * self.rate) + 1)
+        return CoupledRaw(
+            recorder.data,
+            recorder.width,
+            recorder.base_width,
+            self.legs,
+            positions,
+            self,
+            self.mass,
+            self.inertia(),
+            k_td,
+            tuple(self.contact_names),
+        )
+
+
+def run_coupled(
+    model: str,
+    *,
+    legs: Sequence[Leg],
+    strut_contacts: Sequence[str],
+    main_contacts: Sequence[str],
+    sink_rate: float,
+    mass: float,
+    speed: float | None = None,
+    aircraft_path: str | Path | None = None,
+    duration: float = 15.0,
+    rate: float = 1000.0,
+    release_height: float = 0.5,
+    imu_structure: tuple[float, float, float] | None = None,
+) -> CoupledRaw:
+    """Fly one coupled landing of a JSBSim model on gearmon's legs (see the module notes).
+
+    Parameters
+    ----------
+    model : str
+        JSBSim model name. [-]
+    legs : sequence of Leg
+        One per strut, in the order of ``strut_contacts``. [-]
+    strut_contacts : sequence of str
+        The JSBSim contacts the legs replace. [-]
+    main_contacts : sequence of str
+        Those of the main gear (the release height is the lowest main wheel's). [-]
+    sink_rate : float
+        CG sink speed at the first tire contact. [m/s]
+    mass : float
+        Landing mass, unsprung masses included. [kg]
+    speed : float, optional
+        Approach true airspeed (default: the model's landing configuration). [m/s]
+    aircraft_path : str or pathlib.Path, optional
+        Folder holding ``<model>/<model>.xml``; None: JSBSim's bundled aircraft. [-]
+    duration : float
+        Record length after the first contact. [s]
+    rate : float
+        JSBSim and coupling rate, >= 500. [Hz]
+    release_height : float
+        Lowest main wheel's height at release. [m]
+    imu_structure : tuple of float, optional
+        IMU location in JSBSim's structural frame (x aft, y right, z up); None: the CG. [m]
+    """
+    if rate < MIN_RATE or not math.isfinite(rate):
+        raise ParameterError(f"rate must be at least {MIN_RATE:g} Hz, got {rate!r} Hz")
+    if not (math.isfinite(sink_rate) and sink_rate > 0 and math.isfinite(duration) and duration > 0):
+        raise ParameterError(f"sink rate and duration must be positive, got {sink_rate!r} m/s and {duration!r} s")
+    unknown = [c for c in main_contacts if c not in strut_contacts]
+    if unknown:
+        raise ParameterError(f"main contacts {unknown} are not among the struts' {list(strut_contacts)}")
+    config = LANDING_CONFIGS.get(model)
+    jsb_root = Path(jsbsim.get_default_root_dir())
+    source_root = Path(aircraft_path).expanduser().resolve() if aircraft_path is not None else jsb_root / "aircraft"
+    model_file = source_root / model / f"{model}.xml"
+    if not model_file.is_file():
+        raise SimulationError(f"unknown JSBSim model {model!r}: no {model_file}")
+    logger = _DiscardingLogger()
+    previous = jsbsim.get_logger()
+    jsbsim.set_logger(logger)
+    try:
+        with tempfile.TemporaryDirectory(prefix="gearmon-coupled-") as tmp:
+            generated = coupled_model(model_file, strut_contacts, imu_structure, Path(tmp))
+            sim = _CoupledSimulation(model, generated.root, rate, logger, legs, generated.structure)
+            sim.configure(flaps=config.flaps if config else 0.0, speedbrake=config.speedbrake if config else 0.0)
+            default_mass = sim.mass
+            airframe_mass = mass - sum(leg.m for leg in legs)
+            sim.set_mass(airframe_mass)
+            if speed is None:
+                if config is None:
+                    raise ParameterError(f"no default approach speed for JSBSim model {model!r}; pass speed")
+                speed = config.speed * math.sqrt(sim.mass / default_mass)
+            if imu_structure is None:  # the CG: JSBSim's a-pilot then reads the CG's specific force
+                pass
+            index = {c: i for i, c in enumerate(strut_contacts)}
+            return sim.land_coupled(
+                sink_rate=sink_rate,
+                speed=speed,
+                gear=list(range(len(legs))),
+                mains=[index[c] for c in main_contacts],
+                duration=duration,
+                release_height=release_height,
+            )
+    finally:
+        jsbsim.set_logger(previous)

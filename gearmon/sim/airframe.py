@@ -212,6 +212,9 @@ class Airframe:
     imu_lowpass : float or None
         Cut-off of the autopilot's second-order accelerometer low-pass on the CG IMU stream
         (ArduPilot's ``INS_ACCEL_FILTER``); None: none. The coupled world applies it. [Hz]
+    imu_position : tuple of float
+        The CG IMU's location relative to the CG, body axes (x forward, y right, z down); default
+        the CG. The coupled world measures the specific force there. [m]
     baseline_landings : int
         Assessed landings that form the baseline of a strut without ``damper_a2`` (default
         ``BASELINE_LANDINGS``; again after each ``gearmon service`` of it). [landings]
@@ -237,6 +240,7 @@ class Airframe:
     struts: tuple[StrutDefinition, ...] = field(default_factory=tuple)
     baseline_landings: int = BASELINE_LANDINGS
     imu_lowpass: float | None = None
+    imu_position: tuple[float, float, float] = (0.0, 0.0, 0.0)
 
     def strut(self, name: str) -> StrutDefinition:
         """The strut called ``name``; :class:`AirframeError` listing the known names otherwise."""
@@ -507,6 +511,7 @@ def _parse(doc: Mapping[str, Any], path: Path) -> Airframe:
         struts=tuple(struts),
         baseline_landings=_baseline_landings(path, thr),
         imu_lowpass=sensors["imu_lowpass"],
+        imu_position=_imu_position(path, sen),
     )
     frame.load_shares()  # positions must surround the CG
     if not all(s.damper_known for s in frame.struts):
@@ -519,6 +524,14 @@ def _parse(doc: Mapping[str, Any], path: Path) -> Airframe:
                 f"({gas.gas_length:.4g} m = gas volume at rest / gas_area): the gas would be compressed to nothing"
             )
     return frame
+
+
+def _imu_position(path: Path, sensors: Mapping[str, Any]) -> tuple[float, float, float]:
+    """``[sensors] imu_position`` (three numbers within 100 m of the CG), default the CG. [m]"""
+    value = sensors.get("imu_position", [0.0, 0.0, 0.0])
+    if not (isinstance(value, list) and len(value) == 3 and all(_is_number(v) and abs(v) <= 100.0 for v in value)):
+        raise AirframeError(f"{path}: [sensors] imu_position = {value!r}: expected [x, y, z], metres from the CG within 100 m")
+    return (float(value[0]), float(value[1]), float(value[2]))
 
 
 def _strut(path: Path, i: int, raw: Mapping[str, Any]) -> StrutDefinition:

@@ -28,6 +28,7 @@ gearmon that import :mod:`jsbsim`; JSBSim's units are converted here (ft, lbf, s
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import tempfile
 from array import array
@@ -39,8 +40,8 @@ import numpy as np
 
 from gearmon.core.arrays import FloatArray
 from gearmon.core.errors import ParameterError, SimulationError
-from gearmon.core.leg import Leg, LegState, advance, hanging, substeps_for
-from gearmon.core.units import FPS_TO_MPS, FT_TO_M, LBF_TO_N, SLUG_TO_KG, STANDARD_GRAVITY
+from gearmon.core.leg import Leg, LegState, StepResult, advance, hanging, substeps_for
+from gearmon.core.units import FPS_TO_MPS, FT_TO_M, IN_TO_M, LBF_TO_N, SLUG_TO_KG, STANDARD_GRAVITY
 from gearmon.sim.coupled_model import coupled_model, roll_property, strut_property
 from gearmon.sim.jsbsim_session import _DiscardingLogger, _Recorder, _Simulation
 from gearmon.sim.touchdown import LANDING_CONFIGS, MIN_RATE
@@ -52,6 +53,16 @@ __all__ = ["COUPLED_PROPERTIES", "LEG_COLUMNS", "ROLLING_RESISTANCE", "ROLL_VELO
 ROLLING_RESISTANCE = 0.02
 #: Velocity scale of the rolling resistance's sign, ``tanh(v / ROLL_VELOCITY)``. [m/s]
 ROLL_VELOCITY = 0.1
+
+#: JSBSim's integrators in the coupled world (``simulation/integrator/...``; 3 Adams-Bashforth 2,
+#: 4 Adams-Bashforth 3, 1 rectangular Euler): JSBSim 1.3's defaults but the angular rate by AB2 like
+#: the velocity, so that one correction of the commanded force gives both the legs' impulse.
+INTEGRATORS = {
+    "simulation/integrator/rate/translational": 3.0,
+    "simulation/integrator/rate/rotational": 3.0,
+    "simulation/integrator/position/translational": 4.0,
+    "simulation/integrator/position/rotational": 1.0,
+}
 
 #: Properties recorded after every step beside the touchdown record's (JSBSim units).
 COUPLED_PROPERTIES = (
@@ -82,6 +93,9 @@ COUPLED_PROPERTIES = (
     "moments/m-prop-lbsft",
     "moments/n-prop-lbsft",
     "accelerations/gravity-ft_sec2",
+    "moments/l-total-lbsft",
+    "moments/m-total-lbsft",
+    "moments/n-total-lbsft",
 )
 #: Per leg, after the properties: SI values at the step's end (forces: the step's means).
 LEG_COLUMNS = (
@@ -100,6 +114,14 @@ LEG_COLUMNS = (
     "stop_work",
     "roll_force",
     "v_north",
+)
+_ACCELERATIONS = (
+    "forces/fbx-total-lbs",
+    "forces/fby-total-lbs",
+    "forces/fbz-total-lbs",
+    "accelerations/pdot-rad_sec2",
+    "accelerations/qdot-rad_sec2",
+    "accelerations/rdot-rad_sec2",
 )
 _KINEMATICS = (
     "position/h-agl-ft",
@@ -147,10 +169,22 @@ class CoupledRaw:
         self.model, self.fs = sim.model, sim.rate
         self.contact_names, self.contact_positions = list(sim.contact_names), sim.body_positions()
         self.touchdown_index, self.kept_contacts = touchdown_index, kept
+        self.release_sink = math.nan  # the CG sink speed the airframe was released at [m/s]
+        self.cg_structure = (math.nan, math.nan, math.nan)  # the CG in JSBSim's structural frame [m]
 
 
 class _CoupledRecorder(_Recorder):
-    """Steps JSBSim and gearmon's legs together and stores both sides' samples."""
+    """Steps JSBSim and gearmon's legs together and stores both sides' samples.
+
+    JSBSim propagates its state with the accelerations computed at the end of the previous step,
+    so a force set before :meth:`jsbsim.FGFDMExec.run` acts over the step after it: the legs are
+    therefore integrated one step ahead of the airframe, over ``[t_k+1, t_k+2]`` while JSBSim flies
+    ``[t_k, t_k+1]``, from the attachment points' motion at ``t_k + 1`` as JSBSim's own accelerations
+    predict it. JSBSim's Adams-Bashforth 2 then steps the airframe by ``(3 F_k - F_k-1) / 2``: the
+    force commanded is the one whose AB2 step is the legs' mean force of the step. A row of the
+    record holds the airframe at ``t_j`` with JSBSim's accelerations there, and the legs at ``t_j``
+    with their mean forces over ``[t_j, t_j+1]``.
+    """
 
     def __init__(self, sim: _CoupledSimulation, gear: list[int]) -> None:
         super().__init__(sim, [], [])
@@ -159,80 +193,114 @@ class _CoupledRecorder(_Recorder):
         self.getters += [sim.node(name).get_double_value for name in COUPLED_PROPERTIES]
         self.width = len(self.getters) + len(LEG_COLUMNS) * len(sim.legs)
         self.kin: list[Callable[[], float]] = [sim.node(name).get_double_value for name in _KINEMATICS]
+        self.acc: list[Callable[[], float]] = [sim.node(name).get_double_value for name in _ACCELERATIONS]
         self.leg_gear = gear
         self.substeps = substeps_for(sim.legs, 1.0 / sim.rate)
         self.states: list[LegState] = []
-        self.previous_va: list[float] | None = None
+        self.ahead: list[StepResult] = []  # the legs' last step, which ends one step ahead of JSBSim
+        self.previous_acc: list[float] = []  # the attachments' accelerations at the last step [m/s^2]
+        self.commanded: list[float] = []  # the forces last commanded to JSBSim [N]
+        self.commanded_roll: list[float] = []
         self.touched = False
 
-    def _attachments(self) -> tuple[list[float], list[float], list[float]]:
-        """Each strut's attachment height [m], vertical velocity (up) [m/s] and north velocity [m/s] now."""
-        h, vn, ve, vd, phi, theta, psi, p, q, r = (g() for g in self.kin)
+    def _kinematics(self) -> tuple[list[float], list[float], list[float], list[float]]:
+        """Each strut's attachment now: height [m], vertical velocity and acceleration (up) [m/s],
+        [m/s^2] (JSBSim's accelerations at this state) and north velocity [m/s]."""
+        h, vn, _, vd, phi, theta, psi, p, q, r = (g() for g in self.kin)
+        fx, fy, fz, pd, qd, rd = (g() for g in self.acc)
+        scale = LBF_TO_N / self.csim.airframe_mass
+        fx, fy, fz = fx * scale, fy * scale, fz * scale
         h *= FT_TO_M
-        vn, ve, vd = vn * FPS_TO_MPS, ve * FPS_TO_MPS, vd * FPS_TO_MPS
-        rot = _body_to_ned(phi, theta, psi)
-        heights, ups, norths = [], [], []
+        vn, vd = vn * FPS_TO_MPS, vd * FPS_TO_MPS
+        d0, d1, d2 = _body_to_ned(phi, theta, psi)[2]
+        n0, n1, n2 = _body_to_ned(phi, theta, psi)[0]
+        heights, ups, accels, norths = [], [], [], []
         for x, y, z in self.csim.positions:
             wx, wy, wz = q * z - r * y, r * x - p * z, p * y - q * x  # w x r, body axes
-            heights.append(h - (rot[2][0] * x + rot[2][1] * y + rot[2][2] * z))
-            ups.append(-(vd + rot[2][0] * wx + rot[2][1] * wy + rot[2][2] * wz))
-            norths.append(vn + rot[0][0] * wx + rot[0][1] * wy + rot[0][2] * wz)
-        return heights, ups, norths
+            # specific force at the point: f + w' x r + w x (w x r)
+            ax = fx + (qd * z - rd * y) + (q * wz - r * wy)
+            ay = fy + (rd * x - pd * z) + (r * wx - p * wz)
+            az = fz + (pd * y - qd * x) + (p * wy - q * wx)
+            heights.append(h - (d0 * x + d1 * y + d2 * z))
+            ups.append(-(vd + d0 * wx + d1 * wy + d2 * wz))
+            accels.append(-(d0 * ax + d1 * ay + d2 * az) - STANDARD_GRAVITY)
+            norths.append(vn + n0 * wx + n1 * wy + n2 * wz)
+        return heights, ups, accels, norths
 
     def start(self) -> None:
-        """The legs hanging topped out below the released airframe; sample 0."""
-        heights, ups, _ = self._attachments()
-        self.states = [hanging(leg, h) for leg, h in zip(self.csim.legs, heights, strict=True)]
+        """The legs hanging topped out below the released airframe, advanced over the first step; sample 0."""
+        sim = self.csim
+        dt = 1.0 / sim.rate
+        heights, ups, accels, norths = self._kinematics()
+        self.states = [hanging(leg, h) for leg, h in zip(sim.legs, heights, strict=True)]
         for state, v in zip(self.states, ups, strict=True):
             state.ydot = v
-        self.previous_va = None
+        self.previous_acc = accels
+        self.commanded = [-leg.m * STANDARD_GRAVITY for leg in sim.legs]
+        self.commanded_roll = [0.0] * len(sim.legs)
         self.touched = False
-        self.csim.hang_forces()
+        before = [dataclasses.replace(st) for st in self.states]
+        self.ahead = advance(sim.legs, self.states, heights, ups, accels, dt, self.substeps)
         self.data = array("d")
-        row = [g() for g in self.getters]
-        for leg, state, h, v in zip(self.csim.legs, self.states, heights, ups, strict=True):
-            strut = -leg.m * STANDARD_GRAVITY
-            row += [strut, 0.0, h - state.y, v - state.ydot, 0.0, state.y, state.ydot, h, v, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]
-        self.data.extend(row)
+        self.data.extend([g() for g in self.getters])
+        self.data.extend(self._leg_row(before, self.ahead, heights, ups, norths, [0.0] * len(sim.legs), None))
+
+    def _leg_row(
+        self,
+        states: list[LegState],
+        results: list[StepResult],
+        heights: list[float],
+        ups: list[float],
+        norths: list[float],
+        rolls: list[float],
+        last: list[StepResult] | None,
+    ) -> list[float]:
+        """The legs' columns of one row: state at the row's time, forces of the step from it."""
+        row: list[float] = []
+        for i, (leg, st, res, h, v, vn) in enumerate(zip(self.csim.legs, states, results, heights, ups, norths, strict=True)):
+            accel = last[i].acceleration if last is not None else -(res.strut_force) / leg.m
+            row += [res.strut_force, res.tire_force, st.y - h, st.ydot - v, accel, st.y, st.ydot, h, v,
+                    st.damper_work, st.friction_work, st.tire_work, st.stop_work, rolls[i], vn]  # fmt: skip
+        return row
 
     def _step(self) -> None:
         sim = self.csim
         dt = 1.0 / sim.rate
-        heights, ups, norths = self._attachments()
-        accels = (
-            [0.0] * len(ups)
-            if self.previous_va is None
-            else [(u - p) * sim.rate for u, p in zip(ups, self.previous_va, strict=True)]
-        )
-        self.previous_va = ups
-        results = advance(sim.legs, self.states, heights, ups, accels, dt, self.substeps)
-        row_legs: list[float] = []
-        for i, (res, st, h, v, vn) in enumerate(zip(results, self.states, heights, ups, norths, strict=True)):
-            roll = ROLLING_RESISTANCE * res.tire_force * math.tanh(vn / ROLL_VELOCITY)
-            sim.strut_nodes[i].set_double_value(res.strut_force / LBF_TO_N)
-            sim.roll_nodes[i].set_double_value(roll / LBF_TO_N)
-            row_legs += [
-                res.strut_force,
-                res.tire_force,
-                res.stroke,
-                res.stroke_rate,
-                res.acceleration,
-                st.y,
-                st.ydot,
-                h,
-                v,
-                st.damper_work,
-                st.friction_work,
-                st.tire_work,
-                st.stop_work,
-                roll,
-                vn,
+        heights, ups, accels, norths = self._kinematics()
+        # the attachments at t_k+1: JSBSim's AB2 step of this state's accelerations
+        eff = [1.5 * a - 0.5 * p for a, p in zip(accels, self.previous_acc, strict=True)]
+        self.previous_acc = accels
+        h1 = [h + v * dt + 0.5 * a * dt * dt for h, v, a in zip(heights, ups, eff, strict=True)]
+        v1 = [v + a * dt for v, a in zip(ups, eff, strict=True)]
+        last = self.ahead
+        before = [dataclasses.replace(st) for st in self.states]  # the legs at t_k+1
+        if all(st.hanging for st in self.states):
+            results = advance(sim.legs, self.states, h1, v1, eff, dt, self.substeps)
+        else:
+            # predictor-corrector: the step's strut forces move the airframe within the step (mobility G)
+            trial = [dataclasses.replace(st) for st in self.states]
+            guess = advance(sim.legs, trial, h1, v1, eff, dt, self.substeps)
+            change = [g.strut_force - f.strut_force for g, f in zip(guess, last, strict=True)]
+            a1 = [
+                a + sum(gij * df for gij, df in zip(row, change, strict=True)) for a, row in zip(eff, sim.mobility, strict=True)
             ]
-            if i in self.leg_gear and res.tire_force_end > 0.0:
+            results = advance(sim.legs, self.states, h1, v1, a1, dt, self.substeps)
+        self.ahead = results
+        rolls = []
+        for i, (res, vn) in enumerate(zip(results, norths, strict=True)):
+            roll = ROLLING_RESISTANCE * res.tire_force * math.tanh(vn / ROLL_VELOCITY)
+            rolls.append(roll)
+            # JSBSim's AB2 steps the airframe by (3 F_k - F_k-1) / 2: command the force whose AB2
+            # step is the legs' mean force of the step
+            self.commanded[i] = (res.strut_force + 0.5 * self.commanded[i]) / 1.5
+            self.commanded_roll[i] = (roll + 0.5 * self.commanded_roll[i]) / 1.5
+            sim.strut_nodes[i].set_double_value(self.commanded[i] / LBF_TO_N)
+            sim.roll_nodes[i].set_double_value(self.commanded_roll[i] / LBF_TO_N)
+            if i in self.leg_gear and last[i].tire_force_end > 0.0:
                 self.touched = True
         sim.fdm.run()
         self.data.extend([g() for g in self.getters])
-        self.data.extend(row_legs)
+        self.data.extend(self._leg_row(before, results, h1, v1, norths, rolls, last))
 
     def run_until_touchdown(self, max_steps: int) -> int:
         """Step until a strut's tire bears load: its sample index; -1 if the CG climbs first or after ``max_steps``."""
@@ -269,10 +337,24 @@ class _CoupledSimulation(_Simulation):
         self.strut_nodes = [self.node(strut_property(i)) for i in range(len(self.legs))]
         self.roll_nodes = [self.node(roll_property(i)) for i in range(len(self.legs))]
         self.positions = self.strut_positions()
+        for prop, value in INTEGRATORS.items():
+            self.set(prop, value)
+        self.mobility: list[list[float]] = []
+        self.release_sink = math.nan
+
+    def update_mobility(self) -> None:
+        """The vertical acceleration of each attachment per newton of each strut's force, ``G_ij`` (the
+        rigid airframe at level attitude: ``1/m + [(I^-1 (r_j x -e_z)) x r_i] . -e_z``). [1/kg]"""
+        inv = np.linalg.inv(self.inertia())
+        down = np.array([0.0, 0.0, -1.0])  # a strut's upward force in body axes (z down)
+        m = self.mass
+        self.mobility = [
+            [1.0 / m - float(np.cross(inv @ np.cross(rj, down), ri)[2]) for rj in self.positions] for ri in self.positions
+        ]
 
     def strut_positions(self) -> FloatArray:
         """The struts' contact points relative to the CG, body axes (x fwd, y right, z down). [m]"""
-        cg = np.array([self.get("inertia/cg-x-in"), self.get("inertia/cg-y-in"), self.get("inertia/cg-z-in")]) * 0.0254
+        cg = np.array([self.get("inertia/cg-x-in"), self.get("inertia/cg-y-in"), self.get("inertia/cg-z-in")]) * IN_TO_M
         s = self.structure - cg
         return np.column_stack([-s[:, 0], s[:, 1], -s[:, 2]])
 
@@ -289,20 +371,46 @@ class _CoupledSimulation(_Simulation):
         ixy, ixz, iyz = (self.get(f"inertia/i{a}-slugs_ft2") for a in ("xy", "xz", "yz"))
         return f * np.array([[ixx, -ixy, -ixz], [-ixy, iyy, -iyz], [-ixz, -iyz, izz]])
 
+    def _release(self, trim, dgamma, positions, mains, release_height):  # type: ignore[no-untyped-def]
+        """As the base's, the legs' hanging forces set first (the IC's accelerations include them)."""
+        self.hang_forces()
+        super()._release(trim, dgamma, positions, mains, release_height)
+
+    def _fly_to_touchdown(self, recorder, trim, release_sink, max_steps, positions, mains, release_height):  # type: ignore[no-untyped-def]
+        """As the base's; remembers the release flown (the last one is the run's). [m/s]"""
+        self.release_sink = release_sink
+        return super()._fly_to_touchdown(recorder, trim, release_sink, max_steps, positions, mains, release_height)
+
     def land_coupled(
-        self, *, sink_rate: float, speed: float, gear: list[int], mains: list[int], duration: float, release_height: float
+        self,
+        *,
+        sink_rate: float,
+        speed: float,
+        gear: list[int],
+        mains: list[int],
+        duration: float,
+        release_height: float,
+        release_sink: float | None = None,
     ) -> CoupledRaw:
         self.positions = self.strut_positions()
+        self.airframe_mass = self.mass
+        self.update_mobility()
         positions = self.positions
         gamma = -math.asin(sink_rate / speed)
         self.hang_forces()
         trim = self._trim(speed, gamma, sink_rate, positions, mains, release_height)
         recorder = _CoupledRecorder(self, gear)
-        k_td = self._correct_sink(recorder, trim, sink_rate, speed, positions, mains, release_height)  # type: ignore[arg-type]
+        if release_sink is None:
+            k_td = self._correct_sink(recorder, trim, sink_rate, speed, positions, mains, release_height)
+        else:  # a release given (a run repeated at another rate): flown as it is
+            max_steps = math.ceil((3.0 * release_height / sink_rate + 2.0) * self.rate)
+            k_td, _ = self._fly_to_touchdown(recorder, trim, release_sink, max_steps, positions, mains, release_height)
+            if k_td < 0:
+                raise SimulationError(f"JSBSim model {self.model!r}: no tire touched after the release at {release_sink} m/s")
         for i in range(self.n_engines):
             self.set(f"fcs/throttle-cmd-norm[{i}]", 0.0)
         recorder.run_to(k_td + round(duration * self.rate) + 1)
-        return CoupledRaw(
+        raw = CoupledRaw(
             recorder.data,
             recorder.width,
             recorder.base_width,
@@ -314,6 +422,9 @@ class _CoupledSimulation(_Simulation):
             k_td,
             tuple(self.contact_names),
         )
+        raw.release_sink = self.release_sink
+        raw.cg_structure = tuple(self.get(f"inertia/cg-{a}-in") * IN_TO_M for a in "xyz")  # type: ignore[assignment]
+        return raw
 
 
 def run_coupled(
@@ -330,6 +441,7 @@ def run_coupled(
     rate: float = 1000.0,
     release_height: float = 0.5,
     imu_structure: tuple[float, float, float] | None = None,
+    release_sink: float | None = None,
 ) -> CoupledRaw:
     """Fly one coupled landing of a JSBSim model on gearmon's legs (see the module notes).
 
@@ -359,6 +471,9 @@ def run_coupled(
         Lowest main wheel's height at release. [m]
     imu_structure : tuple of float, optional
         IMU location in JSBSim's structural frame (x aft, y right, z up); None: the CG. [m]
+    release_sink : float, optional
+        Fly this release's CG sink speed as it is, without the sink-rate correction (the same
+        landing at another ``rate``: ``CoupledRaw.release_sink`` of the first run). [m/s]
     """
     if rate < MIN_RATE or not math.isfinite(rate):
         raise ParameterError(f"rate must be at least {MIN_RATE:g} Hz, got {rate!r} Hz")
@@ -398,6 +513,7 @@ def run_coupled(
                 mains=[index[c] for c in main_contacts],
                 duration=duration,
                 release_height=release_height,
+                release_sink=release_sink,
             )
     finally:
         jsbsim.set_logger(previous)

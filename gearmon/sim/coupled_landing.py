@@ -9,8 +9,8 @@ The world (``gearmon simulate --world coupled``) is one rigid airframe on gearmo
   extension (or its linear spring from zero load), its damper ``health x a2`` with an optional
   rebound coefficient, optional seal friction as a fraction of the strut's static load, stops at
   full extension and at full stroke (the static compression plus the file's travel).
-* **CG IMU.** The airframe's specific force at the IMU (the CG unless the airframe file says
-  otherwise): ``F / m + w' x r + w x (w x r)`` with JSBSim's total non-gravitational force, its
+* **CG IMU.** The airframe's specific force at the IMU (the CG unless the airframe file's
+  ``[sensors] imu_position`` says otherwise): ``F / m + w' x r + w x (w x r)`` with JSBSim's total non-gravitational force, its
   angular accelerations and rates, body axes; the gyros are JSBSim's body rates. Where the file
   names an accelerometer low-pass (``imu_lowpass``), a second-order Butterworth at the simulation
   rate, as the autopilot's. JSBSim reports the forces of a step after stepping; they are put back
@@ -30,6 +30,7 @@ Units: SI (m, m/s, m/s^2, N, kg, s, rad).
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass
@@ -104,31 +105,32 @@ def legs_of(
     for s in frame.struts:
         sprung = frame.sprung_mass(s, mass)
         c1 = 2.0 * s.tire_damping_ratio * math.sqrt(s.tire_stiffness * s.unsprung_mass)
-        common = {
-            "name": s.name,
-            "m": s.unsprung_mass,
-            "k1": s.tire_stiffness,
-            "c1": c1,
-            "a2": health.get(s.name, 1.0) * s.damper_a2,
-            "alpha": s.damper_alpha,
-            "stiffness": stiffness.get(s.name, 1.0),
-            "rebound": rebound,
-            "friction": friction * sprung * STANDARD_GRAVITY,
-        }
+        leg = functools.partial(
+            Leg,
+            name=s.name,
+            m=s.unsprung_mass,
+            k1=s.tire_stiffness,
+            c1=c1,
+            a2=health.get(s.name, 1.0) * s.damper_a2,
+            alpha=s.damper_alpha,
+            stiffness=stiffness.get(s.name, 1.0),
+            rebound=rebound,
+            friction=friction * sprung * STANDARD_GRAVITY,
+        )
         gas = frame.gas_spring(s, mass)
-        if gas is not None:
+        if gas is not None and s.gas_precharge and s.gas_area and s.gas_volume and s.gas_exponent:
+            stroke_max = gas.static_compression + frame.travel(s, mass)
             legs.append(
-                Leg(
-                    stroke_max=gas.static_compression + frame.travel(s, mass),
-                    gas_force0=s.gas_precharge * s.gas_area,  # type: ignore[operator]
+                leg(
+                    stroke_max=stroke_max,
+                    gas_force0=s.gas_precharge * s.gas_area,
                     gas_length0=s.gas_volume / s.gas_area,
                     gas_exponent=s.gas_exponent,
-                    **common,
                 )
-            )  # type: ignore[operator, arg-type]
+            )
         else:
-            k2 = float(s.strut_stiffness)  # type: ignore[arg-type]
-            legs.append(Leg(stroke_max=sprung * STANDARD_GRAVITY / k2 + frame.travel(s, mass), k2=k2, **common))  # type: ignore[arg-type]
+            k2 = float(s.strut_stiffness or math.nan)
+            legs.append(leg(stroke_max=sprung * STANDARD_GRAVITY / k2 + frame.travel(s, mass), k2=k2))
     return legs
 
 
@@ -160,7 +162,7 @@ def vertical_estimate(
 
 
 @dataclass(frozen=True)
-class _Columns:
+class CoupledColumns:
     """The raw record as named SI arrays (the JSBSim-force columns put back one step)."""
 
     base: FloatArray
@@ -168,20 +170,16 @@ class _Columns:
     legs: FloatArray  # (n_legs, n_columns, N)
 
 
-def _columns(raw: CoupledRaw) -> _Columns:
+def coupled_columns(raw: CoupledRaw) -> CoupledColumns:
     d = np.frombuffer(raw.data, dtype=np.float64).reshape(-1, raw.width)
     nb, nl = raw.base_width, len(raw.legs)
     props = {name: d[:, nb + j].copy() for j, name in enumerate(COUPLED_PROPERTIES)}
-    for name in props:  # JSBSim reports after stepping the forces it computed at the step's start
-        if name.startswith(("forces/", "moments/", "accelerations/")):
-            props[name] = np.append(props[name][1:], props[name][-1])
     base = d[:, :nb].copy()
-    base[:, _NZ] = np.append(base[1:, _NZ], base[-1, _NZ])
     legs = d[:, nb + len(COUPLED_PROPERTIES) :].reshape(-1, nl, len(LEG_COLUMNS)).transpose(1, 2, 0).copy()
-    return _Columns(base, props, legs)
+    return CoupledColumns(base, props, legs)
 
 
-def specific_force(cols: _Columns, raw: CoupledRaw, r: tuple[float, float, float]) -> FloatArray:
+def specific_force(cols: CoupledColumns, raw: CoupledRaw, r: tuple[float, float, float]) -> FloatArray:
     """The airframe's specific force at body point ``r`` [m], body axes (x fwd, y right, z down), (3, N). [m/s^2]"""
     p = cols.props
     f = np.stack([p[f"forces/fb{a}-total-lbs"] for a in "xyz"]) * LBF_TO_N / (raw.mass)
@@ -191,7 +189,7 @@ def specific_force(cols: _Columns, raw: CoupledRaw, r: tuple[float, float, float
     return np.asarray(f + np.cross(wd, rr, axis=0) + np.cross(w, np.cross(w, rr, axis=0), axis=0))
 
 
-def _leg_contact(raw: CoupledRaw, cols: _Columns, i: int, name: str) -> tuple[ContactRun, int]:
+def _leg_contact(raw: CoupledRaw, cols: CoupledColumns, i: int, name: str) -> tuple[ContactRun, int]:
     legs = cols.legs[i]
     tire = legs[LEG_COLUMNS.index("tire_force")]
     hits = np.flatnonzero(tire > 0.0)
@@ -210,7 +208,7 @@ def _leg_contact(raw: CoupledRaw, cols: _Columns, i: int, name: str) -> tuple[Co
     return contact, k0
 
 
-def _touchdown_run(raw: CoupledRaw, cols: _Columns, frame: Airframe, mass: float) -> TouchdownRun:
+def _touchdown_run(raw: CoupledRaw, cols: CoupledColumns, frame: Airframe, mass: float) -> TouchdownRun:
     b = cols.base
     n = b.shape[0]
     contacts: dict[str, ContactRun] = {}
@@ -385,12 +383,12 @@ def _landing(
     duration: float,
 ) -> SimulatedLanding:
     """The landing of a coupled record (see :func:`coupled_landing`)."""
-    cols = _columns(raw)
+    cols = coupled_columns(raw)
     run = _touchdown_run(raw, cols, frame, gross)
     rng = np.random.default_rng(seed)
     skew, gain = tables["skew"], tables["gain"]
     struts = [_strut(frame, raw, cols, run, i, s, tables, noise, rng, duration, gross) for i, s in enumerate(frame.struts)]
-    f_imu = specific_force(cols, raw, (0.0, 0.0, 0.0))
+    f_imu = specific_force(cols, raw, frame.imu_position)
     imu = {"xacc": f_imu[0], "yacc": f_imu[1], "zacc": f_imu[2]}
     if frame.imu_lowpass is not None:
         from scipy import signal
@@ -431,7 +429,7 @@ def _landing(
 def _strut(
     frame: Airframe,
     raw: CoupledRaw,
-    cols: _Columns,
+    cols: CoupledColumns,
     run: TouchdownRun,
     i: int,
     strut: StrutDefinition,
@@ -459,7 +457,8 @@ def _strut(
         return np.concatenate([np.full(pad, x[0]), x[window]])
 
     gear_true = legs[col("acceleration")]
-    fus_true = -specific_force(cols, raw, tuple(raw.positions[i]))[2]  # type: ignore[arg-type]
+    x, y, z = (float(c) for c in raw.positions[i])
+    fus_true = -specific_force(cols, raw, (x, y, z))[2]
     fs_out = strut.gear_rate or frame.imu_rate
     skew, gain = tables["skew"], tables["gain"]
     gear = sensor_samples(

@@ -116,8 +116,9 @@ def coupled_model(
             inline = ET.parse(sub).getroot()
         except (OSError, ET.ParseError) as exc:
             raise SimulationError(f"cannot read the ground reactions {sub}: {exc}") from exc
+        place = list(root).index(reactions)
         root.remove(reactions)
-        root.insert(list(root).index(root.find("mass_balance")) + 1 if root.find("mass_balance") is not None else 0, inline)
+        root.insert(place, inline)
         reactions = inline
     if reactions is None:
         raise SimulationError(f"{model_file}: no <ground_reactions>: the struts' contacts are not there")

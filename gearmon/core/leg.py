@@ -54,7 +54,7 @@ __all__ = [
 #: Velocity scale of the regularised Coulomb friction: ``F_c tanh(v / FRICTION_VELOCITY)``. [m/s]
 FRICTION_VELOCITY = 0.01
 #: The stops' stiffness as a multiple of the tire's: stiff against every other element. [-]
-STOP_STIFFNESS_FACTOR = 25.0
+STOP_STIFFNESS_FACTOR = 10.0
 #: The stops' damping ratio on the unsprung mass (no ringing at the stop). [-]
 STOP_DAMPING_RATIO = 0.7
 #: A leg hangs rigidly from its attachment (no integration) while its tire is this far clear of the
@@ -152,8 +152,15 @@ class Leg:
         return self.stiffness * (self.preload + self.k2 * s)
 
     def spring_energy(self, s: float) -> float:
-        """Energy stored in the spring from full extension to stroke ``s`` in [0, stroke_max]. [J]"""
-        s = min(max(s, 0.0), self.stroke_max)
+        """Energy stored in the spring from full extension to stroke ``s``; beyond [0, stroke_max]
+        the force is held at its end value (:meth:`spring`), so the energy continues linearly. [J]"""
+        if s < 0.0:
+            return self.spring(0.0) * s
+        if s > self.stroke_max:
+            return self._spring_energy(self.stroke_max) + self.spring(self.stroke_max) * (s - self.stroke_max)
+        return self._spring_energy(s)
+
+    def _spring_energy(self, s: float) -> float:
         if self.is_gas:
             n, length = self.gas_exponent, self.gas_length0
             f0 = self.stiffness * self.gas_force0
@@ -264,7 +271,7 @@ def advance(
     v: Sequence[float],
     a: Sequence[float],
     dt: float,
-    substeps: int,
+    substeps: int | Sequence[int],
 ) -> list[StepResult]:
     """Integrate every leg over one coupling step; update ``states`` in place.
 
@@ -280,8 +287,8 @@ def advance(
         [m], [m/s], [m/s^2]
     dt : float
         The coupling step. [s]
-    substeps : int
-        RK4 steps per coupling step (:func:`substeps_for`). [-]
+    substeps : int or sequence of int
+        RK4 steps per coupling step, one count for all legs or one per leg (:func:`substeps_for`). [-]
 
     Returns
     -------
@@ -289,7 +296,10 @@ def advance(
         Per leg, the step's mean forces (RK4's stage weights: the same quadrature as the state) and
         the end state.
     """
-    return [_advance_leg(leg, st, h0, v0, a0, dt, substeps) for leg, st, h0, v0, a0 in zip(legs, states, h, v, a, strict=True)]
+    counts = [substeps] * len(legs) if isinstance(substeps, int) else list(substeps)
+    return [
+        _advance_leg(leg, st, h0, v0, a0, dt, n) for leg, st, h0, v0, a0, n in zip(legs, states, h, v, a, counts, strict=True)
+    ]
 
 
 def _stage_function(leg: Leg, h0: float, v0: float, a0: float) -> Callable[[float, float, float], tuple[float, ...]]:

@@ -47,7 +47,15 @@ from gearmon.sim.jsbsim_session import _DiscardingLogger, _Recorder, _Simulation
 from gearmon.sim.touchdown import LANDING_CONFIGS, MIN_RATE
 from gearmon.sim.touchdown_run import _VD
 
-__all__ = ["COUPLED_PROPERTIES", "LEG_COLUMNS", "ROLLING_RESISTANCE", "ROLL_VELOCITY", "CoupledRaw", "run_coupled"]
+__all__ = [
+    "stand_coupled",
+    "COUPLED_PROPERTIES",
+    "LEG_COLUMNS",
+    "ROLLING_RESISTANCE",
+    "ROLL_VELOCITY",
+    "CoupledRaw",
+    "run_coupled",
+]
 
 #: Rolling resistance of a tire on a dry runway, a fraction of its load. [-]
 ROLLING_RESISTANCE = 0.02
@@ -195,7 +203,7 @@ class _CoupledRecorder(_Recorder):
         self.kin: list[Callable[[], float]] = [sim.node(name).get_double_value for name in _KINEMATICS]
         self.acc: list[Callable[[], float]] = [sim.node(name).get_double_value for name in _ACCELERATIONS]
         self.leg_gear = gear
-        self.substeps = substeps_for(sim.legs, 1.0 / sim.rate)
+        self.substeps = [substeps_for([leg], 1.0 / sim.rate) for leg in sim.legs]
         self.states: list[LegState] = []
         self.ahead: list[StepResult] = []  # the legs' last step, which ends one step ahead of JSBSim
         self.previous_acc: list[float] = []  # the attachments' accelerations at the last step [m/s^2]
@@ -515,5 +523,71 @@ def run_coupled(
                 release_height=release_height,
                 release_sink=release_sink,
             )
+    finally:
+        jsbsim.set_logger(previous)
+
+
+def stand_coupled(
+    model: str,
+    *,
+    legs: Sequence[Leg],
+    strut_contacts: Sequence[str],
+    mass: float,
+    aircraft_path: str | Path | None = None,
+    duration: float = 10.0,
+    rate: float = 1000.0,
+    drop: float = 0.02,
+) -> CoupledRaw:
+    """The airframe let down onto its legs at rest (zero airspeed, engines off, level): the record
+    of it settling for ``duration`` [s] at ``rate`` [Hz], from the lowest wheel ``drop`` [m] above the
+    runway; ``mass`` [kg] includes the unsprung masses (see :func:`run_coupled`)."""
+    jsb_root = Path(jsbsim.get_default_root_dir())
+    source_root = Path(aircraft_path).expanduser().resolve() if aircraft_path is not None else jsb_root / "aircraft"
+    model_file = source_root / model / f"{model}.xml"
+    if not model_file.is_file():
+        raise SimulationError(f"unknown JSBSim model {model!r}: no {model_file}")
+    logger = _DiscardingLogger()
+    previous = jsbsim.get_logger()
+    jsbsim.set_logger(logger)
+    try:
+        with tempfile.TemporaryDirectory(prefix="gearmon-coupled-") as tmp:
+            generated = coupled_model(model_file, strut_contacts, None, Path(tmp))
+            sim = _CoupledSimulation(model, generated.root, rate, logger, legs, generated.structure)
+            sim.configure(flaps=0.0, speedbrake=0.0)
+            sim.set_mass(mass - sum(leg.m for leg in legs))
+            sim.positions = sim.strut_positions()
+            sim.airframe_mass = sim.mass
+            sim.update_mobility()
+            sim.hang_forces()
+            sim.set("ic/h-agl-ft", (drop + float(np.max(sim.positions[:, 2]))) / FT_TO_M)
+            for name in (
+                "ic/u-fps",
+                "ic/v-fps",
+                "ic/w-fps",
+                "ic/phi-rad",
+                "ic/theta-rad",
+                "ic/p-rad_sec",
+                "ic/q-rad_sec",
+                "ic/r-rad_sec",
+            ):
+                sim.set(name, 0.0)
+            sim._run_ic()
+            recorder = _CoupledRecorder(sim, list(range(len(legs))))
+            recorder.start()
+            recorder.run_to(round(duration * rate) + 1)
+            raw = CoupledRaw(
+                recorder.data,
+                recorder.width,
+                recorder.base_width,
+                sim.legs,
+                sim.positions,
+                sim,
+                sim.mass,
+                sim.inertia(),
+                0,
+                tuple(sim.contact_names),
+            )
+            raw.cg_structure = tuple(sim.get(f"inertia/cg-{a}-in") * IN_TO_M for a in "xyz")  # type: ignore[assignment]
+            return raw
     finally:
         jsbsim.set_logger(previous)

@@ -71,6 +71,7 @@ from gearmon.sim.touchdown_run import (
 )
 
 __all__ = [
+    "landing_from_raw",
     "BARO_NOISE",
     "BARO_RATE",
     "ESTIMATE_TIME_CONSTANT",
@@ -370,10 +371,10 @@ def coupled_landing(
         duration=duration + LATE_CONTACT_MARGIN,
         rate=rate,
     )
-    return _landing(frame, raw, gross, tables, noise, seed, duration)
+    return landing_from_raw(frame, raw, gross, tables, noise, seed, duration)
 
 
-def _landing(
+def landing_from_raw(
     frame: Airframe,
     raw: CoupledRaw,
     gross: float,
@@ -382,7 +383,10 @@ def _landing(
     seed: int,
     duration: float,
 ) -> SimulatedLanding:
-    """The landing of a coupled record (see :func:`coupled_landing`)."""
+    """The landing of a coupled record (see :func:`coupled_landing`): ``tables`` holds the
+    ``health``, ``stiffness``, ``skew`` [s] and ``gain`` mappings (the last two may differ from the
+    run's: the sensors are built here, so one run serves several sensor faults); ``gross`` [kg],
+    ``noise`` [m/s^2] and ``duration`` [s] as for :func:`coupled_landing`."""
     cols = coupled_columns(raw)
     run = _touchdown_run(raw, cols, frame, gross)
     rng = np.random.default_rng(seed)

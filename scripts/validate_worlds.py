@@ -18,7 +18,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import math
 import sys
 import tempfile
 import time
@@ -146,15 +145,16 @@ def markdown(path: Path) -> None:
         for method in ("two-accelerometer", "cg-only"):
             sel = [r for r in rows if r["world"] == world and r["method"] == method and r["health_true"] < r["service"]]
             ok = [r for r in sel if r["verdict"] == "OK"]
-            print(f"- {world}, {method}: {len(ok)} of {len(sel)} worn struts read OK" + (
-                ": " + "; ".join(f"{r['aircraft']} {r['sink']:g} m/s {r['condition']} {r['strut']} read {r['health']:.2f}" for r in ok) if ok else ""))  # fmt: skip
+            listed = "; ".join(
+                f"{r['aircraft']} {r['sink']:g} m/s {r['condition']} {r['strut']} read {r['health']:.2f}" for r in ok
+            )
+            print(f"- {world}, {method}: {len(ok)} of {len(sel)} worn struts read OK" + (f": {listed}" if ok else ""))
         healthy = [r for r in rows if r["world"] == world and r["health_true"] >= 1.0 and r["assessable"]]
         service = [r for r in healthy if r["verdict"] == "SERVICE"]
         print(f"- {world}: {len(service)} of {len(healthy)} readings of healthy struts (both paths) say SERVICE")
     cpu = {w: [r["cpu"] for r in rows if r["world"] == w] for w in WORLDS}
     print("\nCPU per landing (simulation and both analyses): " + ", ".join(
         f"{w} {sum(v) / len(v):.1f} s" for w, v in cpu.items() if v))  # fmt: skip
-    del math
 
 
 def main() -> int:

@@ -48,13 +48,13 @@ from gearmon.sim.touchdown import LANDING_CONFIGS, MIN_RATE
 from gearmon.sim.touchdown_run import _VD
 
 __all__ = [
-    "stand_coupled",
     "COUPLED_PROPERTIES",
     "LEG_COLUMNS",
     "ROLLING_RESISTANCE",
     "ROLL_VELOCITY",
     "CoupledRaw",
     "run_coupled",
+    "stand_coupled",
 ]
 
 #: Rolling resistance of a tire on a dry runway, a fraction of its load. [-]

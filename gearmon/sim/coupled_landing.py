@@ -71,12 +71,12 @@ from gearmon.sim.touchdown_run import (
 )
 
 __all__ = [
-    "landing_from_raw",
     "BARO_NOISE",
     "BARO_RATE",
     "ESTIMATE_TIME_CONSTANT",
     "STREAM_GROUPS",
     "coupled_landing",
+    "landing_from_raw",
     "legs_of",
     "vertical_estimate",
 ]

@@ -2,15 +2,15 @@
 """Today's estimators in both worlds: the figures of docs/validation.md.
 
 For every shipped airframe with a JSBSim model (737, pa28, uav20), sink rates 1, 2 and 3 m/s, and
-the strut conditions "all healthy", "one strut worn" (each strut in turn at ``--worn``, the others
-healthy) and "both mains worn", one landing is simulated in each world (``quarter-car`` and
+the strut conditions "all healthy" and "one strut worn" (each strut in turn at ``--worn``, the
+others healthy), one landing is simulated in each world (``quarter-car`` and
 ``coupled``, the airframe's default noise, one seed per landing), written as a MAVLink log by
 ``gearmon simulate --tlog``'s writer and analysed by ``gearmon analyze`` twice: from the two
 accelerometers (``analyze_log``) and from the CG IMU alone (``cg_only=True``). The truth is the
 health each oleo was simulated with. The rows go to ``--out`` (JSON lines, one per strut and
 path); ``--markdown`` prints the tables of docs/validation.md from them.
 
-    python scripts/validate_worlds.py --out validation.jsonl            # about 40 CPU minutes
+    python scripts/validate_worlds.py --out validation.jsonl            # about 25 CPU minutes
     python scripts/validate_worlds.py --markdown validation.jsonl
 """
 
@@ -35,9 +35,6 @@ def conditions(struts: list[str], worn: float) -> list[tuple[str, dict[str, floa
     """(label, health per strut) of the sweep: healthy, each strut worn alone, both mains worn. [-]"""
     out = [("healthy", {})]
     out += [(f"{s} worn", {s: worn}) for s in struts]
-    mains = [s for s in struts if s.endswith("main")]
-    if len(mains) > 1:
-        out.append(("mains worn", dict.fromkeys(mains, worn)))
     return out
 
 

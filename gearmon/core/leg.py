@@ -341,7 +341,8 @@ def _advance_leg(leg: Leg, st: LegState, h0: float, v0: float, a0: float, dt: fl
     """One leg over one coupling step (see :func:`advance`)."""
     g, m = STANDARD_GRAVITY, leg.m
     h1, v1 = h0 + v0 * dt + 0.5 * a0 * dt * dt, v0 + a0 * dt
-    over = (leg.spring(0.0) + m * g) / leg.k_stop
+    # the top stop's deflection while the leg hangs: it holds the preload, the weight and the inertia
+    over = (leg.spring(0.0) + m * (g + a0)) / leg.k_stop
     clear = h1 - over > HANG_CLEARANCE + 2.0 * abs(v1) * dt
     if st.hanging and clear:
         # topped out in the air, the stop's transient over: the unsprung mass moves with the

@@ -40,7 +40,7 @@ import numpy as np
 from gearmon.core import damping, dsp
 from gearmon.core.arrays import FloatArray
 from gearmon.core.assess_calibration import PRE_CONTACT
-from gearmon.core.errors import ParameterError, SimulationError
+from gearmon.core.errors import GearmonError, ParameterError, SimulationError
 from gearmon.core.leg import Leg
 from gearmon.core.rules import LATE_CONTACT_MARGIN
 from gearmon.core.units import FPS_TO_MPS, FT_TO_M, LBF_TO_N, STANDARD_GRAVITY
@@ -181,11 +181,13 @@ def coupled_columns(raw: CoupledRaw) -> CoupledColumns:
 
 
 def specific_force(cols: CoupledColumns, raw: CoupledRaw, r: tuple[float, float, float]) -> FloatArray:
-    """The airframe's specific force at body point ``r`` [m], body axes (x fwd, y right, z down), (3, N). [m/s^2]"""
+    """The airframe's specific force at body point ``r`` [m], body axes (x fwd, y right, z down), (3, N):
+    ``F / m + w' x r + w x (w x r)`` with JSBSim's non-gravitational force and its inertial angular
+    rates and accelerations (the Earth's rotation included, as an accelerometer feels it). [m/s^2]"""
     p = cols.props
-    f = np.stack([p[f"forces/fb{a}-total-lbs"] for a in "xyz"]) * LBF_TO_N / (raw.mass)
-    w = np.stack([cols.base[:, _P], cols.base[:, _Q], cols.base[:, _R]])
-    wd = np.stack([p[f"accelerations/{a}dot-rad_sec2"] for a in "pqr"])
+    f = np.stack([p[f"forces/fb{a}-total-lbs"] for a in "xyz"]) * LBF_TO_N / raw.mass
+    w = np.stack([p[f"velocities/{a}i-rad_sec"] for a in "pqr"])
+    wd = np.stack([p[f"accelerations/{a}idot-rad_sec2"] for a in "pqr"])
     rr = np.asarray(r, dtype=float)[:, None]
     return np.asarray(f + np.cross(wd, rr, axis=0) + np.cross(w, np.cross(w, rr, axis=0), axis=0))
 
@@ -401,7 +403,8 @@ def landing_from_raw(
         zi = signal.sosfilt_zi(sos)
         imu = {k: signal.sosfilt(sos, v, zi=zi * v[0])[0] for k, v in imu.items()}
     imu = {k: _faulted(v, raw.fs, _fault(skew, "imu", None, 0.0), _fault(gain, "imu", None, 1.0)) for k, v in imu.items()}
-    imu |= {"xgyro": run.p, "ygyro": run.q, "zgyro": run.r}
+    # the gyros: inertial rates (the Earth's 7.3e-5 rad/s included)
+    imu |= {"xgyro": cols.props["velocities/pi-rad_sec"], "ygyro": cols.props["velocities/qi-rad_sec"], "zgyro": cols.props["velocities/ri-rad_sec"]}
     # the autopilot's height: the IMU's vertical kinematic acceleration and a barometer
     phi, theta = run.roll, run.pitch
     f_down = -np.sin(theta) * f_imu[0] + np.sin(phi) * np.cos(theta) * f_imu[1] + np.cos(phi) * np.cos(theta) * f_imu[2]
@@ -428,6 +431,14 @@ def landing_from_raw(
         imu=imu,
         estimate={"height": h_est, "vertical_speed": -climb},
     )
+
+
+def _index(gear: FloatArray, fuselage: FloatArray, fs: float, fc: float) -> float:
+    """The paper's index of the noise-free records (eq. 16) [-]; NaN for a record too short for it."""
+    try:
+        return float(dsp.damping_index(gear, fuselage, fs, fc))
+    except GearmonError:
+        return math.nan
 
 
 def _strut(
@@ -492,9 +503,7 @@ def _strut(
         fs=fs_out,
         gear=gear,
         fuselage=fus,
-        damping_index=float(
-            dsp.damping_index(record(gear_true) - STANDARD_GRAVITY, record(fus_true) - STANDARD_GRAVITY, raw.fs, float(car.fc))
-        ),
+        damping_index=_index(record(gear_true) - STANDARD_GRAVITY, record(fus_true) - STANDARD_GRAVITY, raw.fs, float(car.fc)),
         zeta2_true=float(damping.equivalent_zeta2(car.a2, car.alpha, peak_velocity, float(car.omega2), float(np.asarray(car.M)))),
         peak_force=float(np.max(legs[col("strut_force")])),
         max_stroke=float(np.max(stroke)),

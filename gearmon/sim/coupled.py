@@ -63,13 +63,14 @@ ROLLING_RESISTANCE = 0.02
 ROLL_VELOCITY = 0.1
 
 #: JSBSim's integrators in the coupled world (``simulation/integrator/...``; 3 Adams-Bashforth 2,
-#: 4 Adams-Bashforth 3, 1 rectangular Euler): JSBSim 1.3's defaults but the angular rate by AB2 like
-#: the velocity, so that one correction of the commanded force gives both the legs' impulse.
+#: 4 Adams-Bashforth 3): the angular rate by AB2 like the velocity, so that one correction of the
+#: commanded force gives both the legs' impulse, and the attitude by AB2 (JSBSim's default, the
+#: rectangular rule, left a first-order error in the nose's contact: 0.18 % on halving the step).
 INTEGRATORS = {
     "simulation/integrator/rate/translational": 3.0,
     "simulation/integrator/rate/rotational": 3.0,
     "simulation/integrator/position/translational": 4.0,
-    "simulation/integrator/position/rotational": 1.0,
+    "simulation/integrator/position/rotational": 3.0,
 }
 
 #: Properties recorded after every step beside the touchdown record's (JSBSim units).

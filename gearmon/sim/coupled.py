@@ -112,7 +112,8 @@ COUPLED_PROPERTIES = (
     "moments/m-total-lbsft",
     "moments/n-total-lbsft",
 )
-#: Per leg, after the properties: SI values at the step's end (forces: the step's means).
+#: Per leg, after the properties: SI values at the row's time (forces: the means of the step from it;
+#: ``hanging`` 1 while the leg hangs rigidly topped out, :func:`gearmon.core.leg.advance`).
 LEG_COLUMNS = (
     "strut_force",
     "tire_force",
@@ -129,6 +130,7 @@ LEG_COLUMNS = (
     "stop_work",
     "roll_force",
     "v_north",
+    "hanging",
 )
 _ACCELERATIONS = (
     "forces/fbx-total-lbs",
@@ -275,7 +277,7 @@ class _CoupledRecorder(_Recorder):
         for i, (leg, st, res, h, v, vn) in enumerate(zip(self.csim.legs, states, results, heights, ups, norths, strict=True)):
             accel = last[i].acceleration if last is not None else -(res.strut_force) / leg.m
             row += [res.strut_force, res.tire_force, st.y - h, st.ydot - v, accel, st.y, st.ydot, h, v,
-                    st.damper_work, st.friction_work, st.tire_work, st.stop_work, rolls[i], vn]  # fmt: skip
+                    st.damper_work, st.friction_work, st.tire_work, st.stop_work, rolls[i], vn, float(st.hanging)]  # fmt: skip
         return row
 
     def _step(self) -> None:

@@ -404,7 +404,11 @@ def landing_from_raw(
         imu = {k: signal.sosfilt(sos, v, zi=zi * v[0])[0] for k, v in imu.items()}
     imu = {k: _faulted(v, raw.fs, _fault(skew, "imu", None, 0.0), _fault(gain, "imu", None, 1.0)) for k, v in imu.items()}
     # the gyros: inertial rates (the Earth's 7.3e-5 rad/s included)
-    imu |= {"xgyro": cols.props["velocities/pi-rad_sec"], "ygyro": cols.props["velocities/qi-rad_sec"], "zgyro": cols.props["velocities/ri-rad_sec"]}
+    imu |= {
+        "xgyro": cols.props["velocities/pi-rad_sec"],
+        "ygyro": cols.props["velocities/qi-rad_sec"],
+        "zgyro": cols.props["velocities/ri-rad_sec"],
+    }
     # the autopilot's height: the IMU's vertical kinematic acceleration and a barometer
     phi, theta = run.roll, run.pitch
     f_down = -np.sin(theta) * f_imu[0] + np.sin(phi) * np.cos(theta) * f_imu[1] + np.cos(phi) * np.cos(theta) * f_imu[2]

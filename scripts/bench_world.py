@@ -55,8 +55,8 @@ def main() -> int:
     load_after = os.getloadavg()[0]
     out: dict[str, Any] = {"load_1min": [load_before, load_after], "repeat": args.repeat}
     for world, values in runs.items():
-        out[world] = {"cpu_median": statistics.median(c for c, _ in values), "wall_median": statistics.median(w for _, w in values),
-                      "cpu_all": [c for c, _ in values]}  # fmt: skip
+        cpu, wall = [c for c, _ in values], [w for _, w in values]
+        out[world] = {"cpu_median": statistics.median(cpu), "wall_median": statistics.median(wall), "cpu_all": cpu}
     ratio = out["coupled"]["cpu_median"] / out["quarter-car"]["cpu_median"]
     out["ratio_cpu"] = ratio
     out["pass"] = ratio <= TARGET_RATIO

@@ -12,7 +12,6 @@ from __future__ import annotations
 import xml.etree.ElementTree as ET
 from dataclasses import dataclass, replace
 from pathlib import Path
-from typing import Any
 
 import jsbsim
 import numpy as np
@@ -214,8 +213,16 @@ def test_imu_is_jsbsims_specific_force_at_its_location(tmp_path: Path) -> None:
     frame = load_airframe("737")
     model = Path(jsbsim.get_default_root_dir()) / "aircraft" / "737" / "737.xml"
     legs = legs_of(frame, frame.mass, {}, {})
-    raw = run_coupled(frame.jsbsim_model, legs=legs, strut_contacts=[s.contact for s in frame.struts], main_contacts=frame.main_contacts,
-                      sink_rate=2.0, mass=frame.mass, speed=frame.approach_speed, duration=1.0)  # fmt: skip
+    raw = run_coupled(
+        frame.jsbsim_model,
+        legs=legs,
+        strut_contacts=[s.contact for s in frame.struts],
+        main_contacts=frame.main_contacts,
+        sink_rate=2.0,
+        mass=frame.mass,
+        speed=frame.approach_speed,
+        duration=1.0,
+    )
     eye = np.subtract(_eyepoint(model), raw.cg_structure)
     at_eye = (-eye[0], eye[1], -eye[2])  # structural (x aft, z up) -> body (x forward, z down)
     frame = replace(frame, imu_position=at_eye)
@@ -322,8 +329,17 @@ def test_mass_skew_gain_friction_and_rebound_do_what_they_say() -> None:
     frame = load_airframe("pa28")
     mass = 0.9 * frame.mass
     legs = legs_of(frame, mass, {}, {}, 0.05, 0.5)
-    raw = run_coupled(frame.jsbsim_model, legs=legs, strut_contacts=[s.contact for s in frame.struts], main_contacts=frame.main_contacts,
-                      sink_rate=2.0, mass=mass, speed=frame.approach_speed, aircraft_path=frame.jsbsim_root, duration=RECORD)  # fmt: skip
+    raw = run_coupled(
+        frame.jsbsim_model,
+        legs=legs,
+        strut_contacts=[s.contact for s in frame.struts],
+        main_contacts=frame.main_contacts,
+        sink_rate=2.0,
+        mass=mass,
+        speed=frame.approach_speed,
+        aircraft_path=frame.jsbsim_root,
+        duration=RECORD,
+    )
     assert raw.mass + sum(leg.m for leg in legs) == pytest.approx(mass, rel=1e-6)
     tables = {"health": {}, "stiffness": {}, "skew": {}, "gain": {}}
     plain = landing_from_raw(frame, raw, mass, tables, 0.0, 0, 1.0)

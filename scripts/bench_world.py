@@ -64,9 +64,8 @@ def main() -> int:
         print(json.dumps(out, indent=2))
     else:
         for world in runs:
-            print(
-                f"{world:12s} CPU {out[world]['cpu_median']:.2f} s (wall {out[world]['wall_median']:.2f} s), runs {out[world]['cpu_all']}"
-            )
+            w = out[world]
+            print(f"{world:12s} CPU {w['cpu_median']:.2f} s (wall {w['wall_median']:.2f} s), runs {w['cpu_all']}")
         print(f"coupled / quarter-car CPU: {ratio:.2f} (target <= {TARGET_RATIO:g}); load {load_before:.1f} -> {load_after:.1f}")
     return 0 if out["pass"] else 1
 

@@ -19,8 +19,9 @@ import pytest
 
 from gearmon.core.units import FPS_TO_MPS, FT_TO_M, IN_TO_M, LBF_TO_N, STANDARD_GRAVITY
 from gearmon.sim.airframe import Airframe, load_airframe
-from gearmon.sim.coupled import LEG_COLUMNS, CoupledRaw, run_coupled, stand_coupled
+from gearmon.sim.coupled import LEG_COLUMNS, CoupledRaw, run_coupled
 from gearmon.sim.coupled_landing import CoupledColumns, coupled_columns, landing_from_raw, legs_of, specific_force
+from gearmon.sim.coupled_stand import stand_coupled
 from gearmon.sim.landing import sensor_samples
 from gearmon.sim.touchdown_run import _H, _P, _PHI, _PSI, _Q, _R, _THETA, _VD
 

@@ -238,25 +238,8 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
     return 0
 
 
-def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
-    """Add ``simulate`` to the sub-commands ``sub``."""
-    sim = sub.add_parser(
-        "simulate",
-        help="simulate a landing with JSBSim and assess every strut",
-        description="JSBSim touchdown at the given sink rate; each strut's oleo model is driven by the run's shock; "
-        "the struts are then assessed from the simulated accelerometers and compared with the truth.",
-    )
-    sim.add_argument("--sink-rate", type=positive_float, required=True, help="CG sink rate at touchdown [m/s] (e.g. 2)")
-    sim.add_argument(
-        "--aircraft",
-        metavar="NAME|PATH",
-        default="737",
-        help="shipped airframe name or a folder holding gearmon.toml (default 737)",
-    )
-    sim.add_argument("--speed", type=positive_float, help="approach true airspeed [m/s] (default: the airframe's)")
-    sim.add_argument(
-        "--mass", "--weight", dest="weight", type=positive_float, help="landing mass [kg] (default: the airframe file's)"
-    )
+def _add_world_options(sim: argparse.ArgumentParser) -> None:
+    """``--world`` and the coupled world's sensor faults and strut options."""
     sim.add_argument(
         "--world",
         choices=("quarter-car", "coupled"),
@@ -292,6 +275,28 @@ def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None
         metavar="RATIO",
         help="coupled world: damper coefficient in extension relative to compression, 0.1-10 (default 1)",
     )
+
+
+def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
+    """Add ``simulate`` to the sub-commands ``sub``."""
+    sim = sub.add_parser(
+        "simulate",
+        help="simulate a landing with JSBSim and assess every strut",
+        description="JSBSim touchdown at the given sink rate; each strut's oleo model is driven by the run's shock; "
+        "the struts are then assessed from the simulated accelerometers and compared with the truth.",
+    )
+    sim.add_argument("--sink-rate", type=positive_float, required=True, help="CG sink rate at touchdown [m/s] (e.g. 2)")
+    sim.add_argument(
+        "--aircraft",
+        metavar="NAME|PATH",
+        default="737",
+        help="shipped airframe name or a folder holding gearmon.toml (default 737)",
+    )
+    sim.add_argument("--speed", type=positive_float, help="approach true airspeed [m/s] (default: the airframe's)")
+    sim.add_argument(
+        "--mass", "--weight", dest="weight", type=positive_float, help="landing mass [kg] (default: the airframe file's)"
+    )
+    _add_world_options(sim)
     sim.add_argument(
         "--health",
         type=_fraction_pair,

@@ -1,10 +1,9 @@
 """Airframe definitions: ``aircraft/<name>/gearmon.toml`` loaded, validated and turned into struts.
 
 A definition names the JSBSim model, the default landing mass and approach speed, the hard-landing
-thresholds, the sensors (message names, rates, noise) and, per strut, the JSBSim contact, position,
-tire, strut and damper. Every value is checked against the range in ``_STRUT_KEYS`` /
-``_AIRFRAME_KEYS``; a missing or out-of-range value raises :class:`AirframeError` naming the file,
-the key and the allowed range. The file format is documented in ``docs/airframe.md``.
+thresholds, the sensors and, per strut, the JSBSim contact, position, tire, strut and damper; a
+missing or out-of-range value (``_STRUT_KEYS``, ``_AIRFRAME_KEYS``) raises :class:`AirframeError`
+naming the file, the key and the range. The format: ``docs/airframe.md``.
 
 A strut's spring is either linear (``strut_stiffness``) or an oleo's polytropic gas spring given by
 its charge (``gas_precharge``, ``gas_area``, ``gas_volume``, ``gas_exponent``, all four): its static
@@ -12,9 +11,8 @@ compression, its gas column at rest ``L_s`` and its stiffness at rest ``k2 = n F
 the strut's static load ``F_s`` (its sprung mass times g) by :func:`gearmon.core.strut.gas_spring`, at the
 gross mass asked for.
 
-Definitions are looked up by name among the airframes shipped with gearmon (the repository's
-``aircraft/`` folder, installed as the package ``gearmon.aircraft_data``) or read from a folder or
-file the user gives.
+Definitions are looked up by name among the shipped airframes (``aircraft/``, installed as the
+package ``gearmon.aircraft_data``) or read from a folder or file the user gives.
 """
 
 from __future__ import annotations
@@ -210,11 +208,9 @@ class Airframe:
     struts : tuple of StrutDefinition
         The legs.
     imu_lowpass : float or None
-        Cut-off of the autopilot's second-order accelerometer low-pass on the CG IMU stream
-        (ArduPilot's ``INS_ACCEL_FILTER``); None: none. The coupled world applies it. [Hz]
+        The autopilot's 2nd-order accelerometer low-pass on the CG IMU (``INS_ACCEL_FILTER``), coupled world. [Hz]
     imu_position : tuple of float
-        The CG IMU's location relative to the CG, body axes (x forward, y right, z down); default
-        the CG. The coupled world measures the specific force there. [m]
+        The CG IMU relative to the CG, body axes (x fwd, y right, z down), default the CG; coupled world. [m]
     baseline_landings : int
         Assessed landings that form the baseline of a strut without ``damper_a2`` (default
         ``BASELINE_LANDINGS``; again after each ``gearmon service`` of it). [landings]
@@ -528,10 +524,10 @@ def _parse(doc: Mapping[str, Any], path: Path) -> Airframe:
 
 def _imu_position(path: Path, sensors: Mapping[str, Any]) -> tuple[float, float, float]:
     """``[sensors] imu_position`` (three numbers within 100 m of the CG), default the CG. [m]"""
-    value = sensors.get("imu_position", [0.0, 0.0, 0.0])
-    if not (isinstance(value, list) and len(value) == 3 and all(_is_number(v) and abs(v) <= 100.0 for v in value)):
-        raise AirframeError(f"{path}: [sensors] imu_position = {value!r}: expected [x, y, z], metres from the CG within 100 m")
-    return (float(value[0]), float(value[1]), float(value[2]))
+    v = sensors.get("imu_position", [0.0, 0.0, 0.0])
+    if isinstance(v, list) and len(v) == 3 and all(_is_number(c) and abs(c) <= 100.0 for c in v):
+        return (float(v[0]), float(v[1]), float(v[2]))
+    raise AirframeError(f"{path}: [sensors] imu_position = {v!r}: expected [x, y, z], metres from the CG within 100 m")
 
 
 def _strut(path: Path, i: int, raw: Mapping[str, Any]) -> StrutDefinition:

@@ -28,11 +28,12 @@ gearmon that import :mod:`jsbsim`; JSBSim's units are converted here (ft, lbf, s
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 import math
 import tempfile
 from array import array
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from pathlib import Path
 
 import jsbsim
@@ -53,8 +54,8 @@ __all__ = [
     "ROLLING_RESISTANCE",
     "ROLL_VELOCITY",
     "CoupledRaw",
+    "coupled_session",
     "run_coupled",
-    "stand_coupled",
 ]
 
 #: Rolling resistance of a tire on a dry runway, a fraction of its load. [-]
@@ -457,7 +458,6 @@ def run_coupled(
     duration: float = 15.0,
     rate: float = 1000.0,
     release_height: float = 0.5,
-    imu_structure: tuple[float, float, float] | None = None,
     release_sink: float | None = None,
 ) -> CoupledRaw:
     """Fly one coupled landing of a JSBSim model on gearmon's legs (see the module notes).
@@ -486,8 +486,6 @@ def run_coupled(
         JSBSim and coupling rate, >= 500. [Hz]
     release_height : float
         Lowest main wheel's height at release. [m]
-    imu_structure : tuple of float, optional
-        IMU location in JSBSim's structural frame (x aft, y right, z up); None: the CG. [m]
     release_sink : float, optional
         Fly this release's CG sink speed as it is, without the sink-rate correction (the same
         landing at another ``rate``: ``CoupledRaw.release_sink`` of the first run). [m/s]
@@ -500,56 +498,32 @@ def run_coupled(
     if unknown:
         raise ParameterError(f"main contacts {unknown} are not among the struts' {list(strut_contacts)}")
     config = LANDING_CONFIGS.get(model)
-    jsb_root = Path(jsbsim.get_default_root_dir())
-    source_root = Path(aircraft_path).expanduser().resolve() if aircraft_path is not None else jsb_root / "aircraft"
-    model_file = source_root / model / f"{model}.xml"
-    if not model_file.is_file():
-        raise SimulationError(f"unknown JSBSim model {model!r}: no {model_file}")
-    logger = _DiscardingLogger()
-    previous = jsbsim.get_logger()
-    jsbsim.set_logger(logger)
-    try:
-        with tempfile.TemporaryDirectory(prefix="gearmon-coupled-") as tmp:
-            generated = coupled_model(model_file, strut_contacts, imu_structure, Path(tmp))
-            sim = _CoupledSimulation(model, generated.root, rate, logger, legs, generated.structure)
-            sim.configure(flaps=config.flaps if config else 0.0, speedbrake=config.speedbrake if config else 0.0)
-            default_mass = sim.mass
-            airframe_mass = mass - sum(leg.m for leg in legs)
-            sim.set_mass(airframe_mass)
-            if speed is None:
-                if config is None:
-                    raise ParameterError(f"no default approach speed for JSBSim model {model!r}; pass speed")
-                speed = config.speed * math.sqrt(sim.mass / default_mass)
-            if imu_structure is None:  # the CG: JSBSim's a-pilot then reads the CG's specific force
-                pass
-            index = {c: i for i, c in enumerate(strut_contacts)}
-            return sim.land_coupled(
-                sink_rate=sink_rate,
-                speed=speed,
-                gear=list(range(len(legs))),
-                mains=[index[c] for c in main_contacts],
-                duration=duration,
-                release_height=release_height,
-                release_sink=release_sink,
-            )
-    finally:
-        jsbsim.set_logger(previous)
+    with coupled_session(model, aircraft_path, strut_contacts, rate, legs) as sim:
+        sim.configure(flaps=config.flaps if config else 0.0, speedbrake=config.speedbrake if config else 0.0)
+        default_mass = sim.mass
+        sim.set_mass(mass - sum(leg.m for leg in legs))
+        if speed is None:
+            if config is None:
+                raise ParameterError(f"no default approach speed for JSBSim model {model!r}; pass speed")
+            speed = config.speed * math.sqrt(sim.mass / default_mass)
+        index = {c: i for i, c in enumerate(strut_contacts)}
+        return sim.land_coupled(
+            sink_rate=sink_rate,
+            speed=speed,
+            gear=list(range(len(legs))),
+            mains=[index[c] for c in main_contacts],
+            duration=duration,
+            release_height=release_height,
+            release_sink=release_sink,
+        )
 
 
-def stand_coupled(
-    model: str,
-    *,
-    legs: Sequence[Leg],
-    strut_contacts: Sequence[str],
-    mass: float,
-    aircraft_path: str | Path | None = None,
-    duration: float = 10.0,
-    rate: float = 1000.0,
-    drop: float = 0.02,
-) -> CoupledRaw:
-    """The airframe let down onto its legs at rest (zero airspeed, engines off, level): the record
-    of it settling for ``duration`` [s] at ``rate`` [Hz], from the lowest wheel ``drop`` [m] above the
-    runway; ``mass`` [kg] includes the unsprung masses (see :func:`run_coupled`)."""
+@contextlib.contextmanager
+def coupled_session(
+    model: str, aircraft_path: str | Path | None, strut_contacts: Sequence[str], rate: float, legs: Sequence[Leg]
+) -> Iterator[_CoupledSimulation]:
+    """The coupled model of ``model`` (:mod:`gearmon.sim.coupled_model`, in a temporary folder) loaded
+    at ``rate`` [Hz] with ``legs`` under it, JSBSim's console silenced, for the ``with`` block."""
     jsb_root = Path(jsbsim.get_default_root_dir())
     source_root = Path(aircraft_path).expanduser().resolve() if aircraft_path is not None else jsb_root / "aircraft"
     model_file = source_root / model / f"{model}.xml"
@@ -561,42 +535,6 @@ def stand_coupled(
     try:
         with tempfile.TemporaryDirectory(prefix="gearmon-coupled-") as tmp:
             generated = coupled_model(model_file, strut_contacts, None, Path(tmp))
-            sim = _CoupledSimulation(model, generated.root, rate, logger, legs, generated.structure)
-            sim.configure(flaps=0.0, speedbrake=0.0)
-            sim.set_mass(mass - sum(leg.m for leg in legs))
-            sim.positions = sim.strut_positions()
-            sim.airframe_mass = sim.mass
-            sim.update_mobility()
-            sim.hang_forces()
-            sim.set("ic/h-agl-ft", (drop + float(np.max(sim.positions[:, 2]))) / FT_TO_M)
-            for name in (
-                "ic/u-fps",
-                "ic/v-fps",
-                "ic/w-fps",
-                "ic/phi-rad",
-                "ic/theta-rad",
-                "ic/p-rad_sec",
-                "ic/q-rad_sec",
-                "ic/r-rad_sec",
-            ):
-                sim.set(name, 0.0)
-            sim._run_ic()
-            recorder = _CoupledRecorder(sim, list(range(len(legs))))
-            recorder.start()
-            recorder.run_to(round(duration * rate) + 1)
-            raw = CoupledRaw(
-                recorder.data,
-                recorder.width,
-                recorder.base_width,
-                sim.legs,
-                sim.positions,
-                sim,
-                sim.mass,
-                sim.inertia(),
-                0,
-                tuple(sim.contact_names),
-            )
-            raw.cg_structure = tuple(sim.get(f"inertia/cg-{a}-in") * IN_TO_M for a in "xyz")  # type: ignore[assignment]
-            return raw
+            yield _CoupledSimulation(model, generated.root, rate, logger, legs, generated.structure)
     finally:
         jsbsim.set_logger(previous)

@@ -171,6 +171,9 @@ def test_counts_equal_unfiltered_pymavlink(name: str) -> None:
         base = stream.split("[", 1)[0].split(":", 1)[0]
         if base == "IMU" and "IMU2" in theirs:  # old logs: IMU, IMU2 are IMU[0], IMU[1]
             base = {"IMU[0]": "IMU", "IMU[1]": "IMU2", "IMU[2]": "IMU3"}[stream]
+        if base.startswith("BAT_"):  # the batch sampler's streams: 32 samples per ISBD block (none dropped)
+            ours["ISBD"] += len(s) // 32
+            continue
         ours[base] += len(s)
     assert ours, "nothing decoded"
     for kind, count in ours.items():

@@ -241,7 +241,7 @@ def analyze_data(
                     for s in (airframe.struts if clock is None else ())
                 )
                 struts, unfit = gates.check_landing(log, airframe, td, until, struts, clock=clock)
-                notes += unfit
+                notes += unfit + tuple(dict.fromkeys(f"IMU coverage: {s.coverage}" for s in struts if s.coverage))
                 if not any(s.assessment.assessable for s in struts):
                     notes += (
                         "no strut could be assessed: " + "; ".join(f"{s.assessment.name}: {s.assessment.reason}" for s in struts),

@@ -49,6 +49,11 @@ class StrutResult:
         Rate of the records (the slower of gear and fuselage source). [Hz]
     fuselage_source : str
         The fuselage stream, or ``"CG IMU transfer (<stream>)"``.
+    imu_source : str or None
+        CG-only: the IMU stream identified from, its kind, rate [Hz] and filter
+        (``"BAT_ACC[0] (batch sampler, 1000 Hz, unfiltered; rates from IMU[0], INS_GYRO_FILTER 20 Hz)"``).
+    coverage : str
+        CG-only: which high-rate stream covered the touchdown's window and when, or why none did.
     """
 
     assessment: StrutAssessment
@@ -60,6 +65,8 @@ class StrutResult:
     frequency_nominal: float = math.nan
     rate: float = math.nan
     fuselage_source: str | None = None
+    imu_source: str | None = None
+    coverage: str = ""
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready view (keys in ``docs/analyze.md``; NaN becomes None)."""
@@ -81,6 +88,8 @@ class StrutResult:
                 "frequency_shift": shift,
                 "rate": self.rate,
                 "fuselage_source": self.fuselage_source,
+                "imu_source": self.imu_source,
+                "coverage": self.coverage or None,
             }
         )
         return clean(out)

@@ -9,6 +9,7 @@ are assessed on (:func:`on_grid`; record lengths a multiple of ``RECORD_STEP`` [
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 from typing import Any
 
@@ -47,13 +48,53 @@ def in_segment_all(stream: Stream, segment: int) -> tuple[FloatArray, dict[str, 
 
 @dataclass(frozen=True)
 class CgImu:
-    """The CG IMU of one segment: vertical specific force up [m/s^2], roll and pitch rates [rad/s]."""
+    """The CG IMU of one segment: vertical specific force up [m/s^2], roll and pitch rates [rad/s].
+
+    ``filter`` is the low-pass the accelerometer went through by the log's parameters ("" raw
+    sensor samples, ``"INS_ACCEL_FILTER 20 Hz"``, ``"unknown"``), ``kind`` the stream's kind
+    (:mod:`gearmon.telemetry.highrate`), ``rates`` where ``p``, ``q`` come from when not from the
+    same stream. ``fast`` holds the segment's high-rate accelerometer streams (batch sampler, raw
+    IMU, PX4 FIFO), fastest and unfiltered first, each with ``spans``: its runs of samples without
+    a gap, (first, last) [s]; ``batches`` (batch sampler): per capture its first and last sample
+    and when its last block was written [s].
+    """
 
     name: str
     t: FloatArray
     f_up: FloatArray
     p: FloatArray | None
     q: FloatArray | None
+    filter: str = "unknown"
+    kind: str = ""
+    rates: str = ""
+    spans: tuple[tuple[float, float], ...] = ()
+    batches: tuple[tuple[float, float, float], ...] = ()
+    fast: tuple[CgImu, ...] = ()
+
+    @property
+    def rate(self) -> float:
+        """Median sampling rate. [Hz]"""
+        return 1.0 / float(np.median(np.diff(self.t)))
+
+    @property
+    def source(self) -> str:
+        """What the stream is, for the JSON's ``imu_source``: name, kind, rate [Hz], filter, rates' source."""
+        kind = f"{self.kind}, " if self.kind else ""
+        filt = {"": "unfiltered", "unknown": "filter unknown"}.get(self.filter, f"through {self.filter}")
+        rates = f"; rates from {self.rates}" if self.rates else ""
+        return f"{self.name} ({kind}{self.rate:.0f} Hz, {filt}{rates})"
+
+    def within(self, t0: float, t1: float) -> CgImu:
+        """The samples from ``t0`` to ``t1`` [s] (one span of a high-rate stream)."""
+        m = (self.t >= t0) & (self.t <= t1)
+        return dataclasses.replace(
+            self,
+            t=self.t[m],
+            f_up=self.f_up[m],
+            p=None if self.p is None else self.p[m],
+            q=None if self.q is None else self.q[m],
+            spans=((t0, t1),),
+        )
 
 
 def cg_imu(log: LogData, segment: int, airframe: Airframe | None) -> CgImu | None:
@@ -87,8 +128,83 @@ def cg_imu(log: LogData, segment: int, airframe: Airframe | None) -> CgImu | Non
         t = t[sel]
         p = f[gx][sel].astype(float) if gx in f else None
         q = f[gy][sel].astype(float) if gy in f else None
-        return CgImu(name, t, -f[acc][sel].astype(float), p, q)
+        imu = CgImu(name, t, -f[acc][sel].astype(float), p, q, stream.info.get("filter", "unknown"), stream.info.get("kind", ""))
+        return dataclasses.replace(imu, fast=fast_imus(log, segment, imu))
     return None
+
+
+#: High-rate accelerometer streams by format, in order of preference: (accelerometer stream, its
+#: vertical field (body z down), gyro stream of the same sensor, its roll and pitch fields). [-]
+_FAST_IMUS: dict[str, list[tuple[str, str, str, str, str]]] = {
+    "dataflash": [
+        ("BAT_ACC[0]", "AccZ", "BAT_GYR[0]", "GyrX", "GyrY"),
+        ("ACC[0]", "AccZ", "GYR[0]", "GyrX", "GyrY"),
+        ("BAT_ACC_POST[0]", "AccZ", "BAT_GYR_POST[0]", "GyrX", "GyrY"),
+    ],
+    "ulog": [("sensor_accel_fifo", "z", "sensor_gyro_fifo", "x", "y")],
+}
+#: A high-rate stream's samples further apart than this many nominal periods start a new span. [-]
+SPAN_BREAK = 1.5
+
+
+def _spans(t: FloatArray, rate: float) -> tuple[tuple[float, float], ...]:
+    """Runs of samples at most ``SPAN_BREAK`` periods apart: (first, last) [s]."""
+    if t.size == 0:
+        return ()
+    cut = np.flatnonzero(np.diff(t) > SPAN_BREAK / rate)
+    starts = np.concatenate([[0], cut + 1])
+    ends = np.concatenate([cut, [t.size - 1]])
+    return tuple((float(t[a]), float(t[b])) for a, b in zip(starts.tolist(), ends.tolist(), strict=True))
+
+
+def _rates_for(
+    t: FloatArray, log: LogData, segment: int, gyro: str, gx: str, gy: str, base: CgImu
+) -> tuple[FloatArray | None, FloatArray | None, str]:
+    """Roll and pitch rates at ``t`` [rad/s]: from the same sensor's gyro stream where it has a sample
+    within ``SPAN_BREAK`` periods, else from the CG IMU's (the batch sampler never captures both at once)."""
+    stream = log.streams.get(gyro)
+    gyro_filter = str(log.streams[base.name].info.get("gyro_filter", "unknown")) if base.name in log.streams else "unknown"
+    filt = {"": "", "unknown": ", gyro filter unknown"}.get(gyro_filter, f", {gyro_filter}")
+    if base.p is None or base.q is None:
+        p = q = None
+    else:
+        p, q = np.interp(t, base.t, base.p), np.interp(t, base.t, base.q)
+    source = f"{base.name}{filt}"
+    if stream is not None and gx in stream.fields and gy in stream.fields:
+        tg, fg = in_segment(stream, segment)
+        if tg.size >= 2:
+            sel = _time_order(tg)
+            tg = tg[sel]
+            period = 1.0 / float(np.median(np.diff(tg)))
+            near = np.abs(tg[np.clip(np.searchsorted(tg, t), 0, tg.size - 1)] - t) <= SPAN_BREAK / period
+            if np.all(near) or p is None or q is None:
+                return np.interp(t, tg, fg[gx][sel]), np.interp(t, tg, fg[gy][sel]), gyro
+            p = np.where(near, np.interp(t, tg, fg[gx][sel]), p)
+            q = np.where(near, np.interp(t, tg, fg[gy][sel]), q)
+            source = f"{gyro} where it has samples, else {source}"
+    return p, q, source
+
+
+def fast_imus(log: LogData, segment: int, base: CgImu) -> tuple[CgImu, ...]:
+    """The segment's high-rate accelerometer streams as CG IMUs (``_FAST_IMUS``), unfiltered first."""
+    out = []
+    for acc, field, gyro, gx, gy in _FAST_IMUS.get(log.format, []):
+        stream = log.streams.get(acc)
+        if stream is None or field not in stream.fields:
+            continue
+        t, f = in_segment(stream, segment)
+        if t.size < 3:
+            continue
+        sel = _time_order(t)
+        t = t[sel]
+        rate = float(stream.info.get("rate") or 1.0 / float(np.median(np.diff(t))))
+        p, q, rates = _rates_for(t, log, segment, gyro, gx, gy, base)
+        batches = tuple((float(a), float(b), float(c)) for a, b, c in stream.info.get("batch_times", ()))
+        imu = CgImu(acc, t, -f[field][sel].astype(float), p, q, str(stream.info.get("filter", "unknown")),
+                    str(stream.info.get("kind", "")), rates, _spans(t, rate), batches)  # fmt: skip
+        out.append(imu)
+    out.sort(key=lambda imu: (imu.filter != "", -imu.rate))
+    return tuple(out)
 
 
 def first_stream(log: LogData, segment: int, choices: list[tuple[str, str, float]]) -> tuple[str, FloatArray, FloatArray] | None:
@@ -133,4 +249,15 @@ def gear_stream(log: LogData, spec: StreamSpec, segment: int) -> tuple[FloatArra
     return t, -v, rate
 
 
-__all__ = ["RECORD_STEP", "CgImu", "cg_imu", "first_stream", "gear_stream", "in_segment", "in_segment_all", "on_grid"]
+__all__ = [
+    "RECORD_STEP",
+    "SPAN_BREAK",
+    "CgImu",
+    "cg_imu",
+    "fast_imus",
+    "first_stream",
+    "gear_stream",
+    "in_segment",
+    "in_segment_all",
+    "on_grid",
+]

@@ -26,6 +26,7 @@ from gearmon.core.kinematics import vertical_at_point
 from gearmon.core.rules import DEFAULT_DURATION, LATE_CONTACT_MARGIN, verdict
 from gearmon.core.shock import GaussianPulse
 from gearmon.core.strut import QuarterCar
+from gearmon.pipeline.coverage import choose_imu, filter_refusal, rate_advice
 from gearmon.pipeline.detect import Touchdown
 from gearmon.pipeline.impact import ShockFit, find_contact, fit_shock
 from gearmon.pipeline.results import StrutResult
@@ -109,7 +110,7 @@ def assess_landing_strut(
         gear = gear_stream(log, gear_spec, td.segment)
     if gear is None:
         # no accelerometer on the leg in this log (or --cg-only): the fuselage's response alone
-        return _assess_strut_cg_only(airframe, strut, td, until, imu, sink_rate, refuse)
+        return _assess_strut_cg_only(airframe, strut, td, until, imu, sink_rate, refuse, log.format)
     t_g, up_g, rate_g = gear
     fus = _fuselage(log, strut, td, imu)
     if isinstance(fus, str):
@@ -236,41 +237,48 @@ def _assess_strut_cg_only(
     imu: CgImu | None,
     sink_rate: float,
     refuse: Callable[..., StrutResult],
+    log_format: str = "",
 ) -> StrutResult:
-    """One strut from the CG IMU alone (:func:`gearmon.core.assess.assess_strut_cg_only`): the IMU moved
-    above the strut, its contact the first impact there, the record from ``CG_ONLY_PRE_CONTACT``
-    before it (the noise and offset reference)."""
+    """One strut from the CG IMU alone (:func:`gearmon.core.assess.assess_strut_cg_only`), moved above the strut, from
+    the high-rate stream covering its window (:func:`~gearmon.pipeline.coverage.choose_imu`; never one behind a filter):
+    its contact the first impact there, the record from ``CG_ONLY_PRE_CONTACT`` before it (noise and offset reference)."""
     car = airframe.quarter_car(strut)
     fc = float(car.fc)
     if imu is None or imu.p is None or imu.q is None:
         return refuse("no gear stream and no CG IMU with gyros to identify the strut from")
-    rate = 1.0 / float(np.median(np.diff(imu.t)))
-    source = f"CG IMU transfer ({imu.name})"
+    imu, coverage = choose_imu(imu, td.time, fc)  # its fast streams' rates come from it where not their own
+    until, rate, source, also = (
+        min(until, float(imu.t[-1])),
+        imu.rate,
+        f"CG IMU transfer ({imu.name})",
+        coverage and f"; {coverage}",
+    )
+    said = dict(rate=rate, fuselage_source=source, imu_source=imu.source, coverage=coverage)
     needed = cg_only.min_rate(fc)
     if rate < needed:
         return refuse(
-            f"not assessable at {rate:.0f} Hz, needs {needed:.0f} Hz: log the IMU faster (ArduPilot: the IMU_FAST "
-            "logging option or the batch sampler; PX4: SDLOG_PROFILE with high-rate sensors)",
-            rate=rate,
-            fuselage_source=source,
+            f"not assessable at {rate:.0f} Hz, needs {needed:.0f} Hz: log the IMU faster ({rate_advice(log_format)}){also}",
+            **said,
         )
+    unmodelled = filter_refusal(imu, fc)
+    if unmodelled or imu.p is None or imu.q is None:
+        return refuse(unmodelled + also if unmodelled else "the chosen IMU stream has no gyros", **said)
     try:
         up_f = vertical_at_point(imu.t, imu.f_up, imu.p, imu.q, strut.position)
     except SignalError as exc:
-        return refuse(f"cannot move the CG IMU to the strut: {exc}", rate=rate, fuselage_source=source)
+        return refuse(f"cannot move the CG IMU to the strut: {exc}", **said)
     contact, snr = cg_only.find_onset(imu.t, up_f, fc, td.time - CONTACT_BEFORE, min(td.time + LATE_CONTACT_MARGIN, until))
     if contact is None:
         return refuse(
             f"no response above the noise at the strut (peak {snr:.1f} noise deviations, needs {cg_only.ONSET_SNR:g}): "
             "the CG IMU cannot resolve it (a quieter or faster IMU, or a gear accelerometer, would)",
-            rate=rate,
-            fuselage_source=source,
+            **said,
         )
     start = contact - CG_ONLY_PRE_CONTACT
     stop = min(float(imu.t[-1]), until)
     available = min(DEFAULT_DURATION, stop - contact)
     if available < 2.0 / fc:
-        return refuse(f"only {max(available, 0.0):.1f} s of the log after the contact", rate=rate, fuselage_source=source)
+        return refuse(f"only {max(available, 0.0):.1f} s of the log after the contact", **said)
     n = round((CG_ONLY_PRE_CONTACT + available) * rate)
     f = on_grid(imu.t, up_f, start, rate, n)
     a, fit = assess_strut_cg_only(
@@ -284,7 +292,7 @@ def _assess_strut_cg_only(
         travel=airframe.travel(strut),
     )
     if not a.assessable:
-        return refuse(a.reason or "not identified", rate=rate, fuselage_source=source)
+        return refuse(a.reason or "not identified", **said)
     # the shock the fit found; its residual relative, as the gear fit's
     pulse = GaussianPulse(V0=fit.v0, sigma=fit.sigma, tc=fit.contact + 3.0 * fit.sigma)
     shock = ShockFit(pulse=pulse, residual=math.sqrt(max(1.0 - fit.fit_quality, 0.0)))
@@ -298,6 +306,8 @@ def _assess_strut_cg_only(
         frequency_nominal=fc,
         rate=rate,
         fuselage_source=source,
+        imu_source=imu.source,
+        coverage=coverage,
     )
 
 

@@ -9,6 +9,7 @@ to radians, cm/s to m/s) give SI. Also the DataFlash half of format detection (`
 
 from __future__ import annotations
 
+import dataclasses
 import struct
 from collections.abc import Mapping
 from dataclasses import dataclass
@@ -21,14 +22,21 @@ from numpy.typing import NDArray
 from gearmon.core.arrays import FloatArray
 from gearmon.core.errors import TelemetryError
 from gearmon.core.units import CMPS_TO_MPS, DEG_TO_RAD, MS_TO_S, US_TO_S
+from gearmon.telemetry import highrate
 from gearmon.telemetry.clock import _Clock
 from gearmon.telemetry.logdata import SYNC_RUN, LogData, Stream, _absent, _text
 from gearmon.telemetry.walk import _groups, _skips_warning, _walk_chain
 
-#: DataFlash record types read by default (``IMU`` and ``ACC`` take in every instance).
+#: DataFlash record types read by default (``IMU``, ``ACC`` and ``GYR`` take in every instance; the
+#: batch sampler's ``ISBH``/``ISBD`` and the raw ``ACC``/``GYR`` become high-rate IMU streams,
+#: :mod:`gearmon.telemetry.highrate`; ``PARM`` gives :attr:`LogData.parameters`).
 DATAFLASH_DEFAULTS: dict[str, tuple[str, ...]] = {
     "IMU": ("AccX", "AccY", "AccZ", "GyrX", "GyrY", "GyrZ"),
-    "ACC": ("AccX", "AccY", "AccZ"),
+    "ACC": ("SampleUS", "AccX", "AccY", "AccZ"),
+    "GYR": ("SampleUS", "GyrX", "GyrY", "GyrZ"),
+    "ISBH": ("N", "type", "instance", "mul", "smp_cnt", "SampleUS", "smp_rate"),
+    "ISBD": ("N", "seqno", "x", "y", "z"),
+    "PARM": ("Name", "Value"),
     "ATT": ("Roll", "Pitch", "Yaw"),
     "BARO": ("Alt", "CRt"),
     "CTUN": ("Alt", "BAlt", "BarAlt", "CRt", "CRate"),
@@ -79,11 +87,17 @@ _DF_INSTANCES = {
     "ACC1": ("ACC", 0),
     "ACC2": ("ACC", 1),
     "ACC3": ("ACC", 2),
+    "GYR1": ("GYR", 0),
+    "GYR2": ("GYR", 1),
+    "GYR3": ("GYR", 2),
 }
 #: Record types whose time always feeds the clock (with every wanted type that has one).
 _DF_CLOCK = ("IMU", "ATT", "BARO", "CTUN")
 #: Streams always named with their instance, ``IMU[0]``.
-_DF_MULTI = ("IMU", "ACC")
+_DF_MULTI = ("IMU", "ACC", "GYR")
+#: Streams whose records' byte offsets [bytes] are kept in ``Stream.info["offsets"]`` (the batch
+#: sampler's blocks find their header by file order).
+_DF_OFFSETS = ("ISBH", "ISBD")
 
 
 @dataclass(frozen=True)
@@ -286,8 +300,29 @@ def _df_streams(pieces: dict[str, list[_Piece]], clock: _Clock) -> dict[str, Str
         t = np.concatenate([p[1] for p in parts])[order]
         keys = [k for k in parts[0][2] if all(k in p[2] for p in parts)]
         fields = {k: np.concatenate([p[2][k] for p in parts])[order] for k in keys}
-        streams[name] = Stream(t, fields, clock.segment(offs[order]))
+        info = {"offsets": offs[order]} if name in _DF_OFFSETS else {}
+        streams[name] = Stream(t, fields, clock.segment(offs[order]), info)
     return streams
+
+
+def _df_highrate(streams: dict[str, Stream]) -> tuple[dict[str, float], list[str]]:
+    """The high-rate IMU streams put in place (:mod:`gearmon.telemetry.highrate`): ISBH/ISBD become
+    ``BAT_ACC[i]``/``BAT_GYR[i]``, raw ``ACC[i]``/``GYR[i]`` go on their ``SampleUS``, ``IMU[i]``
+    learns its filter; returns the log's parameters (PARM) and the warnings."""
+    params = highrate.parameters(streams.pop("PARM", None))
+    warnings: list[str] = []
+    isbh, isbd = streams.pop("ISBH", None), streams.pop("ISBD", None)
+    if isbh is not None and isbd is not None:
+        batches, warnings = highrate.batch_streams(isbh, isbd, params)
+        streams.update(batches)
+    elif isbh is not None or isbd is not None:
+        warnings.append("ISBH headers without ISBD blocks (or blocks without headers): no batch sampler stream")
+    for name, stream in list(streams.items()):
+        if name.startswith(("ACC[", "GYR[")):
+            streams[name] = highrate.raw_imu_stream(stream)
+        elif name.startswith("IMU["):
+            streams[name] = dataclasses.replace(stream, info=highrate.loop_imu_info(params))
+    return params, warnings
 
 
 def _read_dataflash(path: Path, data: bytes, wanted: dict[str, tuple[str, ...]], explicit: bool, start: int = 0) -> LogData:
@@ -302,11 +337,13 @@ def _read_dataflash(path: Path, data: bytes, wanted: dict[str, tuple[str, ...]],
         raise TelemetryError(f"{path} holds no DataFlash FMT record: not a readable DataFlash log")
     decoded, clock = _df_decode(buf, offsets, formats, wanted)
     streams = _df_streams(_df_pieces(decoded, clock, wanted), clock)
+    params, highrate_warnings = _df_highrate(streams)
+    warnings += highrate_warnings
     if explicit:
         warnings += _absent(wanted, streams, "records")
     duration, clock_warnings = clock.duration_and_warnings()
     bad = len(skips)
-    return LogData(path, "dataflash", duration, bad, warnings + clock_warnings, streams)
+    return LogData(path, "dataflash", duration, bad, warnings + clock_warnings, streams, params)
 
 
 def _df_lengths(window: bytes) -> dict[int, int]:

@@ -43,11 +43,16 @@ class Stream:
         text fields as ``str`` arrays. [SI]
     segment
         Boot segment of each record: 0 until the first autopilot reboot, then 1, ... [-]
+    info
+        What a high-rate IMU stream is (:mod:`gearmon.telemetry.highrate`): ``kind``, nominal
+        ``rate`` [Hz], the ``filter`` it went through ("" raw, ``"INS_ACCEL_FILTER 20 Hz"``,
+        ``"unknown"``); empty for other streams. [-]
     """
 
     t: FloatArray
     fields: dict[str, NDArray[Any]] = field(default_factory=dict)
     segment: NDArray[np.int64] = field(default_factory=lambda: np.zeros(0, dtype=np.int64))
+    info: dict[str, Any] = field(default_factory=dict)
 
     def __len__(self) -> int:
         return int(self.t.size)
@@ -86,6 +91,8 @@ class LogData:
     bad_packets: int = 0
     warnings: list[str] = field(default_factory=list)
     streams: dict[str, Stream] = field(default_factory=dict)
+    #: The autopilot's parameters the log records (DataFlash PARM, ULog parameters), by name. [-]
+    parameters: dict[str, float] = field(default_factory=dict)
 
     @property
     def segments(self) -> int:

@@ -1,7 +1,9 @@
 """PX4 ULog files (``.ulg``), read through pyulog (imported lazily).
 
 Each topic instance becomes a stream named ``topic`` or ``topic[i]``, on its ``timestamp`` [us]
-converted to seconds; the numeric fields are kept as PX4 logs them (SI: m/s^2, rad/s, m). pyulog's complaints
+converted to seconds; the numeric fields are kept as PX4 logs them (SI: m/s^2, rad/s, m); the
+FIFO topics ``sensor_accel_fifo`` / ``sensor_gyro_fifo`` become one sample per row at its own time
+(:mod:`gearmon.telemetry.highrate`); the parameters become :attr:`LogData.parameters`. pyulog's complaints
 about corrupt data become warnings, and a read budget [bytes] stops pyulog where it would loop.
 """
 
@@ -15,6 +17,7 @@ import numpy as np
 
 from gearmon.core.errors import TelemetryError
 from gearmon.core.units import US_TO_S
+from gearmon.telemetry import highrate
 from gearmon.telemetry.logdata import LogData, Stream, _absent
 
 _ULOG_XYZ = ("[0]", "[1]", "[2]")
@@ -27,7 +30,12 @@ ULOG_DEFAULTS: dict[str, tuple[str, ...]] = {
     "vehicle_global_position": ("lat", "lon", "alt"),
     "vehicle_land_detected": ("landed", "maybe_landed", "ground_contact"),
     "vehicle_status": ("arming_state", "nav_state"),
+    # the high-rate logging profile's raw sensor FIFOs (:func:`gearmon.telemetry.highrate.fifo_stream`)
+    "sensor_accel_fifo": (),
+    "sensor_gyro_fifo": (),
 }
+#: FIFO topics flattened to one sample per row, fields ``x``, ``y``, ``z`` [m/s^2 or rad/s]. [-]
+_ULOG_FIFOS = ("sensor_accel_fifo", "sensor_gyro_fifo")
 
 _ULOG_MAGIC = b"ULog\x01\x12\x35"
 
@@ -76,9 +84,17 @@ def _read_ulog(path: Path, data: bytes, wanted: dict[str, tuple[str, ...]], expl
         total = sum(getattr(d, "duration", 0) for d in dropouts)
         warnings.append(f"{len(dropouts)} logging dropouts, {total} ms in all")
     streams: dict[str, Stream] = {}
+    params = {str(k): float(v) for k, v in getattr(log, "initial_parameters", {}).items() if isinstance(v, int | float)}
     for item in log.data_list:
         name = item.name if item.multi_id == 0 else f"{item.name}[{item.multi_id}]"
         if "timestamp" not in item.data:
+            continue
+        if item.name in _ULOG_FIFOS:
+            fifo = highrate.fifo_stream(item.data)
+            if fifo is None:
+                warnings.append(f"{name} lacks the FIFO columns (timestamp_sample, dt, scale, samples, x[0..31]): not read")
+            else:
+                streams[name] = fifo
             continue
         t = np.asarray(item.data["timestamp"], dtype=np.float64) * US_TO_S
         fields_wanted = wanted.get(item.name, ())
@@ -87,9 +103,10 @@ def _read_ulog(path: Path, data: bytes, wanted: dict[str, tuple[str, ...]], expl
             for k, v in item.data.items()
             if k != "timestamp" and (not fields_wanted or k in fields_wanted) and np.asarray(v).dtype.kind in "biuf"
         }
-        streams[name] = Stream(t, fields, np.zeros(t.size, dtype=np.int64))
+        info = highrate.ulog_filter_info(params) if item.name == "sensor_combined" else {}
+        streams[name] = Stream(t, fields, np.zeros(t.size, dtype=np.int64), info)
     if explicit:
         warnings += _absent(wanted, streams, "messages")
     first = float(getattr(log, "start_timestamp", 0))
     last = float(getattr(log, "last_timestamp", first))
-    return LogData(path, "ulog", max(last - first, 0.0) * US_TO_S, 0, warnings, streams)
+    return LogData(path, "ulog", max(last - first, 0.0) * US_TO_S, 0, warnings, streams, params)

@@ -184,11 +184,17 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
         start = boot + k * args.interval
         doc["boot_utc"] = datetime.datetime.fromtimestamp(start, datetime.UTC).isoformat(timespec="microseconds")
         tlog, csv = files[k]
-        if tlog or csv:
+        if tlog or csv or args.bin:
             from gearmon.sim.synthetic import flight_record
             from gearmon.telemetry.writer import write_csv, write_tlog
 
             record = flight_record(landing, boot_time_utc=start)
+            if args.bin:  # issue 25: a DataFlash log as ArduPilot writes it (docs/readers.md)
+                from gearmon.telemetry.dataflash_writer import BatchSampler, write_dataflash
+
+                sampler = BatchSampler(count=args.batch_sampler) if args.batch_sampler else None
+                path = _numbered(args.bin, k + 1, count) if args.series else args.bin
+                doc["bin"] = write_dataflash(str(path), record, batch=sampler, raw_imu=args.raw_imu).to_dict()
             if tlog:
                 doc["tlog"] = write_tlog(tlog, record).to_dict()
             if csv:
@@ -245,6 +251,10 @@ def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None
     sim.add_argument("--duration", type=positive_float, default=15.0, help="record length after each contact [s] (default 15)")
     sim.add_argument("--tlog", metavar="PATH", help="write the flight as a MAVLink 2 telemetry log")
     sim.add_argument("--csv", metavar="PATH", help="write the flight as a CSV table (SI units, documented columns)")
+    sim.add_argument("--bin", metavar="PATH", help="write the flight as an ArduPilot DataFlash log (IMU at 400 Hz behind 20 Hz)")
+    sim.add_argument("--batch-sampler", type=positive_int, nargs="?", const=1024, metavar="COUNT",
+                     help="with --bin: the batch sampler's ISBH/ISBD, COUNT samples per capture (default 1024)")  # fmt: skip
+    sim.add_argument("--raw-imu", action="store_true", help="with --bin: raw ACC/GYR for every 1 kHz sensor sample")
     sim.add_argument(
         "--utc",
         type=utc_option,

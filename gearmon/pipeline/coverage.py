@@ -76,11 +76,9 @@ def choose_imu(imu: CgImu, td: float, fc: float) -> tuple[CgImu, str]:
     for fast in imu.fast:
         span = _covering(fast, t0, t1) if not fast.filter else None
         if span is not None:
-            return fast.within(*span), (
-                f"{fast.source} covered this touchdown from {span[0]:.2f} s to {span[1]:.2f} s (needed {t0:.2f} s to {t1:.2f} s)"
-            )
+            return fast.within(*span), f"{fast.source} covered this touchdown from {span[0]:.2f} s to {span[1]:.2f} s"
         reasons.append(_why_not(fast, td, t0, t1))
-    fallback = f"; the strut is identified from {imu.name}" if reasons else ""
+    fallback = f"; falling back to {imu.name}" if reasons else ""
     return imu, "; ".join(reasons) + fallback
 
 

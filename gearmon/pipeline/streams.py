@@ -177,6 +177,8 @@ def _rates_for(
             tg = tg[sel]
             period = 1.0 / float(np.median(np.diff(tg)))
             near = np.abs(tg[np.clip(np.searchsorted(tg, t), 0, tg.size - 1)] - t) <= SPAN_BREAK / period
+            if not np.any(near) and p is not None and q is not None:
+                return p, q, source
             if np.all(near) or p is None or q is None:
                 return np.interp(t, tg, fg[gx][sel]), np.interp(t, tg, fg[gy][sel]), gyro
             p = np.where(near, np.interp(t, tg, fg[gx][sel]), p)

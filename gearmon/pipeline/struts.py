@@ -247,22 +247,17 @@ def _assess_strut_cg_only(
     if imu is None or imu.p is None or imu.q is None:
         return refuse("no gear stream and no CG IMU with gyros to identify the strut from")
     imu, coverage = choose_imu(imu, td.time, fc)  # its fast streams' rates come from it where not their own
-    until, rate, source, also = (
-        min(until, float(imu.t[-1])),
-        imu.rate,
-        f"CG IMU transfer ({imu.name})",
-        coverage and f"; {coverage}",
-    )
+    until, rate, source = min(until, float(imu.t[-1])), imu.rate, f"CG IMU transfer ({imu.name})"  # coverage: in the notes
     said = dict(rate=rate, fuselage_source=source, imu_source=imu.source, coverage=coverage)
     needed = cg_only.min_rate(fc)
     if rate < needed:
         return refuse(
-            f"not assessable at {rate:.0f} Hz, needs {needed:.0f} Hz: log the IMU faster ({rate_advice(log_format)}){also}",
+            f"not assessable at {rate:.0f} Hz, needs {needed:.0f} Hz: log the IMU faster ({rate_advice(log_format)})",
             **said,
         )
     unmodelled = filter_refusal(imu, fc)
     if unmodelled or imu.p is None or imu.q is None:
-        return refuse(unmodelled + also if unmodelled else "the chosen IMU stream has no gyros", **said)
+        return refuse(unmodelled or "the chosen IMU stream has no gyros", **said)
     try:
         up_f = vertical_at_point(imu.t, imu.f_up, imu.p, imu.q, strut.position)
     except SignalError as exc:

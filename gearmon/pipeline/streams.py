@@ -10,6 +10,7 @@ are assessed on (:func:`on_grid`; record lengths a multiple of ``RECORD_STEP`` [
 from __future__ import annotations
 
 import dataclasses
+import math
 from dataclasses import dataclass
 from typing import Any
 
@@ -157,18 +158,33 @@ def _spans(t: FloatArray, rate: float) -> tuple[tuple[float, float], ...]:
     return tuple((float(t[a]), float(t[b])) for a, b in zip(starts.tolist(), ends.tolist(), strict=True))
 
 
+def _group_delay(filter_text: str) -> float:
+    """The low-frequency group delay of the second-order Butterworth low-pass ``"NAME f Hz"``:
+    ``sqrt(2) / (2 pi f)`` (11.3 ms at 20 Hz; its phase at 3 Hz is then right to 0.2 deg); 0 if none. [s]"""
+    try:
+        cutoff = float(filter_text.split()[-2])
+    except (IndexError, ValueError):
+        return 0.0
+    return math.sqrt(2.0) / (2.0 * math.pi * cutoff) if cutoff > 0 else 0.0
+
+
 def _rates_for(
     t: FloatArray, log: LogData, segment: int, gyro: str, gx: str, gy: str, base: CgImu
 ) -> tuple[FloatArray | None, FloatArray | None, str]:
     """Roll and pitch rates at ``t`` [rad/s]: from the same sensor's gyro stream where it has a sample
-    within ``SPAN_BREAK`` periods, else from the CG IMU's (the batch sampler never captures both at once)."""
+    within ``SPAN_BREAK`` periods, else from the CG IMU's (the batch sampler never captures both at
+    once), read its filter's group delay later (:func:`_group_delay`: the transfer's rotation
+    terms keep their phase)."""
     stream = log.streams.get(gyro)
     gyro_filter = str(log.streams[base.name].info.get("gyro_filter", "unknown")) if base.name in log.streams else "unknown"
     filt = {"": "", "unknown": ", gyro filter unknown"}.get(gyro_filter, f", {gyro_filter}")
+    delay = _group_delay(gyro_filter)
+    if delay:
+        filt += f" advanced by its {delay * 1e3:.1f} ms group delay"
     if base.p is None or base.q is None:
         p = q = None
     else:
-        p, q = np.interp(t, base.t, base.p), np.interp(t, base.t, base.q)
+        p, q = np.interp(t + delay, base.t, base.p), np.interp(t + delay, base.t, base.q)
     source = f"{base.name}{filt}"
     if stream is not None and gx in stream.fields and gy in stream.fields:
         tg, fg = in_segment(stream, segment)

@@ -25,7 +25,7 @@ from gearmon.core.units import CMPS_TO_MPS, DEG_TO_RAD, MS_TO_S, US_TO_S
 from gearmon.telemetry import highrate
 from gearmon.telemetry.clock import _Clock
 from gearmon.telemetry.logdata import SYNC_RUN, LogData, Stream, _absent, _text
-from gearmon.telemetry.walk import _groups, _skips_warning, _walk_chain
+from gearmon.telemetry.walk import _groups, _pairs, _skips_warning, _walk_chain
 
 #: DataFlash record types read by default (``IMU``, ``ACC`` and ``GYR`` take in every instance; the
 #: batch sampler's ``ISBH``/``ISBD`` and the raw ``ACC``/``GYR`` become high-rate IMU streams,
@@ -138,8 +138,15 @@ def _df_time_column(fmt: _DfFormat) -> str | None:
 def _df_column(buf: NDArray[np.uint8], offs: NDArray[np.int64], fmt: _DfFormat, column: str) -> NDArray[Any]:
     """One numeric column of the records at ``offs``, without decoding the rest."""
     kind, offset = fmt.dtype.fields[column][:2] if fmt.dtype.fields else (np.dtype("u1"), 0)
-    rows = np.ascontiguousarray(buf[(offs + 3 + offset)[:, None] + np.arange(kind.itemsize)])
-    return rows.view(kind).ravel()
+    return _rows(buf, offs + 3 + offset, kind.itemsize).view(kind).ravel()
+
+
+def _rows(buf: NDArray[np.uint8], starts: NDArray[np.int64], width: int) -> NDArray[np.uint8]:
+    """The ``width`` bytes at each of ``starts`` as one (n, width) array: rows of a sliding-window view
+    of the file, so that no index array of n x width offsets (8 bytes per byte) is built."""
+    if starts.size == 0:
+        return np.zeros((0, width), dtype=np.uint8)
+    return np.lib.stride_tricks.sliding_window_view(buf, width)[starts]
 
 
 def _walk_dataflash(
@@ -154,23 +161,24 @@ def _walk_dataflash(
     """
     buf = np.frombuffer(data, dtype=np.uint8)
     n = buf.size
-    heads = np.flatnonzero((buf[:-2] == 0xA3) & (buf[1:-1] == 0x95)).astype(np.int64) if n >= 3 else np.zeros(0, np.int64)
-    types = buf[heads + 2].astype(np.int64)
+    heads = _pairs(buf, 0xA3, 0x95, n - 2)
+    types = buf[heads + 2]
     formats: dict[int, _DfFormat] = {}
     for h in heads[(types == _DF_FMT_TYPE) & (heads + _DF_FMT_LENGTH <= n)].tolist():
         fmt = _df_format(data[h + 3 : h + _DF_FMT_LENGTH])
         if fmt is not None and data[h + 3] not in formats:
             formats[data[h + 3]] = fmt
-    length_of = np.zeros(256, dtype=np.int64)
+    length_of = np.zeros(256, dtype=heads.dtype)
     length_of[_DF_FMT_TYPE] = _DF_FMT_LENGTH
     for t, fmt in formats.items():
         if t != _DF_FMT_TYPE:
             length_of[t] = fmt.length
     length = length_of[types]
     ends = heads + length
-    link = np.searchsorted(heads, ends)
+    link = np.searchsorted(heads, ends).astype(heads.dtype)
     linked = (length > 0) & (link < heads.size) & (heads[np.minimum(link, max(heads.size - 1, 0))] == ends)
-    nxt = np.where(linked, link, -1)
+    nxt = np.where(linked, link, heads.dtype.type(-1))
+    del link
     resumable = (length > 0) & (linked | (ends >= n))
     m = heads.size
 
@@ -232,7 +240,7 @@ def _df_decode(
                 clock_t.append(_df_column(buf, ends, fmt, time_col) * _df_tick(time_col))
             continue
         if base:
-            rows = buf[(offs + 3)[:, None] + np.arange(fmt.length - 3)]
+            rows = _rows(buf, offs + 3, fmt.length - 3)
             record = rows.view(fmt.dtype).ravel()
             decoded.append((base, instance, fmt, offs, record))
             times = record[time_col] if time_col else None
@@ -295,13 +303,16 @@ def _df_streams(pieces: dict[str, list[_Piece]], clock: _Clock) -> dict[str, Str
     """Each stream's pieces merged in file order, keeping the fields every piece has."""
     streams: dict[str, Stream] = {}
     for name, parts in pieces.items():
-        offs = np.concatenate([p[0] for p in parts])
-        order = np.argsort(offs, kind="stable")
-        t = np.concatenate([p[1] for p in parts])[order]
-        keys = [k for k in parts[0][2] if all(k in p[2] for p in parts)]
-        fields = {k: np.concatenate([p[2][k] for p in parts])[order] for k in keys}
-        info = {"offsets": offs[order]} if name in _DF_OFFSETS else {}
-        streams[name] = Stream(t, fields, clock.segment(offs[order]), info)
+        if len(parts) == 1:  # one record type: already in file order, no copy
+            offs, t, fields = parts[0]
+        else:
+            offs = np.concatenate([p[0] for p in parts])
+            order = np.argsort(offs, kind="stable")
+            offs, t = offs[order], np.concatenate([p[1] for p in parts])[order]
+            keys = [k for k in parts[0][2] if all(k in p[2] for p in parts)]
+            fields = {k: np.concatenate([p[2][k] for p in parts])[order] for k in keys}
+        info = {"offsets": offs} if name in _DF_OFFSETS else {}
+        streams[name] = Stream(t, fields, clock.segment(offs), info)
     return streams
 
 
@@ -336,7 +347,10 @@ def _read_dataflash(path: Path, data: bytes, wanted: dict[str, tuple[str, ...]],
     if _DF_FMT_TYPE not in offsets:
         raise TelemetryError(f"{path} holds no DataFlash FMT record: not a readable DataFlash log")
     decoded, clock = _df_decode(buf, offsets, formats, wanted)
-    streams = _df_streams(_df_pieces(decoded, clock, wanted), clock)
+    pieces = _df_pieces(decoded, clock, wanted)
+    del decoded, offsets  # the raw records: freed before the streams are merged (the working set)
+    streams = _df_streams(pieces, clock)
+    del pieces
     params, highrate_warnings = _df_highrate(streams)
     warnings += highrate_warnings
     if explicit:

@@ -9,6 +9,7 @@ Beside it: grouping indices by message type [-] and the warning that lists skipp
 from __future__ import annotations
 
 from collections.abc import Callable
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -148,7 +149,25 @@ def _walk_chain(
     return chain, skips, truncated
 
 
-def _groups(keys: NDArray[np.int64], mask: NDArray[np.bool_]) -> dict[int, NDArray[np.int64]]:
+#: Candidate scans run over chunks of this many bytes: their boolean temporaries stay small. [bytes]
+SCAN_CHUNK = 1 << 18
+
+
+def _pairs(buf: NDArray[np.uint8], first: int, second: int, stop: int) -> NDArray[np.int64]:
+    """Offsets ``i < stop`` where ``buf[i] == first`` and ``buf[i + 1] == second``, scanned by chunks;
+    32-bit below 2 GiB (half the working set of the walk's candidate arrays; typed as int64). [bytes]"""
+    found = []
+    for at in range(0, max(stop, 0), SCAN_CHUNK):
+        end = min(at + SCAN_CHUNK, stop)
+        hit = buf[at:end] == first
+        hit &= buf[at + 1 : end + 1] == second
+        found.append(np.flatnonzero(hit) + at)
+    kind = np.int32 if buf.size < 2**31 - 1 else np.int64
+    out = np.concatenate(found).astype(kind) if found else np.zeros(0, dtype=kind)
+    return out  # type: ignore[return-value]
+
+
+def _groups(keys: NDArray[np.integer[Any]], mask: NDArray[np.bool_]) -> dict[int, NDArray[np.int64]]:
     """Indices where ``mask`` holds, grouped by key, each group in index order."""
     idx = np.flatnonzero(mask)
     sub = keys[idx]

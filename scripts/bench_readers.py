@@ -6,6 +6,11 @@ default set, pymavlink with ``mavutil.mavlink_connection(path).recv_match(type=[
 names of those types (DataFlash: also the old ``IMU2``/``IMU3``/``ACC1``.. names). Each side is
 timed as the best of ``repeat`` runs (wall clock, warm file cache).
 
+With ``--memory`` each log is also read once in a fresh process and the reader's working set is
+given: the peak resident set during ``read_log`` minus the resident set before it [bytes] (the
+file's own bytes, read whole, count in it), and its ratio to the file's size (issue 25 asks for at
+most 1.5).
+
 With ``--damaged`` each log is also read as a damaged copy in a temporary folder (a tlog after 100
 random bytes, a DataFlash log in a 64-byte foreign header with a 44-byte foreign block every
 4 KiB: docs/readers.md) and ``read_log``'s time on it is given beside the clean one: the cost of
@@ -30,7 +35,22 @@ from gearmon.telemetry.readers import DATAFLASH_DEFAULTS, MAVLINK_DEFAULTS, read
 
 LOGS = Path(__file__).resolve().parents[1].parent / "shared" / "logs"
 #: DataFlash record names pymavlink needs for the instances read_log gathers under one name.
-OLD_INSTANCES = {"IMU": ("IMU2", "IMU3"), "ACC": ("ACC1", "ACC2", "ACC3")}
+OLD_INSTANCES = {"IMU": ("IMU2", "IMU3"), "ACC": ("ACC1", "ACC2", "ACC3"), "GYR": ("GYR1", "GYR2", "GYR3")}
+#: ``--memory``: one read in a fresh process, the high-water mark of its resident set (VmHWM) after
+#: it minus the resident set before it (Linux /proc; the high-water mark reset first).
+_MEMORY_PROBE = """
+import sys
+from pathlib import Path
+from gearmon.telemetry.readers import read_log
+def kb(key):
+    with open("/proc/self/status") as f:
+        return next(int(line.split()[1]) for line in f if line.startswith(key))
+with open("/proc/self/clear_refs", "w") as f:
+    f.write("5")
+before = kb("VmRSS")
+log = read_log(Path(sys.argv[1]))
+print((kb("VmHWM") - before) * 1024)
+"""
 
 
 def _pymavlink_types(fmt: str) -> list[str]:
@@ -81,7 +101,17 @@ def damaged_copy(data: bytes, fmt: str, seed: int = 1) -> bytes:
     return bytes(out)
 
 
-def bench_readers(paths: Sequence[str | Path] | None = None, repeat: int = 3, damaged: bool = False) -> list[dict[str, Any]]:
+def working_set(path: Path) -> int:
+    """The peak resident set of one ``read_log`` of ``path`` in a fresh process, minus the set before it. [bytes]"""
+    import subprocess
+
+    out = subprocess.run([sys.executable, "-c", _MEMORY_PROBE, str(path)], capture_output=True, text=True, check=True)
+    return int(out.stdout.strip().splitlines()[-1])
+
+
+def bench_readers(
+    paths: Sequence[str | Path] | None = None, repeat: int = 3, damaged: bool = False, memory: bool = False
+) -> list[dict[str, Any]]:
     """Time read_log and a pymavlink recv_match loop over the same message types on each log.
 
     Parameters
@@ -92,13 +122,16 @@ def bench_readers(paths: Sequence[str | Path] | None = None, repeat: int = 3, da
         Runs per side; the fastest counts. [-]
     damaged
         Also time ``read_log`` on a damaged copy of each log (:func:`damaged_copy`). [-]
+    memory
+        Also measure the reader's working set (:func:`working_set`). [-]
 
     Returns
     -------
     list of dict
         Per log: ``log``, ``format``, ``read_log_s`` [s], ``recv_match_s`` [s], ``speedup`` [-],
         ``read_log_records`` and ``recv_match_records`` (records of the types asked for) [-];
-        with ``damaged``, ``damaged_read_log_s`` [s] and ``damaged_records`` [-].
+        with ``damaged``, ``damaged_read_log_s`` [s] and ``damaged_records`` [-]; with ``memory``,
+        ``working_set_bytes`` [bytes] and ``working_set_ratio`` (to the file's size) [-].
     """
     if paths is None:
         paths = sorted(p for p in LOGS.glob("*") if p.suffix in (".tlog", ".bin"))
@@ -124,6 +157,9 @@ def bench_readers(paths: Sequence[str | Path] | None = None, repeat: int = 3, da
                 t_damaged, read = _best(repeat, read_log, copy)
             row["damaged_read_log_s"] = t_damaged
             row["damaged_records"] = sum(len(s) for s in read.streams.values())
+        if memory:
+            row["working_set_bytes"] = working_set(path)
+            row["working_set_ratio"] = row["working_set_bytes"] / path.stat().st_size
         rows.append(row)
     return rows
 
@@ -137,9 +173,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--repeat", type=int, default=3, help="runs per side, the fastest counts (default 3)")
     parser.add_argument("--json", action="store_true", help="print the rows as one JSON list")
     parser.add_argument("--damaged", action="store_true", help="also time read_log on a damaged copy of each log")
+    parser.add_argument("--memory", action="store_true", help="also measure read_log's working set in a fresh process")
     args = parser.parse_args(argv)
     try:
-        rows = bench_readers(args.logs or None, args.repeat, args.damaged)
+        rows = bench_readers(args.logs or None, args.repeat, args.damaged, args.memory)
     except GearmonError as exc:
         print(f"bench_readers.py: error: {exc}", file=sys.stderr)
         return 1
@@ -156,6 +193,7 @@ def main(argv: Sequence[str] | None = None) -> int:
                 if "damaged_read_log_s" in row
                 else ""
             )
+            + (f"   working set x{row['working_set_ratio']:.2f} the file" if "working_set_ratio" in row else "")
         )
     return 0
 

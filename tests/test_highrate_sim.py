@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import struct
 from pathlib import Path
 from typing import Any
 
@@ -219,3 +220,111 @@ def test_bad_batch_settings_are_refused(flights, tmp_path):
     with pytest.raises(ParameterError, match="INS_ACCEL_FILTER must be 0"):
         write_dataflash(tmp_path / "x.bin", flights["uav20"]["record"], accel_filter=600.0)
     assert not Path(tmp_path / "x.bin").exists()
+
+
+# ----------------------------------------------------------------------------------------------
+# acceptance 2, PX4: the same cut flight as a ULog with sensor_accel_fifo / sensor_gyro_fifo, written here
+
+
+def _ulog_message(kind: bytes, payload: bytes) -> bytes:
+    return struct.pack("<HB", len(payload), kind[0]) + payload
+
+
+def _write_ulog(path: Path, topics: dict[str, tuple[str, list[tuple[int, bytes]]]], params: dict[str, float]) -> None:
+    """A ULog (version 1) of ``topics``: name -> (format fields, [(timestamp [us], packed payload)]);
+    the data messages of all topics in time order."""
+    data = b"ULog\x01\x12\x35\x01" + struct.pack("<Q", 0) + _ulog_message(b"B", bytes(40))
+    for name, (fields, _) in topics.items():
+        data += _ulog_message(b"F", f"{name}:{fields}".encode())
+    for key, value in params.items():
+        name = f"float {key}".encode()
+        data += _ulog_message(b"P", bytes([len(name)]) + name + struct.pack("<f", value))
+    rows = []
+    for msg_id, (name, (_, messages)) in enumerate(topics.items()):
+        data += _ulog_message(b"A", struct.pack("<BH", 0, msg_id) + name.encode())
+        rows += [(stamp, msg_id, payload) for stamp, payload in messages]
+    rows.sort(key=lambda r: (r[0], r[1]))
+    data += b"".join(_ulog_message(b"D", struct.pack("<H", msg_id) + payload) for _, msg_id, payload in rows)
+    path.write_bytes(data)
+
+
+FIFO_FIELDS = (
+    "uint64_t timestamp;uint64_t timestamp_sample;uint32_t device_id;float dt;float scale;uint8_t samples;"
+    "int16_t[32] x;int16_t[32] y;int16_t[32] z;"
+)
+#: PX4's FIFO scales: 16 g and 2000 deg/s over the int16 range. [m/s^2], [rad/s] per count
+ACCEL_SCALE = np.float32(16.0 * 9.80665 / 32768.0)
+GYRO_SCALE = np.float32(math.radians(2000.0) / 32768.0)
+
+
+def _fifo_rows(ts: np.ndarray, values: np.ndarray, scale: np.float32) -> tuple[list[tuple[int, bytes]], np.ndarray]:
+    """Rows of 32 samples (the last at timestamp_sample), raw = round(value / scale); and the raw counts."""
+    n = ts.size // 32 * 32
+    raw = np.clip(np.rint(values[:, :n] / float(scale)), -32767, 32767).astype(np.int16)
+    out = []
+    for k in range(n // 32):
+        last = round(float(ts[32 * k + 31]) * 1e6)
+        payload = struct.pack("<QQIffB", last + 200, last, 1, 1000.0, float(scale), 32)
+        payload += b"".join(raw[a, 32 * k : 32 * k + 32].tobytes() for a in range(3))
+        out.append((last + 200, payload))
+    return out, raw
+
+
+def _px4_log(path: Path, record: FlightRecord) -> tuple[np.ndarray, np.ndarray]:
+    """The record as PX4 logs it with the raw FIFO profile: sensor_combined at the record's rate
+    behind IMU_ACCEL_CUTOFF 30 Hz, the FIFOs at 1 kHz, height, land detector, arming."""
+    from scipy import signal
+
+    ts, acc, gyr = sensor_signal(record, SENSOR_RATE)
+    accel_rows, raw = _fifo_rows(ts, acc, ACCEL_SCALE)
+    gyro_rows, _ = _fifo_rows(ts, gyr, GYRO_SCALE)
+    imu = record.imu
+    b, a = signal.butter(2, 30.0, fs=1.0 / float(np.median(np.diff(imu.t))))
+    xyz = [signal.lfilter(b, a, imu.values[k] - imu.values[k][0]) + imu.values[k][0] for k in ("xacc", "yacc", "zacc")]
+    combined = [(round(t * 1e6), struct.pack("<Q6f", round(t * 1e6), *(imu.values[k][i] for k in ("xgyro", "ygyro", "zgyro")),
+                 *(x[i] for x in xyz))) for i, t in enumerate(imu.t.tolist())]  # fmt: skip
+    pos = record.position
+    heights = zip(pos.t.tolist(), pos.values["relative_alt"].tolist(), pos.values["vz"].tolist(), strict=True)
+    local = [(round(t * 1e6), struct.pack("<Qff", round(t * 1e6), -h, vz)) for t, h, vz in heights]
+    on_ground = next((t for t, s in record.landed_state if s == 1), math.inf)
+    land = [
+        (round(t * 1e6), struct.pack("<Q???", round(t * 1e6), t >= on_ground, t >= on_ground, t >= on_ground))
+        for t in pos.t.tolist()
+    ]
+    armed_until = next((t for t, armed in record.armed if not armed), math.inf)
+    status = [(round(t * 1e6), struct.pack("<QBB", round(t * 1e6), 2 if t < armed_until else 1, 3)) for t in pos.t[::10].tolist()]
+    topics = {
+        "sensor_combined": ("uint64_t timestamp;float[3] gyro_rad;float[3] accelerometer_m_s2;", combined),
+        "vehicle_local_position": ("uint64_t timestamp;float z;float vz;", local),
+        "vehicle_land_detected": ("uint64_t timestamp;bool landed;bool maybe_landed;bool ground_contact;", land),
+        "vehicle_status": ("uint64_t timestamp;uint8_t arming_state;uint8_t nav_state;", status),
+        "sensor_accel_fifo": (FIFO_FIELDS, accel_rows),
+        "sensor_gyro_fifo": (FIFO_FIELDS, gyro_rows),
+    }
+    _write_ulog(path, topics, {"IMU_ACCEL_CUTOFF": 30.0, "IMU_GYRO_CUTOFF": 40.0})
+    return ts[: raw.shape[1]], raw
+
+
+def test_px4_fifo_flight_reads_back_and_is_assessed_as_the_raw_imu(flights, analyses, tmp_path):
+    """pyulog reads the FIFO counts written; read_log's samples are counts x scale at their own
+    times; each strut from sensor_accel_fifo as from the raw ACC/GYR DataFlash log of the same flight."""
+    from pyulog import ULog
+
+    f = flights["uav20"]
+    path = tmp_path / "uav20.ulg"
+    ts, raw = _px4_log(path, _cut(f["record"], f["capture"].captures[0][2]))
+    theirs = ULog(str(path)).get_dataset("sensor_accel_fifo").data
+    np.testing.assert_array_equal(np.stack([theirs[f"z[{i}]"] for i in range(32)], axis=1).ravel(), raw[2])
+    log = read_log(path)
+    fifo = log.streams["sensor_accel_fifo"]
+    np.testing.assert_allclose(fifo.t, np.rint(ts * 1e6) * 1e-6, rtol=0, atol=1e-9)
+    np.testing.assert_array_equal(fifo.fields["z"], raw[2] * float(ACCEL_SCALE))
+    (landing,) = analyze_data(log, f["frame"], cg_only=True).landings
+    (reference,) = analyses["uav20"]["raw"].landings
+    for s, r in zip(landing.struts, reference.struts, strict=True):
+        d, dr = s.to_dict(), r.to_dict()
+        print(f"  PX4 FIFO {d['name']:<11} {d['health']} / raw DataFlash {dr['health']} {d['reason'] or ''}")
+        assert d["imu_source"] == "sensor_accel_fifo (PX4 FIFO, 1000 Hz, unfiltered; rates from sensor_gyro_fifo)"
+        assert d["assessable"] == dr["assessable"]
+        if d["assessable"]:
+            assert abs(d["health"] - dr["health"]) <= SAME_HEALTH

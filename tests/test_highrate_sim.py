@@ -132,7 +132,7 @@ def test_pymavlink_decodes_the_same_integers(flights, name):
 def analyses(flights):
     return {
         name: {
-            kind: analyze_data(read_log(f[kind].path), f["frame"], cg_only=True)
+            kind: analyze_data(read_log(f[kind].path), f["frame"], cg_only=True, model_filter=kind != "flush")
             for kind in ("capture", "flush", "raw")
             if kind == "flush" or (kind == "capture" and name in ANALYSED) or name in REFERENCE
         }
@@ -328,3 +328,20 @@ def test_px4_fifo_flight_reads_back_and_is_assessed_as_the_raw_imu(flights, anal
         assert d["assessable"] == dr["assessable"]
         if d["assessable"]:
             assert abs(d["health"] - dr["health"]) <= SAME_HEALTH
+
+
+def test_the_loop_rate_imu_behind_its_filter_with_the_filter_modelled(flights, analyses):
+    """Acceptance 3: the touchdown in the flush, so from IMU[0] (400 Hz behind INS_ACCEL_FILTER and
+    INS_GYRO_FILTER 20 Hz): with the filter modelled (undone over the fit's band) each strut within
+    the CG-only limit of the simulation's health; without it, refused with the reason (the test above)."""
+    f = flights["uav20"]
+    (landing,) = analyze_data(read_log(f["flush"].path), f["frame"], cg_only=True).landings
+    for s in landing.struts:
+        d = s.to_dict()
+        print(f"  IMU[0] modelled {d['name']:<11} health {d['health']} (truth {f['truth'][d['name']]:.2f})")
+        assert d["imu_source"].startswith(
+            "IMU[0] (loop-rate IMU, 400 Hz, through INS_ACCEL_FILTER 20 Hz and INS_GYRO_FILTER 20 Hz modelled"
+        )
+        assert d["assessable"] and abs(d["health"] - f["truth"][d["name"]]) <= CG_ONLY_HEALTH
+    refused = analyses["uav20"]["flush"].landings[0].struts
+    assert all(s.assessment.reason.startswith("IMU[0] went through INS_ACCEL_FILTER 20 Hz low-pass") for s in refused)

@@ -188,6 +188,7 @@ def analyze_data(
     cache: MutableMapping[str, Calibration] | None = None,
     progress: Callable[[str], None] | None = None,
     cg_only: bool = False,
+    model_filter: bool = True,
 ) -> LogAnalysis:
     """Analyze a log already read (see the module notes).
 
@@ -204,6 +205,9 @@ def analyze_data(
     cg_only : bool
         Identify every strut from the CG IMU alone, ignoring gear streams (``docs/cg_only.md``);
         a strut whose gear stream is not in the log is identified so anyway.
+    model_filter : bool
+        A CG-only strut from an IMU stream behind a low-pass filter its parameters name: the filter
+        undone over the fit's band (:func:`gearmon.pipeline.coverage.unfilter`); False refuses it.
     """
     if log.format == "csv" and not math.isfinite(log.duration):  # the CSV's only clock is t_s
         raise TelemetryError(f"{log.path}: column t_s holds a NaN or infinite time; expected seconds since boot in every row")
@@ -237,7 +241,9 @@ def analyze_data(
                     log, td, until
                 )  # data quality (gearmon.pipeline.gates): a clock going back, nothing to assess
                 struts = tuple(
-                    assess_landing_strut(log, airframe, s, td, until, imu, cache, sink_rate=sink0, cg_only=cg_only)
+                    assess_landing_strut(
+                        log, airframe, s, td, until, imu, cache, sink_rate=sink0, cg_only=cg_only, model_filter=model_filter
+                    )
                     for s in (airframe.struts if clock is None else ())
                 )
                 struts, unfit = gates.check_landing(log, airframe, td, until, struts, clock=clock)

@@ -71,6 +71,7 @@ class CgImu:
     spans: tuple[tuple[float, float], ...] = ()
     batches: tuple[tuple[float, float, float], ...] = ()
     fast: tuple[CgImu, ...] = ()
+    gyro_filter: str = "unknown"
 
     @property
     def rate(self) -> float:
@@ -130,7 +131,7 @@ def cg_imu(log: LogData, segment: int, airframe: Airframe | None) -> CgImu | Non
         p = f[gx][sel].astype(float) if gx in f else None
         q = f[gy][sel].astype(float) if gy in f else None
         imu = CgImu(name, t, -f[acc][sel].astype(float), p, q, stream.info.get("filter", "unknown"), stream.info.get("kind", ""))
-        return dataclasses.replace(imu, fast=fast_imus(log, segment, imu))
+        return dataclasses.replace(imu, fast=fast_imus(log, segment, imu), gyro_filter=stream.info.get("gyro_filter", "unknown"))
     return None
 
 

@@ -26,7 +26,7 @@ from gearmon.core.kinematics import vertical_at_point
 from gearmon.core.rules import DEFAULT_DURATION, LATE_CONTACT_MARGIN, verdict
 from gearmon.core.shock import GaussianPulse
 from gearmon.core.strut import QuarterCar
-from gearmon.pipeline.coverage import choose_imu, filter_refusal, rate_advice
+from gearmon.pipeline.coverage import choose_imu, filter_refusal, rate_advice, unfilter
 from gearmon.pipeline.detect import Touchdown
 from gearmon.pipeline.impact import ShockFit, find_contact, fit_shock
 from gearmon.pipeline.results import StrutResult
@@ -89,6 +89,7 @@ def assess_landing_strut(
     *,
     sink_rate: float = math.nan,
     cg_only: bool = False,
+    model_filter: bool = True,
 ) -> StrutResult:
     """One strut in one landing (``docs/analyze.md``, "Per strut"): its gear accelerometer's contact,
     the shock fitted there, the records from ``PRE_CONTACT`` before it on one grid, then
@@ -110,7 +111,7 @@ def assess_landing_strut(
         gear = gear_stream(log, gear_spec, td.segment)
     if gear is None:
         # no accelerometer on the leg in this log (or --cg-only): the fuselage's response alone
-        return _assess_strut_cg_only(airframe, strut, td, until, imu, sink_rate, refuse, log.format)
+        return _assess_strut_cg_only(airframe, strut, td, until, imu, sink_rate, refuse, log.format, model_filter)
     t_g, up_g, rate_g = gear
     fus = _fuselage(log, strut, td, imu)
     if isinstance(fus, str):
@@ -238,6 +239,7 @@ def _assess_strut_cg_only(
     sink_rate: float,
     refuse: Callable[..., StrutResult],
     log_format: str = "",
+    model_filter: bool = True,
 ) -> StrutResult:
     """One strut from the CG IMU alone (:func:`gearmon.core.assess.assess_strut_cg_only`), moved above the strut, from
     the high-rate stream covering its window (:func:`~gearmon.pipeline.coverage.choose_imu`; never one behind a filter):
@@ -256,6 +258,10 @@ def _assess_strut_cg_only(
             **said,
         )
     unmodelled = filter_refusal(imu, fc)
+    modelled = unfilter(imu, fc) if unmodelled and model_filter else None
+    if modelled is not None:
+        imu, unmodelled = modelled, None
+        said["imu_source"] = imu.source
     if unmodelled or imu.p is None or imu.q is None:
         return refuse(unmodelled or "the chosen IMU stream has no gyros", **said)
     try:

@@ -206,8 +206,7 @@ def analyze_data(
         Identify every strut from the CG IMU alone, ignoring gear streams (``docs/cg_only.md``);
         a strut whose gear stream is not in the log is identified so anyway.
     model_filter : bool
-        A CG-only strut from an IMU stream behind a low-pass filter its parameters name: the filter
-        undone over the fit's band (:func:`gearmon.pipeline.coverage.unfilter`); False refuses it.
+        CG-only from an IMU behind a known filter: undo it (:func:`gearmon.pipeline.coverage.unfilter`), else refuse.
     """
     if log.format == "csv" and not math.isfinite(log.duration):  # the CSV's only clock is t_s
         raise TelemetryError(f"{log.path}: column t_s holds a NaN or infinite time; expected seconds since boot in every row")

@@ -345,3 +345,25 @@ def test_the_loop_rate_imu_behind_its_filter_with_the_filter_modelled(flights, a
         assert d["assessable"] and abs(d["health"] - f["truth"][d["name"]]) <= CG_ONLY_HEALTH
     refused = analyses["uav20"]["flush"].landings[0].struts
     assert all(s.assessment.reason.startswith("IMU[0] went through INS_ACCEL_FILTER 20 Hz low-pass") for s in refused)
+
+
+def test_simulate_bin_on_the_command_line(tmp_path, capsys):
+    """``gearmon simulate --bin --batch-sampler 4096 --raw-imu``: the log holds what the JSON says it
+    wrote (records per type, ISBD = 4096 / 32 blocks per capture), with the PARM rows that say so;
+    a count that is not a multiple of 32 is refused with exit code 2 and nothing written."""
+    import json
+
+    from gearmon.cli import main
+
+    path = tmp_path / "uav20.bin"
+    argv = ["simulate", "--sink-rate", "1.5", "--aircraft", "uav20", "--duration", "5", "--no-cache", "--json", "--bin"]
+    assert main([*argv, str(path), "--batch-sampler", "4096", "--raw-imu"]) == 0
+    doc = json.loads(capsys.readouterr().out)["bin"]
+    assert doc["records"]["ISBD"] == len(doc["captures"]) * 4096 // 32
+    log = read_log(path)
+    assert len(log.streams["ACC[0]"]) == doc["records"]["ACC"] and len(log.streams["IMU[0]"]) == doc["records"]["IMU"]
+    assert len(log.streams["BAT_ACC[0]"]) + len(log.streams["BAT_GYR[0]"]) == 32 * doc["records"]["ISBD"]
+    assert log.parameters["INS_LOG_BAT_CNT"] == 4096 and int(log.parameters["LOG_BITMASK"]) & (1 << 19)
+    bad = tmp_path / "bad.bin"
+    assert main([*argv, str(bad), "--batch-sampler", "100"]) == 2
+    assert "INS_LOG_BAT_CNT" in capsys.readouterr().err and not bad.exists()

@@ -158,7 +158,7 @@ def _x25(data: bytes, starts: NDArray[np.int64], widths: NDArray[np.int64], extr
             continue
         rows = rows[np.argsort(-widths[rows], kind="stable")]
         width = widths[rows]
-        words = np.frombuffer(data[parity : parity + (len(data) - parity) // 2 * 2], dtype="<u2")
+        words = np.frombuffer(data, dtype="<u2", count=(len(data) - parity) // 2, offset=parity)  # a view, no copy
         at = (starts[rows] - parity) >> 1
         c = crc[rows]
         scratch = np.empty_like(c)
@@ -186,10 +186,14 @@ def _x25(data: bytes, starts: NDArray[np.int64], widths: NDArray[np.int64], extr
 def _gather(buf: NDArray[np.uint8], starts: NDArray[np.int64], lengths: NDArray[np.int64], width: int) -> NDArray[np.uint8]:
     """Rows of ``width`` bytes from ``starts``, each zero past its own length (MAVLink 2 truncation)."""
     cols = np.arange(width)
-    index = np.minimum(starts[:, None] + cols, buf.size - 1)
-    rows = buf[index]
+    rows = np.empty((starts.size, width), dtype=np.uint8)
+    inside = starts <= buf.size - width  # rows of a sliding-window view: no n x width index array
+    if buf.size >= width and np.any(inside):
+        rows[inside] = np.lib.stride_tricks.sliding_window_view(buf, width)[starts[inside]]
+    if not np.all(inside):  # frames that reach the file's end
+        rows[~inside] = buf[np.minimum(starts[~inside, None] + cols, buf.size - 1)]
     rows[cols[None, :] >= lengths[:, None]] = 0
-    return np.ascontiguousarray(rows)
+    return rows
 
 
 def _walk_tlog(

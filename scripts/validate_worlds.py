@@ -112,6 +112,9 @@ def _cell(rows: list[dict[str, Any]]) -> str:
     for r in read:
         verdicts[r["verdict"]] = verdicts.get(r["verdict"], 0) + 1
     text = f"{min(values):.2f}-{max(values):.2f}" if len(values) > 1 else f"{values[0]:.2f}"
+    stiff = [r["stiffness"] for r in read if r.get("stiffness") is not None]
+    if stiff:
+        text += f", stiffness {min(stiff):.2f}-{max(stiff):.2f}" if len(stiff) > 1 else f", stiffness {stiff[0]:.2f}"
     beyond = sum(1 for v in z if v > 3.0)
     extra = f"; {beyond}/{len(z)} > 3 sigma" if z else ""
     refusals = f"; refused {refused}" if refused else ""

@@ -220,6 +220,7 @@ class _CoupledRecorder(_Recorder):
         self.commanded: list[float] = []  # the forces last commanded to JSBSim [N]
         self.commanded_roll: list[float] = []
         self.touched = False
+        self.first_contact: list[int] = []  # each leg's first sample with its tire loaded, -1 before
 
     def _kinematics(self) -> tuple[list[float], list[float], list[float], list[float]]:
         """Each strut's attachment now: height [m], vertical velocity and acceleration (up) [m/s],
@@ -257,6 +258,7 @@ class _CoupledRecorder(_Recorder):
         self.commanded = [-leg.m * STANDARD_GRAVITY for leg in sim.legs]
         self.commanded_roll = [0.0] * len(sim.legs)
         self.touched = False
+        self.first_contact = [-1] * len(sim.legs)
         before = [dataclasses.replace(st) for st in self.states]
         self.ahead = advance(sim.legs, self.states, heights, ups, accels, dt, self.substeps)
         self.data = array("d")
@@ -292,17 +294,7 @@ class _CoupledRecorder(_Recorder):
         v1 = [v + a * dt for v, a in zip(ups, eff, strict=True)]
         last = self.ahead
         before = [dataclasses.replace(st) for st in self.states]  # the legs at t_k+1
-        if all(st.hanging for st in self.states):
-            results = advance(sim.legs, self.states, h1, v1, eff, dt, self.substeps)
-        else:
-            # predictor-corrector: the step's strut forces move the airframe within the step (mobility G)
-            trial = [dataclasses.replace(st) for st in self.states]
-            guess = advance(sim.legs, trial, h1, v1, eff, dt, self.substeps)
-            change = [g.strut_force - f.strut_force for g, f in zip(guess, last, strict=True)]
-            a1 = [
-                a + sum(gij * df for gij, df in zip(row, change, strict=True)) for a, row in zip(eff, sim.mobility, strict=True)
-            ]
-            results = advance(sim.legs, self.states, h1, v1, a1, dt, self.substeps)
+        results = advance(sim.legs, self.states, h1, v1, eff, dt, self.substeps)
         self.ahead = results
         rolls = []
         for i, (res, vn) in enumerate(zip(results, norths, strict=True)):
@@ -316,6 +308,8 @@ class _CoupledRecorder(_Recorder):
             sim.roll_nodes[i].set_double_value(self.commanded_roll[i] / LBF_TO_N)
             if i in self.leg_gear and last[i].tire_force_end > 0.0:
                 self.touched = True
+                if self.first_contact[i] < 0:
+                    self.first_contact[i] = self.n
         sim.fdm.run()
         self.data.extend([g() for g in self.getters])
         self.data.extend(self._leg_row(before, results, h1, v1, norths, rolls, last))
@@ -334,6 +328,12 @@ class _CoupledRecorder(_Recorder):
     def run_to(self, n_samples: int) -> None:
         """Step until the record holds ``n_samples`` samples."""
         for _ in range(n_samples - self.n):
+            self._step()
+
+    def run_records(self, record: int, last: int) -> None:
+        """Step until every leg has ``record`` samples after its first contact, or to ``last`` samples."""
+        self.run_to(min(max(self.first_contact) + record + 1, last))
+        while self.n < last and not all(0 <= k and k + record < self.n for k in self.first_contact):
             self._step()
 
 
@@ -357,18 +357,7 @@ class _CoupledSimulation(_Simulation):
         self.positions = self.strut_positions()
         for prop, value in INTEGRATORS.items():
             self.set(prop, value)
-        self.mobility: list[list[float]] = []
         self.release_sink = math.nan
-
-    def update_mobility(self) -> None:
-        """The vertical acceleration of each attachment per newton of each strut's force, ``G_ij`` (the
-        rigid airframe at level attitude: ``1/m + [(I^-1 (r_j x -e_z)) x r_i] . -e_z``). [1/kg]"""
-        inv = np.linalg.inv(self.inertia())
-        down = np.array([0.0, 0.0, -1.0])  # a strut's upward force in body axes (z down)
-        m = self.mass
-        self.mobility = [
-            [1.0 / m - float(np.cross(inv @ np.cross(rj, down), ri)[2]) for rj in self.positions] for ri in self.positions
-        ]
 
     def strut_positions(self) -> FloatArray:
         """The struts' contact points relative to the CG, body axes (x fwd, y right, z down). [m]"""
@@ -409,10 +398,10 @@ class _CoupledSimulation(_Simulation):
         duration: float,
         release_height: float,
         release_sink: float | None = None,
+        late_margin: float = 0.0,
     ) -> CoupledRaw:
         self.positions = self.strut_positions()
         self.airframe_mass = self.mass
-        self.update_mobility()
         positions = self.positions
         gamma = -math.asin(sink_rate / speed)
         self.hang_forces()
@@ -427,7 +416,8 @@ class _CoupledSimulation(_Simulation):
                 raise SimulationError(f"JSBSim model {self.model!r}: no tire touched after the release at {release_sink} m/s")
         for i in range(self.n_engines):
             self.set(f"fcs/throttle-cmd-norm[{i}]", 0.0)
-        recorder.run_to(k_td + round(duration * self.rate) + 1)
+        record = round(duration * self.rate)
+        recorder.run_records(record, k_td + record + round(late_margin * self.rate) + 1)
         raw = CoupledRaw(
             recorder.data,
             recorder.width,
@@ -459,6 +449,7 @@ def run_coupled(
     rate: float = 1000.0,
     release_height: float = 0.5,
     release_sink: float | None = None,
+    late_margin: float = 0.0,
 ) -> CoupledRaw:
     """Fly one coupled landing of a JSBSim model on gearmon's legs (see the module notes).
 
@@ -481,7 +472,7 @@ def run_coupled(
     aircraft_path : str or pathlib.Path, optional
         Folder holding ``<model>/<model>.xml``; None: JSBSim's bundled aircraft. [-]
     duration : float
-        Record length after the first contact. [s]
+        Record length after each strut's first contact. [s]
     rate : float
         JSBSim and coupling rate, >= 500. [Hz]
     release_height : float
@@ -489,6 +480,9 @@ def run_coupled(
     release_sink : float, optional
         Fly this release's CG sink speed as it is, without the sink-rate correction (the same
         landing at another ``rate``: ``CoupledRaw.release_sink`` of the first run). [m/s]
+    late_margin : float
+        How much longer than ``duration`` after the first contact the run waits for the last strut's
+        contact and record (a nose that touches seconds after the mains). [s]
     """
     if rate < MIN_RATE or not math.isfinite(rate):
         raise ParameterError(f"rate must be at least {MIN_RATE:g} Hz, got {rate!r} Hz")
@@ -515,6 +509,7 @@ def run_coupled(
             duration=duration,
             release_height=release_height,
             release_sink=release_sink,
+            late_margin=late_margin,
         )
 
 

@@ -370,8 +370,9 @@ def coupled_landing(
         mass=gross,
         speed=frame.approach_speed * math.sqrt(gross / frame.mass) if speed is None else speed,
         aircraft_path=frame.jsbsim_root,
-        duration=duration + LATE_CONTACT_MARGIN,
+        duration=duration,
         rate=rate,
+        late_margin=LATE_CONTACT_MARGIN,
     )
     return landing_from_raw(frame, raw, gross, tables, noise, seed, duration)
 

@@ -39,7 +39,6 @@ def stand_coupled(
         sim.set_mass(mass - sum(leg.m for leg in legs))
         sim.positions = sim.strut_positions()
         sim.airframe_mass = sim.mass
-        sim.update_mobility()
         sim.hang_forces()
         sim.set("ic/h-agl-ft", (drop + float(np.max(sim.positions[:, 2]))) / FT_TO_M)
         for name in (

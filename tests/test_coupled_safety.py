@@ -1,0 +1,44 @@
+"""The safety that must hold in both worlds (issue 23, acceptance 4): a strut whose true health is
+below its service threshold is never read OK, by either path.
+
+One landing per case at 2 m/s with the airframe's default noise, simulated in the quarter-car and
+the coupled world, written as a MAVLink log and analysed from the two accelerometers and from the
+CG IMU alone (``scripts/validate_worlds.py``'s ``one_case``, the sweep behind docs/validation.md).
+The cases are the failures first: each airframe's left main worn to 0.3 (its neighbour healthy: a
+worn main must not hide behind the cross-talk), and the 737's nose worn to 0.3 (the strut the
+coupled world reads worst). Nothing here asserts the accuracy today's estimators lack in the
+coupled world (docs/validation.md); the healthy struts' false SERVICE readings there are the
+rigid-airframe identification issue's to remove.
+"""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+from typing import Any
+
+import pytest
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "scripts"))
+from validate_worlds import one_case
+
+CASES = [
+    ("737", "left_main worn", {"left_main": 0.3}),
+    ("737", "nose worn", {"nose": 0.3}),
+    ("pa28", "left_main worn", {"left_main": 0.3}),
+    ("uav20", "left_main worn", {"left_main": 0.3}),
+]
+
+
+@pytest.fixture(scope="module", params=[(w, *c) for w in ("quarter-car", "coupled") for c in CASES],
+                ids=lambda p: f"{p[0]}-{p[1]}-{p[2].split()[0]}")  # fmt: skip
+def rows(request: pytest.FixtureRequest) -> list[dict[str, Any]]:
+    world, aircraft, label, health = request.param
+    return one_case((aircraft, world, 2.0, label, health, 2399))
+
+
+def test_a_worn_strut_is_never_read_ok(rows: list[dict[str, Any]]) -> None:
+    worn = [r for r in rows if r["health_true"] < r["service"]]
+    assert len(worn) == 2  # the worn strut, by both paths
+    for r in worn:
+        assert r["verdict"] != "OK", r

@@ -1,14 +1,15 @@
 """The safety that must hold in both worlds (issue 23, acceptance 4): a strut whose true health is
 below its service threshold is never read OK, by either path.
 
-One landing per case at 2 m/s with the airframe's default noise, simulated in the quarter-car and
-the coupled world, written as a MAVLink log and analysed from the two accelerometers and from the
-CG IMU alone (``scripts/validate_worlds.py``'s ``one_case``, the sweep behind docs/validation.md).
+One landing per case at 2 m/s with the airframe's default noise, simulated in the coupled world,
+written as a MAVLink log and analysed from the two accelerometers and from the CG IMU alone (``scripts/validate_worlds.py``'s ``one_case``, the sweep behind docs/validation.md).
 The cases are the failures first: each airframe's left main worn to 0.3 (its neighbour healthy: a
 worn main must not hide behind the cross-talk), and the 737's nose worn to 0.3 (the strut the
 coupled world reads worst). Nothing here asserts the accuracy today's estimators lack in the
 coupled world (docs/validation.md); the healthy struts' false SERVICE readings there are the
-rigid-airframe identification issue's to remove.
+rigid-airframe identification issue's to remove. The same rule in the quarter-car world is
+asserted over every strut, health 0.05-1.2 and 1-3 m/s, by tests/test_identification_landings.py
+(two accelerometers) and tests/test_cg_only.py (CG IMU alone).
 """
 
 from __future__ import annotations
@@ -30,11 +31,10 @@ CASES = [
 ]
 
 
-@pytest.fixture(scope="module", params=[(w, *c) for w in ("quarter-car", "coupled") for c in CASES],
-                ids=lambda p: f"{p[0]}-{p[1]}-{p[2].split()[0]}")  # fmt: skip
+@pytest.fixture(scope="module", params=CASES, ids=lambda p: f"{p[0]}-{p[1].split()[0]}")
 def rows(request: pytest.FixtureRequest) -> list[dict[str, Any]]:
-    world, aircraft, label, health = request.param
-    return one_case((aircraft, world, 2.0, label, health, 2399))
+    aircraft, label, health = request.param
+    return one_case((aircraft, "coupled", 2.0, label, health, 2399))
 
 
 def test_a_worn_strut_is_never_read_ok(rows: list[dict[str, Any]]) -> None:

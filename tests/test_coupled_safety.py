@@ -2,7 +2,8 @@
 below its service threshold is never read OK, by either path.
 
 One landing per case at 2 m/s with the airframe's default noise, simulated in the coupled world,
-written as a MAVLink log and analysed from the two accelerometers and from the CG IMU alone (``scripts/validate_worlds.py``'s ``one_case``, the sweep behind docs/validation.md).
+written as a MAVLink log and analysed from the two accelerometers and from the CG IMU alone
+(``scripts/validate_worlds.py``'s ``one_case``, the sweep behind docs/validation.md).
 The cases are the failures first: each airframe's left main worn to 0.3 (its neighbour healthy: a
 worn main must not hide behind the cross-talk), and the 737's nose worn to 0.3 (the strut the
 coupled world reads worst). Nothing here asserts the accuracy today's estimators lack in the

@@ -17,6 +17,7 @@ import jsbsim
 import numpy as np
 import pytest
 
+from gearmon.core.leg import Leg
 from gearmon.core.units import FPS_TO_MPS, FT_TO_M, IN_TO_M, LBF_TO_N, STANDARD_GRAVITY
 from gearmon.sim.airframe import Airframe, load_airframe
 from gearmon.sim.coupled import LEG_COLUMNS, CoupledRaw, run_coupled
@@ -44,12 +45,22 @@ class Flown:
     cols2: CoupledColumns
 
 
-def _fly(frame: Airframe, sink: float, rate: float, release: float | None = None) -> CoupledRaw:
-    """One coupled landing of the airframe file's legs, RECORD after the first contact."""
+def _fly(
+    frame: Airframe,
+    sink: float,
+    rate: float = 1000.0,
+    release: float | None = None,
+    *,
+    legs: list[Leg] | None = None,
+    mass: float | None = None,
+    duration: float = RECORD,
+) -> CoupledRaw:
+    """One coupled landing (the airframe file's legs unless given), ``duration`` after the first contact."""
+    mass = frame.mass if mass is None else mass
     return run_coupled(
-        frame.jsbsim_model, legs=legs_of(frame, frame.mass, {}, {}), strut_contacts=[s.contact for s in frame.struts],
-        main_contacts=frame.main_contacts, sink_rate=sink, mass=frame.mass, speed=frame.approach_speed,
-        aircraft_path=frame.jsbsim_root, duration=RECORD, rate=rate, release_sink=release,
+        frame.jsbsim_model, legs=legs if legs is not None else legs_of(frame, mass, {}, {}),
+        strut_contacts=[s.contact for s in frame.struts], main_contacts=frame.main_contacts, sink_rate=sink, mass=mass,
+        speed=frame.approach_speed, aircraft_path=frame.jsbsim_root, duration=duration, rate=rate, release_sink=release,
     )  # fmt: skip
 
 
@@ -213,17 +224,7 @@ def test_imu_is_jsbsims_specific_force_at_its_location(tmp_path: Path) -> None:
 
     frame = load_airframe("737")
     model = Path(jsbsim.get_default_root_dir()) / "aircraft" / "737" / "737.xml"
-    legs = legs_of(frame, frame.mass, {}, {})
-    raw = run_coupled(
-        frame.jsbsim_model,
-        legs=legs,
-        strut_contacts=[s.contact for s in frame.struts],
-        main_contacts=frame.main_contacts,
-        sink_rate=2.0,
-        mass=frame.mass,
-        speed=frame.approach_speed,
-        duration=1.0,
-    )
+    raw = _fly(frame, 2.0, duration=1.0)
     eye = np.subtract(_eyepoint(model), raw.cg_structure)
     at_eye = (-eye[0], eye[1], -eye[2])  # structural (x aft, z up) -> body (x forward, z down)
     frame = replace(frame, imu_position=at_eye)
@@ -298,10 +299,7 @@ def test_the_nose_comes_down_by_the_airframes_own_rotation() -> None:
     pitches down about them (acceptance 2): its contact time and sink come out of the run."""
     for aircraft in ("737", "uav20"):
         frame = load_airframe(aircraft)
-        legs = legs_of(frame, frame.mass, {}, {})
-        raw = run_coupled(frame.jsbsim_model, legs=legs, strut_contacts=[s.contact for s in frame.struts],
-                          main_contacts=frame.main_contacts, sink_rate=2.0, mass=frame.mass, speed=frame.approach_speed,
-                          aircraft_path=frame.jsbsim_root, duration=NOSE_WAIT[aircraft])  # fmt: skip
+        raw = _fly(frame, 2.0, duration=NOSE_WAIT[aircraft])
         cols = coupled_columns(raw)
         tire = cols.legs[:, LEG_COLUMNS.index("tire_force"), :]
         first = {s.name: int(np.flatnonzero(tire[i] > 0)[0]) for i, s in enumerate(frame.struts)}
@@ -330,17 +328,7 @@ def test_mass_skew_gain_friction_and_rebound_do_what_they_say() -> None:
     frame = load_airframe("pa28")
     mass = 0.9 * frame.mass
     legs = legs_of(frame, mass, {}, {}, 0.05, 0.5)
-    raw = run_coupled(
-        frame.jsbsim_model,
-        legs=legs,
-        strut_contacts=[s.contact for s in frame.struts],
-        main_contacts=frame.main_contacts,
-        sink_rate=2.0,
-        mass=mass,
-        speed=frame.approach_speed,
-        aircraft_path=frame.jsbsim_root,
-        duration=RECORD,
-    )
+    raw = _fly(frame, 2.0, legs=legs, mass=mass)
     assert raw.mass + sum(leg.m for leg in legs) == pytest.approx(mass, rel=1e-6)
     tables = {"health": {}, "stiffness": {}, "skew": {}, "gain": {}}
     plain = landing_from_raw(frame, raw, mass, tables, 0.0, 0, 1.0)

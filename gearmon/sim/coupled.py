@@ -74,6 +74,16 @@ INTEGRATORS = {
     "simulation/integrator/position/rotational": 3.0,
 }
 
+#: The airframe's total non-gravitational force [lbf] and angular accelerations [rad/s^2], read at
+#: every step to predict the attachment points.
+_ACCELERATIONS = (
+    "forces/fbx-total-lbs",
+    "forces/fby-total-lbs",
+    "forces/fbz-total-lbs",
+    "accelerations/pdot-rad_sec2",
+    "accelerations/qdot-rad_sec2",
+    "accelerations/rdot-rad_sec2",
+)
 #: Properties recorded after every step beside the touchdown record's (JSBSim units).
 COUPLED_PROPERTIES = (
     "velocities/v-north-fps",
@@ -81,12 +91,7 @@ COUPLED_PROPERTIES = (
     "velocities/u-fps",
     "velocities/v-fps",
     "velocities/w-fps",
-    "forces/fbx-total-lbs",
-    "forces/fby-total-lbs",
-    "forces/fbz-total-lbs",
-    "accelerations/pdot-rad_sec2",
-    "accelerations/qdot-rad_sec2",
-    "accelerations/rdot-rad_sec2",
+    *_ACCELERATIONS,
     "accelerations/a-pilot-x-ft_sec2",
     "accelerations/a-pilot-y-ft_sec2",
     "accelerations/a-pilot-z-ft_sec2",
@@ -132,14 +137,6 @@ LEG_COLUMNS = (
     "roll_force",
     "v_north",
     "hanging",
-)
-_ACCELERATIONS = (
-    "forces/fbx-total-lbs",
-    "forces/fby-total-lbs",
-    "forces/fbz-total-lbs",
-    "accelerations/pdot-rad_sec2",
-    "accelerations/qdot-rad_sec2",
-    "accelerations/rdot-rad_sec2",
 )
 _KINEMATICS = (
     "position/h-agl-ft",

@@ -114,8 +114,10 @@ def test_power_law_with_alpha_one_is_the_linear_model():
     u = GaussianPulse(1.0, 0.01, 0.05).sample(FS, T)
     # batch alpha = 1 with alpha = 1.5 so that the generic power-law code runs for the alpha = 1 row
     mixed = QuarterCar.from_ratios(mu=10.0, omega1=62.8, omega2=6.28, zeta1=0.05, lambda2=0.3, alpha=np.array([1.0, 1.5]))
-    r_mixed = simulate(mixed, u, FS)
-    r_lin = simulate(lin, u, FS)
+    # the fixed-step RK4 (the adaptive step of a batch follows its hardest row, so rows match only
+    # to the error tolerance there)
+    r_mixed = simulate(mixed, u, FS, method="rk4")
+    r_lin = simulate(lin, u, FS, method="rk4")
     assert_allclose(r_mixed.x1dd[0], r_lin.x1dd, rtol=1e-12, atol=1e-12)
     assert_allclose(r_mixed.x2dd[0], r_lin.x2dd, rtol=1e-12, atol=1e-12)
     assert not np.allclose(r_mixed.x2dd[1], r_lin.x2dd, atol=1e-3)  # alpha = 1.5 really differs
@@ -158,11 +160,14 @@ def test_steps_over_several_samples_match_one_step_per_sample(alpha):
 
 
 def test_rough_input_is_stepped_sample_by_sample():
-    """A shock with content near Nyquist is not stepped over: the result equals substeps=1 exactly."""
+    """A shock with content near Nyquist is not stepped over: the RK4 plan's result equals substeps=1
+    exactly, and the default (adaptive) path, which leaves a rough input to that plan, too."""
     rng = np.random.default_rng(11)
     u = GaussianPulse(1.0, 0.01, 0.05).sample(FS, 5.0) + 0.5 * rng.normal(size=5000)
     car = paper_car()
-    assert_allclose(simulate(car, u, FS).x2dd, simulate(car, u, FS, substeps=1).x2dd, rtol=0, atol=0)
+    fine = simulate(car, u, FS, substeps=1).x2dd
+    assert_allclose(simulate(car, u, FS, method="rk4").x2dd, fine, rtol=0, atol=0)
+    assert_allclose(simulate(car, u, FS).x2dd, fine, rtol=0, atol=0)
 
 
 def test_substeps_refine_towards_the_same_answer():
@@ -350,9 +355,15 @@ def test_deep_gas_stroke_refines_the_step():
     met (against a fixed fine step, to 1e-4 of the peak), and the stroke never reaches the gas."""
     car = QuarterCar(**{**GAS, "gas_length": 0.05, "a2": 200.0, "alpha": 2.0})
     u = GaussianPulse(2.0, 0.01, 0.05).sample(FS, 0.6)
-    auto, fine = simulate(car, u, FS), simulate(car, u, FS, substeps=32)
+    auto, fine = simulate(car, u, FS, method="rk4"), simulate(car, u, FS, substeps=32)
     assert 0.95 < auto.stroke.max() / 0.05 < 1.0
     assert np.abs(auto.x2dd - fine.x2dd).max() < 1e-4 * np.abs(fine.x2dd).max()
+    # the adaptive step holds the stroke to its scale at rest, not to the 8000-fold stiffer spring
+    # at the bottom, whose force magnifies the stroke's error: 5e-4 of the peak here (a strut 2 %
+    # short of bottoming; landings within travel hold 1e-5, tests/test_strut_adaptive.py)
+    adaptive = simulate(car, u, FS)
+    assert 0.95 < adaptive.stroke.max() / 0.05 < 1.0
+    assert np.abs(adaptive.x2dd - fine.x2dd).max() < 5e-4 * np.abs(fine.x2dd).max()
     with pytest.raises(SimulationError, match="gas column"):
         simulate(car, 1.5 * u, FS, substeps=1)  # too coarse, and a fixed step is not refined
 

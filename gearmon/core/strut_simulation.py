@@ -21,6 +21,7 @@ from numpy.typing import ArrayLike
 
 from gearmon.core.arrays import FloatArray
 from gearmon.core.errors import ParameterError, SignalError, SimulationError
+from gearmon.core.strut_adaptive import integrate_adaptive
 
 if TYPE_CHECKING:
     from gearmon.core.strut import QuarterCar
@@ -181,15 +182,21 @@ def _step_plan(
     h_max = min(MAX_OSCILLATION_STEP / oscillation, MAX_DECAY_STEP / decay if decay > 0 else math.inf)
     if h_max < dt:
         return 1, math.ceil(dt / h_max)
-    energy = np.sum(np.abs(np.fft.rfft(u - u.mean(axis=-1, keepdims=True), axis=-1)) ** 2, axis=0)
-    freqs = np.fft.rfftfreq(u.shape[-1], dt)
-    total = float(energy.sum())
+    energy = _high_energy(u, fs)
     m = 1
     while 2 * m <= MAX_SAMPLES_PER_STEP and 2 * m * dt <= h_max and u.shape[-1] > 4 * m:
-        if total > 0 and float(energy[freqs > fs / (8 * m)].sum()) > SMOOTH_INPUT_ENERGY * total:
+        if energy(fs / (8 * m)) > SMOOTH_INPUT_ENERGY:
             break
         m *= 2
     return m, 1
+
+
+def _high_energy(u: FloatArray, fs: float) -> Callable[[float], float]:
+    """The fraction of the input's energy (all rows) above a frequency [Hz], as a function of it. [-]"""
+    energy = np.sum(np.abs(np.fft.rfft(u - u.mean(axis=-1, keepdims=True), axis=-1)) ** 2, axis=0)
+    freqs = np.fft.rfftfreq(u.shape[-1], 1.0 / fs)
+    total = float(energy.sum())
+    return lambda f: float(energy[freqs > f].sum()) / total if total > 0 else 0.0
 
 
 def simulate(
@@ -199,6 +206,7 @@ def simulate(
     *,
     velocity_eps: float = DEFAULT_VELOCITY_EPS,
     substeps: int | None = None,
+    method: str = "adaptive",
 ) -> StrutResponse:
     """Integrate eq. (3) in time for a batch of struts and shocks, from rest.
 
@@ -214,8 +222,16 @@ def simulate(
         For ``alpha < 1`` the damper law is ``v (v^2 + eps^2)^((alpha-1)/2)``, equal to eq. (5) for
         ``|v| >> eps``. [m/s]
     substeps : int, optional
-        Runge-Kutta steps per sample interval (input linearly interpolated inside it). By default
-        :func:`_step_plan` picks the step: the longest that keeps the fastest oscillation at
+        Fixed-step RK4 (``method="rk4"`` implied) with this many steps per sample interval (input
+        linearly interpolated inside it).
+    method : str
+        ``"adaptive"`` (default): the Dormand-Prince 5(4) pair with its step under error control
+        and dense output on the sample grid (:func:`gearmon.core.strut_adaptive.integrate_adaptive`),
+        within about 1e-5 of the peaks of ``"rk4"``, several times faster on a landing. An input
+        holding more than ``SMOOTH_INPUT_ENERGY`` of its energy above ``fs / 8`` (noise: the
+        adaptive step would follow it kink by kink) goes the ``"rk4"`` way.
+        ``"rk4"``: classical RK4, the reference. Without ``substeps``
+        :func:`_step_plan` picks its step: the longest that keeps the fastest oscillation at
         ``omega h <= 0.3`` and the fastest decay at ``rate h <= 2``, either several steps per sample
         (stiff struts) or, for a smooth input, one step over 2 or 4 samples with the states between
         cubic-Hermite interpolated. The run is then checked against the damper slope and the gas
@@ -247,6 +263,11 @@ def simulate(
     u = np.broadcast_to(u, (*batch, n)).reshape(-1, n)
     b = _flat_batch(car, batch, u.shape[0])
     rhs = _rhs(b, velocity_eps)
+    if method not in ("adaptive", "rk4"):
+        raise ParameterError(f"unknown integration method {method!r}; choose 'adaptive' or 'rk4'")
+    if method == "adaptive" and substeps is None and _high_energy(u, fs)(fs / 8) <= SMOOTH_INPUT_ENERGY:
+        states = _adaptive(rhs, u, fs, b, velocity_eps)
+        return _response(states, u, fs, b, batch, velocity_eps)
 
     automatic = substeps is None
     if substeps is None:
@@ -260,8 +281,29 @@ def simulate(
     if automatic:
         states = _refined(states, rhs, u, fs, b, per_step, substeps, velocity_eps)
     _check_finite(states, b.length)
-    x1dd, x2dd, stroke, stroke_rate, damper_force = _outputs(states, n, b, velocity_eps)
+    return _response(states, u, fs, b, batch, velocity_eps)
 
+
+def _adaptive(rhs: Callable[[FloatArray, FloatArray], FloatArray], u: FloatArray, fs: float, b: _Batch, eps: float) -> FloatArray:
+    """States[c, b, k] by :func:`gearmon.core.strut_adaptive.integrate_adaptive`: each component's
+    scale from the shock's peak velocity ``V`` [m/s] and acceleration ``A`` [m/s^2] (the strut's
+    ``V / omega2`` and ``V``; the tire's ``A / omega1^2`` and ``A / omega1``, at most ``V``: the gear
+    acceleration ``x1''``, of the shock's order, is the small difference of the tire's and the
+    strut's forces, so the tire's deflection must be held that finely), the first step and the
+    span over a bending input from the RK4 plan (:func:`_step_plan`)."""
+    dt = 1.0 / fs
+    velocity = np.maximum(np.max(np.abs(np.cumsum(u, axis=-1)), axis=-1) * dt, eps)
+    w1 = np.sqrt(b.w1s)
+    tire = np.minimum(np.max(np.abs(u), axis=-1) / w1, velocity)  # the gear's acceleration is the shock's order
+    scale = np.vstack([tire / w1, tire, velocity / np.sqrt(b.w2s), velocity])
+    per_step, substeps = _step_plan(fs, u, b.mu, b.w1s, b.w2s, b.c1m, b.gain, b.alpha, eps)
+    return integrate_adaptive(rhs, u, fs, scale, per_step * dt / substeps, np.isfinite(b.length), max(per_step, 2))
+
+
+def _response(states: FloatArray, u: FloatArray, fs: float, b: _Batch, batch: tuple[int, ...], eps: float) -> StrutResponse:
+    """The :class:`StrutResponse` of shape ``batch + (n,)`` from the states (which it overwrites)."""
+    n = u.shape[-1]
+    x1dd, x2dd, stroke, stroke_rate, damper_force = _outputs(states, n, b, eps)
     shape = (*batch, n)
     return StrutResponse(
         fs=float(fs),

@@ -72,6 +72,7 @@ def integrate_adaptive(
     h0: float,
     gas: FloatArray,
     span: int,
+    rtol: float = RTOL,
 ) -> FloatArray:
     """Eq. (3) from rest over the record; returns states[c, b, k] (component, case, sample).
 
@@ -86,7 +87,7 @@ def integrate_adaptive(
         Their rate. [Hz]
     scale : numpy.ndarray, shape ``(4, nb)``
         Each state component's magnitude (deflections [m], velocities [m/s]): the error allowed per
-        step is ``RTOL`` of ``max(scale, |z|)``.
+        step is ``rtol`` of ``max(scale, |z|)``.
     h0 : float
         First step. [s]
     gas : numpy.ndarray of bool, shape ``(nb,)``
@@ -96,6 +97,8 @@ def integrate_adaptive(
         sample intervals (its stages then see the input every ``span / 2`` samples at most); over
         a stretch where every case's input is linear within ``RTOL`` of its peak (before the
         contact, after the shock) the step is free.
+    rtol : float
+        The error allowed per step, relative to ``max(scale, |z|)``. [-]
 
     Raises
     ------
@@ -108,7 +111,7 @@ def integrate_adaptive(
     t_end = (n - 1) * dt
     u_t = np.ascontiguousarray(u.T)
     du_t = np.diff(u_t, axis=0)
-    atol = RTOL * scale.reshape(-1)
+    atol = rtol * scale.reshape(-1)
     next_bend = _next_bend(u)
 
     def f(t: float, y: FloatArray) -> FloatArray:
@@ -125,7 +128,7 @@ def integrate_adaptive(
     while done < n:
         y_new, err = _step(f, t, y, h, ks)
         with np.errstate(invalid="ignore", over="ignore"):
-            norm = float(np.max(np.abs(err) / (atol + RTOL * np.maximum(np.abs(y), np.abs(y_new)))))
+            norm = float(np.max(np.abs(err) / (atol + rtol * np.maximum(np.abs(y), np.abs(y_new)))))
         if not norm <= 1.0:  # NaN too: the step left the model's domain
             h *= MIN_FACTOR if not math.isfinite(norm) else max(MIN_FACTOR, SAFETY * norm**-0.2)
             if h < MIN_STEP * dt:
@@ -145,16 +148,22 @@ def integrate_adaptive(
     return out.reshape(4, nb, n)
 
 
-def _next_bend(u: FloatArray) -> NDArray[np.intp]:
-    """Per sample ``k``, the first sample after it where the input of some case bends (its second
-    difference beyond ``RTOL`` of its peak; the last sample if none): between samples the input is
-    linear, so it stays linear from ``k / fs`` to there."""
+def bending(u: FloatArray) -> NDArray[np.bool_]:
+    """Per sample, whether the input of some case bends there (its second difference beyond
+    ``RTOL`` of its peak); the last sample counts as a bend. Shape ``(n,)``."""
     n = u.shape[1]
     peak = np.max(np.abs(u), axis=-1, keepdims=True)
     bend = np.zeros(n, dtype=bool)
     bend[-1] = True
     bend[1:-1] = np.any(np.abs(u[:, 2:] - 2.0 * u[:, 1:-1] + u[:, :-2]) > RTOL * peak, axis=0)
-    index = np.where(bend, np.arange(n), n - 1)
+    return bend
+
+
+def _next_bend(u: FloatArray) -> NDArray[np.intp]:
+    """Per sample ``k``, the first sample after it where the input bends (:func:`bending`; the last
+    sample if none): between samples the input is linear, so it stays linear from ``k / fs`` to there."""
+    n = u.shape[1]
+    index = np.where(bending(u), np.arange(n), n - 1)
     following = np.minimum.accumulate(index[::-1])[::-1]  # the first bend at or after k
     return np.asarray(np.append(following[1:], n - 1))
 

@@ -21,7 +21,8 @@ from numpy.typing import ArrayLike
 
 from gearmon.core.arrays import FloatArray
 from gearmon.core.errors import ParameterError, SignalError, SimulationError
-from gearmon.core.strut_adaptive import integrate_adaptive
+from gearmon.core.strut_adaptive import RTOL as ADAPTIVE_RTOL
+from gearmon.core.strut_adaptive import bending, integrate_adaptive
 
 if TYPE_CHECKING:
     from gearmon.core.strut import QuarterCar
@@ -46,6 +47,9 @@ MAX_SAMPLES_PER_STEP = 4
 #: A step may span m samples only if the input holds at most this fraction of its energy above
 #: ``fs / (4 m)``: the step then sees the input at its start, middle and end samples only. [-]
 SMOOTH_INPUT_ENERGY = 1e-6
+#: The adaptive path (``method="adaptive"``) gains by stepping freely where the input is linear; an
+#: input bending at more than this fraction of its samples (noise) is integrated by the RK4 plan. [-]
+ROUGH_FRACTION = 0.25
 
 
 @dataclass(frozen=True)
@@ -207,6 +211,7 @@ def simulate(
     velocity_eps: float = DEFAULT_VELOCITY_EPS,
     substeps: int | None = None,
     method: str = "adaptive",
+    rtol: float = ADAPTIVE_RTOL,
 ) -> StrutResponse:
     """Integrate eq. (3) in time for a batch of struts and shocks, from rest.
 
@@ -228,9 +233,12 @@ def simulate(
         ``"adaptive"`` (default): the Dormand-Prince 5(4) pair with its step under error control
         and dense output on the sample grid (:func:`gearmon.core.strut_adaptive.integrate_adaptive`),
         within about 1e-5 of the peaks of ``"rk4"``, several times faster on a landing. An input
-        holding more than ``SMOOTH_INPUT_ENERGY`` of its energy above ``fs / 8`` (noise: the
-        adaptive step would follow it kink by kink) goes the ``"rk4"`` way.
-        ``"rk4"``: classical RK4, the reference. Without ``substeps``
+        bending at most samples (:func:`_rough`: noise, which the adaptive step would follow kink
+        by kink, or a shock filling a short record) goes the ``"rk4"`` way.
+        ``"rk4"``: classical RK4, the reference.
+    rtol : float
+        The adaptive path's error allowed per step, relative to each state's scale (default
+        :data:`gearmon.core.strut_adaptive.RTOL`: the outputs within about 1e-5 of their peaks). [-] Without ``substeps``
         :func:`_step_plan` picks its step: the longest that keeps the fastest oscillation at
         ``omega h <= 0.3`` and the fastest decay at ``rate h <= 2``, either several steps per sample
         (stiff struts) or, for a smooth input, one step over 2 or 4 samples with the states between
@@ -265,8 +273,10 @@ def simulate(
     rhs = _rhs(b, velocity_eps)
     if method not in ("adaptive", "rk4"):
         raise ParameterError(f"unknown integration method {method!r}; choose 'adaptive' or 'rk4'")
-    if method == "adaptive" and substeps is None and _high_energy(u, fs)(fs / 8) <= SMOOTH_INPUT_ENERGY:
-        states = _adaptive(rhs, u, fs, b, velocity_eps)
+    if method == "adaptive" and substeps is None and not _rough(u):
+        if not 0 < rtol < 1e-2:
+            raise ParameterError(f"rtol must lie in (0, 0.01), got {rtol!r}")
+        states = _adaptive(rhs, u, fs, b, velocity_eps, rtol)
         return _response(states, u, fs, b, batch, velocity_eps)
 
     automatic = substeps is None
@@ -284,7 +294,15 @@ def simulate(
     return _response(states, u, fs, b, batch, velocity_eps)
 
 
-def _adaptive(rhs: Callable[[FloatArray, FloatArray], FloatArray], u: FloatArray, fs: float, b: _Batch, eps: float) -> FloatArray:
+def _rough(u: FloatArray) -> bool:
+    """Whether the input bends (:func:`gearmon.core.strut_adaptive.bending`) at more than
+    ``ROUGH_FRACTION`` of its samples: noise, or a shock filling the record."""
+    return float(np.mean(bending(u))) > ROUGH_FRACTION
+
+
+def _adaptive(
+    rhs: Callable[[FloatArray, FloatArray], FloatArray], u: FloatArray, fs: float, b: _Batch, eps: float, rtol: float
+) -> FloatArray:
     """States[c, b, k] by :func:`gearmon.core.strut_adaptive.integrate_adaptive`: each component's
     scale from the shock's peak velocity ``V`` [m/s] and acceleration ``A`` [m/s^2] (the strut's
     ``V / omega2`` and ``V``; the tire's ``A / omega1^2`` and ``A / omega1``, at most ``V``: the gear
@@ -297,7 +315,7 @@ def _adaptive(rhs: Callable[[FloatArray, FloatArray], FloatArray], u: FloatArray
     tire = np.minimum(np.max(np.abs(u), axis=-1) / w1, velocity)  # the gear's acceleration is the shock's order
     scale = np.vstack([tire / w1, tire, velocity / np.sqrt(b.w2s), velocity])
     per_step, substeps = _step_plan(fs, u, b.mu, b.w1s, b.w2s, b.c1m, b.gain, b.alpha, eps)
-    return integrate_adaptive(rhs, u, fs, scale, per_step * dt / substeps, np.isfinite(b.length), max(per_step, 2))
+    return integrate_adaptive(rhs, u, fs, scale, per_step * dt / substeps, np.isfinite(b.length), max(per_step, 2), rtol)
 
 
 def _response(states: FloatArray, u: FloatArray, fs: float, b: _Batch, batch: tuple[int, ...], eps: float) -> StrutResponse:

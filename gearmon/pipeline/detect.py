@@ -39,6 +39,7 @@ The method, step by step:
 
 from __future__ import annotations
 
+import bisect
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
@@ -191,39 +192,96 @@ class Touchdown:
     notes: tuple[str, ...] = ()
 
 
-def _flights(sig: FlightSignals) -> list[tuple[float, float, bool]]:
+Flight = tuple[float, float, bool]
+
+
+def _window(t: FloatArray, t0: float, t1: float) -> slice:
+    """The samples of the sorted times ``t`` in ``[t0, t1]``, as a slice (``(t >= t0) & (t <= t1)``)."""
+    return slice(int(np.searchsorted(t, t0, "left")), int(np.searchsorted(t, t1, "right")))
+
+
+class _Segment:
+    """One segment's signals with what every landing reads, computed once (module notes, and
+    the detector's cost: linear in the log, every per-landing window found by ``searchsorted``).
+
+    ``t_height`` and ``height`` in time order (stable); the IMU clock's median interval ``dt``
+    [s]; the load-factor deviation ``dev`` [g]; the height's running extremes from each sample to
+    the end (``tail_max``, ``tail_min`` [m]) and its maxima over blocks of ``BLOCK`` samples.
+    """
+
+    BLOCK = 256
+
+    def __init__(self, sig: FlightSignals) -> None:
+        self.sig = sig
+        t_h, h = sig.t_height, sig.height
+        if t_h.size > 1 and not bool(np.all(t_h[1:] >= t_h[:-1])):
+            order = np.argsort(t_h, kind="stable")
+            t_h, h = t_h[order], h[order]
+        self.t_h, self.h = t_h, h
+        self.t = sig.t_load
+        self.dt = float(np.median(np.diff(self.t))) if self.t.size > 1 else math.nan
+        self.fast = self.t.size > 2 and 1.0 / self.dt >= SIGNATURE_RATE
+        self.dev = _deviation(sig)
+        if h.size:
+            self.tail_max = np.maximum.accumulate(h[::-1])[::-1]
+            self.tail_min = np.minimum.accumulate(h[::-1])[::-1]
+            pad = -(-h.size // self.BLOCK) * self.BLOCK - h.size
+            self.block_max = np.fmax.reduce(np.concatenate([h, np.full(pad, -np.inf)]).reshape(-1, self.BLOCK), axis=1)
+
+    def height_window(self, t0: float, t1: float) -> slice:
+        """The height samples in ``[t0, t1]``. [s]"""
+        return _window(self.t_h, t0, t1)
+
+    def height_at(self, t: float) -> float:
+        """The height at ``t``, linearly interpolated. [m]"""
+        return float(np.interp(t, self.t_h, self.h))
+
+    def any_above(self, w: slice, level: float) -> bool:
+        """Whether some height sample of the window ``w`` exceeds ``level`` [m]: whole blocks by
+        their maxima, the partial blocks at the ends sample by sample."""
+        lo, hi = w.start, w.stop
+        if hi - lo <= 2 * self.BLOCK:
+            return bool(np.any(self.h[lo:hi] > level))
+        b0, b1 = -(-lo // self.BLOCK), hi // self.BLOCK
+        return bool(
+            np.any(self.h[lo : b0 * self.BLOCK] > level)
+            or np.any(self.block_max[b0:b1] > level)
+            or np.any(self.h[b1 * self.BLOCK : hi] > level)
+        )
+
+
+def _flights(seg: _Segment) -> list[Flight]:
     """(start, end, ends with a disarm) of every span that left the ground."""
+    sig = seg.sig
     spans = [(sig.start, sig.end, False)] if sig.armed is None else [(a, b, b < sig.end) for a, b in sig.armed]
     out = []
     for a, b, disarmed in spans:
-        m = (sig.t_height >= a) & (sig.t_height <= b)
-        if sig.height.size == 0:
+        w = seg.height_window(a, b)
+        if seg.h.size == 0:
             out.append((a, b, disarmed))  # no height: the events alone decide
-        elif np.count_nonzero(m) >= 2 and float(np.ptp(sig.height[m])) > LIFTOFF_HEIGHT:
+        elif w.stop - w.start >= 2 and float(np.ptp(seg.h[w])) > LIFTOFF_HEIGHT:
             out.append((a, b, disarmed))
     return out
 
 
-def _settle(sig: FlightSignals, anchor: float, not_before: float) -> float | None:
+def _settle(seg: _Segment, anchor: float, not_before: float) -> float | None:
     """Where the height last came within ``HEIGHT_SETTLE`` of its level at ``anchor``. [s]"""
-    t, h = sig.t_height, sig.height
-    near = (t >= anchor - LEVEL_SPAN) & (t <= anchor)
-    if not np.any(near):
-        near = t <= anchor
-        if not np.any(near):
+    t, h = seg.t_h, seg.h
+    near = seg.height_window(anchor - LEVEL_SPAN, anchor)
+    if near.start >= near.stop:
+        if near.stop == 0:  # no sample at or before the anchor
             return None
-        level = float(h[np.flatnonzero(near)[-1]])
+        level = float(h[near.stop - 1])
     else:
         level = float(np.median(h[near]))
-    lo = max(anchor - SETTLE_LOOKBACK, not_before)
-    m = np.flatnonzero((t >= lo) & (t <= anchor))
-    if m.size == 0:
+    m = seg.height_window(max(anchor - SETTLE_LOOKBACK, not_before), anchor)
+    if m.start >= m.stop:
         return None
     outside = np.flatnonzero(np.abs(h[m] - level) > HEIGHT_SETTLE)
     if outside.size == 0:
-        return float(t[m[0]])
-    last = m[outside[-1]]
-    return float(t[min(last + 1, m[-1])])
+        return float(t[m.start])
+    last = m.start + int(outside[-1])
+    return float(t[min(last + 1, m.stop - 1)])
 
 
 def _deviation(sig: FlightSignals) -> FloatArray:
@@ -239,31 +297,30 @@ def _deviation(sig: FlightSignals) -> FloatArray:
     return np.asarray(np.abs(n - ref))
 
 
-def _impact(sig: FlightSignals, dev: FloatArray, t0: float, t1: float) -> int | None:
+def _impact(seg: _Segment, t0: float, t1: float) -> int | None:
     """The impact in ``[t0, t1]``: the sample of the largest deviation, if it reaches ``IMPACT_MIN``. [-]"""
-    m = np.flatnonzero((sig.t_load >= t0) & (sig.t_load <= t1))
-    if m.size == 0:
+    m = _window(seg.t, t0, t1)
+    if m.start >= m.stop:
         return None
-    d = dev[m]
+    d = seg.dev[m]
     if float(np.max(d)) < IMPACT_MIN:
         return None
-    return int(m[int(np.argmax(d))])
+    return m.start + int(np.argmax(d))
 
 
-def _first_contact(sig: FlightSignals, dev: FloatArray, i: int, anchor: float) -> int:
+def _first_contact(seg: _Segment, i: int, anchor: float) -> int:
     """The landing's first impact: the earliest peak larger than impact ``i``'s within ``BOUNCE_GAP``
     before it, at a height within ``HEIGHT_SETTLE`` of the lowest up to the anchor; ``i`` itself if
     there is none. [-]"""
-    t = sig.t_load
+    t, dev = seg.t, seg.dev
     lo = int(np.searchsorted(t, t[i] - BOUNCE_GAP))
-    near = (sig.t_height >= t[lo]) & (sig.t_height <= max(anchor, float(t[i])))
-    if lo >= i or np.count_nonzero(near) < 2:
+    near = seg.height_window(float(t[lo]), max(anchor, float(t[i])))
+    if lo >= i or near.stop - near.start < 2:
         return i
-    floor = float(np.min(sig.height[near]))
-    dt = float(np.median(np.diff(t)))
-    peaks = find_peaks(dev[lo:i], height=float(dev[i]) * (1.0 + 1e-9), distance=max(1, int(PEAK_SPACING / dt)))
+    floor = float(np.min(seg.h[near]))
+    peaks = find_peaks(dev[lo:i], height=float(dev[i]) * (1.0 + 1e-9), distance=max(1, int(PEAK_SPACING / seg.dt)))
     for k in (peaks + lo).tolist():
-        if float(np.interp(t[k], sig.t_height, sig.height)) - floor <= HEIGHT_SETTLE:
+        if seg.height_at(float(t[k])) - floor <= HEIGHT_SETTLE:
             return int(k)
     return i
 
@@ -308,25 +365,59 @@ def impact_onset(t: FloatArray, dev: FloatArray, i: int) -> float:
     return float(t[j])
 
 
-def _climb(sig: FlightSignals, t0: float, t1: float) -> float:
+def _climb(seg: _Segment, t0: float, t1: float) -> float:
     """Mean climb rate between two times from the height samples (NaN without two samples). [m/s]"""
-    t, h = sig.t_height, sig.height
-    m = (t >= t0) & (t <= t1)
-    if np.count_nonzero(m) < 2:
+    m = seg.height_window(t0, t1)
+    if m.stop - m.start < 2:
         return math.nan
-    tt, hh = t[m], h[m]
+    tt, hh = seg.t_h[m], seg.h[m]
     return float((hh[-1] - hh[0]) / (tt[-1] - tt[0])) if tt[-1] > tt[0] else math.nan
 
 
 def _land_anchors(events: Sequence[Event]) -> list[Event]:
-    """The land events, dropping a "maybe" (EV 17) that a land-complete confirms within 3 s."""
+    """The land events, dropping a "maybe" (EV 17) that a land-complete confirms within 3 s (one
+    sorted pass: the first confirming event at or after each EV 17 decides)."""
     lands = [e for e in events if e.kind == "land"]
+    confirm = np.sort(np.array([f.time for f in lands if f.source != "EV 17" and math.isfinite(f.time)], dtype=float))
     out = []
     for e in lands:
-        if e.source == "EV 17" and any(f.source != "EV 17" and 0 <= f.time - e.time <= 3.0 for f in lands):
-            continue
+        if e.source == "EV 17" and confirm.size:
+            j = int(np.searchsorted(confirm, e.time, "left"))
+            if j < confirm.size and 0 <= confirm[j] - e.time <= 3.0:
+                continue
         out.append(e)
     return out
+
+
+class _Times:
+    """A growing set of times [s] that answers "is one of you in ``[t0, t1]``" by bisection."""
+
+    def __init__(self, times: Sequence[float]) -> None:
+        self.sorted = sorted(t for t in times if not math.isnan(t))
+
+    def add(self, t: float) -> None:
+        bisect.insort(self.sorted, t)
+
+    def any_in(self, t0: float, t1: float) -> bool:
+        j = bisect.bisect_left(self.sorted, t0)
+        return j < len(self.sorted) and self.sorted[j] <= t1
+
+
+class _Flights:
+    """The flights, and which one holds a time: ``f[0] - margin <= t <= f[1] + margin``, the first
+    in order; by bisection when the flights are in time order and apart, else by a scan."""
+
+    def __init__(self, flights: Sequence[Flight], margin: float) -> None:
+        self.flights = list(flights)
+        self.lo = [f[0] - margin for f in self.flights]
+        self.hi = [f[1] + margin for f in self.flights]
+        self.ordered = all(a <= b for a, b in zip(self.lo, self.lo[1:])) and all(a <= b for a, b in zip(self.hi, self.hi[1:]))
+
+    def of(self, t: float) -> Flight | None:
+        if not self.ordered:
+            return next((f for f, a, b in zip(self.flights, self.lo, self.hi) if a <= t <= b), None)
+        j = bisect.bisect_left(self.hi, t)
+        return self.flights[j] if j < len(self.flights) and self.lo[j] <= t else None
 
 
 def find_touchdowns(sig: FlightSignals) -> list[Touchdown]:
@@ -337,21 +428,22 @@ def find_touchdowns(sig: FlightSignals) -> list[Touchdown]:
     sig : FlightSignals
         The segment's signals.
     """
-    flights = _flights(sig)
-    dev = _deviation(sig)
+    seg = _Segment(sig)
+    flights = _Flights(_flights(seg), 1.0)
     # (time, method, source)
     found: list[tuple[float, str, str]] = []
 
-    fast = sig.t_load.size > 2 and 1.0 / float(np.median(np.diff(sig.t_load))) >= SIGNATURE_RATE
     anchors = [(e.time, e.source) for e in _land_anchors(sig.events) if math.isfinite(e.time)]
-    for a, b, disarmed in flights:
-        if disarmed and not any(a <= t <= b + 1.0 for t, _ in anchors):
+    known = _Times([t for t, _ in anchors])
+    for a, b, disarmed in flights.flights:
+        if disarmed and not known.any_in(a, b + 1.0):
             anchors.append((b, "disarm"))
+            known.add(b)
     for anchor, source in sorted(anchors):
-        flight = _flight_of(flights, anchor)
+        flight = flights.of(anchor)
         if flight is None:
             continue  # a land event on the ground (e.g. after a ground arm cycle)
-        settle = _settle(sig, anchor, flight[0]) if sig.height.size else None
+        settle = _settle(seg, anchor, flight[0]) if seg.h.size else None
         if settle is None:
             t0, t1 = anchor - 4.0, anchor
             settle_time = anchor
@@ -359,61 +451,50 @@ def find_touchdowns(sig: FlightSignals) -> list[Touchdown]:
             t0, t1 = settle - IMPACT_BEFORE, settle + IMPACT_AFTER
             settle_time = settle
         t1 = min(t1, anchor)
-        hit = _impact(sig, dev, t0, t1) if dev.size else None
+        hit = _impact(seg, t0, t1) if seg.dev.size else None
         if hit is not None:
-            if fast and sig.height.size:
-                hit = _first_contact(sig, dev, hit, anchor)
-            found.append((impact_onset(sig.t_load, dev, hit), "impact", source))
+            if seg.fast and seg.h.size:
+                hit = _first_contact(seg, hit, anchor)
+            found.append((impact_onset(seg.t, seg.dev, hit), "impact", source))
         else:
             found.append((settle_time, "height", source))
 
     # the signature alone: strong impacts at the bottom of a descent, then on the ground
-    if fast and sig.height.size:
-        found += _signature_hits(sig, dev, flights, anchors)
+    if seg.fast and seg.h.size:
+        found += _signature_hits(seg, flights.flights, known)
 
     found.sort()
-    return _group(sig, found, flights)
+    return _group(seg, found, flights)
 
 
-def _flight_of(flights: Sequence[tuple[float, float, bool]], t: float) -> tuple[float, float, bool] | None:
-    """The flight (start, end [s], disarmed) that holds ``t``, give or take 1 s; None when on the ground."""
-    for f in flights:
-        if f[0] - 1.0 <= t <= f[1] + 1.0:
-            return f
-    return None
-
-
-def _signature_hits(
-    sig: FlightSignals, dev: FloatArray, flights: Sequence[tuple[float, float, bool]], anchors: Sequence[tuple[float, str]]
-) -> list[tuple[float, str, str]]:
+def _signature_hits(seg: _Segment, flights: Sequence[Flight], anchors: _Times) -> list[tuple[float, str, str]]:
     """Touchdowns from the signature alone (step 5 of the module notes): (onset [s], "impact", "impact")."""
     found: list[tuple[float, str, str]] = []
     # every peak of the deviation (peaks closer than PEAK_SPACING are one), then the checks
-    dt = float(np.median(np.diff(sig.t_load)))
-    peaks = find_peaks(dev, height=SIGNATURE_MIN, distance=max(1, int(PEAK_SPACING / dt)))
+    peaks = find_peaks(seg.dev, height=SIGNATURE_MIN, distance=max(1, int(PEAK_SPACING / seg.dt)))
+    within = _Flights(flights, 0.0)
+    floors: dict[Flight, float] = {}
     for i_peak in peaks:
-        t_hit = impact_onset(sig.t_load, dev, int(i_peak))
-        flight = next((f for f in flights if f[0] <= t_hit <= f[1]), None)
+        t_hit = impact_onset(seg.t, seg.dev, int(i_peak))
+        flight = within.of(t_hit)
         if flight is None:
             continue
-        climb = _climb(sig, t_hit - DESCENT_SPAN[0], t_hit - DESCENT_SPAN[1])
+        climb = _climb(seg, t_hit - DESCENT_SPAN[0], t_hit - DESCENT_SPAN[1])
         if not (climb <= -DESCENT_MIN):
             continue
-        m = (sig.t_height >= flight[0]) & (sig.t_height <= flight[1])
-        floor = float(np.min(sig.height[m]))
-        h_hit = float(np.interp(t_hit, sig.t_height, sig.height))
-        hold = (sig.t_height >= t_hit + 0.2) & (sig.t_height <= t_hit + 0.2 + GROUND_HOLD)
-        holds = np.count_nonzero(hold) >= 2 and float(np.ptp(sig.height[hold])) <= HEIGHT_SETTLE
-        if holds and h_hit - floor <= SIGNATURE_HEIGHT:
+        if flight not in floors:
+            floors[flight] = float(np.min(seg.h[seg.height_window(flight[0], flight[1])]))
+        h_hit = seg.height_at(t_hit)
+        hold = seg.height_window(t_hit + 0.2, t_hit + 0.2 + GROUND_HOLD)
+        holds = hold.stop - hold.start >= 2 and float(np.ptp(seg.h[hold])) <= HEIGHT_SETTLE
+        if holds and h_hit - floors[flight] <= SIGNATURE_HEIGHT:
             found.append((t_hit, "impact", "impact"))
-        elif holds and _holds_to_the_end(sig, flight, t_hit, anchors):
+        elif holds and _holds_to_the_end(seg, flight, t_hit, anchors):
             found.append((t_hit, "impact", "impact"))
     return found
 
 
-def _group(
-    sig: FlightSignals, found: list[tuple[float, str, str]], flights: Sequence[tuple[float, float, bool]]
-) -> list[Touchdown]:
+def _group(seg: _Segment, found: list[tuple[float, str, str]], flights: _Flights) -> list[Touchdown]:
     """The touchdowns found, in time order, grouped into landings (steps 6 and 7 of the module notes)."""
     landings: list[list[tuple[float, str, str]]] = []
     for item in found:
@@ -431,18 +512,17 @@ def _group(
         first = times[0]
         bounces = tuple(impacts[1:])
         sources = tuple(dict.fromkeys(s for _, _, s in group))
-        flight = _flight_of(flights, first)
+        flight = flights.of(first)
         touch_and_go = False
-        if flight is not None and sig.height.size and all(s == "impact" for s in sources):
+        if flight is not None and seg.h.size and all(s == "impact" for s in sources):
             # no land event nor disarm: did it climb away again?
             last = bounces[-1] if bounces else first
-            after = (sig.t_height > last) & (sig.t_height <= flight[1])
-            h0 = float(np.interp(first, sig.t_height, sig.height))
-            touch_and_go = bool(np.any(sig.height[after] > h0 + LIFTOFF_HEIGHT))
+            after = slice(int(np.searchsorted(seg.t_h, last, "right")), _window(seg.t_h, last, flight[1]).stop)  # (last, end]
+            touch_and_go = after.start < after.stop and seg.any_above(after, seg.height_at(first) + LIFTOFF_HEIGHT)
         out.append(
             Touchdown(
                 time=float(first),
-                segment=sig.segment,
+                segment=seg.sig.segment,
                 method="impact" if impacts else "height",
                 confirmed_by=sources,
                 bounces=bounces,
@@ -453,14 +533,12 @@ def _group(
     return out
 
 
-def _holds_to_the_end(
-    sig: FlightSignals, flight: tuple[float, float, bool], t_hit: float, anchors: Sequence[tuple[float, str]]
-) -> bool:
+def _holds_to_the_end(seg: _Segment, flight: Flight, t_hit: float, anchors: _Times) -> bool:
     """Whether the height holds within ``HEIGHT_SETTLE`` from 0.2 s after ``t_hit`` until the log ends
     (at least ``GROUND_HOLD``), in a flight still armed then, with no land event after ``t_hit``."""
-    if flight[2] or flight[1] < sig.end or any(t_hit <= t <= flight[1] + 1.0 for t, _ in anchors):
+    if flight[2] or flight[1] < seg.sig.end or anchors.any_in(t_hit, flight[1] + 1.0):
         return False
-    after = sig.t_height >= t_hit + 0.2
-    if np.count_nonzero(after) < 2 or float(sig.t_height[-1]) - (t_hit + 0.2) < GROUND_HOLD:
+    j = int(np.searchsorted(seg.t_h, t_hit + 0.2, "left"))
+    if seg.h.size - j < 2 or float(seg.t_h[-1]) - (t_hit + 0.2) < GROUND_HOLD:
         return False
-    return float(np.ptp(sig.height[after])) <= HEIGHT_SETTLE
+    return float(seg.tail_max[j] - seg.tail_min[j]) <= HEIGHT_SETTLE

@@ -28,8 +28,9 @@ The method, step by step:
    ``SIGNATURE_HEIGHT`` of the flight's lowest height, and then holding within ``HEIGHT_SETTLE`` for
    ``GROUND_HOLD`` (on the ground, rolling). **At the log's end**: in a flight that is still armed
    when the log ends, with no land event after the impact, an impact at the end of a descent after
-   which the height holds within ``HEIGHT_SETTLE`` until the log ends (at least ``GROUND_HOLD``) is a
-   landing even when the height has drifted from the flight's lowest (a baro over minutes); it
+   which the height holds within ``HEIGHT_SETTLE`` until the log ends (at least ``GROUND_HOLD``, from
+   at most ``END_SETTLE`` after the impact) is a landing wherever its level is: the height may have
+   drifted from the flight's lowest (a baro over minutes), above it or below; it
    carries the note :data:`UNCONFIRMED_NOTE`, as does every landing no event confirms.
 6. **Bounces.** Touchdowns less than ``BOUNCE_GAP`` apart are one landing; its time is the first
    contact, the later ones are its bounces.
@@ -81,6 +82,9 @@ DESCENT_SPAN = (2.0, 0.2)
 SIGNATURE_HEIGHT = 1.5
 #: ... then holding (on the ground) this long after the impact, from 0.2 s after it. [s]
 GROUND_HOLD = 1.0
+#: At the log's end the height may settle for this long after the impact before it holds (a
+#: barometer's step as the rotor wash on the ground stops, the strut's rebound). [s]
+END_SETTLE = 2.0
 #: The signature needs an IMU at least this fast (slower ones alias the impact into noise). [Hz]
 SIGNATURE_RATE = 20.0
 #: The load-factor reference is the mean over this span before each sample. [s]
@@ -487,9 +491,7 @@ def _signature_hits(seg: _Segment, flights: Sequence[Flight], anchors: _Times) -
         h_hit = seg.height_at(t_hit)
         hold = seg.height_window(t_hit + 0.2, t_hit + 0.2 + GROUND_HOLD)
         holds = hold.stop - hold.start >= 2 and float(np.ptp(seg.h[hold])) <= HEIGHT_SETTLE
-        if holds and h_hit - floors[flight] <= SIGNATURE_HEIGHT:
-            found.append((t_hit, "impact", "impact"))
-        elif holds and _holds_to_the_end(seg, flight, t_hit, anchors):
+        if (holds and h_hit - floors[flight] <= SIGNATURE_HEIGHT) or _holds_to_the_end(seg, flight, t_hit, anchors):
             found.append((t_hit, "impact", "impact"))
     return found
 
@@ -534,11 +536,17 @@ def _group(seg: _Segment, found: list[tuple[float, str, str]], flights: _Flights
 
 
 def _holds_to_the_end(seg: _Segment, flight: Flight, t_hit: float, anchors: _Times) -> bool:
-    """Whether the height holds within ``HEIGHT_SETTLE`` from 0.2 s after ``t_hit`` until the log ends
-    (at least ``GROUND_HOLD``), in a flight still armed then, with no land event after ``t_hit``."""
+    """Whether the height holds within ``HEIGHT_SETTLE`` from a sample at most ``END_SETTLE`` after
+    ``t_hit`` (0.2 s at the earliest) until the log ends, for at least ``GROUND_HOLD``, in a flight
+    still armed then, with no land event after ``t_hit``: at whatever level it holds."""
     if flight[2] or flight[1] < seg.sig.end or anchors.any_in(t_hit, flight[1] + 1.0):
         return False
-    j = int(np.searchsorted(seg.t_h, t_hit + 0.2, "left"))
-    if seg.h.size - j < 2 or float(seg.t_h[-1]) - (t_hit + 0.2) < GROUND_HOLD:
-        return False
-    return float(seg.tail_max[j] - seg.tail_min[j]) <= HEIGHT_SETTLE
+    first = int(np.searchsorted(seg.t_h, t_hit + 0.2, "left"))
+    last = int(np.searchsorted(seg.t_h, t_hit + END_SETTLE, "right"))
+    n = seg.h.size
+    for j in range(first, min(last, n - 1)):  # the tail's spread from each candidate start, O(1) each
+        if float(seg.t_h[-1] - seg.t_h[j]) < GROUND_HOLD:
+            return False
+        if float(seg.tail_max[j] - seg.tail_min[j]) <= HEIGHT_SETTLE:
+            return True
+    return False

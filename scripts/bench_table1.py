@@ -3,7 +3,7 @@
 gearmon's ``paper.table1()`` (162 linear cases on the exact frequency-domain path) is timed
 interleaved with a naive baseline (per case, the state space of eq. (14) through
 ``scipy.signal.lsim``, a brick-wall band and ``|np.corrcoef|``, on a few cases scaled to all) and a
-strong one (gearmon's algorithm written plainly in numpy, the whole table); both baselines' indices
+strong one (gearmon's algorithm as one vectorised numpy computation over the whole table); both baselines' indices
 must agree with gearmon's before their times count.
 """
 
@@ -134,40 +134,37 @@ def library_table1_case(table: paper.Table1, case: dict[str, float | int]) -> tu
     ), "calibration.linear_damping_index (sigma=0.02 s is averaged in table1)"
 
 
-# -- strong baseline: the same algorithm as gearmon's, written plainly with numpy -------------------
+# -- strong baseline: the same algorithm as gearmon's, fully vectorised in numpy ---------------------
 def strong_table1() -> np.ndarray:
-    """Table 1 (9 zeta2 rows x 11 columns, the layout of ``table1.csv``), gearmon's algorithm written plainly.
+    """Table 1 (9 zeta2 rows x 11 columns, the layout of ``table1.csv``), gearmon's algorithm as one
+    vectorised numpy computation over all 162 cases.
 
-    Per case, vectorised over the ~10 in-band frequencies: the transfer functions of eq. (14),
-    ``X1''/X0''`` and ``X2''/X0''`` at ``s = 2 pi i f``, times the rfft of the sampled pulse, then
-    :func:`baseline_band_index`. The rfft of each pulse and the band are computed once, as a careful
-    engineer would (they do not depend on the strut); the cases are a plain Python loop.
+    The rfft of both sampled pulses at the in-band bins (one call), the transfer functions of eq. (14)
+    ``X1''/X0''`` and ``X2''/X0''`` at ``s = 2 pi i f`` for every (pulse width, zeta2, tire case) at
+    once by broadcasting, and :func:`baseline_band_index` over the last axis: no Python loop.
     """
     n = round(DURATION * FS)
     t = np.arange(n) / FS
     f = np.fft.rfftfreq(n, 1.0 / FS)
     fc = paper.OMEGA2 / (2.0 * math.pi)
     keep = (f >= BAND_LO * fc) & (f <= BAND_HI * fc)
-    s = 2j * math.pi * f[keep]
+    s = 2j * math.pi * f[keep]  # (bins,)
     s2 = s * s
     mu, w2 = paper.MU, paper.OMEGA2
-    ids = np.empty((len(paper.SIGMAS), len(paper.ZETA2), len(paper.ZETA1) * len(paper.F1)))
-    for i_sigma, sigma in enumerate(paper.SIGMAS):
-        x0 = np.fft.rfft(gaussian_pulse(t, paper.V0, sigma, paper.TC))[keep]
-        for i_z2, zeta2 in enumerate(paper.ZETA2):
-            t2 = 2.0 * zeta2 * w2 * s + w2 * w2  # strut force per sprung mass per unit stroke, Laplace
-            for i_z1, zeta1 in enumerate(paper.ZETA1):
-                for i_f1, f1 in enumerate(paper.F1):
-                    w1 = 2.0 * math.pi * f1
-                    t1 = 2.0 * zeta1 * w1 * s + w1 * w1  # tire force per unsprung mass per unit deflection
-                    # eq. (14): (s^2 + t1) Y1 - mu t2 Y2 = -X0'' and -t1 Y1 + (s^2 + (1 + mu) t2) Y2 = 0
-                    det = (s2 + t1) * (s2 + (1.0 + mu) * t2) - mu * t1 * t2
-                    y1 = -(s2 + (1.0 + mu) * t2) / det * x0
-                    y2 = -t1 / det * x0
-                    # eq. (2): x1'' = y1'' + x0'' = -t1 Y1 + mu t2 Y2, x2'' = y2'' + y1'' + x0'' = -t2 Y2
-                    x1dd = -t1 * y1 + mu * t2 * y2
-                    x2dd = -t2 * y2
-                    ids[i_sigma, i_z2, i_z1 * len(paper.F1) + i_f1] = baseline_band_index(x1dd, x2dd)
+    sigmas = np.asarray(paper.SIGMAS)[:, None]
+    x0 = np.fft.rfft(gaussian_pulse(t[None, :], paper.V0, sigmas, paper.TC), axis=-1)[:, keep]  # (2, bins)
+    zeta2 = np.asarray(paper.ZETA2)[:, None, None]  # (9, 1, 1)
+    zeta1 = np.repeat(paper.ZETA1, len(paper.F1))[None, :, None]  # tire cases in the columns' order
+    w1 = 2.0 * math.pi * np.tile(paper.F1, len(paper.ZETA1))[None, :, None]  # (1, 9, 1)
+    t2 = 2.0 * zeta2 * w2 * s + w2 * w2  # (9, 1, bins): strut force per sprung mass per unit stroke
+    t1 = 2.0 * zeta1 * w1 * s + w1 * w1  # (1, 9, bins): tire force per unsprung mass per unit deflection
+    # eq. (14): (s^2 + t1) Y1 - mu t2 Y2 = -X0'' and -t1 Y1 + (s^2 + (1 + mu) t2) Y2 = 0
+    det = (s2 + t1) * (s2 + (1.0 + mu) * t2) - mu * t1 * t2  # (9, 9, bins)
+    y1 = -(s2 + (1.0 + mu) * t2) / det
+    y2 = -t1 / det
+    # eq. (2): x1'' = -t1 Y1 + mu t2 Y2, x2'' = -t2 Y2; times each pulse's spectrum: (2, 9, 9, bins)
+    h1, h2 = -t1 * y1 + mu * t2 * y2, -t2 * y2
+    ids = baseline_band_index(h1[None] * x0[:, None, None, :], h2[None] * x0[:, None, None, :])  # (2, 9, 9)
     # the sigma = 0.01 s cases, then per pulse width the mean over the nine tire cases
     return np.concatenate([ids[0], ids.mean(axis=2).T], axis=1)
 
@@ -259,9 +256,9 @@ def _table1_summary(
             **strong_summary(strong, ours, s_ratio, s_diff, STRONG_FREQ_AGREEMENT_TOL),
             "cases_timed": TABLE1_N_CASES,
             "calls_per_run": TABLE1_INNER,
-            "baseline": "strong (strong_table1): gearmon's algorithm written plainly, a Python loop over the 162 cases, "
-            "each vectorised over the in-band bins: rfft of each sampled pulse (once per width), transfer functions of "
-            "eq. (14), band-limited correlation from the spectra (Parseval)",
+            "baseline": "strong (strong_table1): gearmon's algorithm as one vectorised numpy computation over all 162 "
+            "cases: rfft of both sampled pulses, transfer functions of eq. (14) at the in-band bins by broadcasting, "
+            "band-limited correlation from the spectra (Parseval)",
             "id_compared": "all 99 entries of the 9 x 11 table",
         },
         "load_average_before": load_before,

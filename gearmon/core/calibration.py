@@ -91,9 +91,9 @@ def linear_damping_index(
     for value in centres:
         dsp.check_sampling(fs, n, float(value), half_width, "shock input")
     freqs = np.fft.rfftfreq(n, 1.0 / fs)
-    masks = np.stack([dsp.band_mask(n, fs, float(v), half_width) for v in centres])[which.reshape(batch)]
-    union = np.any(masks.reshape(-1, freqs.size), axis=0)
-    weight = masks[..., union].astype(float)
+    masks = np.stack([dsp.band_mask(n, fs, float(v), half_width) for v in centres])  # one per distinct f_c
+    union = np.any(masks, axis=0)
+    weight = masks[:, union].astype(float)[which.reshape(batch)]
     X0 = np.fft.rfft(u, axis=-1)[..., union]
     h1, h2 = frequency_response(car, freqs[union])
     return dsp.damping_index_from_spectra(weight * h1 * X0, weight * h2 * X0)

@@ -17,6 +17,7 @@ excitation*, eq. (17)-(21), Table 1, Fig. 10.
 from __future__ import annotations
 
 import csv
+import functools
 import math
 from dataclasses import dataclass
 from importlib import resources
@@ -56,7 +57,13 @@ ZETA2 = tuple(round(0.1 + 0.05 * i, 2) for i in range(9))
 EQ21_MIN_DAMPING = 0.2
 
 
-def _read(name: str) -> list[list[str]]:
+@functools.lru_cache(maxsize=8)
+def _read(name: str) -> tuple[tuple[str, ...], ...]:
+    """The rows of a reference table (parsed once per process; immutable, so the cache is safe)."""
+    return tuple(tuple(row) for row in _parse(name))
+
+
+def _parse(name: str) -> list[list[str]]:
     text = resources.files("gearmon.reference").joinpath(name).read_text(encoding="utf-8")
     return [row for row in csv.reader(line for line in text.splitlines() if line and not line.startswith("#"))]
 
@@ -65,7 +72,7 @@ def published_table1() -> tuple[FloatArray, list[str], FloatArray]:
     """Table 1 as published: ``(zeta2 (9,), column names (11,), Id (9, 11))``. [-]"""
     header, *rows = _read("table1.csv")
     data = np.array([[float(v) for v in row] for row in rows])
-    return data[:, 0], header[1:], data[:, 1:]
+    return data[:, 0], list(header[1:]), data[:, 1:]
 
 
 def published_regressions() -> dict[str, FloatArray]:

@@ -26,6 +26,9 @@ from numpy.typing import ArrayLike
 from gearmon.core.arrays import FloatArray
 from gearmon.core.errors import ParameterError, SignalError
 
+#: ``exp(-z^2 / 2)`` underflows to exactly 0.0 in float64 for ``z^2 > 1490.3`` (``|z| > 38.6``). [-]
+_EXP_UNDERFLOW_Z2 = 39.0**2
+
 #: -3 dB attenuation expressed as an amplitude ratio. [-]
 MINUS_3_DB = 10.0 ** (-3.0 / 20.0)
 
@@ -163,7 +166,10 @@ class GaussianPulse:
             Times. [s]
         """
         V0, sigma, tc, A0, t = self._bcast(t)
-        return A0 + V0 / (sigma * math.sqrt(2 * math.pi)) * np.exp(-0.5 * ((t - tc) / sigma) ** 2)
+        z2 = ((t - tc) / sigma) ** 2
+        # exp(-z^2 / 2) is exactly 0.0 in float64 beyond |z| = 38.6: evaluated only inside |z| < 39
+        gauss = np.exp(-0.5 * z2, where=z2 < _EXP_UNDERFLOW_Z2, out=np.zeros(z2.shape))
+        return A0 + V0 / (sigma * math.sqrt(2 * math.pi)) * gauss
 
     def velocity(self, t: ArrayLike) -> FloatArray:
         """Shock velocity ``x0'(t)`` from ``x0'(-inf) = 0``. [m/s]
@@ -204,7 +210,17 @@ class GaussianPulse:
         duration : float
             Record length. [s]
         """
-        return self.acceleration(time_grid(fs, duration))
+        t = time_grid(fs, duration)
+        if any(np.ndim(v) for v in (self.V0, self.sigma, self.tc, self.A0)):
+            return self.acceleration(t)
+        # one pulse: outside |t - tc| < 39 sigma every sample is exactly A0 + 0.0 (the exponential has
+        # underflowed), so only the samples inside are computed (the same values, bit for bit)
+        sigma, tc, a0 = (float(np.asarray(v, dtype=float)) for v in (self.sigma, self.tc, self.A0))
+        reach = math.sqrt(_EXP_UNDERFLOW_Z2) * sigma
+        lo, hi = np.searchsorted(t, [tc - reach, tc + reach])
+        out = np.full(t.size, a0 + 0.0)
+        out[lo:hi] = self.acceleration(t[lo:hi])
+        return out
 
     # -- spectrum (Fig. 8) ------------------------------------------------------------------------
     def amplitude_spectrum(self, f: ArrayLike) -> FloatArray:

@@ -74,6 +74,7 @@ from __future__ import annotations
 import argparse
 import json
 import sys
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -83,15 +84,18 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from bench_common import load_average, machine_info  # machine_info: the other scripts' machine block
 from bench_identify import IDENT_INNER, bench_identify
 from bench_power_law import POWER_PULSE, bench_power_law
-from bench_process import bench_analyze_process, bench_simulate_process, bench_startup, bench_touchdown
+from bench_process import bench_analyze_process, bench_cg_only_process, bench_simulate_process, bench_startup, bench_touchdown
+from bench_strut import bench_strut
 from bench_table1 import bench_table1
 
 __all__ = [
     "bench_analyze_process",
+    "bench_cg_only_process",
     "bench_identify",
     "bench_power_law",
     "bench_simulate_process",
     "bench_startup",
+    "bench_strut",
     "bench_table1",
     "bench_touchdown",
     "load_average",
@@ -101,13 +105,23 @@ __all__ = [
 
 
 def print_table(results: dict[str, dict[str, Any]]) -> None:
-    header = f"{'case':<16} {'seconds':>10} {'baseline_s':>11} {'ratio':>9} {'target':>18} {'result':>6}"
+    header = (
+        f"{'case':<16} {'seconds':>10} {'cpu_s':>9} {'baseline_s':>11} {'base_cpu_s':>10} {'ratio':>9} {'target':>18} "
+        f"{'result':>6}  load before -> after"
+    )
     print(header)
     print("-" * len(header))
     for name, r in results.items():
-        target = f"<={r['target_seconds']:g} s, >={r['target_ratio']:g}x"
+        unit = "CPU s" if r.get("target_is_cpu") else "s"
+        target = f"<={r['target_seconds']:g} {unit}, >={r['target_ratio']:g}x"
         result = "pass" if r["meets_target"] else "FAIL"
-        print(f"{name:<16} {r['seconds']:>10.4f} {r['baseline_seconds']:>11.3f} {r['ratio']:>8.1f}x {target:>18} {result:>6}")
+        cpu = f"{r['cpu_seconds']:>9.4f}" if r.get("cpu_seconds") is not None else f"{'-':>9}"
+        b_cpu = f"{r['baseline_cpu_seconds']:>10.3f}" if r.get("baseline_cpu_seconds") is not None else f"{'-':>10}"
+        loads = f"{r.get('load_average_before')} -> {r.get('load_average_after')}"
+        print(
+            f"{name:<16} {r['seconds']:>10.4f} {cpu} {r['baseline_seconds']:>11.3f} {b_cpu} {r['ratio']:>8.2f}x {target:>18} "
+            f"{result:>6}  {loads}"
+        )
     for name, r in results.items():
         misses = []
         if not r["meets_seconds"]:
@@ -153,8 +167,8 @@ def print_table(results: dict[str, dict[str, Any]]) -> None:
         print(f"  load average (1, 5, 15 min) before {r['load_average_before']}, after {r['load_average_after']}")
     print(
         "naive: lsim / solve_ivp per case (a few cases timed, scaled); strong: the same algorithm as gearmon written "
-        "plainly (table1: per-case numpy frequency domain) or one solve_ivp over the stacked batch (power_law_batch), "
-        "whole workload timed. max|dId|: largest index difference from gearmon (above tol is an error)."
+        "plainly (table1: one vectorised numpy computation over all 162 cases) or one solve_ivp over the stacked batch "
+        "(power_law_batch), whole workload timed. max|dId|: largest index difference from gearmon (above tol is an error)."
     )
 
 
@@ -227,35 +241,35 @@ def main(argv: list[str] | None = None) -> int:
         print(msg, file=sys.stderr if args.json else sys.stdout, flush=True)
 
     log(f"load average (1, 5, 15 min) at start: {load_average()}")
-    log(
-        f"table1: {args.repeat} repeat(s), naive lsim baseline on {args.table1_baseline_cases} case(s), "
-        "strong numpy baseline on all"
-    )
-    table1 = bench_table1(args.repeat, args.table1_baseline_cases, log)
-    log(
-        f"power_law_batch: {args.repeat} repeat(s), naive solve_ivp baseline on {args.power_baseline_cases} case(s), "
-        "strong stacked solve_ivp on all"
-    )
-    power = bench_power_law(args.repeat, args.power_baseline_cases, args.ivp_max_step, log)
-    log(f"touchdown: {args.repeat} repeat(s)")
-    touchdown = bench_touchdown(args.repeat, log)
-    log(f"simulate_process: {args.repeat} cold and {args.repeat} warm run(s)")
-    process = bench_simulate_process(args.repeat, log)
-    log(f"analyze_process: {args.repeat} cold run(s) of gearmon analyze --aircraft pa28")
-    analyze_process = bench_analyze_process(args.repeat, log)
-    log(f"startup: {args.repeat} run(s) each of gearmon --version and gearmon analyze of a small log")
-    startup = bench_startup(args.repeat, log)
-    log(f"identify_strut: {args.repeat} repeat(s) of {IDENT_INNER} calls, alpha fixed and searched, plain baseline")
-    ident = bench_identify(args.repeat, log)
-    results = {
-        "table1": table1,
-        "power_law_batch": power,
-        "touchdown": touchdown,
-        "simulate_process": process,
-        "analyze_process": analyze_process,
-        "startup": startup,
-        "identify_strut": ident,
-    }
+    cases: list[tuple[str, str, Callable[[], dict[str, Any]]]] = [
+        ("table1", f"{args.repeat} repeat(s), naive lsim baseline on {args.table1_baseline_cases} case(s), strong "
+         "vectorised numpy baseline on all", lambda: bench_table1(args.repeat, args.table1_baseline_cases, log)),
+        ("power_law_batch", f"{args.repeat} repeat(s), naive solve_ivp baseline on {args.power_baseline_cases} case(s), "
+         "strong stacked solve_ivp on all",
+         lambda: bench_power_law(args.repeat, args.power_baseline_cases, args.ivp_max_step, log)),
+        ("strut_landing", f"{args.repeat} repeat(s): adaptive, RK4 plan, stacked solve_ivp",
+         lambda: bench_strut(args.repeat, log)),
+        ("touchdown", f"{args.repeat} repeat(s)", lambda: bench_touchdown(args.repeat, log)),
+        ("simulate_process", f"{args.repeat} cold and {args.repeat} warm run(s)",
+         lambda: bench_simulate_process(args.repeat, log)),
+        ("analyze_process", f"{args.repeat} cold run(s) of gearmon analyze --aircraft pa28",
+         lambda: bench_analyze_process(args.repeat, log)),
+        ("cg_only_process", f"{args.repeat} run(s) each of gearmon analyze --aircraft 737 with and without --cg-only",
+         lambda: bench_cg_only_process(args.repeat, log)),
+        ("startup", f"{args.repeat} run(s) each of gearmon --version and gearmon analyze of a small log",
+         lambda: bench_startup(args.repeat, log)),
+        ("identify_strut", f"{args.repeat} repeat(s) of {IDENT_INNER} calls, alpha fixed and searched, plain baseline",
+         lambda: bench_identify(args.repeat, log)),
+    ]  # fmt: skip
+    results = {}
+    for name, what, run in cases:
+        log(f"{name}: {what}")
+        before = load_average()
+        result = run()
+        # every case carries the machine's load around it (the 1-, 5- and 15-minute averages)
+        result.setdefault("load_average_before", before)
+        result.setdefault("load_average_after", load_average())
+        results[name] = result
 
     if args.json:
         print(json.dumps({"machine": machine_info(), "quick": bool(args.quick), "cases": results}, indent=2))

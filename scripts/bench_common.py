@@ -13,6 +13,7 @@ from __future__ import annotations
 import datetime as dt
 import os
 import platform
+import resource
 import statistics
 import time
 from collections.abc import Callable
@@ -37,14 +38,27 @@ BAND_LO, BAND_HI = 0.65, 1.35
 
 
 # -- timing ---------------------------------------------------------------------------------------
-def time_median(fn: Callable[[], Any], repeat: int) -> tuple[float, list[float], Any]:
-    """Median wall time of ``repeat`` calls of ``fn`` (perf_counter), all times, last result."""
+def cpu_now() -> float:
+    """CPU time (user + system) of this process and of its children that have ended. [s]
+
+    ``subprocess.run`` waits for its child, so a whole-process case's CPU is the difference of
+    two readings around it.
+    """
+    own, children = resource.getrusage(resource.RUSAGE_SELF), resource.getrusage(resource.RUSAGE_CHILDREN)
+    return own.ru_utime + own.ru_stime + children.ru_utime + children.ru_stime
+
+
+def time_median(fn: Callable[[], Any], repeat: int, cpu: list[float] | None = None) -> tuple[float, list[float], Any]:
+    """Median wall time of ``repeat`` calls of ``fn`` (perf_counter), all times, last result; each
+    call's CPU time (:func:`cpu_now`, children included) appended to ``cpu`` when given."""
     times = []
     result = None
     for _ in range(repeat):
-        t0 = time.perf_counter()
+        c0, t0 = cpu_now(), time.perf_counter()
         result = fn()
         times.append(time.perf_counter() - t0)
+        if cpu is not None:
+            cpu.append(cpu_now() - c0)
     return statistics.median(times), times, result
 
 

@@ -16,12 +16,13 @@ import time
 from collections.abc import Callable
 from typing import Any
 
-from bench_common import DURATION, FS, time_median, verdict
+from bench_common import DURATION, FS, cpu_now, time_median, verdict
 
 TOUCHDOWN_TARGET_FACTOR = 20.0  # at least 20x faster than real time
 SIMULATE_TARGET_SECONDS = 10.0  # `gearmon simulate --sink-rate 2` as a whole process
 ANALYZE_TARGET_SECONDS = 2.0  # `gearmon analyze --aircraft pa28` of one landing as a whole process, empty cache (issue 12)
 STARTUP_TARGET_SECONDS = 0.5  # `gearmon analyze` of a small log as a whole process (issue 15)
+CG_ONLY_TARGET_CPU_SECONDS = 2.0  # `gearmon analyze --aircraft 737 --cg-only` of one landing, CPU (issue 28)
 #: The smallest real log of ../shared/logs (93 kB DataFlash), timed beside the simulated one when present.
 SMALL_REAL_LOG = os.path.join(os.path.dirname(__file__), "..", "..", "shared", "logs", "joeydouglas_2014-10-18_21-12-23.bin")
 
@@ -42,7 +43,8 @@ def bench_touchdown(repeat: int, log: Callable[[str], None]) -> dict[str, Any]:
             main_contacts=frame.main_contacts, aircraft_path=frame.jsbsim_root, duration=DURATION, rate=FS,
         )  # fmt: skip
 
-    seconds, times, run = time_median(once, repeat)
+    cpu: list[float] = []
+    seconds, times, run = time_median(once, repeat, cpu)
     simulated = float(run.t[-1])
     factor = simulated / seconds
     log(f"  touchdown {frame.jsbsim_model}: {simulated:.2f} s simulated in {seconds:.3f} s ({factor:.0f}x real time)")
@@ -53,6 +55,8 @@ def bench_touchdown(repeat: int, log: Callable[[str], None]) -> dict[str, Any]:
         **verdict(seconds, factor, simulated / TOUCHDOWN_TARGET_FACTOR, TOUCHDOWN_TARGET_FACTOR),
         "repeat": repeat,
         "seconds_all": times,
+        "cpu_seconds": statistics.median(cpu),
+        "cpu_seconds_all": cpu,
         "workload": f"run_touchdown({frame.jsbsim_model!r}): sink 2 m/s, {DURATION:g} s after touchdown at {FS:g} Hz",
         "baseline": "real time: the simulated span from release to the end of the record",
     }
@@ -73,12 +77,13 @@ def bench_simulate_process(repeat: int, log: Callable[[str], None]) -> dict[str,
         env = dict(os.environ, GEARMON_CACHE=env_cache)
         subprocess.run(command, check=True, capture_output=True, env=env, timeout=600)
 
-    cold = []
+    cold, cold_cpu = [], []
     for _ in range(repeat):
         with tempfile.TemporaryDirectory() as folder:
-            t0 = time.perf_counter()
+            c0, t0 = cpu_now(), time.perf_counter()
             run(folder)
             cold.append(time.perf_counter() - t0)
+            cold_cpu.append(cpu_now() - c0)
     with tempfile.TemporaryDirectory() as folder:
         run(folder)
         warm = []
@@ -86,11 +91,15 @@ def bench_simulate_process(repeat: int, log: Callable[[str], None]) -> dict[str,
             t0 = time.perf_counter()
             run(folder)
             warm.append(time.perf_counter() - t0)
+    startup_cpu: list[float] = []
     startup, startup_all, _ = time_median(
-        lambda: subprocess.run([sys.executable, "-c", "import gearmon.sim.landing"], check=True, timeout=120), repeat
+        lambda: subprocess.run([sys.executable, "-c", "import gearmon.sim.landing"], check=True, timeout=120), repeat, startup_cpu
     )
     seconds = statistics.median(cold)
-    log(f"  simulate process: cold cache {seconds:.2f} s, warm {statistics.median(warm):.2f} s, start-up {startup:.2f} s")
+    log(
+        f"  simulate process: cold cache {seconds:.2f} s (CPU {statistics.median(cold_cpu):.2f} s), warm "
+        f"{statistics.median(warm):.2f} s, start-up {startup:.2f} s (CPU {statistics.median(startup_cpu):.2f} s)"
+    )
     return {
         "seconds": seconds,
         "baseline_seconds": startup,
@@ -98,6 +107,9 @@ def bench_simulate_process(repeat: int, log: Callable[[str], None]) -> dict[str,
         **verdict(seconds, startup / seconds, SIMULATE_TARGET_SECONDS, 0.0),
         "repeat": repeat,
         "seconds_all": cold,
+        "cpu_seconds": statistics.median(cold_cpu),
+        "cpu_seconds_all": cold_cpu,
+        "baseline_cpu_seconds": statistics.median(startup_cpu),
         "warm_cache_seconds": statistics.median(warm),
         "warm_cache_seconds_all": warm,
         "baseline_seconds_all": startup_all,
@@ -129,12 +141,13 @@ def bench_analyze_process(repeat: int, log: Callable[[str], None]) -> dict[str, 
         )  # fmt: skip
         struts = json.loads(sim.stdout)["struts"]
         command = [sys.executable, "-m", "gearmon.cli", "analyze", tlog, "--aircraft", "pa28", "--json"]
-        cold = []
+        cold, cold_cpu = [], []
         for _ in range(repeat):
             with tempfile.TemporaryDirectory() as cache:
-                t0 = time.perf_counter()
+                c0, t0 = cpu_now(), time.perf_counter()
                 subprocess.run(command, check=True, capture_output=True, env=dict(os.environ, GEARMON_CACHE=cache), timeout=600)
                 cold.append(time.perf_counter() - t0)
+                cold_cpu.append(cpu_now() - c0)
     frame = load_airframe("pa28")
 
     def old_health_calibrations() -> None:
@@ -153,7 +166,10 @@ def bench_analyze_process(repeat: int, log: Callable[[str], None]) -> dict[str, 
     )
     seconds = statistics.median(cold)
     baseline = startup + calibrations
-    log(f"  analyze process (pa28): cold cache {seconds:.2f} s; before the identification about {baseline:.2f} s")
+    log(
+        f"  analyze process (pa28): cold cache {seconds:.2f} s (CPU {statistics.median(cold_cpu):.2f} s); before the "
+        f"identification about {baseline:.2f} s"
+    )
     return {
         "seconds": seconds,
         "baseline_seconds": baseline,
@@ -161,6 +177,8 @@ def bench_analyze_process(repeat: int, log: Callable[[str], None]) -> dict[str, 
         **verdict(seconds, baseline / seconds, ANALYZE_TARGET_SECONDS, 0.0),
         "repeat": repeat,
         "seconds_all": cold,
+        "cpu_seconds": statistics.median(cold_cpu),
+        "cpu_seconds_all": cold_cpu,
         "baseline_calibration_seconds_all": calibrations_all,
         "baseline_startup_seconds_all": startup_all,
         "workload": "python -m gearmon.cli analyze LOG --aircraft pa28 --json, one simulated 2 m/s landing, empty cache per run",
@@ -180,9 +198,14 @@ def bench_startup(repeat: int, log: Callable[[str], None]) -> dict[str, Any]:
     import subprocess
     import tempfile
 
+    cpu: dict[str, list[float]] = {}
+
     def process(args: list[str]) -> tuple[float, list[float]]:
         command = [sys.executable, "-m", "gearmon", *args]
-        seconds, runs, _ = time_median(lambda: subprocess.run(command, check=True, capture_output=True, timeout=120), repeat)
+        runs_cpu = cpu.setdefault(args[-1] if args[0] == "analyze" else args[0], [])
+        seconds, runs, _ = time_median(
+            lambda: subprocess.run(command, check=True, capture_output=True, timeout=120), repeat, runs_cpu
+        )
         return seconds, runs
 
     with tempfile.TemporaryDirectory() as work:
@@ -206,6 +229,10 @@ def bench_startup(repeat: int, log: Callable[[str], None]) -> dict[str, Any]:
         **verdict(seconds, version / seconds, STARTUP_TARGET_SECONDS, 0.0),
         "repeat": repeat,
         "seconds_all": seconds_all,
+        "cpu_seconds": statistics.median(cpu[tlog]),
+        "cpu_seconds_all": cpu[tlog],
+        "baseline_cpu_seconds": statistics.median(cpu["--version"]),
+        "real_log_cpu_seconds": statistics.median(cpu[SMALL_REAL_LOG]) if real else None,
         "baseline_seconds_all": version_all,
         "log_bytes": size,
         "real_log": os.path.basename(SMALL_REAL_LOG) if real else None,
@@ -213,4 +240,54 @@ def bench_startup(repeat: int, log: Callable[[str], None]) -> dict[str, Any]:
         "real_log_seconds_all": real[1] if real else None,
         "workload": "python -m gearmon analyze --no-cache LOG, one simulated uav20 landing (tlog), no airframe, a fresh process",
         "baseline": "python -m gearmon --version (interpreter and CLI start-up; the ratio is its share)",
+    }
+
+
+def bench_cg_only_process(repeat: int, log: Callable[[str], None]) -> dict[str, Any]:
+    """`gearmon analyze --aircraft 737 --cg-only` of one simulated 2 m/s landing as a whole process.
+
+    The log is written once by ``gearmon simulate --sink-rate 2 --aircraft 737 --tlog``; each run
+    has the calibration cache off (``--no-cache``). The baseline is the same analysis without
+    ``--cg-only`` (each strut identified from its gear accelerometer), timed interleaved with it;
+    the ratio is baseline / CG-only (below 1: the CG-only fit costs more). Target (issue 28): at
+    most 2 CPU s.
+    """
+    import subprocess
+    import tempfile
+
+    runs: dict[str, tuple[list[float], list[float]]] = {"cg_only": ([], []), "gear": ([], [])}
+    with tempfile.TemporaryDirectory() as work:
+        tlog = os.path.join(work, "737.tlog")
+        subprocess.run(
+            [sys.executable, "-m", "gearmon.cli", "simulate", "--sink-rate", "2", "--aircraft", "737", "--tlog", tlog],
+            check=True, capture_output=True, env=dict(os.environ, GEARMON_CACHE=work), timeout=600,
+        )  # fmt: skip
+        base = [sys.executable, "-m", "gearmon.cli", "analyze", tlog, "--aircraft", "737", "--json", "--no-cache"]
+        for _ in range(repeat):
+            for name, extra in (("cg_only", ["--cg-only"]), ("gear", [])):
+                c0, t0 = cpu_now(), time.perf_counter()
+                subprocess.run([*base, *extra], check=True, capture_output=True, timeout=600)
+                runs[name][0].append(time.perf_counter() - t0)
+                runs[name][1].append(cpu_now() - c0)
+    (wall, cpu), (b_wall, b_cpu) = runs["cg_only"], runs["gear"]
+    seconds, cpu_seconds = statistics.median(wall), statistics.median(cpu)
+    log(
+        f"  cg-only process (737): {seconds:.2f} s (CPU {cpu_seconds:.2f} s); with the gear streams "
+        f"{statistics.median(b_wall):.2f} s (CPU {statistics.median(b_cpu):.2f} s)"
+    )
+    return {
+        "seconds": seconds,
+        "baseline_seconds": statistics.median(b_wall),
+        "ratio": statistics.median(b_wall) / seconds,
+        **verdict(cpu_seconds, 0.0, CG_ONLY_TARGET_CPU_SECONDS, 0.0),
+        "target_is_cpu": True,
+        "repeat": repeat,
+        "seconds_all": wall,
+        "cpu_seconds": cpu_seconds,
+        "cpu_seconds_all": cpu,
+        "baseline_cpu_seconds": statistics.median(b_cpu),
+        "baseline_cpu_seconds_all": b_cpu,
+        "cpu_ratio": statistics.median(b_cpu) / cpu_seconds,
+        "workload": "python -m gearmon.cli analyze LOG --aircraft 737 --cg-only --json --no-cache, one simulated 2 m/s landing",
+        "baseline": "the same analysis without --cg-only (the gear accelerometers' identification), interleaved",
     }

@@ -118,3 +118,45 @@ def test_nan_and_mismatch_and_unknown_filter():
         dsp.damping_index(tone(3.0), tone(1.0), FS, FC)
     with pytest.raises(ParameterError):
         dsp.band_edges(1.0, half_width=1.5)
+
+
+# -- the filters without scipy.signal (dsp.butter_sos, dsp.sosfilt, dsp.sosfiltfilt) ------------------
+# The reference is scipy.signal itself (imported here only): the design's frequency response, and
+# each filter's output on a random walk (the identification's integrated records wander like one).
+FILTER_CASES = [
+    (2, 0.15, "highpass", 200.0),  # the stroke's high-pass, 0.1 f_c at 200 Hz
+    (2, (0.3, 3.0), "bandpass", 200.0),  # the identification band
+    (4, 6.0, "lowpass", 200.0),  # the CG-only fit's low-pass
+    (3, 10.0, "lowpass", 100.0),  # an odd order: one first-order section
+    (2, (1 / 2**0.5, 2**0.5), "bandpass", 1000.0),  # the paper's octave band at 1 kHz
+]
+
+
+@pytest.mark.parametrize(("order", "edges", "btype", "fs"), FILTER_CASES)
+def test_filters_match_scipy_signal(order, edges, btype, fs):
+    """Within 1e-10 of the peak (rounding, grown by poles 0.5 % from the unit circle for the
+    high-pass); the response within 1e-11 on 400 frequencies."""
+    from scipy import signal
+
+    ref = signal.butter(order, edges, btype, fs=fs, output="sos")
+    ours = dsp.butter_sos(order, edges, btype, fs)
+    f = np.linspace(0.0, fs / 2, 400)
+    assert np.max(np.abs(signal.sosfreqz(ours, f, fs=fs)[1] - signal.sosfreqz(ref, f, fs=fs)[1])) < 1e-11
+    x = np.random.default_rng(3).normal(size=(3, 2000)).cumsum(axis=1)
+    for got, want in (
+        (dsp.sosfilt(ours, x), signal.sosfilt(ref, x, axis=-1)),
+        (dsp.sosfiltfilt(ours, x), signal.sosfiltfilt(ref, x, axis=-1)),
+        (dsp.sosfiltfilt(ours, x.T, axis=0), signal.sosfiltfilt(ref, x.T, axis=0)),
+    ):
+        assert got.shape == want.shape
+        assert np.max(np.abs(got - want)) < 1e-10 * np.max(np.abs(want))
+
+
+def test_filter_errors():
+    with pytest.raises(ParameterError, match="fs / 2"):
+        dsp.butter_sos(2, 150.0, "lowpass", 200.0)
+    with pytest.raises(ParameterError, match="type"):
+        dsp.butter_sos(2, 10.0, "notch", 200.0)
+    with pytest.raises(SignalError, match="longer than"):
+        # one section: 9 samples of padding at each end
+        dsp.sosfiltfilt(dsp.butter_sos(2, 10.0, "lowpass", 200.0), np.ones(9))

@@ -46,6 +46,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from gearmon.core import dsp
 from gearmon.core.arrays import FloatArray
 from gearmon.core.errors import SimulationError
 from gearmon.core.identify_covariance import HAC_PERIODS, _hac_covariance
@@ -118,11 +119,9 @@ def find_onset(t: FloatArray, up: FloatArray, fc: float, t_from: float, t_to: fl
     t_from, t_to : float
         Search window. [s]
     """
-    from scipy import signal
-
     rate = 1.0 / float(np.median(np.diff(t)))
-    sos = signal.butter(4, min(LOWPASS * fc, 0.4 * rate), "lowpass", fs=rate, output="sos")
-    smooth = signal.sosfiltfilt(sos, up) if up.size > 27 else up
+    sos = dsp.butter_sos(4, min(LOWPASS * fc, 0.4 * rate), "lowpass", rate)
+    smooth = dsp.sosfiltfilt(sos, up) if up.size > 27 else up
     base = (t >= t_from - ONSET_BASELINE[0]) & (t < t_from - ONSET_BASELINE[1])
     window = (t >= t_from) & (t <= t_to)
     if np.count_nonzero(base) < 3 or np.count_nonzero(window) < 3:

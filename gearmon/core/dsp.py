@@ -308,3 +308,118 @@ def damping_index_from_spectra(X1: ArrayLike, X2: ArrayLike) -> FloatArray:
     if np.any(den == 0):
         raise SignalError("no energy in the analysis band")
     return np.asarray(np.clip(np.abs(num) / den, 0.0, 1.0))
+
+
+# -- Butterworth sections and zero-phase filtering without scipy.signal ----------------------------
+# The strut identification filters every record (a high-pass on the integrated stroke, the band of
+# its fit); importing scipy.signal for that costs a process about 0.6 s of CPU (it loads
+# scipy.stats too). The same filters from numpy and one LAPACK routine (scipy.linalg, which the
+# identification's optimiser loads anyway); tests/test_dsp.py checks them against scipy.signal.
+
+
+def butter_sos(order: int, edges: float | tuple[float, float], btype: str, fs: float) -> NDArray[np.float64]:
+    """A digital Butterworth filter in second-order sections, as ``scipy.signal.butter(order, edges,
+    btype, fs=fs, output="sos")`` designs it (analog prototype, pre-warped bilinear transform); the
+    sections may be paired and ordered otherwise. ``btype``: ``"lowpass"``, ``"highpass"`` or
+    ``"bandpass"``; ``edges`` [Hz], a pair for the band-pass; ``fs`` [Hz]. Rows ``b0 b1 b2 1 a1 a2``."""
+    if order < 1 or btype not in ("lowpass", "highpass", "bandpass"):
+        raise ParameterError(f"a Butterworth filter needs order >= 1 and a known type, got {order!r}, {btype!r}")
+    band = np.atleast_1d(np.asarray(edges, dtype=float))
+    if band.size != (2 if btype == "bandpass" else 1) or not np.all((band > 0) & (band < fs / 2)):
+        raise ParameterError(f"the {btype} edges must lie between 0 and fs / 2 = {fs / 2:g} Hz, got {edges!r}")
+    warped = 4.0 * np.tan(np.pi * band / fs)  # pre-warped, on scipy's normalised scale (fs = 2)
+    proto = -np.exp(1j * np.pi * np.arange(-order + 1, order, 2) / (2 * order))  # analog poles, unit cut-off
+    if btype == "lowpass":
+        poles, zero, gain = proto * warped[0], -1.0, float(warped[0] ** order)
+    elif btype == "highpass":
+        poles, zero, gain = warped[0] / proto, 1.0, float(np.real(1.0 / np.prod(-proto)))
+    else:
+        wo, bw = math.sqrt(warped[0] * warped[1]), float(warped[1] - warped[0])
+        half = proto * bw / 2.0
+        root = np.sqrt(half * half - wo * wo)
+        poles, zero, gain = np.concatenate([half + root, half - root]), 0.0, float(bw**order)
+    z_digital = (4.0 + poles) / (4.0 - poles)  # bilinear transform at fs = 2
+    n_zeros = 0 if btype == "lowpass" else order  # analog zeros at the origin (high- and band-pass)
+    gain *= float(np.real(4.0**n_zeros / np.prod(4.0 - poles)))
+    zeros = np.full(poles.size, zero, dtype=complex) if btype != "bandpass" else np.r_[np.ones(order), -np.ones(order)]
+    return _sections(zeros.astype(complex), z_digital, gain)
+
+
+def _sections(zeros: NDArray[np.complex128], poles: NDArray[np.complex128], gain: float) -> NDArray[np.float64]:
+    """Second-order sections from conjugate-symmetric zeros and poles: the poles in pairs, nearest the
+    unit circle last; each pair with the two zeros nearest it; the gain in the first section."""
+    upper = poles[np.imag(poles) > 1e-12 * np.abs(poles)]
+    real = np.sort(np.real(poles[np.abs(np.imag(poles)) <= 1e-12 * np.abs(poles)]))
+    pairs = [(p, np.conj(p)) for p in upper] + [tuple(real[i : i + 2]) for i in range(0, real.size, 2)]
+    pairs.sort(key=lambda pair: -max(abs(1.0 - abs(v)) for v in pair))
+    left = list(zeros)
+    rows = []
+    for pair in pairs:
+        mine = []
+        for _ in range(len(pair)):
+            j = int(np.argmin([min(abs(z - v) for v in pair) for z in left]))
+            mine.append(left.pop(j))
+        b, a = np.real(np.poly(mine)), np.real(np.poly(pair))
+        rows.append(np.r_[np.pad(b, (0, 3 - b.size)), np.pad(a, (0, 3 - a.size))])
+    sos = np.array(rows)
+    sos[0, :3] *= gain
+    return sos
+
+
+def sosfilt(sos: NDArray[np.float64], x: ArrayLike, *, axis: int = -1, zi: ArrayLike | None = None) -> FloatArray:
+    """The cascade of second-order sections applied along ``axis``, from rest or from the direct
+    form II transposed states ``zi`` (shape ``(sections, *x's other axes, 2)``): per section, the
+    feed-forward part by slicing and the recursion as one banded lower-triangular solve (LAPACK
+    ``dtbtrs``, all other axes at once). [x's unit]"""
+    from scipy.linalg import lapack
+
+    y = np.moveaxis(np.asarray(x, dtype=float), axis, 0)
+    shape = y.shape
+    y = y.reshape(shape[0], -1)
+    states = None if zi is None else np.asarray(zi, dtype=float)
+    for i, (b0, b1, b2, a0, a1, a2) in enumerate(np.asarray(sos, dtype=float)):
+        rhs = b0 * y
+        rhs[1:] += b1 * y[:-1]
+        rhs[2:] += b2 * y[:-2]
+        if states is not None:
+            s = states[i].reshape(-1, 2)  # one row of (z1, z2) per column of y
+            rhs[0] += s[:, 0]
+            rhs[1] += s[:, 1]
+        band = np.zeros((3, shape[0]))
+        band[0], band[1, :-1], band[2, :-2] = a0, a1, a2
+        y, info = lapack.dtbtrs(band, rhs, uplo="L")
+        if info != 0:
+            raise SignalError(f"the filter's recursion could not be solved (LAPACK dtbtrs info {info})")
+    return np.moveaxis(np.asarray(y).reshape(shape), 0, axis)
+
+
+def sosfilt_zi(sos: NDArray[np.float64]) -> NDArray[np.float64]:
+    """Direct form II transposed states of each section in the steady state of a unit step, as
+    :func:`scipy.signal.sosfilt_zi` gives them (shape ``(sections, 2)``). [-]"""
+    out = np.zeros((len(sos), 2))
+    scale = 1.0
+    for i, (b0, b1, b2, _, a1, a2) in enumerate(np.asarray(sos, dtype=float)):
+        # the states z1, z2 unchanged by input 1 and output g = sum(b) / sum(a)
+        g = (b0 + b1 + b2) / (1.0 + a1 + a2)
+        z2 = b2 - a2 * g
+        out[i] = scale * np.array([g - b0, z2])
+        scale *= g
+    return out
+
+
+def sosfiltfilt(sos: NDArray[np.float64], x: ArrayLike, *, axis: int = -1) -> FloatArray:
+    """Zero-phase filtering as :func:`scipy.signal.sosfiltfilt` with its defaults: odd extension by
+    ``3 (2 sections + 1 - trailing zeros)`` samples at both ends, each pass started in the steady state
+    of its first sample. [x's unit]"""
+    sos = np.asarray(sos, dtype=float)
+    arr = np.moveaxis(np.asarray(x, dtype=float), axis, -1)
+    pad = 3 * (2 * len(sos) + 1 - min(int(np.sum(sos[:, 2] == 0)), int(np.sum(sos[:, 5] == 0))))
+    if arr.shape[-1] <= pad:
+        raise SignalError(f"the record must be longer than {pad} samples for zero-phase filtering, got {arr.shape[-1]}")
+    first, last = arr[..., :1], arr[..., -1:]
+    ext = np.concatenate([2 * first - arr[..., pad:0:-1], arr, 2 * last - arr[..., -2 : -pad - 2 : -1]], axis=-1)
+    zi = sosfilt_zi(sos)[:, None, :]  # (sections, 1, 2), broadcast over the other axes
+    lead = ext.reshape(-1, ext.shape[-1])
+    forward = sosfilt(sos, lead, zi=zi * lead[None, :, :1])
+    backward = sosfilt(sos, forward[:, ::-1], zi=zi * forward[None, :, -1:])[:, ::-1]
+    return np.moveaxis(backward[:, pad:-pad].reshape(arr.shape), -1, axis)

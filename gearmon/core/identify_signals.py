@@ -18,6 +18,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from gearmon.core import dsp
 from gearmon.core.arrays import FloatArray
 from gearmon.core.errors import ParameterError, SignalError
 
@@ -134,9 +135,6 @@ def _stroke_signals(x1: FloatArray, x2: FloatArray, fs: float, fc: float, rest_s
     """:func:`stroke_signals` on checked records; without ``stroke`` (a linear strut's fit needs neither),
     ``stroke_velocity`` and ``velocity_hp`` are ``velocity_raw`` high-passed from rest and ``stroke``
     is empty."""
-    from scipy import signal
-    from scipy.integrate import cumulative_trapezoid
-
     d = x2 - x1
     dt = 1.0 / fs
     hp = _highpass(fs, fc)
@@ -153,15 +151,15 @@ def _stroke_signals(x1: FloatArray, x2: FloatArray, fs: float, fc: float, rest_s
     if not stroke:
         v_hp = _zero_phase(hp, v_raw)
         return StrokeSignals(fs, x2, d, v_hp, np.empty(0), v_hp, v_raw, rest, _noise(x1, rest), _noise(x2, rest))
-    v = cumulative_trapezoid(d, dx=dt, initial=0.0)
+    v = _cumulative_trapezoid(d, dt)
     # the sensors' offset and noise, integrated, wander off (b t, a random walk); the strut's own
     # stroke velocity has almost nothing below a fraction of its suspension frequency (its integral,
     # the stroke, starts and ends at rest), so a zero-phase high-pass there removes the wander
-    v = signal.sosfiltfilt(hp, v)
-    y = cumulative_trapezoid(v, dx=dt, initial=0.0)
+    v = dsp.sosfiltfilt(hp, v)
+    y = _cumulative_trapezoid(v, dt)
     # the same for the stroke: the velocity's remaining wander, integrated, would move a gas spring's
     # operating point (measured on a 737 main: the stiffness scatter fell from 2.8 % to 1 %)
-    y = signal.sosfiltfilt(hp, y)
+    y = dsp.sosfiltfilt(hp, y)
     if rest_samples > 0:
         y = y - float(np.mean(y[:rest_samples]))
     return StrokeSignals(fs, x2, d, v, y, v, v_raw, rest, _noise(x1, rest), _noise(x2, rest))
@@ -176,17 +174,21 @@ def _band(fs: float, fc: float) -> NDArray[Any]:
 
 @functools.lru_cache(maxsize=64)
 def _butter(order: int, edges: float | tuple[float, float], btype: str, fs: float) -> NDArray[Any]:
-    """``scipy.signal.butter`` in second-order sections, kept per design: a strut's rate and nominal
-    frequency repeat landing after landing, and a design costs more than the filtering (callers must
-    not write to it: scipy's filters need a writable array, so it is not frozen). [-]"""
-    from scipy import signal
-
-    return np.asarray(signal.butter(order, edges, btype=btype, fs=fs, output="sos"))
+    """A Butterworth filter in second-order sections (:func:`gearmon.core.dsp.butter_sos`, the design
+    of ``scipy.signal.butter`` without importing scipy.signal), kept per design: a strut's rate and
+    nominal frequency repeat landing after landing (callers must not write to it). [-]"""
+    return dsp.butter_sos(order, edges, btype, fs)
 
 
 def _highpass(fs: float, fc: float) -> NDArray[Any]:
     """The stroke's high-pass at ``VELOCITY_HIGHPASS * fc`` (:func:`stroke_signals`). [-]"""
     return _butter(2, VELOCITY_HIGHPASS * fc, "highpass", fs)
+
+
+def _cumulative_trapezoid(y: FloatArray, dx: float) -> FloatArray:
+    """Cumulative trapezoid integral from 0 (``scipy.integrate.cumulative_trapezoid(y, dx=dx,
+    initial=0)``, the same operations). [y s]"""
+    return np.concatenate([[0.0], np.cumsum(dx * (y[1:] + y[:-1]) / 2.0)])
 
 
 def _cumulative_simpson(y: FloatArray, dx: float) -> FloatArray:
@@ -210,7 +212,5 @@ def _zero_phase(sos: NDArray[Any], x: FloatArray) -> FloatArray:
     (``R F R F`` with ``F`` the causal filter and ``R`` time reversal), so the noise propagation of
     :func:`_noise_covariance` can apply it in adjoint order. Its edge transients need no care: every
     column passes the same operator and the nuisance columns take what a constant leaves."""
-    from scipy import signal
-
-    forward = signal.sosfilt(sos, x, axis=-1)
-    return np.asarray(signal.sosfilt(sos, forward[..., ::-1], axis=-1)[..., ::-1])
+    forward = dsp.sosfilt(sos, x, axis=-1)
+    return np.asarray(dsp.sosfilt(sos, forward[..., ::-1], axis=-1)[..., ::-1])

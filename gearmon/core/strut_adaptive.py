@@ -83,13 +83,10 @@ def integrate_adaptive(
         acceleration ``u`` of shape ``(nb,)`` (:func:`gearmon.core.strut_simulation._rhs`).
     u : numpy.ndarray, shape ``(nb, n)``
         Shock acceleration samples at ``k / fs``. [m/s^2]
-    fs : float
-        Their rate. [Hz]
+    fs, h0 : float
+        The samples' rate [Hz]; the first step [s].
     scale : numpy.ndarray, shape ``(4, nb)``
-        Each state component's magnitude (deflections [m], velocities [m/s]): the error allowed per
-        step is ``rtol`` of ``max(scale, |z|)``.
-    h0 : float
-        First step. [s]
+        Each state component's magnitude (deflections [m], velocities [m/s]).
     gas : numpy.ndarray of bool, shape ``(nb,)``
         Which cases have a gas spring (for the error message).
     span : int
@@ -98,7 +95,7 @@ def integrate_adaptive(
         a stretch where every case's input is linear within ``RTOL`` of its peak (before the
         contact, after the shock) the step is free.
     rtol : float
-        The error allowed per step, relative to ``max(scale, |z|)``. [-]
+        The error allowed per step, relative to ``max(scale, |z|)`` per component. [-]
 
     Raises
     ------

@@ -258,40 +258,44 @@ def simulate(
 
     Notes
     -----
-    Classical RK4 on the state ``(y1, y1', y2, y2')`` of eq. (3), the whole batch advanced by each
+    Both methods advance the state ``(y1, y1', y2, y2')`` of eq. (3) for the whole batch by each
     numpy operation (the cost is per step, nearly independent of the batch size). With
-    ``alpha = 1`` and linear springs it integrates the linear model of eq. (14);
-    :func:`frequency_response` is the exact path the tests compare it with. A gas spring replaces
-    ``w2^2 y2`` by ``-F(y2)/M`` (:func:`spring_force`); batches without one run the linear code
-    unchanged. The spring force itself is :meth:`QuarterCar.spring_force` of ``-stroke``.
+    ``alpha = 1`` and linear springs they integrate the linear model of eq. (14);
+    :func:`frequency_response` is the exact path the tests compare with. A gas spring replaces
+    ``w2^2 y2`` by ``-F(y2)/M`` (:meth:`QuarterCar.spring_force` of ``-stroke``).
     """
     u = _checked_shock(x0dd, fs, velocity_eps)
+    if method not in ("adaptive", "rk4") or not 0 < rtol < 1e-2:
+        raise ParameterError(f"method must be 'adaptive' or 'rk4' and rtol in (0, 0.01), got {method!r}, {rtol!r}")
     batch = np.broadcast_shapes(car.shape, u.shape[:-1])
     n = u.shape[-1]
     u = np.broadcast_to(u, (*batch, n)).reshape(-1, n)
     b = _flat_batch(car, batch, u.shape[0])
     rhs = _rhs(b, velocity_eps)
-    if method not in ("adaptive", "rk4"):
-        raise ParameterError(f"unknown integration method {method!r}; choose 'adaptive' or 'rk4'")
     if method == "adaptive" and substeps is None and not _rough(u):
-        if not 0 < rtol < 1e-2:
-            raise ParameterError(f"rtol must lie in (0, 0.01), got {rtol!r}")
         states = _adaptive(rhs, u, fs, b, velocity_eps, rtol)
-        return _response(states, u, fs, b, batch, velocity_eps)
+    else:
+        states = _rk4(rhs, u, fs, b, substeps, velocity_eps)
+    return _response(states, u, fs, b, batch, velocity_eps)
 
+
+def _rk4(
+    rhs: Callable[[FloatArray, FloatArray], FloatArray], u: FloatArray, fs: float, b: _Batch, substeps: int | None, eps: float
+) -> FloatArray:
+    """States[c, b, k] by the fixed-step RK4: ``substeps`` per sample, or the automatic plan
+    (:func:`_step_plan`, refined by :func:`_refined`) without them."""
     automatic = substeps is None
     if substeps is None:
-        per_step, substeps = _step_plan(fs, u, b.mu, b.w1s, b.w2s, b.c1m, b.gain, b.alpha, velocity_eps)
+        per_step, substeps = _step_plan(fs, u, b.mu, b.w1s, b.w2s, b.c1m, b.gain, b.alpha, eps)
     else:
         per_step = 1
     if substeps < 1:
         raise ParameterError(f"substeps must be at least 1, got {substeps!r}")
-
     states = _integrate(rhs, u, fs, per_step, substeps)
     if automatic:
-        states = _refined(states, rhs, u, fs, b, per_step, substeps, velocity_eps)
+        states = _refined(states, rhs, u, fs, b, per_step, substeps, eps)
     _check_finite(states, b.length)
-    return _response(states, u, fs, b, batch, velocity_eps)
+    return states
 
 
 def _rough(u: FloatArray) -> bool:

@@ -62,10 +62,12 @@ LOWPASS = 6.0
 RATE_FACTOR = 8.0
 #: Nuisance polynomial degree (lift decay, IMU offset). [-]
 NUISANCE_DEGREE = 2
-#: The strut model's error allowed per step in the fit (:func:`gearmon.core.strut.simulate`'s
-#: ``rtol``): the fitted health moves by less than 3e-5 against the default 3e-8 on the 737's landing,
-#: a hundredth of its standard error, at half the cost. [-]
-FIT_RTOL = 1e-6
+#: The fit simulates by the fixed-step RK4 plan (``simulate(method="rk4")``), not the adaptive
+#: default: an adaptive step makes the model a non-smooth function of the parameters at its error
+#: tolerance (a step accepted or not, a step boundary crossing a sample), which the optimiser's
+#: path follows: the same record read from a tlog and from its CSV export (equal to 1e-12) then
+#: fitted to zeta2 1e-4 apart (tests/test_cg_only_logs.py). [-]
+FIT_METHOD = "rk4"
 #: Health and stiffness start grid. [-]
 HEALTH_GRID = tuple(float(h) for h in np.geomspace(0.03, 2.0, 8))
 STIFFNESS_GRID = (0.7, 1.0, 1.3)
@@ -348,7 +350,7 @@ class _ResponseModel:
         width = np.exp(th[:, 3])
         pulse = GaussianPulse(V0=th[:, 2], sigma=width, tc=self.pre_contact + 3.0 * width + th[:, 4])
         x0dd = pulse.sample(fs_sim, n_sim / fs_sim)[..., :n_sim]
-        r = simulate(cars, x0dd, fs_sim, rtol=FIT_RTOL)
+        r = simulate(cars, x0dd, fs_sim, method=FIT_METHOD)
         out = signal.resample_poly(r.x2dd, 1, k, axis=-1)[..., :n] if k > 1 else r.x2dd
         return np.asarray(out), np.max(np.abs(r.stroke_rate), axis=-1), np.max(r.stroke, axis=-1)
 

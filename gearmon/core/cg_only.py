@@ -46,6 +46,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from gearmon.core import dsp
 from gearmon.core.arrays import FloatArray
 from gearmon.core.errors import SimulationError
 from gearmon.core.identify_covariance import HAC_PERIODS, _hac_covariance
@@ -61,6 +62,12 @@ LOWPASS = 6.0
 RATE_FACTOR = 8.0
 #: Nuisance polynomial degree (lift decay, IMU offset). [-]
 NUISANCE_DEGREE = 2
+#: The fit simulates by the fixed-step RK4 plan (``simulate(method="rk4")``), not the adaptive
+#: default: an adaptive step makes the model a non-smooth function of the parameters at its error
+#: tolerance (a step accepted or not, a step boundary crossing a sample), which the optimiser's
+#: path follows: the same record read from a tlog and from its CSV export (equal to 1e-12) then
+#: fitted to zeta2 1e-4 apart (tests/test_cg_only_logs.py). [-]
+FIT_METHOD = "rk4"
 #: Health and stiffness start grid. [-]
 HEALTH_GRID = tuple(float(h) for h in np.geomspace(0.03, 2.0, 8))
 STIFFNESS_GRID = (0.7, 1.0, 1.3)
@@ -114,11 +121,9 @@ def find_onset(t: FloatArray, up: FloatArray, fc: float, t_from: float, t_to: fl
     t_from, t_to : float
         Search window. [s]
     """
-    from scipy import signal
-
     rate = 1.0 / float(np.median(np.diff(t)))
-    sos = signal.butter(4, min(LOWPASS * fc, 0.4 * rate), "lowpass", fs=rate, output="sos")
-    smooth = signal.sosfiltfilt(sos, up) if up.size > 27 else up
+    sos = dsp.butter_sos(4, min(LOWPASS * fc, 0.4 * rate), "lowpass", rate)
+    smooth = dsp.sosfiltfilt(sos, up) if up.size > 27 else up
     base = (t >= t_from - ONSET_BASELINE[0]) & (t < t_from - ONSET_BASELINE[1])
     window = (t >= t_from) & (t <= t_to)
     if np.count_nonzero(base) < 3 or np.count_nonzero(window) < 3:
@@ -345,7 +350,7 @@ class _ResponseModel:
         width = np.exp(th[:, 3])
         pulse = GaussianPulse(V0=th[:, 2], sigma=width, tc=self.pre_contact + 3.0 * width + th[:, 4])
         x0dd = pulse.sample(fs_sim, n_sim / fs_sim)[..., :n_sim]
-        r = simulate(cars, x0dd, fs_sim)
+        r = simulate(cars, x0dd, fs_sim, method=FIT_METHOD)
         out = signal.resample_poly(r.x2dd, 1, k, axis=-1)[..., :n] if k > 1 else r.x2dd
         return np.asarray(out), np.max(np.abs(r.stroke_rate), axis=-1), np.max(r.stroke, axis=-1)
 

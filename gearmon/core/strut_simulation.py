@@ -21,6 +21,8 @@ from numpy.typing import ArrayLike
 
 from gearmon.core.arrays import FloatArray
 from gearmon.core.errors import ParameterError, SignalError, SimulationError
+from gearmon.core.strut_adaptive import RTOL as ADAPTIVE_RTOL
+from gearmon.core.strut_adaptive import bending, integrate_adaptive
 
 if TYPE_CHECKING:
     from gearmon.core.strut import QuarterCar
@@ -45,6 +47,9 @@ MAX_SAMPLES_PER_STEP = 4
 #: A step may span m samples only if the input holds at most this fraction of its energy above
 #: ``fs / (4 m)``: the step then sees the input at its start, middle and end samples only. [-]
 SMOOTH_INPUT_ENERGY = 1e-6
+#: The adaptive path (``method="adaptive"``) gains by stepping freely where the input is linear; an
+#: input bending at more than this fraction of its samples (noise) is integrated by the RK4 plan. [-]
+ROUGH_FRACTION = 0.25
 
 
 @dataclass(frozen=True)
@@ -181,15 +186,21 @@ def _step_plan(
     h_max = min(MAX_OSCILLATION_STEP / oscillation, MAX_DECAY_STEP / decay if decay > 0 else math.inf)
     if h_max < dt:
         return 1, math.ceil(dt / h_max)
-    energy = np.sum(np.abs(np.fft.rfft(u - u.mean(axis=-1, keepdims=True), axis=-1)) ** 2, axis=0)
-    freqs = np.fft.rfftfreq(u.shape[-1], dt)
-    total = float(energy.sum())
+    energy = _high_energy(u, fs)
     m = 1
     while 2 * m <= MAX_SAMPLES_PER_STEP and 2 * m * dt <= h_max and u.shape[-1] > 4 * m:
-        if total > 0 and float(energy[freqs > fs / (8 * m)].sum()) > SMOOTH_INPUT_ENERGY * total:
+        if energy(fs / (8 * m)) > SMOOTH_INPUT_ENERGY:
             break
         m *= 2
     return m, 1
+
+
+def _high_energy(u: FloatArray, fs: float) -> Callable[[float], float]:
+    """The fraction of the input's energy (all rows) above a frequency [Hz], as a function of it. [-]"""
+    energy = np.sum(np.abs(np.fft.rfft(u - u.mean(axis=-1, keepdims=True), axis=-1)) ** 2, axis=0)
+    freqs = np.fft.rfftfreq(u.shape[-1], 1.0 / fs)
+    total = float(energy.sum())
+    return lambda f: float(energy[freqs > f].sum()) / total if total > 0 else 0.0
 
 
 def simulate(
@@ -199,6 +210,8 @@ def simulate(
     *,
     velocity_eps: float = DEFAULT_VELOCITY_EPS,
     substeps: int | None = None,
+    method: str = "adaptive",
+    rtol: float = ADAPTIVE_RTOL,
 ) -> StrutResponse:
     """Integrate eq. (3) in time for a batch of struts and shocks, from rest.
 
@@ -214,8 +227,19 @@ def simulate(
         For ``alpha < 1`` the damper law is ``v (v^2 + eps^2)^((alpha-1)/2)``, equal to eq. (5) for
         ``|v| >> eps``. [m/s]
     substeps : int, optional
-        Runge-Kutta steps per sample interval (input linearly interpolated inside it). By default
-        :func:`_step_plan` picks the step: the longest that keeps the fastest oscillation at
+        Fixed-step RK4 (``method="rk4"`` implied) with this many steps per sample interval (input
+        linearly interpolated inside it).
+    method : str
+        ``"adaptive"`` (default): the Dormand-Prince 5(4) pair with its step under error control
+        and dense output on the sample grid (:func:`gearmon.core.strut_adaptive.integrate_adaptive`),
+        within about 1e-5 of the peaks of ``"rk4"``, several times faster on a landing. An input
+        bending at most samples (:func:`_rough`: noise, which the adaptive step would follow kink
+        by kink, or a shock filling a short record) goes the ``"rk4"`` way.
+        ``"rk4"``: classical RK4, the reference.
+    rtol : float
+        The adaptive path's error allowed per step, relative to each state's scale (default
+        :data:`gearmon.core.strut_adaptive.RTOL`: the outputs within about 1e-5 of their peaks). [-] Without ``substeps``
+        :func:`_step_plan` picks its step: the longest that keeps the fastest oscillation at
         ``omega h <= 0.3`` and the fastest decay at ``rate h <= 2``, either several steps per sample
         (stiff struts) or, for a smooth input, one step over 2 or 4 samples with the states between
         cubic-Hermite interpolated. The run is then checked against the damper slope and the gas
@@ -234,34 +258,74 @@ def simulate(
 
     Notes
     -----
-    Classical RK4 on the state ``(y1, y1', y2, y2')`` of eq. (3), the whole batch advanced by each
+    Both methods advance the state ``(y1, y1', y2, y2')`` of eq. (3) for the whole batch by each
     numpy operation (the cost is per step, nearly independent of the batch size). With
-    ``alpha = 1`` and linear springs it integrates the linear model of eq. (14);
-    :func:`frequency_response` is the exact path the tests compare it with. A gas spring replaces
-    ``w2^2 y2`` by ``-F(y2)/M`` (:func:`spring_force`); batches without one run the linear code
-    unchanged. The spring force itself is :meth:`QuarterCar.spring_force` of ``-stroke``.
+    ``alpha = 1`` and linear springs they integrate the linear model of eq. (14);
+    :func:`frequency_response` is the exact path the tests compare with. A gas spring replaces
+    ``w2^2 y2`` by ``-F(y2)/M`` (:meth:`QuarterCar.spring_force` of ``-stroke``).
     """
     u = _checked_shock(x0dd, fs, velocity_eps)
+    if method not in ("adaptive", "rk4") or not 0 < rtol < 1e-2:
+        raise ParameterError(f"method must be 'adaptive' or 'rk4' and rtol in (0, 0.01), got {method!r}, {rtol!r}")
     batch = np.broadcast_shapes(car.shape, u.shape[:-1])
     n = u.shape[-1]
     u = np.broadcast_to(u, (*batch, n)).reshape(-1, n)
     b = _flat_batch(car, batch, u.shape[0])
     rhs = _rhs(b, velocity_eps)
+    if method == "adaptive" and substeps is None and not _rough(u):
+        states = _adaptive(rhs, u, fs, b, velocity_eps, rtol)
+    else:
+        states = _rk4(rhs, u, fs, b, substeps, velocity_eps)
+    return _response(states, u, fs, b, batch, velocity_eps)
 
+
+def _rk4(
+    rhs: Callable[[FloatArray, FloatArray], FloatArray], u: FloatArray, fs: float, b: _Batch, substeps: int | None, eps: float
+) -> FloatArray:
+    """States[c, b, k] by the fixed-step RK4: ``substeps`` per sample, or the automatic plan
+    (:func:`_step_plan`, refined by :func:`_refined`) without them."""
     automatic = substeps is None
     if substeps is None:
-        per_step, substeps = _step_plan(fs, u, b.mu, b.w1s, b.w2s, b.c1m, b.gain, b.alpha, velocity_eps)
+        per_step, substeps = _step_plan(fs, u, b.mu, b.w1s, b.w2s, b.c1m, b.gain, b.alpha, eps)
     else:
         per_step = 1
     if substeps < 1:
         raise ParameterError(f"substeps must be at least 1, got {substeps!r}")
-
     states = _integrate(rhs, u, fs, per_step, substeps)
     if automatic:
-        states = _refined(states, rhs, u, fs, b, per_step, substeps, velocity_eps)
+        states = _refined(states, rhs, u, fs, b, per_step, substeps, eps)
     _check_finite(states, b.length)
-    x1dd, x2dd, stroke, stroke_rate, damper_force = _outputs(states, n, b, velocity_eps)
+    return states
 
+
+def _rough(u: FloatArray) -> bool:
+    """Whether the input bends (:func:`gearmon.core.strut_adaptive.bending`) at more than
+    ``ROUGH_FRACTION`` of its samples: noise, or a shock filling the record."""
+    return float(np.mean(bending(u))) > ROUGH_FRACTION
+
+
+def _adaptive(
+    rhs: Callable[[FloatArray, FloatArray], FloatArray], u: FloatArray, fs: float, b: _Batch, eps: float, rtol: float
+) -> FloatArray:
+    """States[c, b, k] by :func:`gearmon.core.strut_adaptive.integrate_adaptive`: each component's
+    scale from the shock's peak velocity ``V`` [m/s] and acceleration ``A`` [m/s^2] (the strut's
+    ``V / omega2`` and ``V``; the tire's ``A / omega1^2`` and ``A / omega1``, at most ``V``: the gear
+    acceleration ``x1''``, of the shock's order, is the small difference of the tire's and the
+    strut's forces, so the tire's deflection must be held that finely), the first step and the
+    span over a bending input from the RK4 plan (:func:`_step_plan`)."""
+    dt = 1.0 / fs
+    velocity = np.maximum(np.max(np.abs(np.cumsum(u, axis=-1)), axis=-1) * dt, eps)
+    w1 = np.sqrt(b.w1s)
+    tire = np.minimum(np.max(np.abs(u), axis=-1) / w1, velocity)  # the gear's acceleration is the shock's order
+    scale = np.vstack([tire / w1, tire, velocity / np.sqrt(b.w2s), velocity])
+    per_step, substeps = _step_plan(fs, u, b.mu, b.w1s, b.w2s, b.c1m, b.gain, b.alpha, eps)
+    return integrate_adaptive(rhs, u, fs, scale, per_step * dt / substeps, np.isfinite(b.length), max(per_step, 2), rtol)
+
+
+def _response(states: FloatArray, u: FloatArray, fs: float, b: _Batch, batch: tuple[int, ...], eps: float) -> StrutResponse:
+    """The :class:`StrutResponse` of shape ``batch + (n,)`` from the states (which it overwrites)."""
+    n = u.shape[-1]
+    x1dd, x2dd, stroke, stroke_rate, damper_force = _outputs(states, n, b, eps)
     shape = (*batch, n)
     return StrutResponse(
         fs=float(fs),

@@ -121,6 +121,7 @@ class Leg:
     friction: float = 0.0
     k_stop: float = field(init=False)
     c_stop: float = field(init=False)
+    spring0: float = field(init=False)  # the spring's force at full extension, the preload [N]
 
     def __post_init__(self) -> None:
         for key in ("m", "k1", "stroke_max", "stiffness", "rebound"):
@@ -138,6 +139,7 @@ class Leg:
         k_stop = STOP_STIFFNESS_FACTOR * self.k1
         object.__setattr__(self, "k_stop", k_stop)
         object.__setattr__(self, "c_stop", 2.0 * STOP_DAMPING_RATIO * math.sqrt(k_stop * self.m))
+        object.__setattr__(self, "spring0", self.spring(0.0))
 
     @property
     def is_gas(self) -> bool:
@@ -342,7 +344,7 @@ def _advance_leg(leg: Leg, st: LegState, h0: float, v0: float, a0: float, dt: fl
     g, m = STANDARD_GRAVITY, leg.m
     h1, v1 = h0 + v0 * dt + 0.5 * a0 * dt * dt, v0 + a0 * dt
     # the top stop's deflection while the leg hangs: it holds the preload, the weight and the inertia
-    over = (leg.spring(0.0) + m * (g + a0)) / leg.k_stop
+    over = (leg.spring0 + m * (g + a0)) / leg.k_stop
     clear = h1 - over > HANG_CLEARANCE + 2.0 * abs(v1) * dt
     if st.hanging and clear:
         # topped out in the air, the stop's transient over: the unsprung mass moves with the

@@ -29,7 +29,6 @@ gearmon that import :mod:`jsbsim`; JSBSim's units are converted here (ft, lbf, s
 from __future__ import annotations
 
 import contextlib
-import dataclasses
 import math
 import tempfile
 from array import array
@@ -162,6 +161,11 @@ def _body_to_ned(phi: float, theta: float, psi: float) -> tuple[tuple[float, flo
     )
 
 
+def _snapshot(st: LegState) -> tuple[float, ...]:
+    """A leg's state and energy account now, in ``LEG_COLUMNS``' order of them. [SI]"""
+    return (st.y, st.ydot, st.damper_work, st.friction_work, st.tire_work, st.stop_work, float(st.hanging))
+
+
 class CoupledRaw:
     """The raw record of a coupled run: the touchdown record's columns, the coupled properties and
     the legs' columns, row after row (:func:`gearmon.sim.coupled_landing.coupled_run` converts it)."""
@@ -228,8 +232,8 @@ class _CoupledRecorder(_Recorder):
         fx, fy, fz = fx * scale, fy * scale, fz * scale
         h *= FT_TO_M
         vn, vd = vn * FPS_TO_MPS, vd * FPS_TO_MPS
-        d0, d1, d2 = _body_to_ned(phi, theta, psi)[2]
-        n0, n1, n2 = _body_to_ned(phi, theta, psi)[0]
+        rot = _body_to_ned(phi, theta, psi)
+        (n0, n1, n2), _, (d0, d1, d2) = rot
         heights, ups, accels, norths = [], [], [], []
         for x, y, z in self.csim.positions:
             wx, wy, wz = q * z - r * y, r * x - p * z, p * y - q * x  # w x r, body axes
@@ -256,7 +260,7 @@ class _CoupledRecorder(_Recorder):
         self.commanded_roll = [0.0] * len(sim.legs)
         self.touched = False
         self.first_contact = [-1] * len(sim.legs)
-        before = [dataclasses.replace(st) for st in self.states]
+        before = [_snapshot(st) for st in self.states]
         self.ahead = advance(sim.legs, self.states, heights, ups, accels, dt, self.substeps)
         self.data = array("d")
         self.data.extend([g() for g in self.getters])
@@ -264,7 +268,7 @@ class _CoupledRecorder(_Recorder):
 
     def _leg_row(
         self,
-        states: list[LegState],
+        states: list[tuple[float, ...]],
         results: list[StepResult],
         heights: list[float],
         ups: list[float],
@@ -276,8 +280,9 @@ class _CoupledRecorder(_Recorder):
         row: list[float] = []
         for i, (leg, st, res, h, v, vn) in enumerate(zip(self.csim.legs, states, results, heights, ups, norths, strict=True)):
             accel = last[i].acceleration if last is not None else -(res.strut_force) / leg.m
-            row += [res.strut_force, res.tire_force, st.y - h, st.ydot - v, accel, st.y, st.ydot, h, v,
-                    st.damper_work, st.friction_work, st.tire_work, st.stop_work, rolls[i], vn, float(st.hanging)]  # fmt: skip
+            y, ydot, damper, friction, tire, stop, hang = st
+            row += [res.strut_force, res.tire_force, y - h, ydot - v, accel, y, ydot, h, v,
+                    damper, friction, tire, stop, rolls[i], vn, hang]  # fmt: skip
         return row
 
     def _step(self) -> None:
@@ -290,7 +295,7 @@ class _CoupledRecorder(_Recorder):
         h1 = [h + v * dt + 0.5 * a * dt * dt for h, v, a in zip(heights, ups, eff, strict=True)]
         v1 = [v + a * dt for v, a in zip(ups, eff, strict=True)]
         last = self.ahead
-        before = [dataclasses.replace(st) for st in self.states]  # the legs at t_k+1
+        before = [_snapshot(st) for st in self.states]  # the legs at t_k+1
         results = advance(sim.legs, self.states, h1, v1, eff, dt, self.substeps)
         self.ahead = results
         rolls = []

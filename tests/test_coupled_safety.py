@@ -29,10 +29,12 @@ CASES = [
     ("737", "nose worn", {"nose": 0.3}),
     ("pa28", "left_main worn", {"left_main": 0.3}),
     ("uav20", "left_main worn", {"left_main": 0.3}),
+    # just below the service threshold (0.7): the coupled world reads the uav20's mains about 0.2 high
+    ("uav20", "left_main at 0.6", {"left_main": 0.6}),
 ]
 
 
-@pytest.fixture(scope="module", params=CASES, ids=lambda p: f"{p[0]}-{p[1].split()[0]}")
+@pytest.fixture(scope="module", params=CASES, ids=lambda p: f"{p[0]}-{p[1].replace(' ', '-')}")
 def rows(request: pytest.FixtureRequest) -> list[dict[str, Any]]:
     aircraft, label, health = request.param
     return one_case((aircraft, "coupled", 2.0, label, health, 2399))

@@ -62,8 +62,7 @@ STOP_DAMPING_RATIO = 0.7
 #: per coupling step). [m]
 HANG_CLEARANCE = 0.02
 HANG_TOLERANCE = 1e-5
-#: Largest RK4 substep on the fastest leg mode (omega h <= this; RK4's error per step ~ (omega h)^5 / 120,
-#: 2e-5: halving the coupling step then moves the impact peaks by at most 0.03 %, docs/simulate.md). [-]
+#: Largest RK4 substep on the fastest leg mode (omega h <= this; RK4's error per step ~ (omega h)^5 / 120). [-]
 MAX_OMEGA_STEP = 0.3
 
 

@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import contextlib
 import io
+import os
 import shutil
 import sqlite3
 from pathlib import Path
@@ -74,6 +75,7 @@ def files(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Path]:
         "corrupt_db": folder / "corrupt.db",
         "folder": folder / "a-folder",
         "missing": folder / "missing.tlog",
+        "fifo": folder / "pipe.tlog",
         "airframe_binary": folder / "airframe-binary",
         "airframe_latin1": folder / "airframe-latin1",
         "airframe_empty": folder / "airframe-empty",
@@ -90,6 +92,7 @@ def files(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Path]:
     data[page:] = bytes([0x5A]) * (len(data) - page)
     paths["corrupt_db"].write_bytes(bytes(data))
     paths["folder"].mkdir()
+    os.mkfifo(paths["fifo"])  # nobody writes it: reading it would wait forever
     for key, content in (
         ("airframe_binary", bytes(range(256)) * 8),
         ("airframe_latin1", b'name = "caf\xe9"\n'),
@@ -190,6 +193,31 @@ def cases() -> list[tuple[str, list[str]]]:
         ("aircraft show latin-1", ["aircraft", "show", "{airframe_latin1}"]),
         ("aircraft show empty", ["aircraft", "show", "{airframe_empty}"]),
         ("docs unknown page", ["docs", "no-such-page"]),
+    ]
+    # issue 27: sizes beyond the bounds --help states, tails the rule refuses, arguments that are not UTF-8
+    # (Python keeps their bytes as lone surrogates, as here), logs that are no regular file
+    out += [(f"simulate --duration {v}", [*sim, "--duration", v]) for v in ("1e9", "120.5")]
+    out += [(f"simulate --series {v}", [*sim, "--series", v]) for v in ("1001", "1000000000")]
+    out += [
+        ("calibrate --duration 1e9", ["calibrate", "--duration", "1e9"]),
+        ("ingest --workers 65", ["ingest", "{tlog}", "--tail", "N1", "--workers", "65"]),
+    ]
+    bad_tails = {"tab": "N1\tX", "newline": "N1\n", "nul": "N\x001", "33 characters": "N" * 33, "not UTF-8": "\udcff\udcfe"}
+    for what, tail in bad_tails.items():
+        out += [
+            (f"ingest --tail {what}", ["ingest", "{tlog}", "--tail", tail, "--aircraft", "737", "--db", "{db}"]),
+            (f"status {what}", ["status", tail, "--db", "{db}"]),
+        ]
+    out += [
+        ("ack --note not UTF-8", ["ack", "N1", "--note", "\udcff\udcfe", "--db", "{db}"]),
+        ("service --note not UTF-8", ["service", "N1", "left_main", "--note", "caf\udce9", "--db", "{db}"]),
+        ("analyze path not UTF-8", ["analyze", "{folder}/\udcff.tlog"]),
+        ("analyze /dev/zero", ["analyze", "/dev/zero", "--aircraft", "737"]),
+        ("analyze fifo", ["analyze", "{fifo}", "--aircraft", "737"]),
+        ("ingest /dev/zero", ["ingest", "/dev/zero", "--tail", "N1", "--db", "{db}"]),
+        ("ingest fifo", ["ingest", "{fifo}", "--tail", "N1", "--db", "{db}"]),
+        ("report --pdf in missing folder", ["report", "N1", "--pdf", "{missing}/x/r.pdf", "--db", "{db}"]),
+        ("calibrate --plot in missing folder", ["calibrate", "--plot", "{missing}/x/cal.png"]),
     ]
     return out
 

@@ -32,8 +32,6 @@ import argparse
 import sys
 from collections.abc import Sequence
 
-import numpy as np
-
 from gearmon import __version__
 from gearmon.cli import aircraft, analyze, docs, fleet, ingest, paper, report, simulate, watch
 from gearmon.cli.progress import PROGRESS_BYTES
@@ -63,16 +61,72 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+#: Options whose value is a file the command writes: their folder is checked before any work.
+OUTPUT_OPTIONS = {"out": "--out", "pdf": "--pdf", "tlog": "--tlog", "csv": "--csv", "plot": "--plot"}
+
+
+def _undecodable(argv: Sequence[str]) -> str | None:
+    """One error line for the first argument that is not valid UTF-8 (Python keeps its bytes as lone surrogates)."""
+    for i, arg in enumerate(argv, 1):
+        try:
+            arg.encode("utf-8")
+        except UnicodeEncodeError as exc:
+            raw = arg.encode("utf-8", "surrogateescape")[exc.start : exc.start + 1]
+            byte = f"0x{raw[0]:02x}" if raw else "?"
+            return (
+                f"gearmon: error: argument {i} is not valid UTF-8 text (byte {byte} at character {exc.start}); give it in UTF-8"
+            )
+    return None
+
+
+def _check_output_folders(args: argparse.Namespace) -> None:
+    """Refuse an output whose folder does not exist or is not a folder, before the work (``--tlog``, ``--out`` ...)."""
+    from pathlib import Path
+
+    from gearmon.core.errors import OutputError
+
+    for dest, option in OUTPUT_OPTIONS.items():
+        value = getattr(args, dest, None)
+        if not isinstance(value, str) or not value:
+            continue
+        folder = Path(value).expanduser().parent
+        if "{" in str(folder):  # --tlog 'day-{n}/x.tlog': the series numbers folders as well; checked when written
+            continue
+        if not folder.exists():
+            raise OutputError(f"{option} {value}: the folder {folder} does not exist; create it first")
+        if not folder.is_dir():
+            raise OutputError(f"{option} {value}: {folder} is not a folder")
+
+
+def _interrupted(command: str) -> int:
+    """Ctrl-C: one line on stderr; what was committed before stays (each log and output is written whole or not at all)."""
+    if sys.stderr.isatty():
+        print(file=sys.stderr)  # end a progress bar's line
+    print(f"gearmon {command}: interrupted (Ctrl-C); work completed before it is kept, nothing half-written", file=sys.stderr)
+    return 130  # 128 + SIGINT, as a shell reports a command ended by it
+
+
 def main(argv: Sequence[str] | None = None) -> int:
-    """Run ``gearmon``; returns the exit code (0 on success)."""
-    parser = build_parser()
-    args = parser.parse_args(argv)
-    np.seterr(all="ignore")
+    """Run ``gearmon``; returns the exit code (0 on success, 130 after Ctrl-C)."""
+    argv = list(sys.argv[1:] if argv is None else argv)
+    command = next((a for a in argv if not a.startswith("-")), "")
     try:
+        bad = _undecodable(argv)
+        if bad is not None:
+            print(bad, file=sys.stderr)
+            return 2
+        args = build_parser().parse_args(argv)
+        command = args.command
+        import numpy as np
+
+        np.seterr(all="ignore")
+        _check_output_folders(args)
         return int(args.func(args))
     except GearmonError as exc:
-        print(f"gearmon {args.command}: error: {exc}", file=sys.stderr)
+        print(f"gearmon {command}: error: {exc}", file=sys.stderr)
         return exc.exit_code
+    except KeyboardInterrupt:
+        return _interrupted(command)
     except BrokenPipeError:  # `gearmon history TAIL | head`: the reader left; no traceback, no further output
         import os
 

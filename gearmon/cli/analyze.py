@@ -20,6 +20,8 @@ from gearmon.core.errors import GearmonError
 
 def _cmd_analyze(args: argparse.Namespace) -> int:
     """``gearmon analyze LOG...``: every log analysed, one error line for a log that cannot be read."""
+    from gearmon.core.errors import TelemetryError
+    from gearmon.fleet.location import check_log_file
     from gearmon.pipeline.analyze import analyze_log
 
     frame = load_airframe(args.aircraft) if args.aircraft else None
@@ -34,6 +36,10 @@ def _cmd_analyze(args: argparse.Namespace) -> int:
     progress = FileProgress(args, args.logs)
     for path in progress:
         try:
+            try:
+                check_log_file(path)
+            except OSError as exc:
+                raise TelemetryError(f"cannot read the log {path}: {exc.strerror or exc}") from None
             doc = analyze_log(path, frame, cache=cache, progress=progress, cg_only=args.cg_only, columns=columns).to_dict()
         except GearmonError as exc:
             failed += 1
@@ -47,8 +53,6 @@ def _cmd_analyze(args: argparse.Namespace) -> int:
     if args.json:
         print(json.dumps({"aircraft": frame.name if frame else None, "logs": docs}, indent=2))
     if failed:
-        from gearmon.core.errors import TelemetryError
-
         return TelemetryError.exit_code
     return 0
 

@@ -11,7 +11,7 @@ import argparse
 import json
 
 from gearmon.cli.format import fmt, status_text, utc_minutes
-from gearmon.cli.options import db_parent, positive_float, utc_option
+from gearmon.cli.options import db_parent, positive_float, tail_option, utc_option
 
 
 def _cmd_status(args: argparse.Namespace) -> int:
@@ -138,7 +138,7 @@ def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None
         "strut's tracked health +- 1 sigma, drift per 100 landings, the landings left until the service threshold "
         "(90 % interval) and its status. JSON keys: docs/fleet.md.",
     )
-    sta.add_argument("tail", nargs="?", metavar="TAIL", help="one airframe")
+    sta.add_argument("tail", nargs="?", type=tail_option, metavar="TAIL", help="one airframe (trimmed, upper case)")
     sta.add_argument("--json", action="store_true", help="print JSON (docs/fleet.md)")
     sta.set_defaults(func=_cmd_status)
 
@@ -150,7 +150,7 @@ def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None
         "hard flag, and per strut the identified health and the tracked health +- 1 sigma after it. JSON adds the "
         "innovation check, the log's SHA-256, the maintenance actions and removed logs (docs/fleet.md).",
     )
-    his.add_argument("tail", metavar="TAIL", help="the airframe")
+    his.add_argument("tail", type=tail_option, metavar="TAIL", help="the airframe (trimmed, upper case)")
     his.add_argument("--strut", metavar="NAME", help="only this strut")
     his.add_argument("--json", action="store_true", help="print JSON (docs/fleet.md)")
     his.set_defaults(func=_cmd_history)
@@ -162,7 +162,7 @@ def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None
         description="Records an inspection with its UTC and --note; the hard landings stored so far no longer set "
         "INSPECT (a later one, even from an older flight, does again; docs/fleet.md).",
     )
-    ack.add_argument("tail", metavar="TAIL", help="the airframe")
+    ack.add_argument("tail", type=tail_option, metavar="TAIL", help="the airframe (trimmed, upper case)")
     ack.add_argument("--note", help="what the inspection found (stored with it)")
     ack.set_defaults(func=_cmd_ack)
 
@@ -174,7 +174,7 @@ def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None
         "after it are tracked from the serviced health +- 0.05, landings before it keep their history. The report "
         "lists the actions (docs/fleet.md).",
     )
-    svc.add_argument("tail", metavar="TAIL", help="the airframe")
+    svc.add_argument("tail", type=tail_option, metavar="TAIL", help="the airframe (trimmed, upper case)")
     svc.add_argument("strut", metavar="STRUT", help="the strut serviced (a name as `gearmon status TAIL` lists)")
     svc.add_argument(
         "--health", type=positive_float, default=1.0, help="damper health as serviced, a2 relative to nominal [-] (default 1.0)"
@@ -191,7 +191,7 @@ def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None
         "the removals table with the time and --note. LOG is the SHA-256 (at least 8 leading hex digits, as "
         "`gearmon history TAIL --json` gives it) or the log's path.",
     )
-    rmv.add_argument("tail", metavar="TAIL", help="the airframe")
+    rmv.add_argument("tail", type=tail_option, metavar="TAIL", help="the airframe (trimmed, upper case)")
     rmv.add_argument("log", metavar="LOG_SHA_OR_PATH", help="the log: its SHA-256 (or a unique prefix) or its path")
     rmv.add_argument("--note", help="why it is removed (stored with the removal)")
     rmv.set_defaults(func=_cmd_remove)

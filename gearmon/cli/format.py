@@ -186,10 +186,12 @@ def status_text(st: Any) -> str:
         when = "-" if not math.isfinite(fc.landings) else f"{fc.landings:.0f} ({fmt(fc.low, '.0f')}-{fmt(fc.high, '.0f')})"
         if fc.landings == 0:
             when = "now"
-        lines.append(
-            f"  {s.strut:<11} {s.status:<8} {s.state.health:>7.3f} +- {s.state.health_sigma:.3f} "
-            f"{s.drift_per_100:>+7.3f} +- {100 * s.state.drift_sigma:.3f} {when:>22} {s.state.assessed:>4}/{s.state.landings:<4}"
-        )
+        if s.status == "NO DATA":  # the filter's prior is no measurement: nothing to show
+            health, drift = f"{'-':>14}", f"{'-':>15}"
+        else:
+            health = f"{s.state.health:>7.3f} +- {s.state.health_sigma:.3f}"
+            drift = f"{s.drift_per_100:>+7.3f} +- {100 * s.state.drift_sigma:.3f}"
+        lines.append(f"  {s.strut:<11} {s.status:<8} {health} {drift} {when:>22} {s.state.assessed:>4}/{s.state.landings:<4}")
     if not st.struts:
         lines.append("  no landings stored")
     for name, b in sorted(st.baselines.items()):  # struts without a nominal damper

@@ -13,7 +13,7 @@ from collections.abc import Iterable
 from typing import TYPE_CHECKING
 
 from gearmon.cli.format import status_text
-from gearmon.cli.options import calibration_cache, db_parent, load_airframe, positive_float, positive_int
+from gearmon.cli.options import calibration_cache, db_parent, load_airframe, positive_float, tail_option, workers_option
 from gearmon.cli.progress import ClusterProgress, FileProgress
 
 if TYPE_CHECKING:
@@ -99,7 +99,14 @@ def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None
         "one error line and the others are still ingested (exit code 8 when any failed).",
     )
     ing.add_argument("logs", nargs="+", metavar="LOG", help="flight log(s): .tlog, .bin, .ulg or gearmon CSV")
-    ing.add_argument("--tail", required=True, metavar="ID", help="tail number (airframe identity) the logs belong to")
+    ing.add_argument(
+        "--tail",
+        required=True,
+        type=tail_option,
+        metavar="ID",
+        help="tail number (airframe identity) the logs belong to; trimmed and upper-cased (n28pa is N28PA), at most 32 "
+        "characters, no control characters",
+    )
     ing.add_argument(
         "--aircraft", metavar="NAME|PATH", help="type of a new tail (shipped name or folder); a stored tail keeps its type"
     )
@@ -108,9 +115,9 @@ def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None
     cluster = ing.add_mutually_exclusive_group()
     cluster.add_argument(
         "--workers",
-        type=positive_int,
+        type=workers_option,
         metavar="N",
-        help="analyse on a local Dask cluster of N worker processes (needs gearmon[scale]; docs/fleet.md)",
+        help="analyse on a local Dask cluster of N worker processes, at most 64 (needs gearmon[scale]; docs/fleet.md)",
     )
     cluster.add_argument(
         "--scheduler",

@@ -62,6 +62,50 @@ def positive_int(text: str) -> int:
     return value
 
 
+#: The longest record a simulation or calibration computes after a contact (``--duration``). [s]
+MAX_DURATION = 120.0
+#: The most landings one ``simulate --series`` writes. [-]
+MAX_SERIES = 1000
+#: The most worker processes of a local Dask cluster (``ingest --workers``). [-]
+MAX_WORKERS = 64
+
+
+def duration_option(text: str) -> float:
+    """``type=`` of ``--duration``: a record length, > 0 and at most :data:`MAX_DURATION`. [s]"""
+    value = positive_float(text)
+    if value > MAX_DURATION:
+        raise argparse.ArgumentTypeError(f"expected at most {MAX_DURATION:g} s, got {text!r}")
+    return value
+
+
+def series_option(text: str) -> int:
+    """``type=`` of ``--series``: 1 to :data:`MAX_SERIES` landings. [-]"""
+    value = positive_int(text)
+    if value > MAX_SERIES:
+        raise argparse.ArgumentTypeError(f"expected at most {MAX_SERIES} landings, got {text!r}")
+    return value
+
+
+def workers_option(text: str) -> int:
+    """``type=`` of ``--workers``: 1 to :data:`MAX_WORKERS` processes. [-]"""
+    value = positive_int(text)
+    if value > MAX_WORKERS:
+        raise argparse.ArgumentTypeError(f"expected at most {MAX_WORKERS} worker processes, got {text!r}")
+    return value
+
+
+def tail_option(text: str) -> str:
+    """``type=`` of a tail number: the rule of :mod:`gearmon.fleet.tails` (trimmed, upper case; control characters,
+    an empty tail and more than 32 characters refused)."""
+    from gearmon.core.errors import StoreError
+    from gearmon.fleet.tails import normalize_tail
+
+    try:
+        return normalize_tail(text)
+    except StoreError as exc:
+        raise argparse.ArgumentTypeError(str(exc)) from None
+
+
 def utc_option(text: str) -> float:
     """``--utc ISO8601`` (``2026-03-01T08:00:00Z``; no zone: UTC) as UNIX seconds, 1970-2099. [s]"""
     import datetime

@@ -13,7 +13,7 @@ import json
 import math
 from typing import Any
 
-from gearmon.cli.options import calibration_cache, load_airframe, positive_float, positive_int
+from gearmon.cli.options import calibration_cache, duration_option, load_airframe, positive_float, positive_int
 
 
 def _cmd_reproduce(args: argparse.Namespace) -> int:
@@ -134,7 +134,9 @@ def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None
         "--strut-frequency", type=positive_float, default=1.0, help="suspension frequency f_c = omega2 / 2 pi [Hz] (default 1)"
     )
     cal.add_argument("--fs", type=positive_float, default=1000.0, help="sampling rate of the accelerometers [Hz] (default 1000)")
-    cal.add_argument("--duration", type=positive_float, default=15.0, help="record length after touchdown [s] (default 15)")
+    cal.add_argument(
+        "--duration", type=duration_option, default=15.0, help="record length after touchdown [s] (default 15, at most 120)"
+    )
     cal.add_argument("--shock-velocity", type=positive_float, default=1.0, help="shock velocity V0 [m/s] (default 1)")
     cal.add_argument(
         "--shock-sigma",

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import argparse
 
-from gearmon.cli.options import calibration_cache, db_parent
+from gearmon.cli.options import calibration_cache, db_parent, tail_option
 from gearmon.core.errors import GearmonError
 
 
@@ -50,7 +50,7 @@ def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None
         "database (docs/report.md).",
     )
     which = rpt.add_mutually_exclusive_group(required=True)
-    which.add_argument("tail", nargs="?", metavar="TAIL", help="the airframe")
+    which.add_argument("tail", nargs="?", type=tail_option, metavar="TAIL", help="the airframe (trimmed, upper case)")
     which.add_argument("--fleet", action="store_true", help="an overview of every airframe instead of one")
     rpt.add_argument("--out", metavar="FILE.html", help="write the HTML report to FILE.html")
     rpt.add_argument("--pdf", metavar="FILE.pdf", help="also (or only) write it as a PDF (needs WeasyPrint: gearmon[report])")

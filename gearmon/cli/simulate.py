@@ -18,11 +18,12 @@ from typing import Any
 from gearmon.cli.format import series_table, simulate_table
 from gearmon.cli.options import (
     calibration_cache,
+    duration_option,
     load_airframe,
     nonnegative_float,
     positive_float,
-    positive_int,
     progress_message,
+    series_option,
     utc_option,
 )
 from gearmon.core.errors import GearmonError
@@ -242,7 +243,9 @@ def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None
         help="add accelerometer noise: the airframe's default, or RMS [m/s^2] (default: noise-free)",
     )
     sim.add_argument("--seed", type=_seed_option, default=0, help="seed of the noise generator, 0 to 2^32-1 (default 0)")
-    sim.add_argument("--duration", type=positive_float, default=15.0, help="record length after each contact [s] (default 15)")
+    sim.add_argument(
+        "--duration", type=duration_option, default=15.0, help="record length after each contact [s] (default 15, at most 120)"
+    )
     sim.add_argument("--tlog", metavar="PATH", help="write the flight as a MAVLink 2 telemetry log")
     sim.add_argument("--csv", metavar="PATH", help="write the flight as a CSV table (SI units, documented columns)")
     sim.add_argument(
@@ -253,9 +256,9 @@ def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None
     )
     sim.add_argument(
         "--series",
-        type=positive_int,
+        type=series_option,
         metavar="N",
-        help="simulate N landings (one JSBSim run), booted --interval apart from --utc; --tlog/--csv then name a "
+        help="simulate N landings, at most 1000 (one JSBSim run), booted --interval apart from --utc; --tlog/--csv then name a "
         "pattern: {n} is the landing number, else -NN goes before the suffix",
     )
     sim.add_argument(

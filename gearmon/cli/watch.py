@@ -12,7 +12,7 @@ import json
 import sys
 from typing import Any
 
-from gearmon.cli.options import calibration_cache, db_parent, load_airframe, positive_float, positive_int
+from gearmon.cli.options import calibration_cache, db_parent, load_airframe, positive_float, positive_int, tail_option
 
 
 def _cmd_watch(args: argparse.Namespace) -> int:
@@ -96,6 +96,11 @@ def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None
     wat.add_argument(
         "--buffer", type=positive_float, default=600.0, metavar="S", help="autopilot clock kept per boot [s] (default 600)"
     )
-    wat.add_argument("--tail", metavar="ID", help="ingest each landing into the fleet store under this tail number")
+    wat.add_argument(
+        "--tail",
+        type=tail_option,
+        metavar="ID",
+        help="ingest each landing into the fleet store under this tail number (trimmed, upper case)",
+    )
     wat.add_argument("--no-cache", action="store_true", help="neither read nor write the calibration cache")
     wat.set_defaults(func=_cmd_watch)

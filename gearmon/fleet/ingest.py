@@ -95,9 +95,9 @@ def open_tail(db: str | None, tail: str, aircraft: str | None) -> tuple[Store, s
         The tail's type. [-]
     """
     from gearmon.fleet.store import database, open_store
+    from gearmon.fleet.tails import normalize_tail
 
-    if not tail.strip():
-        raise StoreError("the tail number must not be empty (--tail ID)")
+    tail = normalize_tail(tail)
     db_path = database(db)
     if aircraft is None and isinstance(db_path, Path) and not db_path.exists():
         raise StoreError(f"tail {tail} is not in {db_path} (no database yet): give its type with --aircraft NAME|PATH")

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import hashlib
 import os
+import stat
 from pathlib import Path
 
 from gearmon.fleet import backends as bk
@@ -36,12 +37,32 @@ def database(location: str | Path | None = None) -> str | Path:
     return Path(location)
 
 
+#: The largest log read (analyze, ingest): a log is read whole into memory. [bytes]
+MAX_LOG_BYTES = 2 << 30
+
+
+def check_log_file(path: str | Path) -> int:
+    """The size of a log file, or ``OSError`` when it is not a regular file or is larger than :data:`MAX_LOG_BYTES`.
+
+    A device, a pipe or a folder is refused before it is opened (reading ``/dev/zero`` or a FIFO
+    would never end). [bytes]
+    """
+    info = os.stat(path)
+    if not stat.S_ISREG(info.st_mode):
+        kind = "a folder" if stat.S_ISDIR(info.st_mode) else "a pipe" if stat.S_ISFIFO(info.st_mode) else "not a regular file"
+        raise OSError(f"{path} is {kind}; a log must be a regular file")
+    if info.st_size > MAX_LOG_BYTES:
+        raise OSError(f"{path} is {info.st_size / 2**30:.1f} GiB; logs of at most {MAX_LOG_BYTES >> 30} GiB are read")
+    return info.st_size
+
+
 def file_digest(path: str | Path) -> tuple[str, int]:
-    """SHA-256 (hex) and size of a file's bytes. [-, bytes]"""
+    """SHA-256 (hex) and size of a log's bytes (:func:`check_log_file` first). [-, bytes]"""
+    check_log_file(path)
     h = hashlib.sha256()
     size = 0
     with open(path, "rb") as f:
-        while chunk := f.read(1 << 20):
+        while size <= MAX_LOG_BYTES and (chunk := f.read(1 << 20)):
             h.update(chunk)
             size += len(chunk)
     return h.hexdigest(), size

@@ -19,6 +19,7 @@ from gearmon.fleet import tracking as hl
 from gearmon.fleet import tracks as tk
 from gearmon.fleet.location import file_digest
 from gearmon.fleet.rows import row_dict, unix, utc_now
+from gearmon.fleet.tails import normalize_tail
 
 if TYPE_CHECKING:
     from gearmon.fleet.store import Store
@@ -32,6 +33,7 @@ def ack(store: Store, tail: str, note: str | None = None) -> int:
     int
         The number of hard landings this acknowledged.
     """
+    tail = normalize_tail(tail)
     airframe_id, _, _ = store._airframe(tail)
     with store.transaction() as db:
         store._lock("tail", tail)
@@ -70,6 +72,7 @@ def service(
     dict
         The stored action (the keys of ``history``'s ``maintenance``).
     """
+    tail = normalize_tail(tail)
     airframe_id, _, _ = store._airframe(tail)
     names = [
         n
@@ -122,6 +125,7 @@ def remove(store: Store, tail: str, log: str, note: str | None = None) -> dict[s
     StoreError
         No such log of this tail, or a prefix that several logs share.
     """
+    tail = normalize_tail(tail)
     airframe_id, _, _ = store._airframe(tail)
     rows = store.db.execute("SELECT id, sha256, path FROM logs WHERE airframe_id = ?", (airframe_id,)).fetchall()
     text = log.strip().lower()

@@ -9,10 +9,12 @@ from __future__ import annotations
 
 from collections.abc import Callable
 
+from gearmon.core.errors import StoreError
 from gearmon.fleet import backends as bk
 from gearmon.fleet import tracking as hl
 from gearmon.fleet.backends import APPLICATION_ID, Connection
 from gearmon.fleet.rows import unix
+from gearmon.fleet.tails import canonical_tail
 from gearmon.fleet.tracks import rebuild
 
 #: The tables of the schema, parents before children (``gearmon db copy`` copies them in this order).
@@ -197,7 +199,40 @@ def _migration_4(db: Connection) -> None:
         rebuild(db, airframe_id)
 
 
+def _migration_5(db: Connection) -> None:
+    """Version 5: tail numbers by the one rule of :mod:`gearmon.fleet.tails`; removals that can be restored.
+
+    Each stored tail becomes :func:`gearmon.fleet.tails.canonical_tail` of itself (trimmed, upper
+    case). Tails that then coincide (`` N28PA``, ``n28pa``, ``N28PA``) were one airframe typed three
+    ways: their logs, landings, inspections, maintenance actions and removals move to the oldest
+    row (lowest id), the others are deleted and the tracks rebuilt. Tails of different aircraft
+    types that coincide are refused (:class:`StoreError`, nothing changed: the migration's
+    transaction rolls back). ``removals`` gains ``restored_utc`` (``gearmon restore``).
+    """
+    rows = db.execute("SELECT id, tail, aircraft FROM airframes ORDER BY id").fetchall()
+    groups: dict[str, list[tuple[int, str, str]]] = {}
+    for airframe_id, tail, aircraft in rows:
+        groups.setdefault(canonical_tail(str(tail)), []).append((int(airframe_id), str(tail), str(aircraft)))
+    for tail, members in groups.items():
+        keep, kinds = members[0][0], {m[2] for m in members}
+        if len(kinds) > 1:
+            names = ", ".join(repr(m[1]) for m in members)
+            raise StoreError(
+                f"the tails {names} are one tail {tail!r} by gearmon 0.2's rule but of different types "
+                f"({', '.join(sorted(kinds))}): rename one (gearmon 0.1) before upgrading"
+            )
+        for other, _, _ in members[1:]:
+            for table in ("logs", "landings", "inspections", "maintenance", "removals"):
+                db.execute(f"UPDATE {table} SET airframe_id = ? WHERE airframe_id = ?", (keep, other))
+            db.execute("DELETE FROM airframes WHERE id = ?", (other,))
+        if members[0][1] != tail:
+            db.execute("UPDATE airframes SET tail = ? WHERE id = ?", (tail, keep))
+        if len(members) > 1:
+            rebuild(db, keep)
+    _script(db, "ALTER TABLE removals ADD COLUMN restored_utc TEXT")
+
+
 #: Forward migrations; ``MIGRATIONS[n]`` takes a database from version ``n`` to ``n + 1``.
-MIGRATIONS: tuple[Callable[[Connection], None], ...] = (_migration_1, _migration_2, _migration_3, _migration_4)
+MIGRATIONS: tuple[Callable[[Connection], None], ...] = (_migration_1, _migration_2, _migration_3, _migration_4, _migration_5)
 #: The schema version this gearmon writes.
 SCHEMA_VERSION = len(MIGRATIONS)

@@ -49,6 +49,7 @@ from gearmon.fleet.location import database, default_path, file_digest
 from gearmon.fleet.results import AirframeStatus, IngestResult
 from gearmon.fleet.rows import num, unix, utc_now
 from gearmon.fleet.schema import MIGRATIONS, SCHEMA_VERSION, TABLES  # TABLES re-exported
+from gearmon.fleet.tails import normalize_tail
 
 if TYPE_CHECKING:  # gearmon.pipeline.analyze imports scipy.signal (about 0.8 s), which `gearmon status` never needs
     from gearmon.pipeline.analyze import LogAnalysis
@@ -169,6 +170,7 @@ class Store:
         return [t for (t,) in self.db.execute("SELECT tail FROM airframes ORDER BY tail")]
 
     def _airframe(self, tail: str) -> tuple[int, str, float]:
+        tail = normalize_tail(tail)
         row = self.db.execute("SELECT id, aircraft, service_health FROM airframes WHERE tail = ?", (tail,)).fetchone()
         if row is None:
             known = self.tails()
@@ -179,7 +181,7 @@ class Store:
     @_guarded
     def aircraft_of(self, tail: str) -> str | None:
         """The aircraft type stored for a tail, or None when the tail is new."""
-        row = self.db.execute("SELECT aircraft FROM airframes WHERE tail = ?", (tail,)).fetchone()
+        row = self.db.execute("SELECT aircraft FROM airframes WHERE tail = ?", (normalize_tail(tail),)).fetchone()
         return None if row is None else str(row[0])
 
     @_guarded
@@ -198,7 +200,7 @@ class Store:
     @_guarded
     def status(self, tail: str) -> AirframeStatus:
         """One airframe's status (raises :class:`StoreError` for an unknown tail)."""
-        return self._status(tail, *self._airframe(tail))
+        return self._status(normalize_tail(tail), *self._airframe(tail))
 
     @_guarded
     def fleet(self) -> list[AirframeStatus]:
@@ -236,6 +238,7 @@ class Store:
             For an unknown tail or a strut the airframe's landings do not have.
         """
         airframe_id, aircraft, threshold = self._airframe(tail)
+        tail = normalize_tail(tail)
         names = [
             n
             for (n,) in self.db.execute(
@@ -360,8 +363,7 @@ class Store:
         frame = analysis.airframe
         if frame is None:
             raise StoreError(f"{analysis.path}: analysed without an airframe; the store needs per-strut assessments")
-        if not tail.strip():
-            raise StoreError("the tail number must not be empty")
+        tail = normalize_tail(tail)
         landings = analysis.landings
         with self.transaction() as db:
             # concurrent ingests (PostgreSQL): one at a time per log, then per tail (always in this order)
@@ -477,7 +479,7 @@ class Store:
     @_guarded
     def rebuild(self, tail: str | None = None) -> None:
         """Recompute the tracked health of one airframe (or all) from the stored assessments."""
-        tails = [tail] if tail is not None else self.tails()
+        tails = [normalize_tail(tail)] if tail is not None else self.tails()
         ids = [self._airframe(t)[0] for t in tails]
         with self.transaction() as db:
             for name, airframe_id in zip(tails, ids, strict=True):

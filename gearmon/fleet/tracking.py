@@ -370,14 +370,15 @@ class StrutHealth:
         return f"{self.strut}: no significant decline"
 
     def to_dict(self) -> dict[str, Any]:
-        """JSON-ready view (keys in ``docs/fleet.md``)."""
+        """JSON-ready view (keys in ``docs/fleet.md``); NO DATA has ``null`` health and drift (the prior is no reading)."""
+        measured = self.status != "NO DATA"
         return {
             "strut": self.strut,
             "status": self.status,
-            "health": self.state.health,
-            "health_sigma": self.state.health_sigma,
-            "drift_per_100": self.drift_per_100,
-            "drift_per_100_sigma": 100.0 * self.state.drift_sigma,
+            "health": self.state.health if measured else None,
+            "health_sigma": self.state.health_sigma if measured else None,
+            "drift_per_100": self.drift_per_100 if measured else None,
+            "drift_per_100_sigma": 100.0 * self.state.drift_sigma if measured else None,
             "threshold": self.threshold,
             "forecast": self.forecast.to_dict(),
             "landings": self.state.landings,

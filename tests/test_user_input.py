@@ -16,6 +16,7 @@ from __future__ import annotations
 import contextlib
 import hashlib
 import io
+import json
 import os
 import signal
 import sqlite3
@@ -143,3 +144,189 @@ def test_sigint_at_random_moments_of_an_ingest(tmp_path: Path, series: list[Path
         np.testing.assert_allclose([r[2:] for r in got["tracks"]], [r[2:] for r in want["tracks"]], rtol=1e-12)
     # the moments fall inside the ingest: most trials were interrupted (0 only when the signal came after the end)
     assert interrupted >= TRIALS // 2, interrupted
+
+
+# --------------------------------------------------------------------------------------------
+# tails: one rule at the edge, stored rows migrated
+
+
+def _run(capsys: pytest.CaptureFixture[str], argv: list[str]) -> tuple[int, str, str]:
+    try:
+        code = main(argv)
+    except SystemExit as exc:  # argparse: exit 2 after its usage line
+        code = exc.code if isinstance(exc.code, int) else 1
+    captured = capsys.readouterr()
+    return code, captured.out, captured.err
+
+
+def _airframes(db: Path) -> list[tuple[str, int]]:
+    """(tail, logs) per stored airframe, read with plain sqlite3."""
+    con = sqlite3.connect(db)
+    try:
+        return con.execute(
+            "SELECT a.tail, COUNT(g.id) FROM airframes a LEFT JOIN logs g ON g.airframe_id = a.id GROUP BY a.id ORDER BY a.tail"
+        ).fetchall()
+    finally:
+        con.close()
+
+
+def test_a_tail_typed_three_ways_is_one_airframe(tmp_path: Path, series: list[Path], capsys: pytest.CaptureFixture[str]) -> None:
+    db = str(tmp_path / "fleet.db")
+    for path, tail in zip(series[:3], (" n28pa", "N28PA ", "n28Pa")):
+        code, out, err = _run(capsys, ["ingest", str(path), "--tail", tail, "--aircraft", "uav20", "--db", db, "--quiet"])
+        assert code == 0, err
+        assert "gearmon ingest: N28PA (uav20): 1 new log(s)" in out
+    assert _airframes(Path(db)) == [("N28PA", 3)]
+    code, out, err = _run(capsys, ["status", "n28pa", "--db", db, "--json"])
+    assert code == 0, err
+    doc = json.loads(out)
+    assert (doc["tail"], doc["logs"], doc["landings"]) == ("N28PA", 3, 3)
+    # the rule's bounds: 32 characters pass it (an unknown tail then: exit 9), 33 do not (exit 2)
+    assert _run(capsys, ["status", "x" * 32, "--db", db])[0] == 9
+    code, _, err = _run(capsys, ["status", "x" * 33, "--db", db])
+    assert code == 2 and "at most 32" in err
+
+
+def _to_schema_4(db: Path, tails: dict[str, str], aircraft: dict[str, str] | None = None) -> None:
+    """Rename stored tails and take the file back to schema version 4 (as gearmon 0.1 left it), with plain sqlite3."""
+    con = sqlite3.connect(db)
+    try:
+        for old, new in tails.items():
+            con.execute("UPDATE airframes SET tail = ? WHERE tail = ?", (new, old))
+        for tail, kind in (aircraft or {}).items():
+            con.execute("UPDATE airframes SET aircraft = ? WHERE tail = ?", (kind, tail))
+        con.execute("ALTER TABLE removals DROP COLUMN restored_utc")
+        con.execute("PRAGMA user_version = 4")
+        con.commit()
+    finally:
+        con.close()
+
+
+def test_migration_5_merges_tails_typed_several_ways(
+    tmp_path: Path, series: list[Path], capsys: pytest.CaptureFixture[str]
+) -> None:
+    """Three airframes ' N28PA', 'n28pa', 'N28PA' of gearmon 0.1 become one, tracked as if ingested under one tail."""
+    one, three = str(tmp_path / "one.db"), tmp_path / "three.db"
+    logs = [str(p) for p in series[:3]]
+    assert _run(capsys, ["ingest", *logs, "--tail", "N28PA", "--aircraft", "uav20", "--db", one, "--quiet"])[0] == 0
+    for path, tail in zip(logs, ("A", "B", "C")):
+        assert _run(capsys, ["ingest", path, "--tail", tail, "--aircraft", "uav20", "--db", str(three), "--quiet"])[0] == 0
+    _to_schema_4(three, {"A": " N28PA", "B": "n28pa", "C": "N28PA"})
+    assert len(_airframes(three)) == 3
+    code, out, err = _run(capsys, ["status", "n28pa", "--db", str(three), "--json"])
+    assert code == 0, err
+    assert _airframes(three) == [("N28PA", 3)]
+    assert json.loads(out)["landings"] == 3
+    want, got = _db_rows(Path(one)), _db_rows(three)
+    assert got["integrity"] == "ok" and got["foreign_keys"] == []
+    assert [r[:2] for r in got["tracks"]] == [r[:2] for r in want["tracks"]]
+    np.testing.assert_allclose([r[2:] for r in got["tracks"]], [r[2:] for r in want["tracks"]], rtol=1e-12)
+
+
+def test_migration_5_refuses_one_tail_of_two_types(
+    tmp_path: Path, series: list[Path], capsys: pytest.CaptureFixture[str]
+) -> None:
+    db = tmp_path / "fleet.db"
+    for path, tail in zip(series[:2], ("A", "B")):
+        assert _run(capsys, ["ingest", str(path), "--tail", tail, "--aircraft", "uav20", "--db", str(db), "--quiet"])[0] == 0
+    _to_schema_4(db, {"A": "n7", "B": "N7"}, aircraft={"N7": "pa28"})
+    code, out, err = _run(capsys, ["status", "--db", str(db)])
+    assert code == 9 and out == ""
+    assert "'n7', 'N7'" in err and "different types" in err and len(err.strip().splitlines()) == 1
+    con = sqlite3.connect(db)
+    try:  # nothing changed: the migration's transaction rolled back
+        assert con.execute("PRAGMA user_version").fetchone()[0] == 4
+        assert sorted(con.execute("SELECT tail, aircraft FROM airframes")) == [("N7", "pa28"), ("n7", "uav20")]
+    finally:
+        con.close()
+
+
+# --------------------------------------------------------------------------------------------
+# NO DATA is no number
+
+
+def test_no_data_shows_no_health(tmp_path: Path, shared_dir: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    """The PX4 sample has one landing and no gear accelerometer the uav20 could use: every strut NO DATA, 0 of 1 assessed."""
+    db = str(tmp_path / "fleet.db")
+    log = str(shared_dir / "logs" / "pyulog_sample_px4_events.ulg")
+    assert _run(capsys, ["ingest", log, "--tail", "X1", "--aircraft", "uav20", "--db", db, "--quiet"])[0] == 0
+    code, out, err = _run(capsys, ["status", "X1", "--db", db])
+    assert code == 0, err
+    rows = [line.split() for line in out.splitlines() if "NO DATA" in line and line.startswith("  ")]
+    assert len(rows) == 3
+    for row in rows:  # strut, NO, DATA, health, drift, service in, assessed
+        assert row[3:] == ["-", "-", "-", "0/1"], row
+    assert "1.000" not in out and "0.300" not in out  # the filter's prior
+    doc = json.loads(_run(capsys, ["status", "X1", "--db", db, "--json"])[1])
+    for strut in doc["struts"]:
+        assert strut["status"] == "NO DATA"
+        assert [strut[k] for k in ("health", "health_sigma", "drift_per_100", "drift_per_100_sigma")] == [None] * 4
+
+
+# --------------------------------------------------------------------------------------------
+# Ctrl-C in every command, and outputs' folders checked before the work
+
+
+def _interrupt(*_: Any, **__: Any) -> Any:
+    raise KeyboardInterrupt
+
+
+@pytest.mark.parametrize(
+    ("command", "target"),
+    [
+        (["simulate", "--sink-rate", "2"], "gearmon.sim.landing.simulate_landing"),
+        (["analyze", "{log}", "--aircraft", "uav20"], "gearmon.pipeline.analyze.analyze_log"),
+        (["ingest", "{log}", "--tail", "N1", "--aircraft", "uav20", "--db", "{db}"], "gearmon.pipeline.analyze.analyze_log"),
+        (["report", "N1", "--out", "{tmp}/r.html", "--db", "{db}"], "gearmon.report.airframe_report"),
+        (["calibrate"], "gearmon.core.calibration.calibrate_linear"),
+        (["status", "--db", "{db}"], "gearmon.fleet.store.Store.fleet"),
+    ],
+    ids=lambda v: v[0] if isinstance(v, list) else None,
+)
+def test_ctrl_c_is_one_line_and_exit_130(
+    command: list[str],
+    target: str,
+    tmp_path: Path,
+    series: list[Path],
+    monkeypatch: pytest.MonkeyPatch,
+    capsys: pytest.CaptureFixture[str],
+) -> None:
+    db = tmp_path / "fleet.db"
+    assert _run(capsys, ["ingest", str(series[0]), "--tail", "N1", "--aircraft", "uav20", "--db", str(db), "--quiet"])[0] == 0
+    before = _db_rows(db)
+    monkeypatch.setattr(target, _interrupt)
+    argv = [a.format(log=series[1], db=db, tmp=tmp_path) for a in command]
+    code, _, err = _run(capsys, argv)
+    assert code == 130, (code, err)
+    assert "Traceback" not in err
+    assert err.strip().splitlines() == [
+        f"gearmon {command[0]}: interrupted (Ctrl-C); work completed before it is kept, nothing half-written"
+    ]
+    assert _db_rows(db) == before  # the stored log kept, nothing added
+    assert not (tmp_path / "r.html").exists()
+
+
+@pytest.mark.parametrize(
+    ("command", "target"),
+    [
+        (["simulate", "--sink-rate", "2", "--tlog", "{tmp}/no-such-folder/x.tlog"], "gearmon.sim.landing.simulate_landing"),
+        (["simulate", "--sink-rate", "2", "--csv", "{tmp}/a-file/x.csv"], "gearmon.sim.landing.simulate_landing"),
+        (["report", "N1", "--out", "{tmp}/no-such-folder/r.html", "--db", "{tmp}/fleet.db"], "gearmon.report.airframe_report"),
+        (["calibrate", "--plot", "{tmp}/no-such-folder/c.png"], "gearmon.core.calibration.calibrate_linear"),
+    ],
+    ids=lambda v: " ".join(v[:1] + v[-2:-1]) if isinstance(v, list) else None,
+)
+def test_an_output_folder_is_checked_before_the_work(
+    command: list[str], target: str, tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    (tmp_path / "a-file").write_text("not a folder\n", encoding="utf-8")
+
+    def work(*_: Any, **__: Any) -> Any:
+        raise AssertionError("the work started before the output's folder was checked")
+
+    monkeypatch.setattr(target, work)
+    code, out, err = _run(capsys, [a.format(tmp=tmp_path) for a in command])
+    assert code == 10, err
+    assert out == ""
+    assert len(err.strip().splitlines()) == 1
+    assert "does not exist" in err or "is not a folder" in err

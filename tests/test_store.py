@@ -424,10 +424,11 @@ IDENTIFIED_ONLY_COLUMNS = ("stiffness_ratio", "stiffness_ratio_sigma", "fit_qual
 
 
 def test_schema_version_1_is_migrated_without_loss(tmp_path: Path) -> None:
-    """Version 1 to ``SCHEMA_VERSION`` (4): every row and value kept, the old readings moved to the
+    """Version 1 to ``SCHEMA_VERSION`` (5): every row and value kept, the old readings moved to the
     paper's columns, the identified ones NULL (none was made), the tracks rebuilt from nothing assessed;
-    version 4 adds the empty maintenance and removals tables and gearmon's application_id."""
-    assert SCHEMA_VERSION == 4, "a new migration: say here what it promises for version-1 rows"
+    version 4 adds the empty maintenance and removals tables and gearmon's application_id; version 5
+    leaves tails already in the rule's form (N101, N202) as they are and adds ``removals.restored_utc``."""
+    assert SCHEMA_VERSION == 5, "a new migration: say here what it promises for version-1 rows"
     db = tmp_path / "fleet-v1.sqlite"
     shutil.copyfile(FIXTURE_V1, db)
     fixture = connect(FIXTURE_V1)
@@ -459,6 +460,7 @@ def test_schema_version_1_is_migrated_without_loss(tmp_path: Path) -> None:
         assert migrated.execute("SELECT COUNT(*) FROM maintenance").fetchone()[0] == 0
         assert migrated.execute("SELECT COUNT(*) FROM removals").fetchone()[0] == 0
         assert migrated.execute("PRAGMA application_id").fetchone()[0] == int.from_bytes(b"gmon", "big")
+        assert "restored_utc" in [r[1] for r in migrated.execute("PRAGMA table_info(removals)")]
     finally:
         migrated.close()
     # airframes, logs, landings: every row and column exactly as in version 1

@@ -94,6 +94,7 @@ def series(tmp_path_factory: pytest.TempPathFactory) -> list[Path]:
     folder = tmp_path_factory.mktemp("interrupt")
     argv = ["simulate", "--sink-rate", "1.5", "--aircraft", "uav20", "--duration", "3", "--noise", "--seed", "3"]
     argv += ["--series", str(LOGS), "--utc", "2026-03-01T06:00Z", "--tlog", str(folder / "u-{n}.tlog")]
+    argv += ["--csv", str(folder / "u-{n}.csv")]  # the same flights exported as CSV (duplicate landings)
     with contextlib.redirect_stdout(io.StringIO()):
         assert main(argv) == 0
     paths = sorted(folder.glob("u-*.tlog"))
@@ -330,3 +331,82 @@ def test_an_output_folder_is_checked_before_the_work(
     assert out == ""
     assert len(err.strip().splitlines()) == 1
     assert "does not exist" in err or "is not a folder" in err
+
+
+# --------------------------------------------------------------------------------------------
+# one landing from several sources; a removed log stays out until restored
+
+
+def _landings(db: Path) -> list[tuple[str, str, list[str]]]:
+    """(log file name, its warnings as JSON, the landing's notes) per stored landing, with plain sqlite3."""
+    con = sqlite3.connect(db)
+    try:
+        rows = con.execute(
+            "SELECT g.path, g.warnings, l.detail FROM landings l JOIN logs g ON g.id = l.log_id ORDER BY l.order_utc"
+        ).fetchall()
+    finally:
+        con.close()
+    return [(Path(p).name, w, json.loads(d)["notes"]) for p, w, d in rows]
+
+
+def test_one_landing_from_three_sources_is_stored_once(
+    tmp_path: Path, series: list[Path], capsys: pytest.CaptureFixture[str]
+) -> None:
+    """A CSV export without the nose's gear accelerometer (nose from the CG IMU alone), the tlog, the full CSV:
+    one landing, from the tlog (all three struts from their own gear stream); the tracks hold one reading."""
+    tlog, csv = series[0], series[0].with_suffix(".csv")
+    rows = csv.read_text(encoding="utf-8").splitlines()
+    drop = rows[0].split(",").index("gear_GEAR_N_mps2")
+    poor = tmp_path / "no-nose-gear.csv"
+    poor.write_text(
+        "\n".join(",".join(c for i, c in enumerate(r.split(",")) if i != drop) for r in rows) + "\n", encoding="utf-8"
+    )
+    db, alone = str(tmp_path / "fleet.db"), str(tmp_path / "tlog-alone.db")
+    for path in (poor, tlog, csv, series[1]):
+        code, _, err = _run(capsys, ["ingest", str(path), "--tail", "D1", "--aircraft", "uav20", "--db", db, "--quiet"])
+        assert code == 0, err
+    stored = _landings(Path(db))
+    assert [name for name, _, _ in stored] == [tlog.name, series[1].name]  # the next day's landing is another one
+    assert len(stored[0][2]) == 1 and "no-nose-gear.csv" in stored[0][2][0] and "richer" in stored[0][2][0]
+    assert stored[1][2] == []
+    con = sqlite3.connect(db)
+    try:
+        warnings = dict(con.execute("SELECT path, warnings FROM logs"))
+        assessed = con.execute("SELECT a.strut, t.assessed FROM tracks t JOIN assessments a ON a.id = t.assessment_id").fetchall()
+    finally:
+        con.close()
+    csv_notes = json.loads(warnings[str(csv.resolve())])
+    assert any(tlog.name in n and "not stored twice" in n for n in csv_notes), csv_notes
+    assert sorted(assessed) == sorted(
+        [(s, 1) for s in ("left_main", "nose", "right_main")] + [(s, 2) for s in ("left_main", "nose", "right_main")]
+    )
+    # the tracked health and its sigma are those of the tlog's landing alone (no reading counted twice)
+    for path in (tlog, series[1]):
+        assert _run(capsys, ["ingest", str(path), "--tail", "D1", "--aircraft", "uav20", "--db", alone, "--quiet"])[0] == 0
+    got = json.loads(_run(capsys, ["status", "D1", "--db", db, "--json"])[1])["struts"]
+    want = json.loads(_run(capsys, ["status", "D1", "--db", alone, "--json"])[1])["struts"]
+    for g, w in zip(got, want, strict=True):
+        assert g["strut"] == w["strut"]
+        np.testing.assert_allclose([g["health"], g["health_sigma"]], [w["health"], w["health_sigma"]], rtol=1e-12)
+
+
+def test_a_removed_log_is_refused_until_restored(tmp_path: Path, series: list[Path], capsys: pytest.CaptureFixture[str]) -> None:
+    db = str(tmp_path / "fleet.db")
+    logs = [str(p) for p in series[:2]]
+    ingest = ["ingest", *logs, "--tail", "R1", "--aircraft", "uav20", "--db", db, "--quiet"]
+    assert _run(capsys, ingest)[0] == 0
+    assert _run(capsys, ["remove", "R1", logs[1], "--db", db])[0] == 0
+    code, out, err = _run(capsys, ingest)  # the bulk re-ingest
+    assert code == 9
+    errors = [line for line in err.splitlines() if "error:" in line]
+    assert len(errors) == 1 and series[1].name in errors[0] and "gearmon restore R1" in errors[0]
+    assert "0 new log(s)" in out and "1 duplicate(s)" in out and "1 removed before (refused)" in out
+    assert len(_db_rows(Path(db))["logs"]) == 1
+    code, out, err = _run(capsys, ["restore", "r1", logs[1], "--note", "log was fine", "--db", db])
+    assert code == 0, err
+    assert _run(capsys, ["restore", "R1", logs[1], "--db", db])[0] == 9  # restored already: nothing to lift
+    assert _run(capsys, ingest)[0] == 0
+    assert _db_rows(Path(db))["logs"] == {hashlib.sha256(p.read_bytes()).hexdigest() for p in series[:2]}
+    doc = json.loads(_run(capsys, ["history", "R1", "--db", db, "--json"])[1])
+    assert len(doc["removals"]) == 1 and doc["removals"][0]["restored_utc"] is not None
+    assert "log was fine" in doc["removals"][0]["note"]

@@ -1,4 +1,4 @@
-"""The fleet commands on a stored history: ``status``, ``history``, ``ack``, ``service``, ``remove`` and ``db copy``.
+"""The fleet commands on a stored history: ``status``, ``history``, ``ack``, ``service``, ``remove``, ``restore``, ``db copy``.
 
 Each builds its sub-parser beside its handler; the handlers open the fleet store
 (:mod:`gearmon.fleet.store`, imported when a command runs), call one of its methods and print the
@@ -74,7 +74,8 @@ def _cmd_history(args: argparse.Namespace) -> int:
             f"  {m['utc']}: {m['strut']} {m['kind']}d, health set to {m['health']:g}" + (f" ({m['note']})" if m["note"] else "")
         )
     for r in doc.get("removals", []):
-        print(f"  {r['utc']}: removed {r['path']} ({r['landings']} landing(s))" + (f" ({r['note']})" if r["note"] else ""))
+        back = f", restored {r['restored_utc']}" if r.get("restored_utc") else ""
+        print(f"  {r['utc']}: removed {r['path']} ({r['landings']} landing(s){back})" + (f" ({r['note']})" if r["note"] else ""))
     return 0
 
 
@@ -108,9 +109,22 @@ def _cmd_remove(args: argparse.Namespace) -> int:
         gone = store.remove(args.tail, args.log, note=args.note)
         print(
             f"{args.tail}: removed log {gone['path']} (SHA-256 {gone['sha256'][:12]}...) with {gone['landings']} landing(s); "
-            "recorded in the removals table, tracks recomputed"
+            "recorded in the removals table, tracks recomputed; ingesting it again is refused until `gearmon restore`"
         )
         print(status_text(store.status(args.tail)))
+    return 0
+
+
+def _cmd_restore(args: argparse.Namespace) -> int:
+    """``gearmon restore TAIL LOG``: lift a removal, so that ``gearmon ingest`` takes the log again."""
+    from gearmon.fleet.store import open_store
+
+    with open_store(args.db, create=False) as store:
+        back = store.restore(args.tail, args.log, note=args.note)
+    print(
+        f"{args.tail}: removal of {back['path']} (SHA-256 {back['sha256'][:12]}...) lifted; ingest it again to store its "
+        f"{back['landings']} landing(s): gearmon ingest {back['path']} --tail {args.tail}"
+    )
     return 0
 
 
@@ -195,6 +209,20 @@ def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None
     rmv.add_argument("log", metavar="LOG_SHA_OR_PATH", help="the log: its SHA-256 (or a unique prefix) or its path")
     rmv.add_argument("--note", help="why it is removed (stored with the removal)")
     rmv.set_defaults(func=_cmd_remove)
+
+    rst = sub.add_parser(
+        "restore",
+        parents=[db],
+        help="lift a log's removal: `gearmon ingest` refuses a removed log until then",
+        description="A log taken out by `gearmon remove` is remembered (its SHA-256): ingesting it again is refused "
+        "(exit 9) so that a bulk re-ingest does not bring it back. `restore` lifts that; the next `gearmon ingest` of "
+        "the log stores it again. LOG as for `remove`: the SHA-256 (8 or more leading hex digits), the recorded path "
+        "or the file.",
+    )
+    rst.add_argument("tail", type=tail_option, metavar="TAIL", help="the airframe (trimmed, upper case)")
+    rst.add_argument("log", metavar="LOG_SHA_OR_PATH", help="the removed log: its SHA-256 (or a unique prefix) or its path")
+    rst.add_argument("--note", help="why it comes back (stored with the removal)")
+    rst.set_defaults(func=_cmd_restore)
 
 
 def add_db_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:

@@ -22,7 +22,7 @@ if TYPE_CHECKING:
 
 def _cmd_ingest(args: argparse.Namespace) -> int:
     """``gearmon ingest LOG... --tail ID``: analysed here, or on Dask with ``--workers N | --scheduler ADDRESS``."""
-    from gearmon.core.errors import ParameterError, TelemetryError
+    from gearmon.core.errors import ParameterError, StoreError, TelemetryError
     from gearmon.fleet import ingest
 
     on_cluster = args.workers is not None or args.scheduler is not None
@@ -60,10 +60,14 @@ def _cmd_ingest(args: argparse.Namespace) -> int:
             progress.finish()
         print(
             f"gearmon ingest: {args.tail} ({aircraft}): {totals.new} new log(s) with {totals.landings} landing(s), "
-            f"{totals.duplicate} duplicate(s), {totals.failed} failed; database {store.path}"
+            f"{totals.duplicate} duplicate(s), {totals.failed} failed"
+            + (f", {totals.removed} removed before (refused)" if totals.removed else "")
+            + f"; database {store.path}"
         )
         if totals.new:
             print(status_text(store.status(args.tail)))
+    if totals.removed and not totals.failed:
+        return StoreError.exit_code
     return TelemetryError.exit_code if totals.failed else 0
 
 
@@ -80,9 +84,17 @@ def _print_outcomes(tail: str, outcomes: Iterable[Ingested], progress: FileProgr
             print(f"gearmon ingest: error: {outcome.error}", file=sys.stderr)
         elif result.status == "duplicate":
             print(f"{outcome.path}: already ingested for {result.tail} (same SHA-256); nothing added")
+        elif result.status == "removed":
+            print(
+                f"gearmon ingest: error: {outcome.path} was removed from {result.tail} ({'; '.join(result.notes)}); "
+                f"not ingested again: `gearmon restore {result.tail} {outcome.path}` first to take it back",
+                file=sys.stderr,
+            )
         else:
             flag = f", {result.hard_landings} hard: {tail} needs INSPECT" if result.hard_landings else ""
             print(f"{outcome.path}: {result.landings} landing(s){flag}")
+            for note in result.notes:
+                print(f"  note: {note}")
     return totals
 
 

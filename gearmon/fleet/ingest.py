@@ -48,14 +48,15 @@ class IngestTotals:
 
     Attributes
     ----------
-    new, duplicate, failed : int
-        Logs stored, already stored (same SHA-256) and failed. [-]
+    new, duplicate, removed, failed : int
+        Logs stored, already stored (same SHA-256), refused as removed (``gearmon restore`` lifts it) and failed. [-]
     landings, hard_landings : int
         Landings the new logs stored, and of those the hard ones. [-]
     """
 
     new: int = 0
     duplicate: int = 0
+    removed: int = 0
     failed: int = 0
     landings: int = 0
     hard_landings: int = 0
@@ -66,6 +67,8 @@ class IngestTotals:
             self.failed += 1
         elif outcome.result.status == "duplicate":
             self.duplicate += 1
+        elif outcome.result.status == "removed":
+            self.removed += 1
         else:
             self.new += 1
             self.landings += outcome.result.landings
@@ -160,6 +163,10 @@ def ingest_logs(
         owner = store.find_log(digest)
         if owner is not None:
             yield Ingested(path, IngestResult("duplicate", owner))
+            continue
+        gone = store.find_removed(digest)
+        if gone is not None:  # refused before its analysis (Store.ingest refuses it too)
+            yield Ingested(path, IngestResult("removed", gone[0], notes=(f"removed at {gone[1]}",)))
             continue
         try:
             analysis = analyze_log(path, frame, cache=cache, progress=progress)

@@ -24,6 +24,12 @@ from gearmon.fleet.tails import normalize_tail
 if TYPE_CHECKING:
     from gearmon.fleet.store import Store
 
+#: (tail, UTC) of the latest removal of a log (by SHA-256) not lifted by ``gearmon restore``: re-ingest refuses it.
+REMOVED_SQL = (
+    "SELECT a.tail, r.utc FROM removals r JOIN airframes a ON a.id = r.airframe_id "
+    "WHERE r.sha256 = ? AND r.restored_utc IS NULL ORDER BY r.id DESC"
+)
+
 
 def ack(store: Store, tail: str, note: str | None = None) -> int:
     """Record an inspection of the airframe: its hard landings so far are acknowledged.
@@ -160,4 +166,55 @@ def remove(store: Store, tail: str, log: str, note: str | None = None) -> dict[s
         )
         db.execute("DELETE FROM logs WHERE id = ?", (log_id,))
         tk.rebuild(db, airframe_id)
+    return {"sha256": digest, "path": path, "landings": count, "utc": now, "note": note}
+
+
+def restore(store: Store, tail: str, log: str, note: str | None = None) -> dict[str, Any]:
+    """Lift the removals of a log: ``gearmon ingest`` takes it again (it refuses a removed log until then).
+
+    Parameters
+    ----------
+    tail : str
+        The airframe the log was removed from.
+    log : str
+        The removed log's SHA-256 (hex, or a unique prefix of at least 8 digits), its recorded path, or
+        a file whose SHA-256 was removed.
+    note : str, optional
+        Why (appended to the removal's note).
+
+    Returns
+    -------
+    dict
+        ``sha256``, ``path``, ``landings`` (removed with it), ``utc`` (of the restore).
+
+    Raises
+    ------
+    StoreError
+        No removal of such a log from this tail (or it is restored already), or a prefix that several share.
+    """
+    tail = normalize_tail(tail)
+    airframe_id, _, _ = store._airframe(tail)
+    rows = store.db.execute(
+        "SELECT id, sha256, path, landings, note FROM removals WHERE airframe_id = ? AND restored_utc IS NULL", (airframe_id,)
+    ).fetchall()
+    text = log.strip().lower()
+    found = [r for r in rows if len(text) >= 8 and all(c in "0123456789abcdef" for c in text) and r[1].startswith(text)]
+    if not found:
+        found = [r for r in rows if r[2] in (log, str(Path(log).expanduser().resolve()))]
+    if not found and Path(log).is_file():
+        digest = file_digest(log)[0]
+        found = [r for r in rows if r[1] == digest]
+    if len({r[1] for r in found}) > 1:
+        raise StoreError(f"{log!r} matches {len(found)} removed logs of {tail} in {store.path}: give more of the SHA-256")
+    if not found:
+        raise StoreError(
+            f"{tail} has no removed log {log!r} to restore in {store.path} (`gearmon history {tail} --json` lists removals)"
+        )
+    now = utc_now()
+    with store.transaction() as db:
+        store._lock("tail", tail)
+        for removal_id, _, _, _, old in found:
+            text_note = "; ".join(n for n in (old, f"restore: {note}" if note else None) if n) or None
+            db.execute("UPDATE removals SET restored_utc = ?, note = ? WHERE id = ?", (now, text_note, removal_id))
+    _, digest, path, count, _ = found[0]
     return {"sha256": digest, "path": path, "landings": count, "utc": now, "note": note}

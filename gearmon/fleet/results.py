@@ -18,15 +18,18 @@ class IngestResult:
     Attributes
     ----------
     status : str
-        ``new`` or ``duplicate``.
+        ``new``, ``duplicate`` (the same SHA-256 stored) or ``removed`` (removed by ``gearmon remove`` and
+        not restored: refused).
     tail : str
-        The airframe the log is stored under (for a duplicate: the one it was first ingested for).
+        The airframe the log is stored under (for a duplicate: the one it was first ingested for; removed: from).
     landings : int
         Landings stored (0 for a duplicate). [-]
     hard_landings : int
         Of those, hard landings (the airframe is then INSPECT until ``gearmon ack``). [-]
     log_id : int
         Row id of the log.
+    notes : tuple of str
+        Landings matched with stored ones of other sources (:mod:`gearmon.fleet.duplicates`); when the log was removed. [-]
     """
 
     status: str
@@ -34,6 +37,7 @@ class IngestResult:
     landings: int = 0
     hard_landings: int = 0
     log_id: int = 0
+    notes: tuple[str, ...] = ()
 
 
 @dataclass(frozen=True)

@@ -41,6 +41,7 @@ from typing import TYPE_CHECKING, Any, TypeVar
 from gearmon.core.errors import StoreError
 from gearmon.core.jsonable import clean
 from gearmon.fleet import backends as bk
+from gearmon.fleet import duplicates as dup
 from gearmon.fleet import maintenance as mt
 from gearmon.fleet import tracking as hl
 from gearmon.fleet import tracks as tk
@@ -53,27 +54,6 @@ from gearmon.fleet.tails import normalize_tail
 
 if TYPE_CHECKING:  # gearmon.pipeline.analyze imports scipy.signal (about 0.8 s), which `gearmon status` never needs
     from gearmon.pipeline.analyze import LogAnalysis
-
-
-def _assessment_row(landing_id: int, s: dict[str, Any], frame: Any) -> tuple[Any, ...]:
-    """One strut's ``assessments`` row from its ``to_dict`` (only an identified reading enters the track)."""
-    ok = s["assessable"]
-    return (
-        landing_id,
-        s["name"],
-        s["verdict"],
-        s["damping_index"],
-        s["zeta2"] if ok else None,
-        s["zeta2_sigma"] if ok else None,
-        s["health"] if ok else None,  # health.step skips None
-        s["health_sigma"] if ok else None,
-        json.dumps(s | tk.baseline_size(s, frame)),
-        s.get("paper_zeta2"),
-        s.get("paper_zeta2_sigma"),
-        s.get("stiffness_ratio") if ok else None,
-        s.get("stiffness_ratio_sigma") if ok else None,
-        s.get("fit_quality") if ok else None,
-    )
 
 
 _F = TypeVar("_F", bound=Callable[..., Any])
@@ -198,6 +178,12 @@ class Store:
         return None if row is None else str(row[0])
 
     @_guarded
+    def find_removed(self, digest: str) -> tuple[str, str] | None:
+        """(tail, UTC of the removal) of a log (by SHA-256 hex) taken out by ``gearmon remove`` and not restored, or None."""
+        row = self.db.execute(mt.REMOVED_SQL, (digest,)).fetchone()
+        return None if row is None else (str(row[0]), str(row[1]))
+
+    @_guarded
     def status(self, tail: str) -> AirframeStatus:
         """One airframe's status (raises :class:`StoreError` for an unknown tail)."""
         return self._status(normalize_tail(tail), *self._airframe(tail))
@@ -319,9 +305,10 @@ class Store:
             )
         ]
         removals = [
-            {"id": i, "utc": u, "sha256": sha, "path": path, "landings": n, "note": note}
-            for i, u, sha, path, n, note in self.db.execute(
-                "SELECT id, utc, sha256, path, landings, note FROM removals WHERE airframe_id = ? ORDER BY id", (airframe_id,)
+            {"id": i, "utc": u, "sha256": sha, "path": path, "landings": n, "note": note, "restored_utc": back}
+            for i, u, sha, path, n, note, back in self.db.execute(
+                "SELECT id, utc, sha256, path, landings, note, restored_utc FROM removals WHERE airframe_id = ? ORDER BY id",
+                (airframe_id,),
             )
         ]
         return {"maintenance": maintenance, "removals": removals}
@@ -373,18 +360,26 @@ class Store:
                 "SELECT logs.id, a.tail FROM logs JOIN airframes a ON a.id = logs.airframe_id WHERE logs.sha256 = ?", (digest,)
             )
             found = db.execute("SELECT id, aircraft FROM airframes WHERE tail = ?", (tail,))  # one round trip with the above
+            removed = db.execute(mt.REMOVED_SQL, (digest,))
             row = stored.fetchone()
             if row is not None:
                 return IngestResult("duplicate", str(row[1]), log_id=int(row[0]))
+            gone = removed.fetchone()
+            if gone is not None:  # `gearmon remove` is remembered until `gearmon restore`
+                return IngestResult("removed", str(gone[0]), notes=(f"removed at {gone[1]}",))
             airframe_id = self._ingest_airframe(db, found.fetchone(), tail, aircraft, frame.service_health)
             now = utc_now()
-            log_id = self._insert_log(db, analysis, airframe_id, digest, size, source, now)
-            orders = [self._insert_landing(db, landing, digest, airframe_id, frame, now) for landing in landings]
-            if orders:
+            same = dup.resolve(db, airframe_id, landings)
+            log_id = self._insert_log(db, analysis, airframe_id, digest, size, source, now, same.skipped)
+            orders = [self._insert_landing(db, landing, digest, airframe_id, frame, now, notes) for landing, notes in same.keep]
+            if same.replaced:
+                tk.rebuild(db, airframe_id)
+            elif orders:
                 tk.update_tracks(db, airframe_id, orders, relative=not all(s.damper_known for s in frame.struts))
             stored_id = log_id()
-        hard = sum(1 for landing in landings if landing.hard_landing)
-        return IngestResult("new", tail, len(landings), hard, stored_id)
+        hard = sum(1 for landing, _ in same.keep if landing.hard_landing)
+        notes = tuple(same.skipped) + tuple(n for _, notes in same.keep for n in notes)
+        return IngestResult("new", tail, len(same.keep), hard, stored_id, notes=notes)
 
     def _ingest_airframe(self, db: Connection, found: Any, tail: str, aircraft: str, service_health: float) -> int:
         """The airframe's id (created on its first log); its service threshold updated to the file's. [-]"""
@@ -400,9 +395,17 @@ class Store:
         return int(found[0])
 
     def _insert_log(
-        self, db: Connection, analysis: LogAnalysis, airframe_id: int, digest: str, size: int, source: str | None, now: str
+        self,
+        db: Connection,
+        analysis: LogAnalysis,
+        airframe_id: int,
+        digest: str,
+        size: int,
+        source: str | None,
+        now: str,
+        notes: list[str],
     ) -> Callable[[], int]:
-        """Queue the log's row; the returned function gives its id."""
+        """Queue the log's row, ``notes`` added to its warnings; the returned function gives its id."""
         log = analysis.log
         return self.dialect.insert_later(
             db,
@@ -417,18 +420,21 @@ class Store:
                 num(log.duration),
                 log.bad_packets,
                 log.segments,
-                json.dumps(list(analysis.warnings)),
+                json.dumps([*analysis.warnings, *notes]),
                 now,
             ),
         )
 
-    def _insert_landing(self, db: Connection, landing: Any, digest: str, airframe_id: int, frame: Any, now: str) -> float:
+    def _insert_landing(
+        self, db: Connection, landing: Any, digest: str, airframe_id: int, frame: Any, now: str, notes: list[str]
+    ) -> float:
         """Store one landing of the log ``digest`` and its struts' assessments; return its order key. [s]
 
         The order key is the touchdown's UTC, else the ingest time plus its time in the log. The log's
         id comes from the database (no round trip for it on PostgreSQL).
         """
         doc = landing.to_dict()
+        doc["notes"] = [*doc.get("notes", []), *notes]
         struts = doc.pop("struts")
         utc = num(landing.touchdown_utc)
         order = utc if utc is not None else unix(now) + landing.touchdown.time
@@ -452,7 +458,7 @@ class Store:
             "INSERT INTO assessments (landing_id, strut, verdict, damping_index, zeta2, zeta2_sigma, health, "
             "health_sigma, detail, method, paper_zeta2, paper_zeta2_sigma, stiffness_ratio, stiffness_ratio_sigma, "
             "fit_quality) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, 'identification', ?, ?, ?, ?, ?)",
-            [_assessment_row(landing_id, s, frame) for s in struts],
+            [tk.assessment_row(landing_id, s, frame) for s in struts],
         )
         return order
 
@@ -475,6 +481,11 @@ class Store:
     def remove(self, tail: str, log: str, note: str | None = None) -> dict[str, Any]:
         """Take a log out of an airframe's history, audited (:func:`.maintenance.remove`)."""
         return mt.remove(self, tail, log, note)
+
+    @_guarded
+    def restore(self, tail: str, log: str, note: str | None = None) -> dict[str, Any]:
+        """Lift a removal: the log may be ingested again (:func:`.maintenance.restore`)."""
+        return mt.restore(self, tail, log, note)
 
     @_guarded
     def rebuild(self, tail: str | None = None) -> None:

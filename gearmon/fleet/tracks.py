@@ -206,6 +206,27 @@ def baseline_size(strut: dict[str, Any], frame: Any) -> dict[str, int]:
     return {"baseline_landings": frame.baseline_landings} if strut.get("health_reference") == "baseline" else {}
 
 
+def assessment_row(landing_id: int, s: dict[str, Any], frame: Any) -> tuple[Any, ...]:
+    """One strut's ``assessments`` row from its ``to_dict`` (only an identified reading enters the track)."""
+    ok = s["assessable"]
+    return (
+        landing_id,
+        s["name"],
+        s["verdict"],
+        s["damping_index"],
+        s["zeta2"] if ok else None,
+        s["zeta2_sigma"] if ok else None,
+        s["health"] if ok else None,  # health.step skips None
+        s["health_sigma"] if ok else None,
+        json.dumps(s | baseline_size(s, frame)),
+        s.get("paper_zeta2"),
+        s.get("paper_zeta2_sigma"),
+        s.get("stiffness_ratio") if ok else None,
+        s.get("stiffness_ratio_sigma") if ok else None,
+        s.get("fit_quality") if ok else None,
+    )
+
+
 def update_tracks(db: Connection, airframe_id: int, new_orders: Sequence[float], relative: bool = False) -> None:
     """Continue the airframe's tracks over newly stored landings, or rebuild them if any is out of order
     or ``relative`` (the new landings hold struts without a nominal damper: their earlier landings

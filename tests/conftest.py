@@ -34,6 +34,23 @@ def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:
         item.add_marker(pytest.mark.xdist_group("degradation" if uses else item.nodeid.split("::")[0]))
 
 
+#: Set (to 1) by ``.ci/run``: a skipped test is a failed one there (a skip hides a missing feature or tool).
+FAIL_ON_SKIP = "GEARMON_FAIL_ON_SKIP"
+
+
+@pytest.hookimpl(hookwrapper=True)
+def pytest_runtest_makereport(item: pytest.Item, call: pytest.CallInfo[None]) -> Any:
+    """With ``$GEARMON_FAIL_ON_SKIP=1``, a skip (``skipif``, ``importorskip``, ``pytest.skip``) fails the test, saying why."""
+    import os
+
+    outcome = yield
+    report = outcome.get_result()
+    if os.environ.get(FAIL_ON_SKIP) == "1" and report.skipped and not hasattr(report, "wasxfail"):
+        reason = report.longrepr[2] if isinstance(report.longrepr, tuple) else str(report.longrepr)
+        report.outcome = "failed"
+        report.longrepr = f"skipped, which ${FAIL_ON_SKIP}=1 (.ci/run) does not allow: {reason}"
+
+
 @pytest.fixture(scope="session")
 def shared_dir() -> Path:
     """The project's shared folder; tests that need it skip with the reason when it is absent."""

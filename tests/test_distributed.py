@@ -28,13 +28,12 @@ from collections import Counter
 from pathlib import Path
 from typing import Any
 
+import distributed  # required, not skipped: the test extra installs Dask (missing, the collection fails)
 import pytest
 
-distributed = pytest.importorskip("distributed", reason="pip install 'gearmon[scale]' (the test extra includes it)")
-
-from gearmon.cli import main  # noqa: E402
-from gearmon.core.errors import ClusterError  # noqa: E402
-from gearmon.fleet.store import file_digest  # noqa: E402
+from gearmon.cli import main
+from gearmon.core.errors import ClusterError
+from gearmon.fleet.store import file_digest
 
 #: Worker processes of every cluster here. [-]
 WORKERS = 2

@@ -13,6 +13,7 @@ import numpy as np
 import pytest
 
 from gearmon.cli import main
+from gearmon.core.rules import OK_SIGMAS, WATCH_MARGIN
 from gearmon.core.strut import QuarterCar, simulate
 from gearmon.core.units import STANDARD_GRAVITY
 from gearmon.pipeline.analyze import analyze_log, suspension_frequency
@@ -37,6 +38,24 @@ def run_json(capsys: pytest.CaptureFixture[str], argv: list[str]) -> tuple[int, 
 #: The issue's acceptance: zeta2 within 0.02 and health within 0.08 of the simulation's truth
 #: noise-free, 0.04 and 0.15 with the airframe's default noise.
 LIMITS = {False: (0.02, 0.08), True: (0.04, 0.15)}
+#: Noisy, the 737 nose's zeta2: its fuselage record is the CG IMU's moved 12.2 m forward (noisy gyros,
+#: docs/identification.md), so its zeta2 is held to what the health limit means for it instead: zeta2
+#: is proportional to the damper coefficient at a given landing, and 15 % of its nominal zeta2 (about
+#: 0.5) is 0.075, rounded to 0.08. A fixed limit, not the estimator's own sigma. [-]
+NOSE_737_NOISY_ZETA2 = 0.08
+#: The 737's, pa28's and uav20's service threshold on the health (aircraft/*/gearmon.toml). [-]
+SERVICE_HEALTH = 0.7
+
+
+def expected_verdict(true_health: float, health: float, sigma: float) -> set[str]:
+    """The verdict a strut must get: SERVICE when the truth is below the threshold; a healthy strut (truth at
+    least WATCH_MARGIN above it) OK, or WATCH exactly when its reading is in the WATCH band or not 2 reported
+    sigmas clear of the threshold (core.rules.verdict's rule for an uncertain reading)."""
+    if true_health < SERVICE_HEALTH:
+        return {"SERVICE"}
+    assert true_health >= SERVICE_HEALTH + WATCH_MARGIN, "no truth inside the WATCH band in these cases"
+    uncertain = health < SERVICE_HEALTH + WATCH_MARGIN or health - OK_SIGMAS * sigma < SERVICE_HEALTH
+    return {"WATCH"} if uncertain else {"OK"}
 
 
 @pytest.mark.parametrize("noisy", [False, True], ids=["noise-free", "noisy"])
@@ -66,10 +85,9 @@ def test_closed_loop(tmp_path: Path, capsys: pytest.CaptureFixture[str], aircraf
     for strut in landing["struts"]:
         true = truth[strut["name"]]
         assert strut["assessable"], strut["reason"]
-        # the identified zeta2 and health within the limits, or within their own 99 % intervals where
-        # those are wider: the 737 nose through the CG IMU (12.2 m ahead of it, noisy gyros) is read by
-        # output error with a zeta2 sigma of about 0.03 (docs/identification.md)
-        assert abs(strut["zeta2"] - true["zeta2_true"]) <= max(dz, 2.58 * strut["zeta2_sigma"]), strut["name"]
+        # the identified zeta2 and health within the fixed limits (the 737 nose's, noisy: NOSE_737_NOISY_ZETA2)
+        limit = NOSE_737_NOISY_ZETA2 if (noisy and aircraft == "737" and strut["name"] == "nose") else dz
+        assert abs(strut["zeta2"] - true["zeta2_true"]) <= limit, strut["name"]
         assert abs(strut["health"] - true["health_true"]) <= dh, strut["name"]
         # the shock fit's V0 against the JSBSim contact sink rate of the strut: the fit spans a
         # grid of 17 widths; 7 % covers the worst seen (uav20 mains, 6 %)
@@ -79,7 +97,9 @@ def test_closed_loop(tmp_path: Path, capsys: pytest.CaptureFixture[str], aircraf
         # the CG gyro's noise, differentiated and moved 12 m to the 737's nose, shifts it by ~10 %
         if not noisy:
             assert abs(strut["frequency_shift"]) < 0.015, strut["name"]
-        assert strut["verdict"] == ("SERVICE" if true["health_true"] < 0.7 else "OK") or noisy
+        assert strut["verdict"] in expected_verdict(true["health_true"], strut["health"], strut["health_sigma"]), strut
+        if not noisy:  # noise-free, every reading is far from the threshold: the verdict is the truth's
+            assert strut["verdict"] == ("SERVICE" if true["health_true"] < SERVICE_HEALTH else "OK"), strut["name"]
 
 
 def test_suspension_frequency_closed_form() -> None:

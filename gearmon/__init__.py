@@ -7,7 +7,7 @@ and the damping efficiency index (eq. 16) calibrated against the strut damping r
 
 from __future__ import annotations
 
-__version__ = "0.1.0"
+__version__ = "0.2.0"
 
 import importlib
 import importlib.abc

@@ -302,8 +302,31 @@ def test_interval_coverage_over_three_wear_shapes(degradation: list[dict[str, An
         assert hit.mean() >= 0.90 - 3 * math.sqrt(0.09 / hit.size), report
         inside += int(hit.sum())
         total += hit.size
-    # issue 13: pooled over the 280 landings, 85-95 % (the binomial spread of a true 90 % is 1.8 %)
+    # issue 13: pooled over the 280 landings, 85-95 % (the binomial spread of a true 90 % is 1.8 %); inside
+    # issue 27's 85-97 % (COVERAGE_BOUNDS)
     assert 0.85 <= inside / total <= 0.95, report
+
+
+#: Issue 27: coverage of the tracker's 90 % interval, bounded on both sides: an interval too narrow
+#: (below 85 %) or too wide (above 97 %, e.g. 1.4 times the right width) fails. [-]
+COVERAGE_BOUNDS = (0.85, 0.97)
+
+
+@pytest.mark.parametrize("strut", ["nose", "left_main", "right_main"])
+def test_interval_coverage_on_held_out_noise_every_strut(degradation: list[dict[str, Any]], strut: str) -> None:
+    """The tracker's noise floor and scale were set on the wear scenario's left main (seeds 2026..2225); here
+    every strut of the failure scenario, whose noise has its own seeds (2226..2425): the left main failing
+    linearly to 0.05, the nose and right main healthy (truth 1.0). The 90 % interval must cover the truth in
+    85-97 % of the 200 landings (the binomial spread of a true 90 % is 2.1 %)."""
+    _, failing = scenario_truth(FAILED_HEALTH)
+    truth = failing if strut == WEARING else np.ones(LANDINGS)
+    readings = [(m["failure"]["struts"][strut]["health"], m["failure"]["struts"][strut]["health_sigma"]) for m in degradation]
+    states = hl.track(readings)
+    h = np.array([st.health for st in states])
+    sd = np.array([st.health_sigma for st in states])
+    hit = np.abs(h - truth) <= hl.FORECAST_Z * sd
+    low, high = COVERAGE_BOUNDS
+    assert low <= hit.mean() <= high, f"{strut}: {hit.mean():.3f} of {hit.size} covered"
 
 
 def test_fast_wear_and_step_are_flagged_not_averaged(degradation: list[dict[str, Any]]) -> None:

@@ -8,6 +8,7 @@ import math
 import numpy as np
 import pytest
 from pymavlink import mavutil
+from test_touchdown_timing import height_sink_rate
 
 from gearmon.core.errors import ParameterError
 from gearmon.sim.airframe import load_airframe
@@ -25,10 +26,14 @@ def frames():
 
 @pytest.mark.parametrize("name", AIRFRAMES)
 def test_sink_rate_is_the_one_asked(frames, name):
-    """For every airframe and 0.5, 1, 2, 3 m/s, the CG sink rate at touchdown is within 5 % of the request."""
+    """For every airframe and 0.5, 1, 2, 3 m/s, the CG's descent at touchdown, read from the run's CG height
+    (test_touchdown_timing.height_sink_rate, not the vertical speed the trim controller accepts within
+    2.5 % of its own reading), is within 2.5 % of the request, and simulate reports it within 0.2 %."""
     for sink in (0.5, 1.0, 2.0, 3.0):
         landing = simulate_landing(frames[name], sink_rate=sink, duration=5.0)
-        assert abs(landing.sink_rate - sink) <= 0.05 * sink, (name, sink, landing.sink_rate)
+        descent = height_sink_rate(landing)
+        assert abs(descent - sink) <= 0.025 * sink, (name, sink, descent)
+        assert abs(landing.sink_rate - descent) <= 0.002 * descent, (name, sink, landing.sink_rate, descent)
 
 
 @pytest.fixture(scope="module")

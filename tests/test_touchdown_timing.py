@@ -50,6 +50,16 @@ def _first_gear_contact(landing: SimulatedLanding) -> float:
     return BOOT_LEAD + min(t for t in contacts if math.isfinite(t))
 
 
+def height_sink_rate(landing: SimulatedLanding) -> float:
+    """The CG's descent over the last sample before the first gear contact, from the JSBSim run's CG height
+    (not from its vertical-speed output, which simulate's sink rate and the trim controller read). [m/s]"""
+    run = landing.run
+    wow = np.any([run.contacts[s.contact].wow for s in landing.airframe.struts], axis=0)
+    i = int(np.argmax(wow))
+    assert wow[i] and i > 0
+    return float((run.cg_height[i - 1] - run.cg_height[i]) / (run.t[i] - run.t[i - 1]))
+
+
 def _threshold_verdicts(reasons: list[str] | tuple[str, ...]) -> tuple[bool, bool]:
     """(sink-rate limit exceeded, load-factor limit exceeded) from a list of hard-landing reasons."""
     return any(r.startswith("sink rate") for r in reasons), any(r.startswith("peak load factor") for r in reasons)
@@ -81,6 +91,7 @@ def sweep(tmp_path_factory: pytest.TempPathFactory) -> dict[str, list[dict[str, 
                     "cg_touchdown": cg_only.touchdown.time,
                     "imu_rate": frame.imu_rate,
                     "sim_sink_rate": landing.sink_rate,
+                    "height_sink_rate": height_sink_rate(landing),
                     "sink_rate": found.sink_rate,
                     "sim_peak": landing.peak_load_factor,
                     "peak": found.peak_load_factor,
@@ -98,10 +109,18 @@ def sweep(tmp_path_factory: pytest.TempPathFactory) -> dict[str, list[dict[str, 
 
 @pytest.mark.parametrize("name", AIRFRAMES)
 def test_simulate_reports_the_sink_rate_at_the_first_gear_contact(sweep, name: str) -> None:
-    """simulate's sink rate is the one asked, at the first gear contact (the JSBSim run's correction
-    brings it within 1 %, SINK_RATE_TOLERANCE, or 2.5 % where the contact sample flips)."""
+    """simulate's sink rate is the CG's descent at the first gear contact, read independently from the CG
+    height, and that descent is the one asked.
+
+    The trim controller accepts its own reading within 2.5 % (SINK_RATE_ACCEPTANCE) and raises otherwise,
+    so a check of that reading against 2.5 % could not fail; the CG height's difference over the last
+    millisecond of flight is another reading. Limits: simulate's figure within 0.2 % of it (one state
+    read twice; the ground effect's deceleration over 1 ms is far below it) and the descent within the
+    2.5 % gearmon promises (docs/simulate.md), a tenth of the 737's 0.3 m/s margin to its hard-landing limit.
+    """
     for row in sweep[name]:
-        assert row["sim_sink_rate"] == pytest.approx(row["asked"], rel=0.025), row
+        assert row["sim_sink_rate"] == pytest.approx(row["height_sink_rate"], rel=0.002), row
+        assert row["height_sink_rate"] == pytest.approx(row["asked"], rel=0.025), row
 
 
 @pytest.mark.parametrize("name", AIRFRAMES)

@@ -464,3 +464,47 @@ def test_mavproxy_console_command(tmp_path: Path, flight_tlog: Path, analyzed: d
     with open_store(tmp_path / "fleet.db", create=False) as store:
         (stored,) = store.history("N737MP")["landings"]
     np.testing.assert_allclose(stored["touchdown_time"], analyzed["touchdown_time"], rtol=0, atol=EXACT)
+
+
+# --------------------------------------------------------------------------------------------
+# issue 27: frames lost around the touchdown make the hard-landing verdict unknown
+
+
+def _fed_monitor(flight_tlog: Path, drop: tuple[float, float] | None) -> Any:
+    """A LiveMonitor (737) fed the flight's messages in-process, those whose autopilot clock is in ``drop`` left out
+    (as a replay faster than the link drops them); its reports once the link is lost."""
+    from pymavlink import mavutil
+
+    from gearmon.live.monitor import LiveMonitor
+    from gearmon.sim.airframe import load_airframe
+
+    monitor = LiveMonitor(load_airframe("737"))
+    log = mavutil.mavlink_connection(str(flight_tlog))
+    while (msg := log.recv_match()) is not None:
+        clock = getattr(msg, "time_boot_ms", None)
+        t = clock / 1000.0 if clock is not None else getattr(msg, "time_usec", None)
+        t = t / 1e6 if t is not None and clock is None else t
+        if drop is not None and t is not None and drop[0] <= t <= drop[1]:
+            continue
+        monitor.feed(msg)
+    log.close()
+    return monitor.finish(wait=True)
+
+
+def test_frames_lost_at_the_touchdown_make_the_verdict_unknown(flight_tlog: Path, analyzed: dict) -> None:
+    from gearmon.live.watch import format_landing
+
+    td = analyzed["touchdown_time"]
+    (whole,) = _fed_monitor(flight_tlog, None)
+    assert whole.frame_gaps == () and whole.hard_landing is False
+    assert "hard landing: no" in format_landing(whole) and "frames lost" not in format_landing(whole)
+    reports = _fed_monitor(flight_tlog, (td - 1.0, td + 1.0))
+    assert reports, "the landing is still reported (elsewhere, or at the bounce)"
+    for report in reports:
+        gaps = report.frame_gaps
+        # the 2 s dropped, seen as one gap of at least 1.9 s (the IMU's samples on either side) covering the touchdown
+        assert any(start <= td - 0.9 and start + length >= td + 0.9 and length >= 1.9 for start, length in gaps), gaps
+        assert report.hard_landing is None and report.to_dict()["hard_landing"] is None
+        text = format_landing(report)
+        assert "hard landing: unknown" in text and "hard landing: no" not in text
+        assert "frames lost: no CG IMU sample for" in text

@@ -29,12 +29,16 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from gearmon.core.calibration import Calibration
 from gearmon.core.errors import GearmonError
 from gearmon.core.rules import DEFAULT_DURATION, LATE_CONTACT_MARGIN
 from gearmon.core.units import MS_TO_S, STANDARD_GRAVITY
 from gearmon.pipeline.analyze import LandingResult, LogAnalysis, analyze_data
 from gearmon.pipeline.detect import BOUNCE_GAP, REFERENCE_SPAN, SIGNATURE_HEIGHT, SIGNATURE_MIN
+from gearmon.pipeline.gates import GAP_FACTOR, GAP_MIN, GAP_RATE_MIN
+from gearmon.pipeline.streams import cg_imu
 from gearmon.sim.airframe import Airframe
 from gearmon.telemetry.readers import MAVLINK_SI, REBOOT_CONFIRM, REBOOT_DROP, read_log
 from gearmon.telemetry.records import LAND_COMPLETE_TEXT, LANDED_STATE_ON_GROUND
@@ -79,11 +83,20 @@ class LandingReport:
     size: int
     boot: int
     bad_packets: int
+    frame_gaps: tuple[tuple[float, float], ...] = ()
+
+    @property
+    def hard_landing(self) -> bool | None:
+        """The landing's hard-landing verdict; None (unknown) when frames were lost around it (:data:`frame_gaps`):
+        the impact may be among them, and the touchdown found another moment."""
+        return None if self.frame_gaps else bool(self.landing.hard_landing)
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready view (keys in ``docs/watch.md``; the landing's as in ``docs/analyze.md``)."""
         return {
             "event": "landing",
+            "hard_landing": self.hard_landing,
+            "frame_gaps": [{"start": start, "length": length} for start, length in self.frame_gaps],
             "source": str(self.analysis.path),
             "aircraft": self.analysis.airframe.name if self.analysis.airframe else None,
             "boot": self.boot,
@@ -124,6 +137,37 @@ class _Job:
     final: bool
     end: float
     future: Future[tuple[LogAnalysis, str, int]]
+
+
+#: Frames lost this long before a landing's touchdown up to its record's end (``HOLD``) touch the landing:
+#: the impact may have been among them and the touchdown found elsewhere (a reference span and more). [s]
+GAP_BEFORE = 30.0
+
+
+def frame_gaps(log: Any, segment: int, touchdown: float, airframe: Airframe | None) -> tuple[tuple[float, float], ...]:
+    """Gaps in the CG IMU's samples from ``GAP_BEFORE`` before the touchdown to ``HOLD`` after it: (start, length). [s]
+
+    A gap is an interval longer than ``GAP_FACTOR`` median intervals and ``GAP_MIN``, as the data-quality
+    gates of ``gearmon analyze`` count them (:mod:`gearmon.pipeline.gates`); a CG IMU slower than
+    ``GAP_RATE_MIN`` is not judged. No CG IMU at all is one gap over the whole window.
+    """
+    imu = cg_imu(log, segment, airframe)
+    start, stop = touchdown - GAP_BEFORE, touchdown + HOLD
+    if imu is None or imu.t.size < 2:
+        return ((start, stop - start),)
+    t = np.sort(imu.t[np.isfinite(imu.t)])
+    steps = np.diff(t)
+    steps = steps[steps > 0]
+    if not steps.size:
+        return ((start, stop - start),)
+    dt = float(np.median(steps))
+    if 1.0 / dt < GAP_RATE_MIN:
+        return ()
+    limit = max(GAP_FACTOR * dt, GAP_MIN)
+    inside = t[(t >= start) & (t <= stop)]
+    edges = np.concatenate(([max(start, t[0])], inside, [min(stop, t[-1])]))
+    d = np.diff(edges)
+    return tuple((float(edges[i]), float(d[i])) for i in np.flatnonzero(d > limit))
 
 
 class LiveMonitor:
@@ -383,7 +427,8 @@ class LiveMonitor:
                 if any(b == job.boot and s == td.segment and abs(t - td.time) < BOUNCE_GAP for b, s, t in self._reported):
                     continue
                 self._reported.append((job.boot, td.segment, td.time))
-                report = LandingReport(landing, analysis, digest, size, job.boot, self.bad_packets)
+                gaps = frame_gaps(analysis.log, td.segment, td.time, self.airframe)
+                report = LandingReport(landing, analysis, digest, size, job.boot, self.bad_packets, gaps)
                 self.landings += 1
                 self.last_report = report
                 out.append(report)
@@ -405,4 +450,4 @@ class LiveMonitor:
         }
 
 
-__all__ = ["BUFFER_BYTES", "BUFFER_SPAN", "HOLD", "LandingReport", "LiveMonitor"]
+__all__ = ["BUFFER_BYTES", "BUFFER_SPAN", "GAP_BEFORE", "HOLD", "LandingReport", "LiveMonitor", "frame_gaps"]

@@ -285,7 +285,17 @@ def format_landing(report: LandingReport) -> str:
         f"landing at t = {doc['touchdown_time']:.2f} s (boot {report.boot}), found by {', '.join(doc['confirmed_by'])}: "
         f"sink rate {fmt(doc['sink_rate'], '.2f')} m/s (limit {limits['sink_rate']:g}), peak load factor "
         f"{fmt(doc['peak_load_factor'], '.2f')} g (limit {limits['load_factor']:g}), hard landing: "
-        + ("YES - " + "; ".join(doc["hard_landing_reasons"]) if doc["hard_landing"] else "no")
+        + (
+            "unknown (frames lost around it)"
+            if report.hard_landing is None
+            else "YES - " + "; ".join(doc["hard_landing_reasons"])
+            if doc["hard_landing"]
+            else "no"
+        )
+    ]
+    rows += [
+        f"  frames lost: no CG IMU sample for {length:.2f} s from t = {start:.2f} s (the impact may be among them)"
+        for start, length in report.frame_gaps
     ]
     rows += [f"  {note}" for note in doc["notes"]]
     for s in doc["struts"]:

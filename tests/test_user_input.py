@@ -410,3 +410,17 @@ def test_a_removed_log_is_refused_until_restored(tmp_path: Path, series: list[Pa
     doc = json.loads(_run(capsys, ["history", "R1", "--db", db, "--json"])[1])
     assert len(doc["removals"]) == 1 and doc["removals"][0]["restored_utc"] is not None
     assert "log was fine" in doc["removals"][0]["note"]
+
+
+def test_a_touchdown_time_says_its_clock_and_utc(
+    shared_dir: Path, series: list[Path], capsys: pytest.CaptureFixture[str]
+) -> None:
+    """The PX4 sample carries no UTC: its touchdown is on the log's clock, said so; a simulated tlog's has its UTC."""
+    code, out, err = _run(capsys, ["analyze", str(shared_dir / "logs" / "pyulog_sample_px4_events.ulg")])
+    assert code == 0, err
+    (line,) = [line for line in out.splitlines() if line.startswith("  landing 1:")]
+    assert "s on the log's clock (the log carries no UTC)" in line
+    code, out, err = _run(capsys, ["analyze", str(series[0])])
+    assert code == 0, err
+    (line,) = [line for line in out.splitlines() if line.startswith("  landing 1:")]
+    assert "s on the log's clock (2026-03-01 06:01:" in line and " UTC)" in line  # booted 06:00 UTC, landing 60 s in

@@ -131,7 +131,9 @@ def analyze_text(doc: dict[str, Any]) -> str:
     rows += [f"  warning: {w}" for w in doc["warnings"]]
     for i, landing in enumerate(doc["landings"], 1):
         utc = landing["touchdown_utc"]
-        when = f"t = {landing['touchdown_time']:.2f} s" + (f" ({utc_text(utc)})" if utc is not None else "")
+        when = f"t = {landing['touchdown_time']:.2f} s on the log's clock" + (
+            f" ({utc_text(utc)})" if utc is not None else " (the log carries no UTC)"
+        )
         extra = []
         if landing["bounces"]:
             extra.append(f"{len(landing['bounces'])} bounce(s)")

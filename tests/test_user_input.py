@@ -424,3 +424,22 @@ def test_a_touchdown_time_says_its_clock_and_utc(
     assert code == 0, err
     (line,) = [line for line in out.splitlines() if line.startswith("  landing 1:")]
     assert "s on the log's clock (2026-03-01 06:01:" in line and " UTC)" in line  # booted 06:00 UTC, landing 60 s in
+
+
+def test_history_lists_services_where_they_fall(tmp_path: Path, series: list[Path], capsys: pytest.CaptureFixture[str]) -> None:
+    """Three daily landings (2026-03-01..03, 06:01 UTC), a service on 03-02 at 12:00: listed between landings 2 and 3;
+    the jump legend only when a row has a jump (none here: one healthy strut)."""
+    db = str(tmp_path / "fleet.db")
+    assert _run(capsys, ["ingest", *map(str, series[:3]), "--tail", "H1", "--aircraft", "uav20", "--db", db, "--quiet"])[0] == 0
+    argv = ["service", "H1", "left_main", "--utc", "2026-03-02T12:00Z", "--note", "seals", "--db", db]
+    assert _run(capsys, argv)[0] == 0
+    code, out, err = _run(capsys, ["history", "H1", "--db", db])
+    assert code == 0, err
+    lines = out.splitlines()
+    rows = [i for i, line in enumerate(lines) if line[:4].strip() in ("1", "2", "3")]
+    (service,) = [i for i, line in enumerate(lines) if "left_main serviced" in line]
+    assert rows[1] < service < rows[2], out
+    assert "2026-03-02 12:00" in lines[service]
+    doc = json.loads(_run(capsys, ["history", "H1", "--db", db, "--json"])[1])
+    jumps = any(s["jump"] for landing in doc["landings"] for s in landing["struts"].values())
+    assert ("a jump:" in lines[0]) == jumps

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import argparse
 import json
+from typing import Any
 
 from gearmon.cli.format import fmt, status_text, utc_minutes
 from gearmon.cli.options import db_parent, positive_float, tail_option, utc_option
@@ -49,34 +50,65 @@ def _cmd_history(args: argparse.Namespace) -> int:
         print(json.dumps(doc, indent=2))
         return 0
     names = [args.strut] if args.strut else doc["struts"]
+    jumps = any(s.get("jump") for landing in doc["landings"] for s in landing["struts"].values())
     print(
-        f"{doc['tail']} ({doc['aircraft']}): {len(doc['landings'])} landing(s); health measured / tracked +- 1 sigma "
-        "(! a jump: the innovation check restarted the track there)"
+        f"{doc['tail']} ({doc['aircraft']}): {len(doc['landings'])} landing(s); health measured / tracked +- 1 sigma"
+        + (" (! a jump: the innovation check restarted the track there)" if jumps else "")
     )
     head = f"{'#':>4} {'time (UTC)':<16} {'sink':>5} {'load':>5} {'hard':<4}"
     print(head + "".join(f" {n:>24}" for n in names))
     print(f"{'':>4} {'':<16} {'[m/s]':>5} {'[g]':>5} {'':<4}" + "".join(f" {'meas   tracked':>24}" for _ in names))
-    for i, landing in enumerate(doc["landings"], 1):
-        cells = []
-        for n in names:
-            s = landing["struts"].get(n)
-            if s is None:
-                cells.append(f" {'':>24}")
-                continue
-            tracked = f"{fmt(s['tracked_health'], '.3f'):>7} +- {fmt(s['tracked_health_sigma'], '.3f'):>5}"
-            cells.append(f" {fmt(s['health'], '6.3f'):>6}{'!' if s.get('jump') else ' '}{tracked[1:]}")
-        print(
-            f"{i:>4} {utc_minutes(landing['order_utc']):<16} {fmt(landing['sink_rate'], '5.2f'):>5} "
-            f"{fmt(landing['peak_load_factor'], '5.2f'):>5} {'yes' if landing['hard_landing'] else '':<4}" + "".join(cells)
-        )
-    for m in doc.get("maintenance", []):
-        print(
-            f"  {m['utc']}: {m['strut']} {m['kind']}d, health set to {m['health']:g}" + (f" ({m['note']})" if m["note"] else "")
-        )
-    for r in doc.get("removals", []):
-        back = f", restored {r['restored_utc']}" if r.get("restored_utc") else ""
-        print(f"  {r['utc']}: removed {r['path']} ({r['landings']} landing(s){back})" + (f" ({r['note']})" if r["note"] else ""))
+    for _, kind, row in _history_rows(doc):
+        if kind == "landing":
+            print(_landing_line(row, names))
+        elif kind == "maintenance":
+            note = f" ({row['note']})" if row["note"] else ""
+            print(
+                f"{'':>4} {utc_minutes(row['order_utc']):<16} {row['strut']} {row['kind']}d, "
+                f"health set to {row['health']:g}{note}"
+            )
+        else:
+            back = f", restored {row['restored_utc'][:16].replace('T', ' ')}" if row.get("restored_utc") else ""
+            note = f" ({row['note']})" if row["note"] else ""
+            print(
+                f"{'':>4} {row['utc'][:16].replace('T', ' '):<16} removed {row['path']} "
+                f"({row['landings']} landing(s){back}){note}"
+            )
     return 0
+
+
+def _history_rows(doc: dict[str, Any]) -> list[tuple[float, str, dict[str, Any]]]:
+    """Landings, maintenance actions and removals in the order they fall: (UNIX time [s], kind, row)."""
+    import datetime as dt
+
+    rows = [(float(x["order_utc"]), "landing", x) for x in doc["landings"]]
+    rows += [(float(m["order_utc"]), "maintenance", m) for m in doc.get("maintenance", [])]
+    rows += [(dt.datetime.fromisoformat(r["utc"]).timestamp(), "removal", r) for r in doc.get("removals", [])]
+    order = {"maintenance": 0, "landing": 1, "removal": 2}  # a service at a landing's time comes before it
+    number = 0
+    out = []
+    for when, kind, row in sorted(rows, key=lambda r: (r[0], order[r[1]])):
+        if kind == "landing":
+            number += 1
+            row = row | {"number": number}
+        out.append((when, kind, row))
+    return out
+
+
+def _landing_line(landing: dict[str, Any], names: list[str]) -> str:
+    """One landing of ``gearmon history``: its number, time, sink rate, load factor, hard flag, each strut's health."""
+    cells = []
+    for n in names:
+        s = landing["struts"].get(n)
+        if s is None:
+            cells.append(f" {'':>24}")
+            continue
+        tracked = f"{fmt(s['tracked_health'], '.3f'):>7} +- {fmt(s['tracked_health_sigma'], '.3f'):>5}"
+        cells.append(f" {fmt(s['health'], '6.3f'):>6}{'!' if s.get('jump') else ' '}{tracked[1:]}")
+    return (
+        f"{landing['number']:>4} {utc_minutes(landing['order_utc']):<16} {fmt(landing['sink_rate'], '5.2f'):>5} "
+        f"{fmt(landing['peak_load_factor'], '5.2f'):>5} {'yes' if landing['hard_landing'] else '':<4}" + "".join(cells)
+    )
 
 
 def _cmd_ack(args: argparse.Namespace) -> int:

@@ -29,7 +29,9 @@ import dataclasses
 import hashlib
 import logging
 import math
+import signal
 import tempfile
+import threading
 import uuid
 from collections import deque
 from collections.abc import Callable, Iterator, Sequence
@@ -118,6 +120,21 @@ def check_options(workers: int | None, scheduler: str | None) -> None:
 
 
 @contextlib.contextmanager
+def _children_ignore_sigint() -> Iterator[None]:
+    """SIGINT ignored while a local cluster starts its worker processes, which inherit that: Ctrl-C then stops
+    ``gearmon ingest`` alone (one line, exit 130), which shuts its cluster down, instead of also raising a
+    KeyboardInterrupt, with a traceback, in every worker. (A Ctrl-C in those seconds of start-up is lost.)"""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, previous)
+
+
+@contextlib.contextmanager
 def cluster_client(
     *, workers: int | None = None, scheduler: str | None = None, timeout: float = CONNECT_TIMEOUT
 ) -> Iterator[Client]:
@@ -148,8 +165,8 @@ def cluster_client(
     with contextlib.ExitStack() as stack:
         if workers is not None:
             try:
-                cluster = stack.enter_context(
-                    LocalCluster(
+                with _children_ignore_sigint():
+                    cluster = LocalCluster(
                         n_workers=workers,
                         threads_per_worker=1,
                         processes=True,
@@ -159,7 +176,7 @@ def cluster_client(
                         silence_logs=logging.ERROR,
                         scheduler_kwargs={"allowed_failures": ALLOWED_FAILURES},
                     )
-                )
+                stack.enter_context(cluster)
             except (OSError, RuntimeError) as exc:
                 raise ClusterError(f"cannot start a local Dask cluster of {workers} worker(s): {_one_line(exc)}") from None
             client = stack.enter_context(Client(cluster))

@@ -42,7 +42,14 @@ def _fmt(value: Any, spec: str = ".3f") -> str:
 
 
 def _utc(unix: Any, seconds: bool = False) -> str:
-    """UNIX time as ``YYYY-MM-DD HH:MM`` UTC, or an en dash."""
+    """UNIX time [s] or an ISO 8601 stamp (the store's audit times) as ``YYYY-MM-DD HH:MM`` UTC: one format
+    for every time in a report; an en dash for none."""
+    if isinstance(unix, str):
+        try:
+            when = dt.datetime.fromisoformat(unix)
+        except ValueError:
+            return unix
+        unix = (when if when.tzinfo else when.replace(tzinfo=dt.UTC)).timestamp()
     if unix is None or not math.isfinite(float(unix)):
         return "\u2013"
     return dt.datetime.fromtimestamp(float(unix), dt.UTC).strftime("%Y-%m-%d %H:%M" + (":%S" if seconds else ""))

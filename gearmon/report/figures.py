@@ -92,11 +92,16 @@ def _draw_forecast(
     return max(right, reach * 1.01)
 
 
+#: The health axis of a trend never goes beyond the health's domain (gearmon simulate's 0.02-2). [-]
+TREND_HEALTH_RANGE = (0.0, 2.0)
+
+
 def _trend_axes(ax: Axes, strut: str, finite: np.ndarray, right: float) -> None:
-    """Limits (around the ``finite`` healths shown), labels, grid and legend of a trend plot."""
+    """Limits (around the ``finite`` values drawn: readings with their error bars, the Kalman band, the threshold;
+    within ``TREND_HEALTH_RANGE``), labels, grid and legend of a trend plot."""
     lo, hi = float(np.min(finite)), float(np.max(finite))
     pad = 0.08 * max(hi - lo, 0.2)
-    ax.set_ylim(max(lo - pad, 0.0), hi + pad)
+    ax.set_ylim(max(lo - pad, TREND_HEALTH_RANGE[0]), min(hi + pad, TREND_HEALTH_RANGE[1]))
     ax.set_xlim(0.5, right)
     ax.xaxis.set_major_locator(MaxNLocator(integer=True))
     ax.set_xlabel("landing of the airframe [-]")
@@ -151,8 +156,8 @@ def trend_figure(
     ok = np.isfinite(h)
     small = 2.5 if ok.sum() <= 300 else 1.6
     ax.errorbar(
-        n[ok], h[ok], yerr=np.nan_to_num(hs[ok]), fmt="o", ms=small, color="0.55", ecolor="0.8", elinewidth=0.5,
-        zorder=1, label="measured",
+        n[ok], h[ok], yerr=np.nan_to_num(hs[ok]), fmt="o", ms=small, color="0.45", ecolor="0.45", elinewidth=0.9,
+        capsize=1.5, zorder=4, label="measured +- 1 sigma",
     )  # fmt: skip
     ax.fill_between(n, th - ts, th + ts, color="tab:blue", alpha=0.3, lw=0, zorder=2, label="Kalman 1-sigma band")
     ax.plot(n, th, color="tab:blue", lw=1.6, zorder=3, label="tracked health")
@@ -169,7 +174,10 @@ def trend_figure(
         )  # fmt: skip
     for k, at in enumerate(actions):
         ax.axvline(at, color="tab:green", lw=1.2, ls="-.", label="service" if k == 0 else None)
-    _trend_axes(ax, strut, np.concatenate([h[ok], th[np.isfinite(th)], [threshold]]), right)
+    bars = np.nan_to_num(hs[ok])
+    band = np.isfinite(th) & np.isfinite(ts)
+    shown = [h[ok] - bars, h[ok] + bars, th[band] - ts[band], th[band] + ts[band], [threshold]]
+    _trend_axes(ax, strut, np.concatenate(shown), right)
     return _png(fig)
 
 

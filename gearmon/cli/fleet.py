@@ -174,7 +174,7 @@ def _cmd_db_copy(args: argparse.Namespace) -> int:
 
 
 def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
-    """Add ``status``, ``history``, ``ack``, ``service`` and ``remove`` to the sub-commands ``sub``."""
+    """Add ``status``, ``history``, ``ack``, ``service``, ``remove`` and ``restore`` to the sub-commands ``sub``."""
     db = db_parent()
     sta = sub.add_parser(
         "status",
@@ -242,6 +242,11 @@ def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None
     rmv.add_argument("--note", help="why it is removed (stored with the removal)")
     rmv.set_defaults(func=_cmd_remove)
 
+    _add_restore(sub, db)
+
+
+def _add_restore(sub: argparse._SubParsersAction[argparse.ArgumentParser], db: argparse.ArgumentParser) -> None:
+    """Add ``restore`` to the sub-commands ``sub``."""
     rst = sub.add_parser(
         "restore",
         parents=[db],

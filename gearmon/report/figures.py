@@ -96,12 +96,31 @@ def _draw_forecast(
 TREND_HEALTH_RANGE = (0.0, 2.0)
 
 
-def _trend_axes(ax: Axes, strut: str, finite: np.ndarray, right: float) -> None:
-    """Limits (around the ``finite`` values drawn: readings with their error bars, the Kalman band, the threshold;
-    within ``TREND_HEALTH_RANGE``), labels, grid and legend of a trend plot."""
-    lo, hi = float(np.min(finite)), float(np.max(finite))
+def trend_limits(
+    measured: np.ndarray, measured_sigma: np.ndarray, tracked: np.ndarray, tracked_sigma: np.ndarray, threshold: float
+) -> tuple[float, float]:
+    """The health axis of a trend: every reading with its 1-sigma bar, the Kalman band and the threshold inside,
+    with a margin, within ``TREND_HEALTH_RANGE``. NaN values (not assessed) are left out. [-]"""
+    ok = np.isfinite(measured)
+    bars = np.nan_to_num(measured_sigma[ok])
+    band = np.isfinite(tracked) & np.isfinite(tracked_sigma)
+    shown = np.concatenate(
+        [
+            measured[ok] - bars,
+            measured[ok] + bars,
+            tracked[band] - tracked_sigma[band],
+            tracked[band] + tracked_sigma[band],
+            [threshold],
+        ]
+    )
+    lo, hi = float(np.min(shown)), float(np.max(shown))
     pad = 0.08 * max(hi - lo, 0.2)
-    ax.set_ylim(max(lo - pad, TREND_HEALTH_RANGE[0]), min(hi + pad, TREND_HEALTH_RANGE[1]))
+    return max(lo - pad, TREND_HEALTH_RANGE[0]), min(hi + pad, TREND_HEALTH_RANGE[1])
+
+
+def _trend_axes(ax: Axes, strut: str, limits: tuple[float, float], right: float) -> None:
+    """Limits (:func:`trend_limits`), labels, grid and legend of a trend plot."""
+    ax.set_ylim(*limits)
     ax.set_xlim(0.5, right)
     ax.xaxis.set_major_locator(MaxNLocator(integer=True))
     ax.set_xlabel("landing of the airframe [-]")
@@ -174,10 +193,7 @@ def trend_figure(
         )  # fmt: skip
     for k, at in enumerate(actions):
         ax.axvline(at, color="tab:green", lw=1.2, ls="-.", label="service" if k == 0 else None)
-    bars = np.nan_to_num(hs[ok])
-    band = np.isfinite(th) & np.isfinite(ts)
-    shown = [h[ok] - bars, h[ok] + bars, th[band] - ts[band], th[band] + ts[band], [threshold]]
-    _trend_axes(ax, strut, np.concatenate(shown), right)
+    _trend_axes(ax, strut, trend_limits(h, hs, th, ts, threshold), right)
     return _png(fig)
 
 

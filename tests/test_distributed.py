@@ -356,3 +356,31 @@ def test_cluster_option_errors(logs: dict[str, Any], tmp_path: Path) -> None:
                 code = int(exc.code or 0)
         assert code == 2, (bad, e.getvalue())
         assert e.getvalue().strip().splitlines()[-1].startswith("gearmon ingest: error: "), (bad, e.getvalue())
+
+
+def _child_sigint(out: Any) -> None:
+    import signal as _signal
+
+    out.put(_signal.getsignal(_signal.SIGINT) == _signal.SIG_IGN)
+
+
+def test_local_cluster_workers_start_with_sigint_ignored() -> None:
+    """Issue 27: Ctrl-C in ``ingest --workers`` is gearmon's alone (one line, exit 130): the worker processes of
+    a local cluster are started while SIGINT is ignored, which a spawned process inherits, so they raise no
+    KeyboardInterrupt (with a traceback each) of their own; gearmon's own handler is back afterwards."""
+    import multiprocessing
+
+    from gearmon.fleet.distributed import _children_ignore_sigint
+
+    ctx = multiprocessing.get_context("spawn")
+    before = signal.getsignal(signal.SIGINT)
+    results = []
+    for ignored in (True, False):
+        q = ctx.Queue()
+        with _children_ignore_sigint() if ignored else contextlib.nullcontext():
+            p = ctx.Process(target=_child_sigint, args=(q,))
+            p.start()
+        results.append(q.get(timeout=STARTUP))
+        p.join(timeout=STARTUP)
+    assert results == [True, False]  # a child started outside the context would raise KeyboardInterrupt
+    assert signal.getsignal(signal.SIGINT) is before

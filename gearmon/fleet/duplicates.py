@@ -54,29 +54,37 @@ class Resolution:
     replaced: int = 0
 
 
-def resolve(db: Connection, airframe_id: int | None, landings: Sequence[Any]) -> Resolution:
+#: The stored landings of a tail whose touchdown UTC lies in ``[?, ?]``: (id, touchdown UTC, its log's path).
+NEAR_SQL = (
+    "SELECT l.id, l.touchdown_utc, g.path FROM landings l JOIN logs g ON g.id = l.log_id "
+    "JOIN airframes a ON a.id = l.airframe_id WHERE a.tail = ? AND l.touchdown_utc BETWEEN ? AND ? ORDER BY l.id"
+)
+
+
+def window(landings: Sequence[Any]) -> tuple[float, float] | None:
+    """The UTC span [s] to look stored landings up in (:data:`NEAR_SQL`): the log's touchdowns +- :data:`SAME_LANDING`;
+    None when no landing has a UTC."""
+    utcs = [u for u in (landing.touchdown_utc for landing in landings) if u is not None and math.isfinite(u)]
+    return (min(utcs) - SAME_LANDING, max(utcs) + SAME_LANDING) if utcs else None
+
+
+def resolve(db: Connection, near: Sequence[tuple[Any, ...]], landings: Sequence[Any]) -> Resolution:
     """Match a log's landings with the airframe's stored ones (same touchdown within :data:`SAME_LANDING`).
 
     Parameters
     ----------
     db : Connection
         Inside the ingest's transaction (the airframe's lock held).
-    airframe_id : int or None
-        The airframe; None for a new one (nothing to match).
+    near : sequence of rows
+        :data:`NEAR_SQL`'s rows for the tail over :func:`window` (read with the ingest's first queries: no
+        round trip of its own on PostgreSQL).
     landings : sequence of Landing
         The log's landings (``touchdown_utc`` [s], ``to_dict()``).
     """
     out = Resolution([], [])
     for landing in landings:
         utc = landing.touchdown_utc
-        if airframe_id is None or utc is None or not math.isfinite(utc):
-            out.keep.append((landing, []))
-            continue
-        stored = db.execute(
-            "SELECT l.id, l.touchdown_utc, g.path FROM landings l JOIN logs g ON g.id = l.log_id "
-            "WHERE l.airframe_id = ? AND l.touchdown_utc BETWEEN ? AND ? ORDER BY l.id",
-            (airframe_id, utc - SAME_LANDING, utc + SAME_LANDING),
-        ).fetchall()
+        stored = [r for r in near if utc is not None and math.isfinite(utc) and abs(float(r[1]) - utc) <= SAME_LANDING]
         if not stored:
             out.keep.append((landing, []))
             continue
@@ -95,4 +103,4 @@ def resolve(db: Connection, airframe_id: int | None, landings: Sequence[Any]) ->
     return out
 
 
-__all__ = ["SAME_LANDING", "Resolution", "resolve", "richness"]
+__all__ = ["NEAR_SQL", "SAME_LANDING", "Resolution", "resolve", "richness", "window"]

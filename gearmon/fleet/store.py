@@ -361,6 +361,8 @@ class Store:
             )
             found = db.execute("SELECT id, aircraft FROM airframes WHERE tail = ?", (tail,))  # one round trip with the above
             removed = db.execute(mt.REMOVED_SQL, (digest,))
+            span = dup.window(landings)  # the stored landings a new one may be (read in the same round trip)
+            near = db.execute(dup.NEAR_SQL, (tail, *span)) if span is not None else None
             row = stored.fetchone()
             if row is not None:
                 return IngestResult("duplicate", str(row[1]), log_id=int(row[0]))
@@ -369,7 +371,7 @@ class Store:
                 return IngestResult("removed", str(gone[0]), notes=(f"removed at {gone[1]}",))
             airframe_id = self._ingest_airframe(db, found.fetchone(), tail, aircraft, frame.service_health)
             now = utc_now()
-            same = dup.resolve(db, airframe_id, landings)
+            same = dup.resolve(db, near.fetchall() if near is not None else [], landings)
             log_id = self._insert_log(db, analysis, airframe_id, digest, size, source, now, same.skipped)
             orders = [self._insert_landing(db, landing, digest, airframe_id, frame, now, notes) for landing, notes in same.keep]
             if same.replaced:

@@ -38,7 +38,7 @@ from numpy.testing import assert_allclose
 
 from gearmon.cli import main
 from gearmon.core.errors import StoreError
-from gearmon.fleet.store import TABLES, open_store
+from gearmon.fleet.store import SCHEMA_VERSION, TABLES, open_store
 
 ROOT = Path(__file__).resolve().parents[1]
 LANDINGS, AIRFRAMES = 60, 3
@@ -236,7 +236,7 @@ def test_concurrent_ingests_store_each_log_once_with_the_serial_tracks(tmp_path:
     assert sum(len(r) for r in results) - len(new) == 2 * LANDINGS  # the others said duplicate
     assert pg_rows(pg_url, "SELECT COUNT(*), COUNT(DISTINCT sha256) FROM logs") == [(LANDINGS, LANDINGS)]
     assert pg_rows(pg_url, "SELECT COUNT(*) FROM airframes") == [(AIRFRAMES,)]
-    assert pg_rows(pg_url, "SELECT version, application FROM gearmon_schema") == [(4, "gearmon")]
+    assert pg_rows(pg_url, "SELECT version, application FROM gearmon_schema") == [(SCHEMA_VERSION, "gearmon")]
     lite = tmp_path / "serial.db"
     ingest(lite, fleet)
     tails = tails_of(fleet)

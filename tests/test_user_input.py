@@ -18,6 +18,7 @@ import hashlib
 import io
 import json
 import os
+import shutil
 import signal
 import sqlite3
 import time
@@ -144,6 +145,7 @@ def test_sigint_at_random_moments_of_an_ingest(tmp_path: Path, series: list[Path
         assert [r[:2] for r in got["tracks"]] == [r[:2] for r in want["tracks"]]
         np.testing.assert_allclose([r[2:] for r in got["tracks"]], [r[2:] for r in want["tracks"]], rtol=1e-12)
     # the moments fall inside the ingest: most trials were interrupted (0 only when the signal came after the end)
+    print(f"{interrupted} of {TRIALS} ingests interrupted (uninterrupted ingest {length:.2f} s); each completed to {LOGS} logs")
     assert interrupted >= TRIALS // 2, interrupted
 
 
@@ -272,6 +274,16 @@ def _interrupt(*_: Any, **__: Any) -> Any:
     raise KeyboardInterrupt
 
 
+@pytest.fixture(scope="module")
+def one_log_db(tmp_path_factory: pytest.TempPathFactory, series: list[Path]) -> Path:
+    """A fleet database holding series[0] under N1 (closed: copied whole by the tests that need one)."""
+    db = tmp_path_factory.mktemp("one-log") / "fleet.db"
+    argv = ["ingest", str(series[0]), "--tail", "N1", "--aircraft", "uav20", "--db", str(db), "--quiet"]
+    with contextlib.redirect_stdout(io.StringIO()):
+        assert main(argv) == 0
+    return db
+
+
 @pytest.mark.parametrize(
     ("command", "target"),
     [
@@ -289,11 +301,12 @@ def test_ctrl_c_is_one_line_and_exit_130(
     target: str,
     tmp_path: Path,
     series: list[Path],
+    one_log_db: Path,
     monkeypatch: pytest.MonkeyPatch,
     capsys: pytest.CaptureFixture[str],
 ) -> None:
     db = tmp_path / "fleet.db"
-    assert _run(capsys, ["ingest", str(series[0]), "--tail", "N1", "--aircraft", "uav20", "--db", str(db), "--quiet"])[0] == 0
+    shutil.copyfile(one_log_db, db)
     before = _db_rows(db)
     monkeypatch.setattr(target, _interrupt)
     argv = [a.format(log=series[1], db=db, tmp=tmp_path) for a in command]

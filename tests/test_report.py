@@ -397,7 +397,8 @@ def test_html_escapes_what_the_store_holds(fleet: dict[str, Any], tmp_path: Path
     out = tmp_path / "x.html"
     assert main(["report", "<b>X</b>", "--db", str(db), "--out", str(out)]) == 0
     html = out.read_text()
-    assert "<b>X</b>" not in html and "&lt;b&gt;X&lt;/b&gt;" in html
+    # the tail as the tail rule stores it (upper case: gearmon.fleet.tails), escaped
+    assert "<B>X</B>" not in html and "<b>X</b>" not in html and "&lt;B&gt;X&lt;/B&gt;" in html
 
 
 # ============================================================================================

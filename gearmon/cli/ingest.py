@@ -13,7 +13,7 @@ from collections.abc import Iterable
 from typing import TYPE_CHECKING
 
 from gearmon.cli.format import status_text
-from gearmon.cli.options import calibration_cache, db_parent, load_airframe, positive_float, positive_int
+from gearmon.cli.options import calibration_cache, db_parent, load_airframe, positive_float, tail_option, workers_option
 from gearmon.cli.progress import ClusterProgress, FileProgress
 
 if TYPE_CHECKING:
@@ -22,7 +22,7 @@ if TYPE_CHECKING:
 
 def _cmd_ingest(args: argparse.Namespace) -> int:
     """``gearmon ingest LOG... --tail ID``: analysed here, or on Dask with ``--workers N | --scheduler ADDRESS``."""
-    from gearmon.core.errors import ParameterError, TelemetryError
+    from gearmon.core.errors import ParameterError, StoreError, TelemetryError
     from gearmon.fleet import ingest
 
     on_cluster = args.workers is not None or args.scheduler is not None
@@ -60,10 +60,14 @@ def _cmd_ingest(args: argparse.Namespace) -> int:
             progress.finish()
         print(
             f"gearmon ingest: {args.tail} ({aircraft}): {totals.new} new log(s) with {totals.landings} landing(s), "
-            f"{totals.duplicate} duplicate(s), {totals.failed} failed; database {store.path}"
+            f"{totals.duplicate} duplicate(s), {totals.failed} failed"
+            + (f", {totals.removed} removed before (refused)" if totals.removed else "")
+            + f"; database {store.path}"
         )
         if totals.new:
             print(status_text(store.status(args.tail)))
+    if totals.removed and not totals.failed:
+        return StoreError.exit_code
     return TelemetryError.exit_code if totals.failed else 0
 
 
@@ -80,9 +84,17 @@ def _print_outcomes(tail: str, outcomes: Iterable[Ingested], progress: FileProgr
             print(f"gearmon ingest: error: {outcome.error}", file=sys.stderr)
         elif result.status == "duplicate":
             print(f"{outcome.path}: already ingested for {result.tail} (same SHA-256); nothing added")
+        elif result.status == "removed":
+            print(
+                f"gearmon ingest: error: {outcome.path} was removed from {result.tail} ({'; '.join(result.notes)}); "
+                f"not ingested again: `gearmon restore {result.tail} {outcome.path}` first to take it back",
+                file=sys.stderr,
+            )
         else:
             flag = f", {result.hard_landings} hard: {tail} needs INSPECT" if result.hard_landings else ""
             print(f"{outcome.path}: {result.landings} landing(s){flag}")
+            for note in result.notes:
+                print(f"  note: {note}")
     return totals
 
 
@@ -99,7 +111,14 @@ def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None
         "one error line and the others are still ingested (exit code 8 when any failed).",
     )
     ing.add_argument("logs", nargs="+", metavar="LOG", help="flight log(s): .tlog, .bin, .ulg or gearmon CSV")
-    ing.add_argument("--tail", required=True, metavar="ID", help="tail number (airframe identity) the logs belong to")
+    ing.add_argument(
+        "--tail",
+        required=True,
+        type=tail_option,
+        metavar="ID",
+        help="tail number (airframe identity) the logs belong to; trimmed and upper-cased (n28pa is N28PA), at most 32 "
+        "characters, no control characters",
+    )
     ing.add_argument(
         "--aircraft", metavar="NAME|PATH", help="type of a new tail (shipped name or folder); a stored tail keeps its type"
     )
@@ -108,9 +127,9 @@ def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None
     cluster = ing.add_mutually_exclusive_group()
     cluster.add_argument(
         "--workers",
-        type=positive_int,
+        type=workers_option,
         metavar="N",
-        help="analyse on a local Dask cluster of N worker processes (needs gearmon[scale]; docs/fleet.md)",
+        help="analyse on a local Dask cluster of N worker processes, at most 64 (needs gearmon[scale]; docs/fleet.md)",
     )
     cluster.add_argument(
         "--scheduler",

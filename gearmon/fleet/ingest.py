@@ -48,14 +48,15 @@ class IngestTotals:
 
     Attributes
     ----------
-    new, duplicate, failed : int
-        Logs stored, already stored (same SHA-256) and failed. [-]
+    new, duplicate, removed, failed : int
+        Logs stored, already stored (same SHA-256), refused as removed (``gearmon restore`` lifts it) and failed. [-]
     landings, hard_landings : int
         Landings the new logs stored, and of those the hard ones. [-]
     """
 
     new: int = 0
     duplicate: int = 0
+    removed: int = 0
     failed: int = 0
     landings: int = 0
     hard_landings: int = 0
@@ -66,6 +67,8 @@ class IngestTotals:
             self.failed += 1
         elif outcome.result.status == "duplicate":
             self.duplicate += 1
+        elif outcome.result.status == "removed":
+            self.removed += 1
         else:
             self.new += 1
             self.landings += outcome.result.landings
@@ -95,9 +98,9 @@ def open_tail(db: str | None, tail: str, aircraft: str | None) -> tuple[Store, s
         The tail's type. [-]
     """
     from gearmon.fleet.store import database, open_store
+    from gearmon.fleet.tails import normalize_tail
 
-    if not tail.strip():
-        raise StoreError("the tail number must not be empty (--tail ID)")
+    tail = normalize_tail(tail)
     db_path = database(db)
     if aircraft is None and isinstance(db_path, Path) and not db_path.exists():
         raise StoreError(f"tail {tail} is not in {db_path} (no database yet): give its type with --aircraft NAME|PATH")
@@ -160,6 +163,10 @@ def ingest_logs(
         owner = store.find_log(digest)
         if owner is not None:
             yield Ingested(path, IngestResult("duplicate", owner))
+            continue
+        gone = store.find_removed(digest)
+        if gone is not None:  # refused before its analysis (Store.ingest refuses it too)
+            yield Ingested(path, IngestResult("removed", gone[0], notes=(f"removed at {gone[1]}",)))
             continue
         try:
             analysis = analyze_log(path, frame, cache=cache, progress=progress)

@@ -19,9 +19,16 @@ from gearmon.fleet import tracking as hl
 from gearmon.fleet import tracks as tk
 from gearmon.fleet.location import file_digest
 from gearmon.fleet.rows import row_dict, unix, utc_now
+from gearmon.fleet.tails import normalize_tail
 
 if TYPE_CHECKING:
     from gearmon.fleet.store import Store
+
+#: (tail, UTC) of the latest removal of a log (by SHA-256) not lifted by ``gearmon restore``: re-ingest refuses it.
+REMOVED_SQL = (
+    "SELECT a.tail, r.utc FROM removals r JOIN airframes a ON a.id = r.airframe_id "
+    "WHERE r.sha256 = ? AND r.restored_utc IS NULL ORDER BY r.id DESC"
+)
 
 
 def ack(store: Store, tail: str, note: str | None = None) -> int:
@@ -32,6 +39,7 @@ def ack(store: Store, tail: str, note: str | None = None) -> int:
     int
         The number of hard landings this acknowledged.
     """
+    tail = normalize_tail(tail)
     airframe_id, _, _ = store._airframe(tail)
     with store.transaction() as db:
         store._lock("tail", tail)
@@ -70,6 +78,7 @@ def service(
     dict
         The stored action (the keys of ``history``'s ``maintenance``).
     """
+    tail = normalize_tail(tail)
     airframe_id, _, _ = store._airframe(tail)
     names = [
         n
@@ -122,6 +131,7 @@ def remove(store: Store, tail: str, log: str, note: str | None = None) -> dict[s
     StoreError
         No such log of this tail, or a prefix that several logs share.
     """
+    tail = normalize_tail(tail)
     airframe_id, _, _ = store._airframe(tail)
     rows = store.db.execute("SELECT id, sha256, path FROM logs WHERE airframe_id = ?", (airframe_id,)).fetchall()
     text = log.strip().lower()
@@ -156,4 +166,55 @@ def remove(store: Store, tail: str, log: str, note: str | None = None) -> dict[s
         )
         db.execute("DELETE FROM logs WHERE id = ?", (log_id,))
         tk.rebuild(db, airframe_id)
+    return {"sha256": digest, "path": path, "landings": count, "utc": now, "note": note}
+
+
+def restore(store: Store, tail: str, log: str, note: str | None = None) -> dict[str, Any]:
+    """Lift the removals of a log: ``gearmon ingest`` takes it again (it refuses a removed log until then).
+
+    Parameters
+    ----------
+    tail : str
+        The airframe the log was removed from.
+    log : str
+        The removed log's SHA-256 (hex, or a unique prefix of at least 8 digits), its recorded path, or
+        a file whose SHA-256 was removed.
+    note : str, optional
+        Why (appended to the removal's note).
+
+    Returns
+    -------
+    dict
+        ``sha256``, ``path``, ``landings`` (removed with it), ``utc`` (of the restore).
+
+    Raises
+    ------
+    StoreError
+        No removal of such a log from this tail (or it is restored already), or a prefix that several share.
+    """
+    tail = normalize_tail(tail)
+    airframe_id, _, _ = store._airframe(tail)
+    rows = store.db.execute(
+        "SELECT id, sha256, path, landings, note FROM removals WHERE airframe_id = ? AND restored_utc IS NULL", (airframe_id,)
+    ).fetchall()
+    text = log.strip().lower()
+    found = [r for r in rows if len(text) >= 8 and all(c in "0123456789abcdef" for c in text) and r[1].startswith(text)]
+    if not found:
+        found = [r for r in rows if r[2] in (log, str(Path(log).expanduser().resolve()))]
+    if not found and Path(log).is_file():
+        digest = file_digest(log)[0]
+        found = [r for r in rows if r[1] == digest]
+    if len({r[1] for r in found}) > 1:
+        raise StoreError(f"{log!r} matches {len(found)} removed logs of {tail} in {store.path}: give more of the SHA-256")
+    if not found:
+        raise StoreError(
+            f"{tail} has no removed log {log!r} to restore in {store.path} (`gearmon history {tail} --json` lists removals)"
+        )
+    now = utc_now()
+    with store.transaction() as db:
+        store._lock("tail", tail)
+        for removal_id, _, _, _, old in found:
+            text_note = "; ".join(n for n in (old, f"restore: {note}" if note else None) if n) or None
+            db.execute("UPDATE removals SET restored_utc = ?, note = ? WHERE id = ?", (now, text_note, removal_id))
+    _, digest, path, count, _ = found[0]
     return {"sha256": digest, "path": path, "landings": count, "utc": now, "note": note}

@@ -22,6 +22,7 @@ from gearmon.cli.options import (
     load_airframe,
     nonnegative_float,
     positive_float,
+    positive_int,
     progress_message,
     series_option,
     utc_option,

@@ -106,7 +106,8 @@ def _coupled_options(args: argparse.Namespace) -> dict[str, Any]:
     ]
     if args.world != "coupled":
         if given:
-            raise GearmonError(f"{', '.join(given)}: only with --world coupled (the quarter-car world has no such sensors or seals)")
+            names = ", ".join(given)
+            raise GearmonError(f"{names}: only with --world coupled (the quarter-car world has no such sensors or seals)")
         return {}
     return {
         "skew": {name: ms * 1e-3 for name, ms in args.skew or []},

@@ -9,6 +9,7 @@ the code under test's own bookkeeping of the same quantity. Acceptance points 1-
 
 from __future__ import annotations
 
+import math
 import xml.etree.ElementTree as ET
 from dataclasses import dataclass, replace
 from pathlib import Path
@@ -373,3 +374,32 @@ def test_the_logs_sink_rate_is_within_5_percent_of_jsbsims(flown: Flown, tmp_pat
     assert landings
     assert landings[0].sink_rate == pytest.approx(landing.run.sink_rate, rel=0.05)
     assert landing.run.sink_rate == pytest.approx(flown.sink, rel=0.025)  # the release corrected to it
+
+
+def test_the_autopilots_accelerometer_filter_and_any_imu_rate(flown: Flown, tmp_path: Path) -> None:
+    """Where the airframe file names ``imu_lowpass``, the CG IMU goes through the autopilot's
+    second-order Butterworth: at frequencies well below its cut-off it delays the record by its DC
+    group delay, sqrt(2) / (2 pi f_c) (11.3 ms at 20 Hz); and an IMU rate that does not divide the
+    1 kHz step (16 Hz, a flight recorder's) is resampled, not refused (acceptance of "sensors as the
+    autopilot has them")."""
+    from gearmon.sim.synthetic import BOOT_LEAD, flight_record
+    from gearmon.telemetry.writer import write_tlog
+
+    tables: dict[str, dict[str, float]] = {"health": {}, "stiffness": {}, "skew": {}, "gain": {}}
+    plain = landing_from_raw(flown.frame, flown.raw, flown.frame.mass, tables, 0.0, 0, 1.0)
+    cutoff = 20.0
+    filtered = landing_from_raw(replace(flown.frame, imu_lowpass=cutoff), flown.raw, flown.frame.mass, tables, 0.0, 0, 1.0)
+    assert plain.imu is not None and filtered.imu is not None
+    a, b = plain.imu["zacc"], filtered.imu["zacc"]
+    lags = np.arange(0, 40)
+    k0, n = flown.raw.touchdown_index, round(1.0 * flown.raw.fs)
+    # the lag that best maps the plain record onto the filtered one, over the second after touchdown
+    misfit = [np.sum((b[k0 + lag : k0 + n + lag] - a[k0 : k0 + n]) ** 2) for lag in lags]
+    delay = lags[int(np.argmin(misfit))] / flown.raw.fs
+    expected = math.sqrt(2.0) / (2.0 * math.pi * cutoff)
+    assert abs(delay - expected) <= 2.0 / flown.raw.fs  # the impact's content reaches ~5 Hz: within 2 ms
+    recorder = replace(flown.frame, imu_rate=16.0)
+    record = flight_record(landing_from_raw(recorder, flown.raw, flown.frame.mass, tables, 0.0, 0, 1.0))
+    t = record.imu.t[record.imu.t >= BOOT_LEAD]
+    np.testing.assert_allclose(np.diff(t), 1.0 / 16.0, rtol=1e-9)
+    write_tlog(tmp_path / "16hz.tlog", record)

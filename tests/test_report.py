@@ -26,6 +26,7 @@ from typing import Any
 import numpy as np
 import pytest
 
+import gearmon
 from gearmon.cli import main
 from gearmon.core.assess import StrutAssessment
 from gearmon.core.errors import StoreError
@@ -418,7 +419,7 @@ def test_chromium_renders_the_report(fleet: dict[str, Any], tmp_path: Path) -> N
     assert {a["data-strut"] for a in dom.has("tr", "data-strut", within="struts")} == {"nose", "left_main", "right_main"}
     assert len(dom.find("img")) == 1 + PLOTS_PER_STRUT * 3
     assert len(dom.has("tr", "data-landing", within="landings")) == fleet["counts"][TAILS["scenario"]]
-    assert dom.find("footer", id="footer") and "gearmon 0.1.0" in dom.words
+    assert dom.find("footer", id="footer") and f"gearmon {gearmon.__version__}" in dom.words
 
 
 @pytest.mark.skipif(CHROMIUM is None, reason="chromium is not installed (apt-get install chromium; .ci/run installs it)")

@@ -70,6 +70,15 @@ def _forked(argv: list[str], out: Path, delay: float | None) -> tuple[int, str]:
     return os.waitstatus_to_exitcode(status), err.read_text(encoding="utf-8", errors="replace")
 
 
+def _tables(db: Path) -> set[str]:
+    """The tables of a SQLite database file."""
+    con = sqlite3.connect(db)
+    try:
+        return {name for (name,) in con.execute("SELECT name FROM sqlite_master WHERE type = 'table'")}
+    finally:
+        con.close()
+
+
 def _db_rows(db: Path) -> dict[str, Any]:
     """Read with plain sqlite3: the logs' SHA-256, landings per log, the checks, and the tracked health in order."""
     con = sqlite3.connect(db)
@@ -131,7 +140,11 @@ def test_sigint_at_random_moments_of_an_ingest(tmp_path: Path, series: list[Path
             lines = [line for line in err.splitlines() if line.strip()]
             assert lines and "interrupted (Ctrl-C)" in lines[-1], err
             assert sum("interrupted" in line for line in lines) == 1, err
-        if db.exists():  # the signal may come before the database is created
+        tables = _tables(db) if db.exists() else set()
+        # the signal may come before the database is created, or between sqlite creating its empty
+        # file and the schema's one transaction committing: then no table at all, never part of one
+        if tables:
+            assert {"logs", "landings", "assessments", "tracks"} <= tables, tables
             got = _db_rows(db)
             assert got["integrity"] == "ok" and got["foreign_keys"] == []
             assert got["logs"] <= digests

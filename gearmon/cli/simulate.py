@@ -247,6 +247,16 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
     return 0
 
 
+def _add_output_options(sim: argparse.ArgumentParser) -> None:
+    """The files a landing is written to: ``--tlog``, ``--csv``, ``--bin`` and its DataFlash options."""
+    sim.add_argument("--tlog", metavar="PATH", help="write the flight as a MAVLink 2 telemetry log")
+    sim.add_argument("--csv", metavar="PATH", help="write the flight as a CSV table (SI units, documented columns)")
+    sim.add_argument("--bin", metavar="PATH", help="write the flight as an ArduPilot DataFlash log (IMU at 400 Hz behind 20 Hz)")
+    sim.add_argument("--batch-sampler", type=positive_int, nargs="?", const=1024, metavar="COUNT",
+                     help="with --bin: the batch sampler's ISBH/ISBD, COUNT samples per capture (default 1024)")  # fmt: skip
+    sim.add_argument("--raw-imu", action="store_true", help="with --bin: raw ACC/GYR for every 1 kHz sensor sample")
+
+
 def _add_world_options(sim: argparse.ArgumentParser) -> None:
     """``--world`` and the coupled world's sensor faults and strut options."""
     sim.add_argument(
@@ -333,12 +343,7 @@ def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None
     sim.add_argument(
         "--duration", type=duration_option, default=15.0, help="record length after each contact [s] (default 15, at most 120)"
     )
-    sim.add_argument("--tlog", metavar="PATH", help="write the flight as a MAVLink 2 telemetry log")
-    sim.add_argument("--csv", metavar="PATH", help="write the flight as a CSV table (SI units, documented columns)")
-    sim.add_argument("--bin", metavar="PATH", help="write the flight as an ArduPilot DataFlash log (IMU at 400 Hz behind 20 Hz)")
-    sim.add_argument("--batch-sampler", type=positive_int, nargs="?", const=1024, metavar="COUNT",
-                     help="with --bin: the batch sampler's ISBH/ISBD, COUNT samples per capture (default 1024)")  # fmt: skip
-    sim.add_argument("--raw-imu", action="store_true", help="with --bin: raw ACC/GYR for every 1 kHz sensor sample")
+    _add_output_options(sim)
     sim.add_argument(
         "--utc",
         type=utc_option,

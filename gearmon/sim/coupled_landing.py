@@ -397,19 +397,15 @@ def landing_from_raw(
     struts = [_strut(frame, raw, cols, run, i, s, tables, noise, rng, duration, gross) for i, s in enumerate(frame.struts)]
     f_imu = specific_force(cols, raw, frame.imu_position)
     imu = {"xacc": f_imu[0], "yacc": f_imu[1], "zacc": f_imu[2]}
-    if frame.imu_lowpass is not None:
-        from scipy import signal
-
-        sos = signal.butter(2, frame.imu_lowpass, fs=raw.fs, output="sos")
-        zi = signal.sosfilt_zi(sos)
-        imu = {k: signal.sosfilt(sos, v, zi=zi * v[0])[0] for k, v in imu.items()}
-    imu = {k: _faulted(v, raw.fs, _fault(skew, "imu", None, 0.0), _fault(gain, "imu", None, 1.0)) for k, v in imu.items()}
-    # the gyros: inertial rates (the Earth's 7.3e-5 rad/s included)
-    imu |= {
-        "xgyro": cols.props["velocities/pi-rad_sec"],
-        "ygyro": cols.props["velocities/qi-rad_sec"],
-        "zgyro": cols.props["velocities/ri-rad_sec"],
-    }
+    if frame.imu_lowpass is not None:  # the autopilot's accelerometer filter, started at rest on the approach
+        sos = dsp.butter_sos(2, frame.imu_lowpass, "lowpass", raw.fs)
+        zi = dsp.sosfilt_zi(sos)
+        imu = {k: dsp.sosfilt(sos, v, zi=zi * v[0]) for k, v in imu.items()}
+    imu_skew, imu_gain = _fault(skew, "imu", None, 0.0), _fault(gain, "imu", None, 1.0)
+    imu = {k: _faulted(v, raw.fs, imu_skew, imu_gain) for k, v in imu.items()}
+    # the gyros: inertial rates (the Earth's 7.3e-5 rad/s included), on the IMU's clock
+    for key, rate in (("xgyro", "pi"), ("ygyro", "qi"), ("zgyro", "ri")):
+        imu[key] = _faulted(cols.props[f"velocities/{rate}-rad_sec"], raw.fs, imu_skew, 1.0)
     # the autopilot's height: the IMU's vertical kinematic acceleration and a barometer
     phi, theta = run.roll, run.pitch
     f_down = -np.sin(theta) * f_imu[0] + np.sin(phi) * np.cos(theta) * f_imu[1] + np.cos(phi) * np.cos(theta) * f_imu[2]

@@ -367,6 +367,13 @@ class _CoupledSimulation(_Simulation):
         s = self.structure - cg
         return np.column_stack([-s[:, 0], s[:, 1], -s[:, 2]])
 
+    def ready(self) -> None:
+        """After the mass is set: the struts' positions about the CG it gives, the airframe's mass
+        and the legs' hanging forces (the state every coupled run starts from)."""
+        self.positions = self.strut_positions()
+        self.airframe_mass = self.mass
+        self.hang_forces()
+
     def hang_forces(self) -> None:
         """The legs' force in the air: each unsprung weight pulls its attachment down."""
         for leg, strut, roll in zip(self.legs, self.strut_nodes, self.roll_nodes, strict=True):
@@ -402,11 +409,9 @@ class _CoupledSimulation(_Simulation):
         release_sink: float | None = None,
         late_margin: float = 0.0,
     ) -> CoupledRaw:
-        self.positions = self.strut_positions()
-        self.airframe_mass = self.mass
+        self.ready()
         positions = self.positions
         gamma = -math.asin(sink_rate / speed)
-        self.hang_forces()
         trim = self._trim(speed, gamma, sink_rate, positions, mains, release_height)
         recorder = _CoupledRecorder(self, gear)
         if release_sink is None:

@@ -46,7 +46,7 @@ from gearmon.core.rules import LATE_CONTACT_MARGIN
 from gearmon.core.units import FPS_TO_MPS, FT_TO_M, LBF_TO_N, STANDARD_GRAVITY
 from gearmon.sim.airframe import Airframe, StrutDefinition
 from gearmon.sim.coupled import COUPLED_PROPERTIES, LEG_COLUMNS, CoupledRaw, run_coupled
-from gearmon.sim.landing import DEFAULT_RATE, FRACTION_RANGE, SimulatedLanding, StrutLanding, sensor_samples
+from gearmon.sim.landing import DEFAULT_RATE, SimulatedLanding, StrutLanding, check_landing, sensor_samples
 from gearmon.sim.touchdown_run import (
     _H,
     _HSL,
@@ -275,27 +275,18 @@ def _fault(table: Mapping[str, float], stream: str, strut: str | None, default: 
 
 
 def _check(frame: Airframe, tables: Mapping[str, Mapping[str, float]], friction: float, rebound: float) -> None:
-    names = {s.name for s in frame.struts}
-    for what, table in tables.items():
-        for name, value in table.items():
-            allowed = names | set(STREAM_GROUPS) if what in ("skew", "gain") else names
+    """The coupled world's own arguments: ``skew`` [s] and ``gain`` [-] per stream, ``friction``
+    and ``rebound`` [-] (the health and stiffness fractions: :func:`gearmon.sim.landing.check_landing`)."""
+    allowed = {s.name for s in frame.struts} | set(STREAM_GROUPS)
+    for what, limit in (("skew", (-1.0, 1.0)), ("gain", (0.1, 10.0))):
+        for name, value in tables[what].items():
             if name not in allowed:
                 raise ParameterError(
                     f"{what}: {frame.name} has no stream or strut {name!r}; give one of {', '.join(sorted(allowed))}"
                 )
-            if not math.isfinite(value):
-                raise ParameterError(f"{what} of {name} must be finite, got {value!r}")
-    lo, hi = FRACTION_RANGE
-    for what in ("health", "stiffness"):
-        for name, value in tables[what].items():
-            if not lo <= value <= hi:
-                raise ParameterError(f"{what} of {name} must be in [{lo:g}, {hi:g}], got {value!r}")
-    for name, value in tables["skew"].items():
-        if abs(value) > 1.0:
-            raise ParameterError(f"skew of {name} must be within +-1 s, got {value!r} s")
-    for name, value in tables["gain"].items():
-        if not 0.1 <= value <= 10.0:
-            raise ParameterError(f"gain of {name} must be in [0.1, 10], got {value!r}")
+            if not (math.isfinite(value) and limit[0] <= value <= limit[1]):
+                unit = " s" if what == "skew" else ""
+                raise ParameterError(f"{what} of {name} must be in [{limit[0]:g}, {limit[1]:g}]{unit}, got {value!r}")
     if not FRICTION_RANGE[0] <= friction <= FRICTION_RANGE[1]:
         raise ParameterError(f"friction must be a fraction of the static load in {list(FRICTION_RANGE)}, got {friction!r}")
     if not REBOUND_RANGE[0] <= rebound <= REBOUND_RANGE[1]:
@@ -348,16 +339,13 @@ def coupled_landing(
     skew, gain : mapping of str to float, optional
         Per stream (``imu``, ``gear``, ``fuselage`` or a strut's name): clock late by [s], scale [-].
     """
-    if not (math.isfinite(sink_rate) and sink_rate > 0):
-        raise ParameterError(f"sink rate must be a positive number of m/s, got {sink_rate!r}")
-    if noise < 0 or not math.isfinite(noise):
-        raise ParameterError(f"noise must be a non-negative RMS in m/s^2, got {noise!r}")
     tables = {
         "health": dict(health or {}),
         "stiffness": dict(stiffness or {}),
         "skew": dict(skew or {}),
         "gain": dict(gain or {}),
     }
+    check_landing(frame, sink_rate, noise, tables["health"], tables["stiffness"])
     _check(frame, tables, friction, rebound)
     gross = frame.mass if mass is None else float(mass)
     legs = legs_of(frame, gross, tables["health"], tables["stiffness"], friction, rebound)

@@ -37,9 +37,7 @@ def stand_coupled(
     with coupled_session(model, aircraft_path, strut_contacts, rate, legs) as sim:
         sim.configure(flaps=0.0, speedbrake=0.0)
         sim.set_mass(mass - sum(leg.m for leg in legs))
-        sim.positions = sim.strut_positions()
-        sim.airframe_mass = sim.mass
-        sim.hang_forces()
+        sim.ready()
         sim.set("ic/h-agl-ft", (drop + float(np.max(sim.positions[:, 2]))) / FT_TO_M)
         for name in (
             "ic/u-fps",

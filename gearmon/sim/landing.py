@@ -234,6 +234,26 @@ def sensor_samples(x: FloatArray, fs_in: float, fs_out: float) -> FloatArray:
     return np.asarray(y[..., :n_out])
 
 
+def check_landing(
+    frame: Airframe, sink_rate: float, noise: float, health: Mapping[str, float], stiffness: Mapping[str, float]
+) -> None:
+    """:class:`ParameterError` unless the sink rate [m/s] is positive, the noise [m/s^2] a finite
+    RMS >= 0, and every health and stiffness fraction [-] names a strut of ``frame`` and lies in
+    ``FRACTION_RANGE`` (both worlds' landings)."""
+    if not (math.isfinite(sink_rate) and sink_rate > 0):
+        raise ParameterError(f"sink rate must be a positive number of m/s, got {sink_rate!r}")
+    if noise < 0 or not math.isfinite(noise):
+        raise ParameterError(f"noise must be a non-negative RMS in m/s^2, got {noise!r}")
+    names = {s.name for s in frame.struts}
+    lo, hi = FRACTION_RANGE
+    for what, table in (("health", health), ("stiffness", stiffness)):
+        for name, value in table.items():
+            if name not in names:
+                raise ParameterError(f"{frame.name} has no strut {name!r}; struts are {', '.join(sorted(names))}")
+            if not (math.isfinite(value) and lo <= value <= hi):
+                raise ParameterError(f"{what} of {name} must be in [{lo:g}, {hi:g}], got {value!r}")
+
+
 def simulate_landing(
     frame: Airframe,
     *,
@@ -276,20 +296,9 @@ def simulate_landing(
         A JSBSim run of this airframe already made (e.g. one per sink rate reused over many strut
         conditions): ``sink_rate``, ``speed``, ``mass`` and ``rate`` must be the ones it was run with.
     """
-    if not (math.isfinite(sink_rate) and sink_rate > 0):
-        raise ParameterError(f"sink rate must be a positive number of m/s, got {sink_rate!r}")
-    if noise < 0 or not math.isfinite(noise):
-        raise ParameterError(f"noise must be a non-negative RMS in m/s^2, got {noise!r}")
     health = dict(health or {})
     stiffness = dict(stiffness or {})
-    names = {s.name for s in frame.struts}
-    lo, hi = FRACTION_RANGE
-    for what, table in (("health", health), ("stiffness", stiffness)):
-        for name, value in table.items():
-            if name not in names:
-                raise ParameterError(f"{frame.name} has no strut {name!r}; struts are {', '.join(sorted(names))}")
-            if not (math.isfinite(value) and lo <= value <= hi):
-                raise ParameterError(f"{what} of {name} must be in [{lo:g}, {hi:g}], got {value!r}")
+    check_landing(frame, sink_rate, noise, health, stiffness)
     gross = frame.mass if mass is None else float(mass)
     if run is None:
         run = _touchdown(frame, sink_rate=sink_rate, speed=speed, gross=gross, duration=duration, rate=rate)

@@ -13,6 +13,7 @@ import math
 import numpy as np
 
 from gearmon.cli.options import load_airframe
+from gearmon.sim.airframe import Airframe
 
 
 def _cmd_aircraft_list(args: argparse.Namespace) -> int:
@@ -30,11 +31,27 @@ def _cmd_aircraft_list(args: argparse.Namespace) -> int:
     return 0
 
 
+def _mass_properties_line(frame: Airframe) -> str:
+    """The inertias the rigid-body recovery uses and where they come from (:mod:`gearmon.sim.mass_properties`)."""
+    from gearmon.sim.mass_properties import mass_properties
+
+    mp = mass_properties(frame)
+    if mp is None:
+        return "inertias: none (give [mass_properties] ixx, iyy in the file, docs/airframe.md)"
+    return (
+        f"inertias ixx {mp.ixx:.4g}, iyy {mp.iyy:.4g}, izz {mp.izz:.4g}, ixz {mp.ixz:.4g} kg m^2 "
+        f"(+- {mp.inertia_uncertainty:.0%}; mass +- {mp.mass_uncertainty:.0%}): {mp.source}"
+    )
+
+
 def _cmd_aircraft_show(args: argparse.Namespace) -> int:
     """``gearmon aircraft show NAME|PATH``: one airframe's definition."""
     frame = load_airframe(args.name)
     if args.json:
-        print(json.dumps(frame.to_dict(), indent=2))
+        from gearmon.sim.mass_properties import mass_properties
+
+        mp = mass_properties(frame)
+        print(json.dumps({**frame.to_dict(), "mass_properties": None if mp is None else mp.to_dict()}, indent=2))
         return 0
     print(f"{frame.name}: {frame.description}")
     print(f"  definition: {frame.path}")
@@ -46,6 +63,7 @@ def _cmd_aircraft_show(args: argparse.Namespace) -> int:
     )
     noise = f"noise {frame.noise_rms:g} m/s^2, gyro noise {frame.gyro_noise_rms:g} rad/s"
     print(f"  CG IMU {frame.imu_message} at {frame.imu_rate:g} Hz, {noise}")
+    print(f"  {_mass_properties_line(frame)}")
     shares = frame.load_shares()
     for s in frame.struts:
         car = frame.quarter_car(s)

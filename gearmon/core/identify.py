@@ -88,6 +88,7 @@ from gearmon.core.identify_signals import (
     _checked_signals,
     _highpass,
     stroke_signals,
+    with_target,
 )
 from gearmon.core.identify_simulation import (
     HEAVY_DAMPING,
@@ -121,8 +122,10 @@ __all__ = [
     "identify",
     "identify_output_error",
     "identify_simulated",
+    "identify_target",
     "spring_shape",
     "stroke_signals",
+    "with_target",
 ]
 
 
@@ -173,6 +176,47 @@ def identify(
     _check_options(alpha, gas_length, gas_exponent)
     gas = not math.isinf(gas_length)
     sig = stroke_signals(gear, fuselage, fs, fc, rest_samples) if gas else _checked_signals(gear, fuselage, fs, fc, rest_samples)
+    found = _fitted(sig, fc, alpha, gas_length, gas_exponent)
+    if found.identified and found.zeta2 >= HEAVY_DAMPING and not gas and sig.rest_samples:
+        start = (found.damping_per_mass, found.omega2_squared, found.alpha)
+        simulated = identify_simulated(
+            gear, fuselage, fs, fc, alpha=alpha, rest_samples=sig.rest_samples, start=start, n_fit=found.samples
+        )
+        if simulated.identified:
+            return simulated
+    return found
+
+
+def identify_target(
+    gear: FloatArray,
+    fuselage: FloatArray,
+    target: FloatArray,
+    fs: float,
+    fc: float,
+    *,
+    nuisance: FloatArray | None = None,
+    alpha: float | None = 1.0,
+    rest_samples: int = 0,
+    gas_length: float = math.inf,
+    gas_exponent: float = math.nan,
+) -> Identification:
+    """:func:`identify` against the strut's own force instead of the fuselage's motion.
+
+    ``target`` is the strut's force per (nominal) sprung mass, up positive, on the records' grid
+    [m/s^2] (the rigid airframe's joint path, :mod:`gearmon.core.rigid_body`): the fit explains it,
+    while the difference of the gear and fuselage records still gives the stroke. ``nuisance``
+    (m, n) holds extra nuisance regressors of the target (the airframe's aerodynamic states) [any],
+    filtered as the target is. The other parameters as for :func:`identify`; there is no
+    simulated refit of a heavy damper (its output error is the fuselage's).
+    """
+    _check_options(alpha, gas_length, gas_exponent)
+    sig = with_target(stroke_signals(gear, fuselage, fs, fc, rest_samples), target, nuisance)
+    return _fitted(sig, fc, alpha, gas_length, gas_exponent)
+
+
+def _fitted(sig: StrokeSignals, fc: float, alpha: float | None, gas_length: float, gas_exponent: float) -> Identification:
+    """The restoring-force fit of ``sig`` (:func:`identify`'s steps 2-4)."""
+    fs = sig.fs
     n = sig.fuselage.size
     if n < 16:
         return Identification(False, reason=f"a record of {n} samples is too short to identify the strut")
@@ -188,15 +232,7 @@ def identify(
     best = _best_fit(sig, filters, hp, alphas, fc, (gas_length, gas_exponent))
     if best is None:
         return Identification(False, reason="the strut did not move (no stroke velocity)")
-    found = _identification(sig, filters, hp, best, fc, (gas_length, gas_exponent), fixed=alpha is not None)
-    if found.identified and found.zeta2 >= HEAVY_DAMPING and not gas and sig.rest_samples:
-        start = (found.damping_per_mass, found.omega2_squared, found.alpha)
-        simulated = identify_simulated(
-            gear, fuselage, fs, fc, alpha=alpha, rest_samples=sig.rest_samples, start=start, n_fit=found.samples
-        )
-        if simulated.identified:
-            return simulated
-    return found
+    return _identification(sig, filters, hp, best, fc, (gas_length, gas_exponent), fixed=alpha is not None)
 
 
 def _check_options(alpha: float | None, gas_length: float, gas_exponent: float) -> None:

@@ -136,7 +136,9 @@ def _shared_columns(sig: StrokeSignals, cascade: NDArray[Any]) -> FloatArray:
     t = t / max(t[-1], 1e-12)  # scaled for conditioning; the nuisance coefficients are not reported
     # the fuselage from its start (gravity and its offset out of the filter's start transient)
     fuselage = sig.fuselage - float(np.mean(sig.fuselage[: max(sig.rest_samples, 1)]))
-    return _zero_phase(cascade, np.vstack([np.ones(n), t, t * t, fuselage]))
+    extra = sig.nuisance if sig.nuisance.size else np.empty((0, n))
+    extra = extra - extra[:, : max(sig.rest_samples, 1)].mean(axis=1, keepdims=True)
+    return _zero_phase(cascade, np.vstack([np.ones(n), t, t * t, extra, fuselage]))
 
 
 def _design(
@@ -322,10 +324,14 @@ def _noise_covariance(
         # the offset read off the end (v - (w . v) t): the weight on v less its moment, on w
         on_dd -= integral_adjoint(np.outer(both @ (np.arange(n) * dt), _end_weights(n, dt)))
     # stroke acceleration = fuselage - gear
-    g2 = on_dd.copy()
-    g2[:k] += z_target
     g1 = -on_dd
-    full = sig.fuselage_noise**2 * (g2 @ g2.T) + sig.gear_noise**2 * (g1 @ g1.T)
+    if sig.target_noise is None:
+        g2 = on_dd.copy()
+        g2[:k] += z_target
+        full = sig.fuselage_noise**2 * (g2 @ g2.T) + sig.gear_noise**2 * (g1 @ g1.T)
+    else:  # a target of its own (the joint path): its noise apart from the stroke's records'
+        full = (sig.fuselage_noise**2 + sig.gear_noise**2) * (on_dd @ on_dd.T)
+        full[:k, :k] += sig.target_noise**2 * (z_target @ z_target.T)
     return full[:k, :k], float(full[k, k]), full[:k, k]
 
 

@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import functools
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 import numpy as np
@@ -60,6 +60,13 @@ class StrokeSignals:
     gear_noise, fuselage_noise : float
         Standard deviations of the two records' noise: over the rest samples, else from the first
         differences over the record's last tenth (where the strut is nearly still). [m/s^2]
+    target_noise : float or None
+        The fit's target is not the fuselage record but the strut's own force per sprung mass
+        (:func:`with_target`, the rigid airframe's joint path): the standard deviation of its noise;
+        None: the target is ``fuselage``, whose noise also reaches the stroke. [m/s^2]
+    nuisance : numpy.ndarray, shape (m, n)
+        Extra nuisance regressors of the target (the airframe's aerodynamic states in the joint
+        path), filtered as the target is; empty by default. [any]
     """
 
     fs: float
@@ -72,6 +79,8 @@ class StrokeSignals:
     rest_samples: int
     gear_noise: float
     fuselage_noise: float
+    target_noise: float | None = None
+    nuisance: FloatArray = field(default_factory=lambda: np.empty((0, 0)))
 
 
 def _noise(x: FloatArray, rest: int) -> float:
@@ -100,6 +109,26 @@ def stroke_signals(gear: FloatArray, fuselage: FloatArray, fs: float, fc: float,
     """
     x1, x2 = _checked(gear, fuselage, fs, fc)
     return _stroke_signals(x1, x2, fs, fc, rest_samples, stroke=True)
+
+
+def with_target(sig: StrokeSignals, target: FloatArray, nuisance: FloatArray | None = None) -> StrokeSignals:
+    """``sig`` (with its stroke) with the fit's target replaced by ``target`` (the strut's own force per
+    sprung mass, same grid) and ``nuisance`` rows appended as nuisance regressors: the stroke still
+    comes from the two accelerometers. Its noise is read as :class:`StrokeSignals` reads the
+    records'. [m/s^2]
+    """
+    x = np.asarray(target, dtype=float)
+    if x.shape != sig.fuselage.shape or not np.all(np.isfinite(x)):
+        raise SignalError(f"the fit target must be finite and of the records' shape {sig.fuselage.shape}, got {x.shape}")
+    extra = np.empty((0, x.size)) if nuisance is None else np.atleast_2d(np.asarray(nuisance, dtype=float))
+    if extra.shape[1] != x.size or not np.all(np.isfinite(extra)):
+        raise SignalError(f"nuisance regressors must be finite rows of {x.size} samples, got {extra.shape}")
+    return replace(
+        sig,
+        fuselage=x,
+        target_noise=_noise(x, sig.rest_samples),
+        nuisance=extra,
+    )
 
 
 def _end_weights(n: int, dt: float) -> FloatArray:

@@ -1,0 +1,103 @@
+"""The struts' forces from a rigid airframe's motion: heave, pitch and roll with the mass matrix.
+
+Each strut pushes the airframe up (earth vertical, as the ground's reaction through a light leg) with
+a force ``F_j`` at its attachment ``r_j`` about the CG. In body axes (x forward, y right, z down)
+the up direction is ``u = (sin theta, -sin phi cos theta, -cos phi cos theta)`` for the pitch
+``theta`` and roll ``phi``. Newton and Euler:
+
+    m f_z            = sum_j F_j u_z                    + aerodynamic force   (body z)
+    I w' + w x I w   = sum_j F_j (r_j x u)              + aerodynamic moment  (roll, pitch)
+
+with ``f`` the CG's specific force (what the CG IMU reads) and ``w`` the inertial rates (the gyros).
+Three rows (heave, pitch, roll) and, on a tricycle, three unknowns: the forces follow exactly
+(:func:`strut_forces`); with more struts the rows leave them underdetermined and the least-norm
+solution is returned (a fit of the force laws on the rows is what they need).
+
+The aerodynamic force and moment are not known from the IMU. They are not slow: measured on the
+coupled world (``--world coupled``), JSBSim's lift and pitching moment change within the struts'
+band by 17 % of a 737 main's band-limited force and 75 % of a pa28 main's (the angle of attack
+follows the heave and pitch rates). With them subtracted the recovery is within 0.5 % (737 mains)
+and 1.8-2.5 % (pa28) of the legs' own force; callers that cannot subtract them must fit them as
+nuisance terms of the aerodynamic states. SI throughout: [kg], [kg m^2], [m], [m/s^2], [rad], [N].
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from gearmon.core.arrays import FloatArray
+from gearmon.core.errors import ParameterError, SignalError
+
+
+def inertia_tensor(ixx: float, iyy: float, izz: float, ixz: float = 0.0) -> FloatArray:
+    """The inertia tensor about the CG in body axes, JSBSim's sign of the product (``I[0, 2] = -ixz``). [kg m^2]"""
+    return np.array([[ixx, 0.0, -ixz], [0.0, iyy, 0.0], [-ixz, 0.0, izz]], dtype=float)
+
+
+def force_rows(positions: ArrayLike, pitch: ArrayLike, roll: ArrayLike) -> FloatArray:
+    """How each strut's upward force enters the heave, pitch and roll rows, (N, 3, n_struts). [-], [m]
+
+    Row 0: the body-z-up force (``-u_z``, N per N); row 1: the pitching moment ``(r x u)_y``;
+    row 2: the rolling moment ``(r x u)_x`` (N m per N).
+    """
+    r = np.asarray(positions, dtype=float)
+    theta, phi = np.asarray(pitch, dtype=float), np.asarray(roll, dtype=float)
+    if r.ndim != 2 or r.shape[1] != 3:
+        raise ParameterError(f"strut positions must be (n_struts, 3) [m], got {r.shape}")
+    u = np.stack([np.sin(theta), -np.sin(phi) * np.cos(theta), -np.cos(phi) * np.cos(theta)])  # (3, N)
+    x, y, z = (r[:, k][None, :] for k in range(3))
+    ux, uy, uz = (u[k][:, None] for k in range(3))
+    heave = np.broadcast_to(-uz, (u.shape[1], r.shape[0]))
+    pitch_arm = z * ux - x * uz
+    roll_arm = y * uz - z * uy
+    return np.stack([heave, pitch_arm, roll_arm], axis=1)
+
+
+def body_loads(specific_force_z: ArrayLike, rates: ArrayLike, t: ArrayLike, mass: float, inertia: ArrayLike) -> FloatArray:
+    """The heave force and the pitching and rolling moments the airframe's motion needs, (N, 3). [N], [N m]
+
+    ``-m f_z`` (up positive) and ``(I w' + w x I w)`` about y and x, the rates' derivative by
+    central differences.
+
+    Parameters
+    ----------
+    specific_force_z : array
+        The CG's body-z specific force (z down: about ``-g`` at rest). [m/s^2]
+    rates : array, shape (3, N)
+        Inertial roll, pitch and yaw rates (the gyros). [rad/s]
+    t : array
+        Sample times, increasing. [s]
+    mass : float
+        Airframe mass. [kg]
+    inertia : array, shape (3, 3)
+        Inertia tensor about the CG (:func:`inertia_tensor`). [kg m^2]
+    """
+    fz = np.asarray(specific_force_z, dtype=float)
+    w = np.asarray(rates, dtype=float)
+    tt = np.asarray(t, dtype=float)
+    inertia_ = np.asarray(inertia, dtype=float)
+    if w.shape != (3, tt.size) or fz.shape != tt.shape or tt.size < 3:
+        raise SignalError(f"specific force {fz.shape}, rates {w.shape} and clock {tt.shape} need one time base of 3+ samples")
+    if np.any(np.diff(tt) <= 0):
+        raise SignalError("the IMU time base is not increasing")
+    if not (mass > 0 and inertia_.shape == (3, 3)):
+        raise ParameterError(f"mass must be > 0 kg and the inertia a 3x3 tensor, got {mass!r} and {inertia_.shape}")
+    wd = np.gradient(w, tt, axis=1)
+    moment = inertia_ @ wd + np.cross(w, inertia_ @ w, axis=0)
+    return np.stack([-mass * fz, moment[1], moment[0]], axis=1)
+
+
+def strut_forces(loads: ArrayLike, rows: ArrayLike) -> FloatArray:
+    """Each strut's upward force from the airframe's loads (:func:`body_loads`) and the rows
+    (:func:`force_rows`), (n_struts, N): exact for three struts, least-norm for more. [N]"""
+    b = np.asarray(loads, dtype=float)
+    A = np.asarray(rows, dtype=float)
+    if A.ndim != 3 or A.shape[1] != 3 or b.shape != A.shape[:2]:
+        raise ParameterError(f"loads (N, 3) and rows (N, 3, n_struts) must match, got {b.shape} and {A.shape}")
+    if A.shape[2] == 3:
+        return np.asarray(np.linalg.solve(A, b[..., None])[..., 0].T)
+    return np.asarray((np.linalg.pinv(A) @ b[..., None])[..., 0].T)
+
+
+__all__ = ["body_loads", "force_rows", "inertia_tensor", "strut_forces"]

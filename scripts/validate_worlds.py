@@ -6,7 +6,8 @@ the strut conditions "all healthy" and "one strut worn" (each strut in turn at `
 others healthy), one landing is simulated in each world (``quarter-car`` and
 ``coupled``, the airframe's default noise, one seed per landing), written as a MAVLink log by
 ``gearmon simulate --tlog``'s writer and analysed by ``gearmon analyze`` twice: from the two
-accelerometers (``analyze_log``) and from the CG IMU alone (``cg_only=True``). The truth is the
+accelerometers (``analyze_log``), from the CG IMU alone (``cg_only=True``) and, in the coupled world,
+by the rigid airframe's path (``airframe_model="rigid"``). The truth is the
 health each oleo was simulated with. The rows go to ``--out`` (JSON lines, one per strut and
 path); ``--markdown`` prints the tables of docs/validation.md from them.
 
@@ -29,6 +30,9 @@ from typing import Any
 AIRFRAMES = ("737", "pa28", "uav20")
 SINK_RATES = (1.0, 2.0, 3.0)
 WORLDS = ("quarter-car", "coupled")
+#: The paths each landing is analysed by: the quarter car's two-accelerometer and CG-only paths, and
+#: (coupled world only) the rigid airframe's (``analyze --airframe-model rigid``).
+METHODS = ("two-accelerometer", "cg-only", "rigid")
 
 
 def conditions(struts: list[str], worn: float) -> list[tuple[str, dict[str, float]]]:
@@ -57,8 +61,11 @@ def one_case(args: tuple[str, str, float, str, dict[str, float], int]) -> list[d
     with tempfile.TemporaryDirectory() as tmp:
         path = Path(tmp) / "landing.tlog"
         write_tlog(path, flight_record(landing))
-        for method, cg_only in (("two-accelerometer", False), ("cg-only", True)):
-            analysis = analyze_log(path, frame, cg_only=cg_only)
+        methods = [("two-accelerometer", False, "quarter-car"), ("cg-only", True, "quarter-car")]
+        if world == "coupled":  # the rigid airframe's path: its own world only
+            methods.append(("rigid", False, "rigid"))
+        for method, cg_only, model in methods:
+            analysis = analyze_log(path, frame, cg_only=cg_only, airframe_model=model)
             got = {s.assessment.name: s for s in analysis.landings[0].struts} if analysis.landings else {}
             for s in landing.struts:
                 a = got.get(s.name)
@@ -123,7 +130,7 @@ def _cell(rows: list[dict[str, Any]]) -> str:
 
 def markdown(path: Path) -> None:
     rows = [json.loads(line) for line in path.read_text().splitlines() if line.strip()]
-    for method in ("two-accelerometer", "cg-only"):
+    for method in METHODS:
         print(f"\n### {method}\n")
         print("| airframe | condition | strut | truth | quarter-car world | coupled world |")
         print("| --- | --- | --- | ---: | --- | --- |")
@@ -142,7 +149,7 @@ def markdown(path: Path) -> None:
             print(f"| {aircraft} | {condition} | {strut} | {truth:g} | {cells[0]} | {cells[1]} |")
     print("\n### Safety: a strut below its service threshold read OK\n")
     for world in WORLDS:
-        for method in ("two-accelerometer", "cg-only"):
+        for method in METHODS:
             sel = [r for r in rows if r["world"] == world and r["method"] == method and r["health_true"] < r["service"]]
             ok = [r for r in sel if r["verdict"] == "OK"]
             listed = "; ".join(

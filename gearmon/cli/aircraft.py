@@ -38,9 +38,12 @@ def _mass_properties_line(frame: Airframe) -> str:
     mp = mass_properties(frame)
     if mp is None:
         return "inertias: none (give [mass_properties] ixx, iyy in the file, docs/airframe.md)"
+    cg = (
+        "" if not any(mp.cg) else f"; landing CG ({mp.cg[0]:+.3f}, {mp.cg[1]:+.3f}, {mp.cg[2]:+.3f}) m from the positions' origin"
+    )
     return (
         f"inertias ixx {mp.ixx:.4g}, iyy {mp.iyy:.4g}, izz {mp.izz:.4g}, ixz {mp.ixz:.4g} kg m^2 "
-        f"(+- {mp.inertia_uncertainty:.0%}; mass +- {mp.mass_uncertainty:.0%}): {mp.source}"
+        f"(+- {mp.inertia_uncertainty:.0%}; mass +- {mp.mass_uncertainty:.0%}): {mp.source}{cg}"
     )
 
 

@@ -40,7 +40,15 @@ def _cmd_analyze(args: argparse.Namespace) -> int:
                 check_log_file(path)
             except OSError as exc:
                 raise TelemetryError(f"cannot read the log {path}: {exc.strerror or exc}") from None
-            doc = analyze_log(path, frame, cache=cache, progress=progress, cg_only=args.cg_only, columns=columns).to_dict()
+            doc = analyze_log(
+                path,
+                frame,
+                cache=cache,
+                progress=progress,
+                cg_only=args.cg_only,
+                columns=columns,
+                airframe_model=args.airframe_model,
+            ).to_dict()
         except GearmonError as exc:
             failed += 1
             doc = {"path": str(path), "error": str(exc)}
@@ -81,6 +89,14 @@ def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None
         action="store_true",
         help="identify every strut from the CG IMU alone, ignoring gear streams (struts whose gear stream is not in "
         "the log are identified so anyway; docs/cg_only.md)",
+    )
+    ana.add_argument(
+        "--airframe-model",
+        choices=("quarter-car", "rigid"),
+        default="quarter-car",
+        help="two-accelerometer path: each strut its own quarter car on its static share (default), or the rigid "
+        "airframe (the struts' forces from its motion, the inertias of the airframe file or its JSBSim model, the "
+        "log's attitude; still being validated: docs/identification.md, 'The rigid airframe')",
     )
     ana.add_argument(
         "--columns",

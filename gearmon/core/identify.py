@@ -58,6 +58,7 @@ excitation*, eq. (3), (5), (8), (20).
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 
 import numpy as np
 
@@ -65,6 +66,7 @@ from gearmon.core.arrays import FloatArray
 from gearmon.core.errors import ParameterError, SignalError
 from gearmon.core.identify_covariance import HAC_PERIODS
 from gearmon.core.identify_covariance import _hac_covariance as _hac_covariance
+from gearmon.core.identify_joint import fit_working
 from gearmon.core.identify_output_error import OUTPUT_ERROR_REST, identify_output_error
 from gearmon.core.identify_restoring import (
     ALPHA_RANGE,
@@ -195,6 +197,7 @@ def identify_target(
     fc: float,
     *,
     nuisance: FloatArray | None = None,
+    spring_law: Callable[[FloatArray], FloatArray] | None = None,
     alpha: float | None = 1.0,
     rest_samples: int = 0,
     gas_length: float = math.inf,
@@ -206,11 +209,18 @@ def identify_target(
     [m/s^2] (the rigid airframe's joint path, :mod:`gearmon.core.rigid_body`): the fit explains it,
     while the difference of the gear and fuselage records still gives the stroke. ``nuisance``
     (m, n) holds extra nuisance regressors of the target (the airframe's aerodynamic states) [any],
-    filtered as the target is. The other parameters as for :func:`identify`; there is no
-    simulated refit of a heavy damper (its output error is the fuselage's).
+    filtered as the target is. ``spring_law``: the strut rests topped out before the contact, and
+    its spring force over its nominal tangent stiffness at the static position is this function of
+    the compression from full extension [m] -> [m]; its scale is fitted (the identification's
+    ``omega2_squared`` is then that stiffness per sprung mass), see
+    :func:`~gearmon.core.identify_signals.with_target`. The other parameters as for
+    :func:`identify`; there is no simulated refit of a heavy damper (its output error is the
+    fuselage's).
     """
     _check_options(alpha, gas_length, gas_exponent)
-    sig = with_target(stroke_signals(gear, fuselage, fs, fc, rest_samples), target, nuisance)
+    sig = with_target(stroke_signals(gear, fuselage, fs, fc, rest_samples), target, nuisance, spring_law, fc)
+    if spring_law is not None:
+        return fit_working(sig, fc, alpha)
     return _fitted(sig, fc, alpha, gas_length, gas_exponent)
 
 

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import functools
 import math
+from collections.abc import Callable
 from dataclasses import dataclass, field, replace
 from typing import Any
 
@@ -67,6 +68,12 @@ class StrokeSignals:
     nuisance : numpy.ndarray, shape (m, n)
         Extra nuisance regressors of the target (the airframe's aerodynamic states in the joint
         path), filtered as the target is; empty by default. [any]
+    in_contact : numpy.ndarray or None
+        A strut resting topped out before the contact (:func:`with_target`): 1 where it works
+        (below its top stop), 0 where it hangs topped out; None: it rests at its static position. [-]
+    spring_column, spring_slope : numpy.ndarray or None
+        Then also: its spring column, ``-in_contact * law(s)`` of its compression from full extension
+        ``s = -stroke``, and the column's derivative with respect to ``stroke``. [m], [-]
     """
 
     fs: float
@@ -81,6 +88,9 @@ class StrokeSignals:
     fuselage_noise: float
     target_noise: float | None = None
     nuisance: FloatArray = field(default_factory=lambda: np.empty((0, 0)))
+    in_contact: FloatArray | None = None
+    spring_column: FloatArray | None = None
+    spring_slope: FloatArray | None = None
 
 
 def _noise(x: FloatArray, rest: int) -> float:
@@ -111,11 +121,32 @@ def stroke_signals(gear: FloatArray, fuselage: FloatArray, fs: float, fc: float,
     return _stroke_signals(x1, x2, fs, fc, rest_samples, stroke=True)
 
 
-def with_target(sig: StrokeSignals, target: FloatArray, nuisance: FloatArray | None = None) -> StrokeSignals:
+#: A strut resting topped out before the contact works where its compression from full extension
+#: exceeds this; above it the stop carries the hanging leg. [m]
+TOPPED_OUT_STROKE = 1e-2
+
+
+def with_target(
+    sig: StrokeSignals,
+    target: FloatArray,
+    nuisance: FloatArray | None = None,
+    spring_law: Callable[[FloatArray], FloatArray] | None = None,
+    fc: float = math.nan,
+) -> StrokeSignals:
     """``sig`` (with its stroke) with the fit's target replaced by ``target`` (the strut's own force per
     sprung mass, same grid) and ``nuisance`` rows appended as nuisance regressors: the stroke still
     comes from the two accelerometers. Its noise is read as :class:`StrokeSignals` reads the
     records'. [m/s^2]
+
+    ``spring_law``: the strut rests topped out before the contact (hanging in the air, as every
+    leg of a rigid airframe does), so its stroke from rest is its compression from full extension
+    ``s`` [m], integrated from rest without the high-pass (the strut does not return to its start:
+    it stands at its static position after the landing, or tops out again in a bounce). The law
+    gives the nominal spring force over the nominal tangent stiffness at the static position as a
+    function of ``s`` [m]: its scale is fitted. Where the strut is topped out (``s`` below
+    ``TOPPED_OUT_STROKE``) the force law does not hold, the stop carries the hanging leg: there the
+    damper and spring columns are zero and two nuisance columns take the stop's force, a constant
+    and the gear record (the leg's weight and inertia).
     """
     x = np.asarray(target, dtype=float)
     if x.shape != sig.fuselage.shape or not np.all(np.isfinite(x)):
@@ -123,12 +154,112 @@ def with_target(sig: StrokeSignals, target: FloatArray, nuisance: FloatArray | N
     extra = np.empty((0, x.size)) if nuisance is None else np.atleast_2d(np.asarray(nuisance, dtype=float))
     if extra.shape[1] != x.size or not np.all(np.isfinite(extra)):
         raise SignalError(f"nuisance regressors must be finite rows of {x.size} samples, got {extra.shape}")
+    if spring_law is None:
+        return replace(sig, fuselage=x, target_noise=_noise(x, sig.rest_samples), nuisance=extra)
+    if not (math.isfinite(fc) and fc > 0):
+        raise ParameterError(f"a spring law needs the nominal suspension frequency fc > 0 Hz, got {fc!r}")
+    velocity, stroke, held = _topped_out_drift(sig, x, spring_law, fc)
+    s = np.maximum(-stroke, 0.0)
+    contact = (s > TOPPED_OUT_STROKE).astype(float)
+    contact[held:] = 0.0  # the stroke unknown there: no sample of the fit (:mod:`gearmon.core.identify_joint`)
+    topped = 1.0 - contact
+    law = np.asarray(spring_law(s), dtype=float)
+    h = 1e-6
+    slope = (np.asarray(spring_law(s + h), dtype=float) - np.asarray(spring_law(np.maximum(s - h, 0.0)), dtype=float)) / (
+        s + h - np.maximum(s - h, 0.0)
+    )
+    gear = sig.fuselage - sig.stroke_acceleration
     return replace(
         sig,
         fuselage=x,
         target_noise=_noise(x, sig.rest_samples),
-        nuisance=extra,
+        nuisance=np.vstack([extra, topped, topped * gear, topped * s]),
+        stroke=stroke,
+        velocity_raw=velocity,
+        in_contact=contact,
+        spring_column=-contact * law,
+        spring_slope=contact * slope,
     )
+
+
+#: A strut is surely topped out (in the air, or on its tire with the stop carrying it) where its
+#: force per sprung mass, averaged over ``TOPPED_WINDOW``, stays under this fraction of the least
+#: force its spring gives in contact (a gas spring's preload, over ``M``), or under
+#: ``TOPPED_FLOOR`` times g for a spring without preload. [-], [-], [s]
+TOPPED_FRACTION, TOPPED_FLOOR, TOPPED_WINDOW = 0.9, 0.1, 0.05
+STILLNESS_ONLY = True
+#: A long topped-out stretch gives a drift reading every this long. [s]
+TOPPED_CHUNK = 0.25
+#: ... if its stroke from rest keeps to a line within this rms (a stop's deflection changes by
+#: millimetres with the load; a rebound moves centimetres in a chunk). [m]
+TOPPED_STILL = 1e-3
+#: A topped-out stretch is taken only where the stroke integrated from rest, less the drift found so
+#: far, is within this fraction of the static compression of full extension. [-]
+TOPPED_OUT_FRACTION = 0.3
+
+
+def _static_compression(spring_law: Callable[[FloatArray], FloatArray], fs: float, fc: float) -> float:
+    """Compression from full extension at rest on the ground: where the law reaches ``g / omega2^2``
+    (the static force over the tangent stiffness, ``k2 = M omega2^2``), by bisection. [m]"""
+    goal = 9.80665 / (2.0 * math.pi * fc) ** 2
+    lo, hi = 0.0, 10.0 * goal
+    for _ in range(60):
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if float(np.asarray(spring_law(np.array([mid])))[0]) < goal else (lo, mid)
+    return 0.5 * (lo + hi)
+
+
+def _topped_out_drift(
+    sig: StrokeSignals, target: FloatArray, spring_law: Callable[[FloatArray], FloatArray], fc: float
+) -> tuple[FloatArray, FloatArray, int]:
+    """The stroke velocity and stroke from rest of a strut that tops out again (bounces), re-zeroed
+    where it does, and the samples from the record's start over which they hold. [m/s], [m], [-]
+
+    Integrated twice from rest, the records' offset and noise drift the stroke (a bias of 1e-3 m/s^2
+    is 18 mm after 6 s). Where the strut is topped out the truth is known: no stroke velocity, no
+    stroke. Those stretches are where its force (``target``, per sprung mass [m/s^2]) stays under
+    what its spring gives in contact (``TOPPED_FRACTION``, ``TOPPED_FLOOR``) and its stroke, less
+    the drift so far, near full extension (``TOPPED_OUT_FRACTION``); the drift is read there,
+    interpolated linearly between them and continued at its last rate after the last, then
+    removed. ``fc`` [Hz], the nominal suspension frequency, scales the law to a force per mass
+    (:func:`_static_compression`)."""
+    fs, n = sig.fs, sig.velocity_raw.size
+    v0 = sig.velocity_raw
+    y0 = _cumulative_simpson(v0, 1.0 / fs)
+    omega2 = (2.0 * math.pi * fc) ** 2
+    least = float(np.asarray(spring_law(np.array([0.0])))[0]) * omega2  # the spring's force at full extension per M
+    limit = max(TOPPED_FRACTION * least, TOPPED_FLOOR * 9.80665)
+    width = max(3, round(TOPPED_WINDOW * fs))
+    c = np.concatenate([[0.0], np.cumsum(target)])
+    lo = np.clip(np.arange(n) - width // 2, 0, n - width)
+    topped = np.ones(n, dtype=bool) if STILLNESS_ONLY else (c[lo + width] - c[lo]) / width < limit
+    topped[: sig.rest_samples] = True
+    s_static = _static_compression(spring_law, fs, fc)
+    edges = np.flatnonzero(np.diff(np.concatenate([[0], topped.astype(int), [0]])))
+    t = np.arange(n) / fs
+    at: list[float] = []
+    ay: list[float] = []
+    runs = [(a, b) for a, b in zip(edges[::2], edges[1::2], strict=True) if b - a >= width or a == 0]
+    chunk = max(width, round(TOPPED_CHUNK * fs))
+    for a, b in [(c, min(c + chunk, e)) for r, e in runs for c in range(r, e, chunk)]:
+        tm, ym = float(t[a:b].mean()), float(y0[a:b].mean())
+        if len(at) >= 2:  # the drift so far, continued linearly
+            predicted = ay[-1] + (ay[-1] - ay[-2]) / (at[-1] - at[-2]) * (tm - at[-1])
+        else:
+            predicted = ay[-1] if at else 0.0
+        still = b - a < 3 or float(np.std(y0[a:b] - np.polyval(np.polyfit(t[a:b], y0[a:b], 1), t[a:b]))) < TOPPED_STILL
+        if still and ym - predicted > -TOPPED_OUT_FRACTION * s_static:
+            at.append(tm)
+            ay.append(ym)
+    if not at:
+        return v0, y0, min(n, round(fs / fc))
+    drift_y = np.interp(t, at, ay)
+    if len(at) >= 2:
+        after = t > at[-1]
+        drift_y[after] = ay[-1] + (ay[-1] - ay[-2]) / (at[-1] - at[-2]) * (t[after] - at[-1])
+    # past the last reading the drift grows unchecked (a strut that settles on its static position
+    # does not top out again): the stroke is trusted for one nominal period after it
+    return v0 - np.gradient(drift_y, 1.0 / fs), y0 - drift_y, min(n, round((at[-1] + 1.0 / fc) * fs))
 
 
 def _end_weights(n: int, dt: float) -> FloatArray:

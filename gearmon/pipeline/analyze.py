@@ -41,10 +41,11 @@ import numpy as np
 from gearmon.core.arrays import FloatArray
 from gearmon.core.assess import PRE_CONTACT
 from gearmon.core.calibration import Calibration
-from gearmon.core.errors import GearmonError, TelemetryError
+from gearmon.core.errors import GearmonError, ParameterError, TelemetryError
 from gearmon.pipeline import gates
 from gearmon.pipeline.detect import FlightSignals, Touchdown, find_touchdowns
 from gearmon.pipeline.results import LandingResult, LogAnalysis, StrutResult
+from gearmon.pipeline.rigid import rigid_segment
 from gearmon.pipeline.signals import flight_signals, segment_signals
 from gearmon.pipeline.streams import RECORD_STEP, CgImu, cg_imu, gear_stream, in_segment, on_grid
 from gearmon.pipeline.struts import CONTACT_BEFORE, assess_landing_strut, suspension_frequency
@@ -75,6 +76,8 @@ _EVENT_FIELDS = (
     ("vehicle_status", "arming_state"),
 )
 
+#: The airframe models of the two-accelerometer path (:func:`analyze_data`). [-]
+AIRFRAME_MODELS = ("quarter-car", "rigid")
 NO_AIRFRAME = "no --aircraft given: damping needs the airframe's gear streams and strut models"
 
 
@@ -189,6 +192,7 @@ def analyze_data(
     progress: Callable[[str], None] | None = None,
     cg_only: bool = False,
     model_filter: bool = True,
+    airframe_model: str = "quarter-car",
 ) -> LogAnalysis:
     """Analyze a log already read (see the module notes).
 
@@ -207,7 +211,11 @@ def analyze_data(
         a strut whose gear stream is not in the log is identified so anyway.
     model_filter : bool
         CG-only from an IMU behind a known filter: undo it (:func:`gearmon.pipeline.coverage.unfilter`), else refuse.
+    airframe_model : str
+        ``AIRFRAME_MODELS``: the two-accelerometer path's, each strut a quarter car, or the ``rigid``
+        airframe's forces (:mod:`gearmon.pipeline.rigid`, ``docs/identification.md``).
     """
+    _check_model(airframe_model)
     if log.format == "csv" and not math.isfinite(log.duration):  # the CSV's only clock is t_s
         raise TelemetryError(f"{log.path}: column t_s holds a NaN or infinite time; expected seconds since boot in every row")
     if airframe is None:
@@ -215,12 +223,11 @@ def analyze_data(
     else:
         limit_sink, limit_load, source = airframe.sink_rate_limit, airframe.load_factor_limit, airframe.name
     thresholds: dict[str, Any] = {"sink_rate": limit_sink, "load_factor": limit_load, "source": source}
-    warnings = list(log.warnings)
-    for name, key in _EVENT_FIELDS:
-        if name in log.streams and key not in log.streams[name].fields:
-            warnings.append(f"{name} records carry no {key} field (damaged format definition?): their events are ignored")
+    warnings = list(log.warnings) + _event_warnings(log)
     landings: list[LandingResult] = []
     for sig, imu in segment_signals(log, airframe):
+        rigid = rigid_segment(log, airframe, sig.segment, imu) if airframe is not None and airframe_model == "rigid" else None
+        options: dict[str, Any] = {"cg_only": cg_only, "model_filter": model_filter, "rigid": rigid}
         if sig.t_load.size == 0 and sig.t_height.size == 0:
             warnings.append(f"segment {sig.segment}: no IMU and no height stream: no landing can be found")
             continue
@@ -236,13 +243,9 @@ def analyze_data(
                 notes += (NO_AIRFRAME,)
             else:
                 sink0, _ = _sink_rate(sig, td.time)
-                clock = gates.clock_fault(
-                    log, td, until
-                )  # data quality (gearmon.pipeline.gates): a clock going back, nothing to assess
+                clock = gates.clock_fault(log, td, until)  # data quality: a clock going back, nothing to assess
                 struts = tuple(
-                    assess_landing_strut(
-                        log, airframe, s, td, until, imu, cache, sink_rate=sink0, cg_only=cg_only, model_filter=model_filter
-                    )
+                    assess_landing_strut(log, airframe, s, td, until, imu, cache, sink_rate=sink0, **options)
                     for s in (airframe.struts if clock is None else ())
                 )
                 struts, unfit = gates.check_landing(log, airframe, td, until, struts, clock=clock)
@@ -263,6 +266,20 @@ def analyze_data(
     return LogAnalysis(Path(log.path), log, tuple(landings), airframe, thresholds, tuple(warnings))
 
 
+def _event_warnings(log: LogData) -> list[str]:
+    """Event streams whose event field is missing (a damaged format definition)."""
+    return [
+        f"{name} records carry no {key} field (damaged format definition?): their events are ignored"
+        for name, key in _EVENT_FIELDS
+        if name in log.streams and key not in log.streams[name].fields
+    ]
+
+
+def _check_model(airframe_model: str) -> None:
+    if airframe_model not in AIRFRAME_MODELS:
+        raise ParameterError(f"airframe model must be one of {', '.join(AIRFRAME_MODELS)}, got {airframe_model!r}")
+
+
 def analyze_log(
     path: str | Path,
     airframe: Airframe | None = None,
@@ -271,6 +288,7 @@ def analyze_log(
     progress: Callable[[str], None] | None = None,
     cg_only: bool = False,
     columns: ColumnMap | None = None,
+    airframe_model: str = "quarter-car",
 ) -> LogAnalysis:
     """Read and analyze one log (see :func:`analyze_data`).
 
@@ -284,10 +302,11 @@ def analyze_log(
         If the log cannot be read at all (one line naming the file and what was expected).
     """
     log = read_log(path) if columns is None else read_columns(path, columns)
-    return analyze_data(log, airframe, cache=cache, progress=progress, cg_only=cg_only)
+    return analyze_data(log, airframe, cache=cache, progress=progress, cg_only=cg_only, airframe_model=airframe_model)
 
 
 __all__ = [
+    "AIRFRAME_MODELS",
     "RECORD_STEP",
     "CgImu",
     "GearmonError",

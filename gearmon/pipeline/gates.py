@@ -551,7 +551,9 @@ def strut_fault(sources: _Sources, strut: StrutDefinition, result: StrutResult, 
                 f"saturated: {name} sits at {top.value:.4g} m/s^2 for {top.length} consecutive samples from "
                 f"t = {top.time:.3f} s (a sensor at its clip value)"
             )
-    if gear is None or fuselage is None:
+    if gear is None or fuselage is None or result.assessment.identification_method == "rigid body":
+        # the pair's consistency is a quarter car's (the fuselage takes the strut's impulse alone); on a
+        # rigid airframe lift, rotation and the other struts share it (docs/identification.md)
         return None
     c = strut_consistency(gear, fuselage[1], fuselage[3], float(airframe.quarter_car(strut).fc), contact, until)
     if c is None:

@@ -20,8 +20,10 @@ import numpy as np
 from gearmon.core import cg_only, dsp
 from gearmon.core.arrays import FloatArray
 from gearmon.core.assess import PRE_CONTACT, StrutAssessment, assess_strut, assess_strut_cg_only
+from gearmon.core.assess_joint import assess_strut_joint
 from gearmon.core.calibration import Calibration
 from gearmon.core.errors import SamplingError, SignalError
+from gearmon.core.identify_signals import MIN_REST_SAMPLES
 from gearmon.core.kinematics import vertical_at_point
 from gearmon.core.rules import DEFAULT_DURATION, LATE_CONTACT_MARGIN, verdict
 from gearmon.core.shock import GaussianPulse
@@ -30,6 +32,7 @@ from gearmon.pipeline.coverage import choose_imu, filter_refusal, rate_advice, u
 from gearmon.pipeline.detect import Touchdown
 from gearmon.pipeline.impact import ShockFit, find_contact, fit_shock
 from gearmon.pipeline.results import StrutResult
+from gearmon.pipeline.rigid import RigidSegment, spring_law
 from gearmon.pipeline.streams import RECORD_STEP, CgImu, gear_stream, on_grid
 from gearmon.sim.airframe import Airframe, StrutDefinition
 from gearmon.telemetry.readers import LogData
@@ -42,6 +45,15 @@ CONTACT_BEFORE = 1.0
 REFIT_CHANGE = 0.1
 #: A CG-only record starts this long before the strut's contact: the noise and offset reference. [s]
 CG_ONLY_PRE_CONTACT = 0.5
+#: The rigid airframe's joint path starts its records this long before the strut's contact (the
+#: leg hanging topped out: the records' relative offset and noise), or as long as the log allows. [s]
+JOINT_PRE_CONTACT = 0.5
+#: The joint path refuses a reading whose 90 % interval is wider than this either side: +-0.25 on a
+#: main (wider spans OK to SERVICE), +-0.15 on a nose (issue 24's allowance for a strut that carries
+#: a few percent of the weight and meets the runway slowly). [-]
+MAIN_PRECISION, NOSE_PRECISION = 0.25, 0.15
+#: The two-sided 90 % normal quantile. [-]
+Z90 = 1.645
 
 
 def suspension_frequency(gear: FloatArray, fuselage: FloatArray, fs: float, fc: float) -> float:
@@ -90,13 +102,16 @@ def assess_landing_strut(
     sink_rate: float = math.nan,
     cg_only: bool = False,
     model_filter: bool = True,
+    rigid: RigidSegment | str | None = None,
 ) -> StrutResult:
     """One strut in one landing (``docs/analyze.md``, "Per strut"): its gear accelerometer's contact,
     the shock fitted there, the records from ``PRE_CONTACT`` before it on one grid, then
     :func:`gearmon.core.assess.assess_strut`; from the CG IMU alone (:func:`_assess_strut_cg_only`)
     when the log has no gear stream for it or ``cg_only``. ``until`` ends the records (the next
     landing) [s]; ``sink_rate`` is the CG sink rate at the touchdown [m/s]. A strut that cannot be
-    assessed is ``NOT ASSESSED`` with the reason."""
+    assessed is ``NOT ASSESSED`` with the reason. ``rigid``: the segment's strut forces from the
+    airframe's motion (:func:`gearmon.pipeline.rigid.rigid_segment`), for the rigid airframe's joint
+    path (:func:`_rigid_choice`); a string (why not) or None keeps the quarter-car path."""
     car = airframe.quarter_car(strut)
     fc = float(car.fc)
 
@@ -142,7 +157,62 @@ def assess_landing_strut(
         return refuse(str(exc), contact_time=contact, rate=rate, fuselage_source=source)
     g = on_grid(t_g, up_g, start, fs, n)
     f = on_grid(t_f, up_f, start, fs, n)
-    return _assessed(airframe, strut, car, head, fit, g, f, fs, contact, rate, source, cache)
+    result = _assessed(airframe, strut, car, head, fit, g, f, fs, contact, rate, source, cache)
+    if isinstance(rigid, RigidSegment):
+        lead = min(JOINT_PRE_CONTACT, contact - max(float(t_g[0]), float(t_f[0]), float(rigid.t[0])))
+        records = (t_g, up_g, t_f, up_f)
+        result = _rigid_choice(result, airframe, strut, rigid, records, contact, lead, stop, fs)
+    return result
+
+
+def _rigid_choice(
+    result: StrutResult,
+    airframe: Airframe,
+    strut: StrutDefinition,
+    rigid: RigidSegment,
+    records: tuple[FloatArray, FloatArray, FloatArray, FloatArray],
+    contact: float,
+    lead: float,
+    stop: float,
+    fs: float,
+) -> StrutResult:
+    """The strut's assessment by the rigid airframe's joint path (:func:`gearmon.core.assess_joint.assess_strut_joint`)
+    instead of ``result`` (the quarter car's); the records start ``lead`` [s] before the contact [s].
+    Too little log before the contact (no hanging reference) keeps ``result``."""
+    t_g, up_g, t_f, up_f = records
+    i = airframe.struts.index(strut)
+    rest = round(lead * fs)
+    if rest < MIN_REST_SAMPLES:
+        return result
+    start = contact - rest / fs
+    n = math.floor((min(stop, float(rigid.t[-1])) - start) * fs)
+    if n < 4 * rest:
+        return result
+    law, static = spring_law(airframe, i)
+    car = airframe.quarter_car(strut)
+    joint = assess_strut_joint(
+        strut.name,
+        on_grid(t_g, up_g, start, fs, n),
+        on_grid(t_f, up_f, start, fs, n),
+        on_grid(rigid.t, rigid.forces[i], start, fs, n),
+        np.stack([on_grid(rigid.t, row, start, fs, n) for row in rigid.states]),
+        fs,
+        car,
+        nominal_a2=strut.damper_a2,
+        spring_law=law,
+        static_compression=static,
+        travel=airframe.travel(strut),
+        rest_samples=rest,
+        precision=(MAIN_PRECISION if strut.contact in airframe.main_contacts else NOSE_PRECISION) / Z90,
+    )
+    if not joint.assessable:
+        # the quarter car's reading of a rigid airframe's strut is not one to give instead
+        return dataclasses.replace(result, assessment=joint, verdict="NOT ASSESSED")
+    joint = _health_reference(joint, strut)
+    v_lin = joint.peak_stroke_velocity if strut.damper_alpha != 1.0 else math.nan
+    return dataclasses.replace(
+        result, assessment=joint, verdict=verdict(joint, airframe.service_health), linearization_velocity=v_lin
+    )
 
 
 def _fuselage(

@@ -192,6 +192,23 @@ def specific_force(cols: CoupledColumns, raw: CoupledRaw, r: tuple[float, float,
     return np.asarray(f + np.cross(wd, rr, axis=0) + np.cross(w, np.cross(w, rr, axis=0), axis=0))
 
 
+def gear_reading(f_point: FloatArray, ydot: FloatArray, pitch: FloatArray, roll: FloatArray, fs: float) -> FloatArray:
+    """The gear accelerometer's reading: specific force along the strut (body z, up), as a sensor fixed
+    to the lower strut reads it. [m/s^2]
+
+    The leg moves vertically under its attachment point, whose body specific force is ``f_point``
+    (3, N) [m/s^2]; the leg's vertical specific force is its velocity ``ydot`` [m/s] differentiated
+    (centred, so that its integral is the leg's velocity through the topped-out leg's snaps onto its
+    attachment, :func:`gearmon.core.leg.advance`) plus g. Along the body z axis the two share the
+    attachment's horizontal motion, and differ by the vertical stroke acceleration times
+    ``cos(roll) cos(pitch)`` [rad]."""
+    theta, phi = np.asarray(pitch), np.asarray(roll)
+    up = np.stack([np.sin(theta), -np.sin(phi) * np.cos(theta), -np.cos(phi) * np.cos(theta)])
+    vertical_point = np.sum(up * f_point, axis=0)
+    vertical_leg = np.gradient(np.asarray(ydot), 1.0 / fs) + STANDARD_GRAVITY
+    return np.asarray(-f_point[2] - (vertical_point - vertical_leg) * np.cos(phi) * np.cos(theta))
+
+
 def _leg_contact(raw: CoupledRaw, cols: CoupledColumns, i: int, name: str) -> tuple[ContactRun, int]:
     legs = cols.legs[i]
     tire = legs[LEG_COLUMNS.index("tire_force")]
@@ -460,9 +477,10 @@ def _strut(
     def record(x: FloatArray) -> FloatArray:
         return np.concatenate([np.full(pad, x[0]), x[window]])
 
-    gear_true = legs[col("acceleration")]
     x, y, z = (float(c) for c in raw.positions[i])
-    fus_true = -specific_force(cols, raw, (x, y, z))[2]
+    f_point = specific_force(cols, raw, (x, y, z))
+    fus_true = -f_point[2]
+    gear_true = gear_reading(f_point, legs[col("ydot")], run.pitch, run.roll, raw.fs)
     fs_out = strut.gear_rate or frame.imu_rate
     skew, gain = tables["skew"], tables["gain"]
     gear = sensor_samples(

@@ -8,7 +8,7 @@ Where they come from, in this order (``source`` says which):
 
 1. the airframe file's ``[mass_properties]`` section: ``ixx``, ``iyy``, ``izz``, ``ixz`` [kg m^2] at the
    landing mass, ``inertia_uncertainty`` and ``mass_uncertainty`` (one standard deviation, a
-   fraction [-]);
+   fraction [-]); ``ixx`` and ``iyy`` together or neither;
 2. the JSBSim model the file names: its ``mass_balance`` (the empty airframe's ``ixx``, ``iyy``,
    ``ixz`` and ``emptywt``) with the load (landing mass less empty weight) taken at the CG, which
    adds mass but no inertia. Fuel in the wings and payload along the cabin do add some: measured on
@@ -17,7 +17,10 @@ Where they come from, in this order (``source`` says which):
    ratio (1.38) would be 31 % over. ``XML_INERTIA_UNCERTAINTY`` covers the first;
 3. neither: None (the rigid-body path is then not available).
 
-The JSBSim file is read as XML, without importing JSBSim (the analysis path never loads it).
+The section may also give ``cg`` [m]: the landing CG relative to the point the strut positions are
+given about (body axes x forward, y right, z down), as a load sheet states it; default the origin
+(the positions are about the landing CG). :meth:`MassProperties.positions` gives the struts about
+it. The JSBSim file is read as XML, without importing JSBSim (the analysis path never loads it).
 SI throughout: [kg], [kg m^2], fractions [-].
 """
 
@@ -27,9 +30,11 @@ import importlib.util
 import math
 import tomllib
 import xml.etree.ElementTree as ET
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
+
+import numpy as np
 
 from gearmon.core.arrays import FloatArray
 from gearmon.core.errors import AirframeError
@@ -48,8 +53,8 @@ DEFAULT_MASS_UNCERTAINTY = 0.05
 DEFAULT_INERTIA_UNCERTAINTY = 0.10
 _SECTION = "mass_properties"
 _KEYS = {  # key: (minimum, maximum, required)
-    "ixx": (1.0e-4, 1.0e9, True),  # [kg m^2]
-    "iyy": (1.0e-4, 1.0e9, True),  # [kg m^2]
+    "ixx": (1.0e-4, 1.0e9, False),  # [kg m^2]
+    "iyy": (1.0e-4, 1.0e9, False),  # [kg m^2]
     "izz": (1.0e-4, 1.0e9, False),  # [kg m^2] default ixx + iyy (a flat airframe's)
     "ixz": (-1.0e9, 1.0e9, False),  # [kg m^2]
     "inertia_uncertainty": (0.0, 1.0, False),  # [-]
@@ -73,6 +78,8 @@ class MassProperties:
         One standard deviation, a fraction of the value. [-]
     source : str
         Where the inertias come from, in words.
+    cg : tuple of float
+        The landing CG relative to the point the strut positions are given about, body axes. [m]
     """
 
     mass: float
@@ -83,6 +90,11 @@ class MassProperties:
     inertia_uncertainty: float
     mass_uncertainty: float
     source: str
+    cg: tuple[float, float, float] = (0.0, 0.0, 0.0)
+
+    def positions(self, frame: Airframe) -> FloatArray:
+        """The struts' positions about the landing CG, (n_struts, 3), body axes. [m]"""
+        return np.array([s.position for s in frame.struts], dtype=float) - np.asarray(self.cg, dtype=float)
 
     def tensor(self) -> FloatArray:
         """The inertia tensor (:func:`gearmon.core.rigid_body.inertia_tensor`). [kg m^2]"""
@@ -91,7 +103,7 @@ class MassProperties:
     def to_dict(self) -> dict[str, Any]:
         """As JSON-ready values (SI)."""
         keys = ("mass", "ixx", "iyy", "izz", "ixz", "inertia_uncertainty", "mass_uncertainty", "source")
-        return {k: getattr(self, k) for k in keys}
+        return {**{k: getattr(self, k) for k in keys}, "cg": list(self.cg)}
 
 
 def mass_properties(frame: Airframe, mass: float | None = None) -> MassProperties | None:
@@ -99,39 +111,49 @@ def mass_properties(frame: Airframe, mass: float | None = None) -> MassPropertie
     its file or its JSBSim model (see the module notes); None when neither gives inertias."""
     gross = frame.mass if mass is None else float(mass)
     doc = tomllib.loads(frame.path.read_text(encoding="utf-8"))
-    section = doc.get(_SECTION)
-    if section is not None:
-        return _from_file(frame, section, gross)
-    return _from_jsbsim(frame, gross)
+    values, cg = _checked_section(frame, doc.get(_SECTION, {}))
+    if "ixx" in values:
+        found: MassProperties | None = MassProperties(
+            mass=gross,
+            ixx=values["ixx"],
+            iyy=values["iyy"],
+            izz=values.get("izz", values["ixx"] + values["iyy"]),
+            ixz=values.get("ixz", 0.0),
+            inertia_uncertainty=values.get("inertia_uncertainty", DEFAULT_INERTIA_UNCERTAINTY),
+            mass_uncertainty=values.get("mass_uncertainty", DEFAULT_MASS_UNCERTAINTY),
+            source=f"airframe file [{_SECTION}]",
+        )
+    else:
+        found = _from_jsbsim(frame, gross)
+        if found is not None and "mass_uncertainty" in values:
+            found = replace(found, mass_uncertainty=values["mass_uncertainty"])
+    return None if found is None else replace(found, cg=cg)
 
 
-def _from_file(frame: Airframe, section: Any, gross: float) -> MassProperties:
-    """The ``[mass_properties]`` section, checked: every value a number in range, no unknown key."""
+def _checked_section(frame: Airframe, section: Any) -> tuple[dict[str, float], tuple[float, float, float]]:
+    """The ``[mass_properties]`` section's numbers and CG, checked: every value a number in range,
+    ``ixx`` and ``iyy`` together, no unknown key."""
     if not isinstance(section, dict):
-        raise AirframeError(f"{frame.path}: [{_SECTION}] must be a table of ixx, iyy, ixz [kg m^2] and uncertainties [-]")
-    unknown = sorted(set(section) - set(_KEYS))
+        raise AirframeError(f"{frame.path}: [{_SECTION}] must be a table of ixx, iyy, ixz [kg m^2], cg [m] and uncertainties [-]")
+    unknown = sorted(set(section) - set(_KEYS) - {"cg"})
     if unknown:
-        raise AirframeError(f"{frame.path}: [{_SECTION}] has unknown keys {unknown}; expected {sorted(_KEYS)}")
+        raise AirframeError(f"{frame.path}: [{_SECTION}] has unknown keys {unknown}; expected {sorted([*_KEYS, 'cg'])}")
     values: dict[str, float] = {}
-    for key, (lo, hi, required) in _KEYS.items():
+    for key, (lo, hi, _) in _KEYS.items():
         if key not in section:
-            if required:
-                raise AirframeError(f"{frame.path}: [{_SECTION}] needs {key} [kg m^2]")
             continue
         v = section[key]
         if isinstance(v, bool) or not isinstance(v, int | float) or not (lo <= float(v) <= hi):
             raise AirframeError(f"{frame.path}: [{_SECTION}] {key} = {v!r}: expected a number in [{lo:g}, {hi:g}]")
         values[key] = float(v)
-    return MassProperties(
-        mass=gross,
-        ixx=values["ixx"],
-        iyy=values["iyy"],
-        izz=values.get("izz", values["ixx"] + values["iyy"]),
-        ixz=values.get("ixz", 0.0),
-        inertia_uncertainty=values.get("inertia_uncertainty", DEFAULT_INERTIA_UNCERTAINTY),
-        mass_uncertainty=values.get("mass_uncertainty", DEFAULT_MASS_UNCERTAINTY),
-        source=f"airframe file [{_SECTION}]",
-    )
+    if ("ixx" in values) != ("iyy" in values):
+        raise AirframeError(f"{frame.path}: [{_SECTION}] gives one of ixx and iyy [kg m^2]: give both, or neither")
+    cg_value = section.get("cg", [0.0, 0.0, 0.0])
+    ok = isinstance(cg_value, list) and len(cg_value) == 3
+    ok = ok and all(isinstance(c, int | float) and not isinstance(c, bool) and abs(float(c)) <= 100.0 for c in cg_value)
+    if not ok:
+        raise AirframeError(f"{frame.path}: [{_SECTION}] cg = {cg_value!r}: expected [x, y, z] in metres, each within 100 m")
+    return values, (float(cg_value[0]), float(cg_value[1]), float(cg_value[2]))
 
 
 def jsbsim_model_file(frame: Airframe) -> Path | None:

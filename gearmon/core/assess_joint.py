@@ -1,0 +1,192 @@
+"""One strut of a rigid airframe assessed from its own force: health, spring scale and their intervals.
+
+The strut's force comes from the airframe's motion (:mod:`gearmon.core.rigid_body`), its stroke
+from its two accelerometers; :func:`gearmon.core.identify.identify_target` fits its force law where
+it works (:mod:`gearmon.core.identify_joint`). What the recovered force still holds besides the
+struts is the airframe's aerodynamics: lift and moments that change within the struts' band with the
+heave velocity, the attitude and its rates (the fit's nuisance columns), and with the height over
+the runway (ground effect), which moves with the stroke itself and which no column can tell from
+the spring. So the fit is made three times, with the full set of aerodynamic states
+(``AERO_STATES``), with the rates alone, and with none; the readings' spread between them is the
+aerodynamic model's share of the uncertainty, added in quadrature to the fit's own (HAC) standard
+error. A spring scale whose interval is wider than ``STIFFNESS_PRECISION`` is not reported (NaN,
+with a warning): the verdict's stiffness rule must not act on it. SI: [m/s^2], [m], [Hz], fractions [-].
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+
+import numpy as np
+
+from gearmon.core import dsp
+from gearmon.core import identify as ident_mod
+from gearmon.core.arrays import FloatArray
+from gearmon.core.assess import StrutAssessment
+from gearmon.core.errors import SamplingError, SignalError
+from gearmon.core.identify_result import Identification
+from gearmon.core.strut import QuarterCar
+
+#: The aerodynamic states the nuisance columns are made of, in the rows of ``states``: heave
+#: velocity [m/s], pitch [rad], pitch rate [rad/s], roll [rad], roll rate [rad/s]. [-]
+AERO_STATES = ("heave_velocity", "pitch", "pitch_rate", "roll", "roll_rate")
+#: The fits whose spread is the aerodynamic model's uncertainty: row indices into ``states``. [-]
+AERO_VARIANTS: tuple[tuple[int, ...], ...] = ((0, 1, 2, 3, 4), (0, 2, 4), ())
+#: A spring scale read to no better than this (one standard deviation) is not reported. [-]
+STIFFNESS_PRECISION = 0.10
+#: The method's name in results. [-]
+METHOD = "rigid body"
+
+
+def assess_strut_joint(
+    name: str,
+    gear: FloatArray,
+    fuselage: FloatArray,
+    force: FloatArray,
+    states: FloatArray,
+    fs: float,
+    car: QuarterCar,
+    *,
+    nominal_a2: float,
+    spring_law: Callable[[FloatArray], FloatArray],
+    static_compression: float,
+    travel: float,
+    rest_samples: int,
+    precision: float = math.inf,
+) -> StrutAssessment:
+    """Assess one strut from its records and its own force (see the module notes).
+
+    ``gear``, ``fuselage``: the gear and fuselage-above-it records, up specific force, one grid at
+    ``fs`` [Hz] from ``rest_samples`` before the contact (the leg hanging topped out) [m/s^2];
+    ``force``: the strut's upward force on the airframe over its nominal sprung mass, same grid
+    [m/s^2]; ``states``: ``AERO_STATES`` (5, n) [m/s], [rad], [rad/s]; ``car``: the strut's nominal
+    model (its sprung mass, tangent stiffness, exponent); ``nominal_a2``: the damper coefficient at
+    health 1 [N (s/m)^alpha]; ``spring_law``: the nominal spring force over the nominal tangent
+    stiffness, of the compression from full extension [m] -> [m]; ``static_compression``: that
+    compression at rest under the static load [m]; ``travel``: the usable stroke from static [m];
+    ``precision``: a health read to no better than this (one standard deviation) is refused as
+    imprecise, an interval spanning OK and SERVICE saying nothing a maintainer can act on [-].
+    """
+    fc = float(np.asarray(car.fc))
+    M = float(np.asarray(car.M))
+    alpha = float(np.asarray(car.alpha))
+    gain_nominal, stiffness_nominal = nominal_a2 / M, float(np.asarray(car.k2)) / M
+    try:
+        index = float(dsp.damping_index(gear, fuselage, fs, fc))
+    except (SamplingError, SignalError):
+        index = math.nan
+    fits = [
+        ident_mod.identify_target(
+            gear, fuselage, force, fs, fc, nuisance=states[list(rows)] if rows else None, spring_law=spring_law, alpha=alpha,
+            rest_samples=rest_samples,
+        )
+        for rows in AERO_VARIANTS
+    ]  # fmt: skip
+    main = fits[0]
+    if not main.identified:
+        return StrutAssessment(name=name, assessable=False, reason=f"not identified: {main.reason}", fc=fc, damping_index=index)
+    (health, health_sigma), (kappa, kappa_sigma) = _with_spread(fits, gain_nominal, stiffness_nominal)
+    if not health_sigma <= precision:
+        return StrutAssessment(
+            name=name,
+            assessable=False,
+            reason=(
+                f"imprecise: health {health:.2f} +- {health_sigma:.2f} (90 % interval wider than +-{1.645 * precision:.2f}; "
+                f"the strut worked for {main.samples / fs:.2f} s of the record)"
+            ),
+            fc=fc,
+            damping_index=index,
+        )
+    warnings: list[str] = []
+    stiffness, stiffness_sigma, frequency = kappa, kappa_sigma, main.frequency
+    if not kappa_sigma <= STIFFNESS_PRECISION:
+        warnings.append(
+            f"spring scale not resolved: {kappa:.2f} +- {kappa_sigma:.2f} (the airframe's lift and ground effect "
+            "move with the stroke and take part of it); not used for the verdict"
+        )
+        stiffness, stiffness_sigma, frequency = math.nan, math.nan, math.nan
+    peak = _peak_compression(gear, fuselage, force, fs, fc, spring_law, rest_samples)
+    peak_stroke = peak - static_compression
+    bottomed = bool(peak_stroke > travel)
+    if bottomed:
+        warnings.append(f"bottomed out: peak stroke {peak_stroke:.3f} m beyond the {travel:g} m travel; inspect the strut")
+    return _assessment(name, main, (health, health_sigma), (stiffness, stiffness_sigma, frequency), nominal_a2, alpha,
+                       (peak_stroke, bottomed), warnings, fc, index)  # fmt: skip
+
+
+def _assessment(
+    name: str,
+    main: Identification,
+    health: tuple[float, float],
+    spring: tuple[float, float, float],
+    nominal_a2: float,
+    alpha: float,
+    stroke: tuple[float, bool],
+    warnings: list[str],
+    fc: float,
+    index: float,
+) -> StrutAssessment:
+    """The assessable :class:`StrutAssessment`: health and its sigma [-], spring scale, its sigma [-]
+    and frequency [Hz] (NaN: not resolved), peak stroke from static [m] and bottoming."""
+    (health_value, health_sigma), (stiffness, stiffness_sigma, frequency) = health, spring
+    peak_stroke, bottomed = stroke
+    relative = health_sigma / health_value if health_value > 0 else math.nan
+    return StrutAssessment(
+        name=name,
+        assessable=True,
+        damping_index=index,
+        zeta2=main.zeta2,
+        zeta2_sigma=main.zeta2 * relative,
+        frequency_identified=frequency,
+        frequency_identified_sigma=0.5 * frequency * stiffness_sigma / stiffness if math.isfinite(stiffness) else math.nan,
+        stiffness_ratio=stiffness,
+        stiffness_ratio_sigma=stiffness_sigma,
+        health=health_value,
+        health_sigma=health_sigma,
+        a2=health_value * nominal_a2,
+        a2_sigma=health_sigma * nominal_a2,
+        alpha=alpha,
+        alpha_sigma=0.0,
+        fit_quality=main.fit_quality,
+        identification_method=METHOD,
+        peak_stroke_velocity=main.peak_stroke_velocity,
+        peak_stroke=peak_stroke,
+        bottomed=bottomed,
+        warnings=tuple(warnings),
+        fc=fc,
+    )
+
+
+def _with_spread(fits: list[Identification], gain_nominal: float, stiffness_nominal: float) -> tuple[tuple[float, float], ...]:
+    """Health and spring scale of the first fit, each with its standard error: the fit's own (HAC)
+    and the spread of the other fits' readings, in quadrature (see the module notes). [-]"""
+    main, others = fits[0], [f for f in fits[1:] if f.identified]
+    health = main.damping_per_mass / gain_nominal
+    kappa = main.omega2_squared / stiffness_nominal
+    spread_h = max((abs(f.damping_per_mass / gain_nominal - health) for f in others), default=0.0)
+    spread_k = max((abs(f.omega2_squared / stiffness_nominal - kappa) for f in others), default=0.0)
+    return (
+        (health, math.hypot(main.damping_per_mass_sigma / gain_nominal, spread_h)),
+        (kappa, math.hypot(main.omega2_squared_sigma / stiffness_nominal, spread_k)),
+    )
+
+
+def _peak_compression(
+    gear: FloatArray,
+    fuselage: FloatArray,
+    force: FloatArray,
+    fs: float,
+    fc: float,
+    spring_law: Callable[[FloatArray], FloatArray],
+    rest_samples: int,
+) -> float:
+    """Largest compression from full extension over the samples the stroke holds for (its drift
+    re-zeroed, :func:`gearmon.core.identify_signals.with_target`). [m]"""
+    sig = ident_mod.with_target(ident_mod.stroke_signals(gear, fuselage, fs, fc, rest_samples), force, None, spring_law, fc)
+    assert sig.in_contact is not None
+    working = sig.in_contact > 0
+    return float(np.max(-sig.stroke[working])) if np.any(working) else 0.0
+
+
+__all__ = ["AERO_STATES", "AERO_VARIANTS", "METHOD", "STIFFNESS_PRECISION", "assess_strut_joint"]

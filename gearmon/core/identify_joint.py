@@ -1,0 +1,129 @@
+"""A strut of a rigid airframe fitted against its own force, where it works: the joint path's force-law fit.
+
+On a rigid airframe each leg hangs topped out before the touchdown, works while its tire is on the
+runway, and tops out again in every bounce; lift keeps the airframe light for seconds. The strut's
+force (recovered from the body's motion, :mod:`gearmon.core.rigid_body`) obeys its force law only
+while it works:
+
+    F / M = -(a2 / M) phi_alpha(y') + kappa (k2 / M) law(s) + nuisance           (s > TOPPED_OUT_STROKE)
+
+with ``y'`` the extension rate, ``s`` the compression from full extension (both from the two
+accelerometers, re-zeroed where the leg is topped out,
+:func:`gearmon.core.identify_signals.with_target`), ``law`` the airframe's spring (a gas spring
+from its charge, or linear) over its nominal tangent stiffness ``k2`` at the static position, and
+``kappa`` the spring's scale (the gas charge, or the linear spring's stiffness, relative to
+nominal). Where it hangs, the stop's force (the leg's weight and inertia, the stop's own
+transients at every top-out) follows no law worth fitting, so those samples are left out: the
+least squares run on the working samples alone, unfiltered. The band-pass of the quarter-car path
+(:mod:`gearmon.core.identify_restoring`) would smear the top-out transients into them. The nuisance
+columns take a constant, a drift ``t`` and ``t^2`` and the aerodynamic states the caller gives
+(the airframe's heave velocity, pitch and roll angles and rates: lift and moments change within
+the struts' band).
+
+Standard errors: the working samples' residuals with a HAC (Newey-West) covariance, lags over
+``HAC_PERIODS`` nominal periods. SI throughout: [m/s^2], [m/s], [m], [Hz].
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from gearmon.core.arrays import FloatArray
+from gearmon.core.identify_covariance import HAC_PERIODS, _hac_covariance
+from gearmon.core.identify_restoring import ALPHA_RANGE, ALPHA_STEP, _damping_ratio
+from gearmon.core.identify_result import Identification
+from gearmon.core.identify_signals import StrokeSignals
+
+#: Fewer working samples than this, or than half a nominal period's worth, identify nothing. [-]
+MIN_WORKING_SAMPLES = 32
+#: ... or than this many nominal periods. [-]
+MIN_WORKING_PERIODS = 0.25
+
+
+def fit_working(sig: StrokeSignals, fc: float, alpha: float | None) -> Identification:
+    """The force law fitted on ``sig``'s working samples (see the module notes): ``sig`` from
+    :func:`~gearmon.core.identify_signals.with_target` with a spring law; ``alpha`` the damper
+    exponent, None to search ``ALPHA_RANGE``. ``omega2_squared`` is ``kappa k2 / M``."""
+    assert sig.in_contact is not None and sig.spring_column is not None
+    working = sig.in_contact > 0
+    fs = sig.fs
+    k = int(np.count_nonzero(working))
+    if k < max(MIN_WORKING_SAMPLES, round(MIN_WORKING_PERIODS * fs / fc)):
+        return Identification(False, reason=f"the strut worked for only {k / fs:.2f} s of the record (topped out the rest)")
+    v = sig.velocity_raw[working]
+    vmax = float(np.max(np.abs(v)))
+    if not vmax > 0:
+        return Identification(False, reason="the strut did not move (no stroke velocity)")
+    u = v / vmax
+    t = np.flatnonzero(working) / fs
+    t = t / max(float(t[-1]), 1e-12)
+    extra = sig.nuisance[:, working] if sig.nuisance.size else np.empty((0, k))
+    keep = np.std(extra, axis=1) > 0 if extra.size else np.zeros(0, dtype=bool)
+    others = np.vstack([-sig.spring_column[working], np.ones(k), t, t * t, extra[keep]]).T
+    y = sig.fuselage[working]
+    alphas = (
+        [float(alpha)] if alpha is not None else list(np.round(np.arange(ALPHA_RANGE[0], ALPHA_RANGE[1] + 1e-9, ALPHA_STEP), 6))
+    )
+    fits = [_solve(u, a, others, y) for a in alphas]
+    rss = np.array([f[1] for f in fits])
+    i = int(np.argmin(rss))
+    a_best = alphas[i]
+    if 0 < i < len(alphas) - 1:
+        den = rss[i - 1] - 2.0 * rss[i] + rss[i + 1]
+        if den > 0:
+            a_best = alphas[i] + 0.5 * ALPHA_STEP * (rss[i - 1] - rss[i + 1]) / den
+    X, (beta, r_ss) = _columns(u, a_best, others), _solve(u, a_best, others, y)
+    r = y - X @ beta
+    total = float(np.sum((y - np.mean(y)) ** 2))
+    quality = 1.0 - r_ss / total if total > 0 else math.nan
+    cov = _hac_covariance(X, r, round(HAC_PERIODS * fs / fc))
+    gain = -float(beta[0]) / vmax**a_best
+    p = float(beta[1])
+    if not (p > 0 and gain > 0):
+        return Identification(
+            False,
+            reason=f"the fit gave no physical strut (k2/M = {p:.3g} 1/s^2, a2/M = {gain:.3g})",
+            fit_quality=quality,
+            samples=k,
+        )
+    cov_b = cov.copy()
+    cov_b[1, :] *= -1.0  # _damping_ratio reads the spring's coefficient with the quarter-car path's sign
+    cov_b[:, 1] *= -1.0
+    zeta, zeta_sigma = _damping_ratio(gain, p, vmax, a_best, cov_b, 0.0, np.zeros(2), None)
+    w2 = math.sqrt(p)
+    return Identification(
+        True,
+        alpha=a_best,
+        alpha_sigma=0.0,
+        damping_per_mass=gain,
+        damping_per_mass_sigma=math.sqrt(max(cov[0, 0], 0.0)) / vmax**a_best,
+        omega2_squared=p,
+        omega2_squared_sigma=math.sqrt(max(cov[1, 1], 0.0)),
+        frequency=w2 / (2.0 * math.pi),
+        frequency_sigma=math.sqrt(max(cov[1, 1], 0.0)) / (2.0 * w2) / (2.0 * math.pi),
+        peak_stroke_velocity=vmax,
+        peak_stroke_velocity_sigma=0.0,
+        zeta2=zeta,
+        zeta2_sigma=zeta_sigma,
+        fit_quality=quality,
+        samples=k,
+        alpha_fixed=alpha is not None,
+    )
+
+
+def _columns(u: FloatArray, alpha: float, others: FloatArray) -> FloatArray:
+    """``[phi_alpha(u), -law(s), 1, t, t^2, nuisance...]`` on the working samples."""
+    return np.column_stack([np.sign(u) * np.abs(u) ** alpha, others])
+
+
+def _solve(u: FloatArray, alpha: float, others: FloatArray, y: FloatArray) -> tuple[FloatArray, float]:
+    """Least squares of ``y`` on :func:`_columns`: coefficients and residual sum of squares."""
+    X = _columns(u, alpha, others)
+    b, *_ = np.linalg.lstsq(X, y, rcond=None)
+    r = y - X @ b
+    return np.asarray(b, dtype=np.float64), float(r @ r)
+
+
+__all__ = ["MIN_WORKING_SAMPLES", "fit_working"]

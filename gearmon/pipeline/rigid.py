@@ -1,0 +1,143 @@
+"""The struts' forces of one log segment from the rigid airframe's motion (``docs/identification.md``).
+
+The CG IMU's vertical specific force and gyros, the attitude, the airframe's mass properties
+(:mod:`gearmon.sim.mass_properties`) and its strut positions about the landing CG give every strut's
+upward force on the airframe (:mod:`gearmon.core.rigid_body`), per the strut's nominal sprung mass
+[m/s^2], on the IMU's clock [s]; with them the aerodynamic states the joint fit takes as nuisance
+terms (:data:`gearmon.core.assess_joint.AERO_STATES`). A segment without gyros, attitude or inertias
+gives the reason instead, and its struts keep the quarter-car path.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+
+from gearmon.core.arrays import FloatArray
+from gearmon.core.errors import SignalError
+from gearmon.core.kinematics import vertical_at_point
+from gearmon.core.rigid_body import body_loads, force_rows, strut_forces
+from gearmon.core.units import STANDARD_GRAVITY
+from gearmon.pipeline.streams import CgImu, in_segment
+from gearmon.sim.airframe import Airframe
+from gearmon.sim.mass_properties import MassProperties, mass_properties
+from gearmon.telemetry.readers import LogData
+
+#: Attitude streams by format: (stream, roll field, pitch field) in radians, or a ULog quaternion.
+_ATTITUDE = {
+    "tlog": ("ATTITUDE", "roll", "pitch"),
+    "dataflash": ("ATT", "Roll", "Pitch"),
+    "csv": ("ATTITUDE", "roll", "pitch"),
+    "ulog": ("vehicle_attitude", "q[0]", "q[1]"),
+}
+
+
+@dataclass(frozen=True)
+class RigidSegment:
+    """One segment's strut forces and aerodynamic states on the CG IMU's clock.
+
+    Attributes
+    ----------
+    t : numpy.ndarray
+        The CG IMU's clock. [s]
+    forces : numpy.ndarray, shape (n_struts, N)
+        Each strut's upward force on the airframe over its nominal sprung mass, in the airframe
+        file's order. [m/s^2]
+    states : numpy.ndarray, shape (5, N)
+        Heave velocity (integrated from the segment's start) [m/s], pitch [rad], pitch rate
+        [rad/s], roll [rad], roll rate [rad/s].
+    mass : MassProperties
+        What the forces were computed with.
+    """
+
+    t: FloatArray
+    forces: FloatArray
+    states: FloatArray
+    mass: MassProperties
+
+
+def attitude(log: LogData, segment: int, t: FloatArray) -> tuple[FloatArray, FloatArray] | None:
+    """Roll and pitch [rad] of a segment at the times ``t`` [s] (linear interpolation), or None."""
+    spec = _ATTITUDE.get(log.format)
+    if spec is None or spec[0] not in log.streams:
+        return None
+    name, a, b = spec
+    stream = log.streams[name]
+    if log.format == "ulog":
+        keys = [f"q[{i}]" for i in range(4)]
+        if any(k not in stream.fields for k in keys):
+            return None
+        ta, f = in_segment(stream, segment)
+        q0, q1, q2, q3 = (np.asarray(f[k], dtype=float) for k in keys)
+        roll = np.arctan2(2.0 * (q0 * q1 + q2 * q3), 1.0 - 2.0 * (q1 * q1 + q2 * q2))
+        pitch = np.arcsin(np.clip(2.0 * (q0 * q2 - q3 * q1), -1.0, 1.0))
+    else:
+        if a not in stream.fields or b not in stream.fields:
+            return None
+        ta, f = in_segment(stream, segment)
+        roll, pitch = np.asarray(f[a], dtype=float), np.asarray(f[b], dtype=float)
+    ok = np.isfinite(ta) & np.isfinite(roll) & np.isfinite(pitch)
+    if np.count_nonzero(ok) < 2:
+        return None
+    order = np.argsort(ta[ok], kind="stable")
+    ta, roll, pitch = ta[ok][order], roll[ok][order], pitch[ok][order]
+    return np.interp(t, ta, roll), np.interp(t, ta, pitch)
+
+
+def rigid_segment(log: LogData, airframe: Airframe, segment: int, imu: CgImu | None) -> RigidSegment | str:
+    """The segment's strut forces (see the module notes), or why they cannot be had."""
+    if len(airframe.struts) < 3:
+        return "fewer than three struts: the rigid airframe's forces need heave, pitch and roll"
+    mp = mass_properties(airframe)
+    if mp is None:
+        return "no inertias: give [mass_properties] ixx, iyy in the airframe file (docs/airframe.md)"
+    if imu is None or imu.p is None or imu.q is None:
+        return "no CG IMU with gyros"
+    att = attitude(log, segment, imu.t)
+    if att is None:
+        return "no attitude stream"
+    roll, pitch = att
+    x, y, z = airframe.imu_position
+    # the struts push the sprung airframe: the landing mass less the legs' unsprung masses
+    sprung_airframe = mp.mass - sum(s.unsprung_mass for s in airframe.struts)
+    try:  # the IMU moved to the CG (the mass properties' point)
+        f_up = vertical_at_point(imu.t, imu.f_up, imu.p, imu.q, (-x, -y, -z)) if (x, y) != (0.0, 0.0) else imu.f_up
+        rates = np.stack([imu.p, imu.q, np.zeros_like(imu.p)])
+        loads = body_loads(-f_up, rates, imu.t, sprung_airframe, mp.tensor())
+    except SignalError as exc:
+        return f"cannot use the CG IMU: {exc}"
+    forces = strut_forces(loads, force_rows(mp.positions(airframe), pitch, roll))
+    sprung = np.array([float(np.asarray(airframe.quarter_car(s).M)) for s in airframe.struts])
+    dt = np.diff(imu.t, prepend=imu.t[0])
+    heave = np.cumsum((f_up * np.cos(roll) * np.cos(pitch) - STANDARD_GRAVITY) * dt)
+    states = np.stack([heave, pitch, imu.q, roll, imu.p])
+    if not (np.all(np.isfinite(forces)) and np.all(np.isfinite(states))):
+        return "the CG IMU or the attitude holds NaN or infinite values"
+    return RigidSegment(imu.t, forces / sprung[:, None], states, mp)
+
+
+def spring_law(airframe: Airframe, index: int) -> tuple[Callable[[FloatArray], FloatArray], float]:
+    """Strut ``index``'s spring force over its nominal tangent stiffness at the static position, of the
+    compression from full extension [m] -> [m], and its static compression at the landing mass [m]."""
+    strut = airframe.struts[index]
+    car = airframe.quarter_car(strut)
+    k2 = float(np.asarray(car.k2))
+    gas = airframe.gas_spring(strut)
+    if gas is not None and strut.gas_precharge and strut.gas_area and strut.gas_volume and strut.gas_exponent:
+        p0a, length, n = strut.gas_precharge * strut.gas_area, strut.gas_volume / strut.gas_area, strut.gas_exponent
+
+        def law(s: FloatArray) -> FloatArray:
+            return np.asarray(p0a * (length / (length - np.minimum(s, 0.95 * length))) ** n / k2)
+
+        return law, float(gas.static_compression)
+
+    def linear(s: FloatArray) -> FloatArray:
+        return np.asarray(s, dtype=float)
+
+    return linear, float(np.asarray(car.M)) * STANDARD_GRAVITY / k2 if math.isfinite(k2) and k2 > 0 else math.nan
+
+
+__all__ = ["RigidSegment", "attitude", "rigid_segment", "spring_law"]

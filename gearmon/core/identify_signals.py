@@ -158,7 +158,7 @@ def with_target(
         return replace(sig, fuselage=x, target_noise=_noise(x, sig.rest_samples), nuisance=extra)
     if not (math.isfinite(fc) and fc > 0):
         raise ParameterError(f"a spring law needs the nominal suspension frequency fc > 0 Hz, got {fc!r}")
-    velocity, stroke, held = _topped_out_drift(sig, x, spring_law, fc)
+    velocity, stroke, held = _topped_out_drift(sig, spring_law, fc)
     s = np.maximum(-stroke, 0.0)
     contact = (s > TOPPED_OUT_STROKE).astype(float)
     contact[held:] = 0.0  # the stroke unknown there: no sample of the fit (:mod:`gearmon.core.identify_joint`)
@@ -182,15 +182,9 @@ def with_target(
     )
 
 
-#: A strut is surely topped out (in the air, or on its tire with the stop carrying it) where its
-#: force per sprung mass, averaged over ``TOPPED_WINDOW``, stays under this fraction of the least
-#: force its spring gives in contact (a gas spring's preload, over ``M``), or under
-#: ``TOPPED_FLOOR`` times g for a spring without preload. [-], [-], [s]
-TOPPED_FRACTION, TOPPED_FLOOR, TOPPED_WINDOW = 0.9, 0.1, 0.05
-STILLNESS_ONLY = True
-#: A long topped-out stretch gives a drift reading every this long. [s]
+#: The stroke from rest is read for the drift in stretches this long. [s]
 TOPPED_CHUNK = 0.25
-#: ... if its stroke from rest keeps to a line within this rms (a stop's deflection changes by
+#: A stretch counts as topped out if its stroke from rest keeps to a line within this rms (a stop's deflection changes by
 #: millimetres with the load; a rebound moves centimetres in a chunk). [m]
 TOPPED_STILL = 1e-3
 #: A topped-out stretch is taken only where the stroke integrated from rest, less the drift found so
@@ -210,38 +204,29 @@ def _static_compression(spring_law: Callable[[FloatArray], FloatArray], fs: floa
 
 
 def _topped_out_drift(
-    sig: StrokeSignals, target: FloatArray, spring_law: Callable[[FloatArray], FloatArray], fc: float
+    sig: StrokeSignals, spring_law: Callable[[FloatArray], FloatArray], fc: float
 ) -> tuple[FloatArray, FloatArray, int]:
     """The stroke velocity and stroke from rest of a strut that tops out again (bounces), re-zeroed
     where it does, and the samples from the record's start over which they hold. [m/s], [m], [-]
 
     Integrated twice from rest, the records' offset and noise drift the stroke (a bias of 1e-3 m/s^2
     is 18 mm after 6 s). Where the strut is topped out the truth is known: no stroke velocity, no
-    stroke. Those stretches are where its force (``target``, per sprung mass [m/s^2]) stays under
-    what its spring gives in contact (``TOPPED_FRACTION``, ``TOPPED_FLOOR``) and its stroke, less
-    the drift so far, near full extension (``TOPPED_OUT_FRACTION``); the drift is read there,
-    interpolated linearly between them and continued at its last rate after the last, then
-    removed. ``fc`` [Hz], the nominal suspension frequency, scales the law to a force per mass
-    (:func:`_static_compression`)."""
+    stroke. The record is read in stretches of ``TOPPED_CHUNK``; one whose stroke keeps still
+    (``TOPPED_STILL``) near full extension once the drift so far is taken off
+    (``TOPPED_OUT_FRACTION`` of the static compression, :func:`_static_compression` at ``fc`` [Hz]:
+    a strut standing still on the ground sits there instead) is topped out, and its mean stroke is
+    the drift there. The drift is interpolated linearly between those stretches, continued at its
+    last rate after the last, and removed (the velocity's by the interpolation's slope)."""
     fs, n = sig.fs, sig.velocity_raw.size
     v0 = sig.velocity_raw
     y0 = _cumulative_simpson(v0, 1.0 / fs)
-    omega2 = (2.0 * math.pi * fc) ** 2
-    least = float(np.asarray(spring_law(np.array([0.0])))[0]) * omega2  # the spring's force at full extension per M
-    limit = max(TOPPED_FRACTION * least, TOPPED_FLOOR * 9.80665)
-    width = max(3, round(TOPPED_WINDOW * fs))
-    c = np.concatenate([[0.0], np.cumsum(target)])
-    lo = np.clip(np.arange(n) - width // 2, 0, n - width)
-    topped = np.ones(n, dtype=bool) if STILLNESS_ONLY else (c[lo + width] - c[lo]) / width < limit
-    topped[: sig.rest_samples] = True
     s_static = _static_compression(spring_law, fs, fc)
-    edges = np.flatnonzero(np.diff(np.concatenate([[0], topped.astype(int), [0]])))
     t = np.arange(n) / fs
     at: list[float] = []
     ay: list[float] = []
-    runs = [(a, b) for a, b in zip(edges[::2], edges[1::2], strict=True) if b - a >= width or a == 0]
-    chunk = max(width, round(TOPPED_CHUNK * fs))
-    for a, b in [(c, min(c + chunk, e)) for r, e in runs for c in range(r, e, chunk)]:
+    chunk = max(3, round(TOPPED_CHUNK * fs))
+    for a in range(0, n, chunk):
+        b = min(a + chunk, n)
         tm, ym = float(t[a:b].mean()), float(y0[a:b].mean())
         if len(at) >= 2:  # the drift so far, continued linearly
             predicted = ay[-1] + (ay[-1] - ay[-2]) / (at[-1] - at[-2]) * (tm - at[-1])

@@ -15,6 +15,7 @@ with a warning): the verdict's stiffness rule must not act on it. SI: [m/s^2], [
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections.abc import Callable
 
@@ -25,6 +26,7 @@ from gearmon.core import identify as ident_mod
 from gearmon.core.arrays import FloatArray
 from gearmon.core.assess import StrutAssessment
 from gearmon.core.errors import SamplingError, SignalError
+from gearmon.core.identify_joint import fit_working
 from gearmon.core.identify_result import Identification
 from gearmon.core.strut import QuarterCar
 
@@ -76,13 +78,13 @@ def assess_strut_joint(
         index = float(dsp.damping_index(gear, fuselage, fs, fc))
     except (SamplingError, SignalError):
         index = math.nan
+    # the stroke, its drift and the working samples once; the three fits differ in their nuisance rows
+    ident_mod.check_options(alpha, math.inf, math.nan)
+    base = ident_mod.with_target(ident_mod.stroke_signals(gear, fuselage, fs, fc, rest_samples), force, None, spring_law, fc)
     fits = [
-        ident_mod.identify_target(
-            gear, fuselage, force, fs, fc, nuisance=states[list(rows)] if rows else None, spring_law=spring_law, alpha=alpha,
-            rest_samples=rest_samples,
-        )
+        fit_working(dataclasses.replace(base, nuisance=np.vstack([states[list(rows)], base.nuisance])), fc, alpha)
         for rows in AERO_VARIANTS
-    ]  # fmt: skip
+    ]
     main = fits[0]
     if not main.identified:
         return StrutAssessment(name=name, assessable=False, reason=f"not identified: {main.reason}", fc=fc, damping_index=index)
@@ -106,7 +108,9 @@ def assess_strut_joint(
             "move with the stroke and take part of it); not used for the verdict"
         )
         stiffness, stiffness_sigma, frequency = math.nan, math.nan, math.nan
-    peak = _peak_compression(gear, fuselage, force, fs, fc, spring_law, rest_samples)
+    assert base.in_contact is not None
+    working = base.in_contact > 0
+    peak = float(np.max(-base.stroke[working])) if np.any(working) else 0.0
     peak_stroke = peak - static_compression
     bottomed = bool(peak_stroke > travel)
     if bottomed:
@@ -170,23 +174,6 @@ def _with_spread(fits: list[Identification], gain_nominal: float, stiffness_nomi
         (health, math.hypot(main.damping_per_mass_sigma / gain_nominal, spread_h)),
         (kappa, math.hypot(main.omega2_squared_sigma / stiffness_nominal, spread_k)),
     )
-
-
-def _peak_compression(
-    gear: FloatArray,
-    fuselage: FloatArray,
-    force: FloatArray,
-    fs: float,
-    fc: float,
-    spring_law: Callable[[FloatArray], FloatArray],
-    rest_samples: int,
-) -> float:
-    """Largest compression from full extension over the samples the stroke holds for (its drift
-    re-zeroed, :func:`gearmon.core.identify_signals.with_target`). [m]"""
-    sig = ident_mod.with_target(ident_mod.stroke_signals(gear, fuselage, fs, fc, rest_samples), force, None, spring_law, fc)
-    assert sig.in_contact is not None
-    working = sig.in_contact > 0
-    return float(np.max(-sig.stroke[working])) if np.any(working) else 0.0
 
 
 __all__ = ["AERO_STATES", "AERO_VARIANTS", "METHOD", "STIFFNESS_PRECISION", "assess_strut_joint"]

@@ -121,6 +121,7 @@ __all__ = [
     "WINDOW_SNR",
     "Identification",
     "StrokeSignals",
+    "check_options",
     "identify",
     "identify_output_error",
     "identify_simulated",
@@ -175,7 +176,7 @@ def identify(
     the first-order propagation of the sensors' noise through the regressors and the peak velocity
     (:func:`gearmon.core.identify_restoring._noise_covariance`).
     """
-    _check_options(alpha, gas_length, gas_exponent)
+    check_options(alpha, gas_length, gas_exponent)
     gas = not math.isinf(gas_length)
     sig = stroke_signals(gear, fuselage, fs, fc, rest_samples) if gas else _checked_signals(gear, fuselage, fs, fc, rest_samples)
     found = _fitted(sig, fc, alpha, gas_length, gas_exponent)
@@ -217,7 +218,7 @@ def identify_target(
     :func:`identify`; there is no simulated refit of a heavy damper (its output error is the
     fuselage's).
     """
-    _check_options(alpha, gas_length, gas_exponent)
+    check_options(alpha, gas_length, gas_exponent)
     sig = with_target(stroke_signals(gear, fuselage, fs, fc, rest_samples), target, nuisance, spring_law, fc)
     if spring_law is not None:
         return fit_working(sig, fc, alpha)
@@ -245,7 +246,7 @@ def _fitted(sig: StrokeSignals, fc: float, alpha: float | None, gas_length: floa
     return _identification(sig, filters, hp, best, fc, (gas_length, gas_exponent), fixed=alpha is not None)
 
 
-def _check_options(alpha: float | None, gas_length: float, gas_exponent: float) -> None:
+def check_options(alpha: float | None, gas_length: float, gas_exponent: float) -> None:
     """Raise :class:`ParameterError` for a damper exponent or a gas spring :func:`identify` cannot use."""
     if alpha is not None and not (math.isfinite(alpha) and alpha > 0):
         raise ParameterError(f"damper exponent alpha must be > 0, got {alpha!r}")

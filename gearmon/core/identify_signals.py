@@ -225,14 +225,24 @@ def _topped_out_drift(
     at: list[float] = []
     ay: list[float] = []
     chunk = max(3, round(TOPPED_CHUNK * fs))
-    for a in range(0, n, chunk):
-        b = min(a + chunk, n)
-        tm, ym = float(t[a:b].mean()), float(y0[a:b].mean())
+    starts = np.arange(0, n, chunk)
+    count = np.diff(np.append(starts, n)).astype(float)
+    tc = t - t[np.minimum(np.arange(n) // chunk * chunk, n - 1)]  # time within the stretch (conditioning)
+    sums = [np.add.reduceat(x, starts) for x in (tc, y0, tc * tc, tc * y0, y0 * y0)]
+    t_mean, y_mean = sums[0] / count, sums[1] / count
+    var_t = sums[2] / count - t_mean**2
+    cov = sums[3] / count - t_mean * y_mean
+    var_y = sums[4] / count - y_mean**2
+    # the rms about each stretch's own least-squares line, in closed form
+    resid = np.sqrt(np.maximum(var_y - np.where(var_t > 0, cov * cov / np.where(var_t > 0, var_t, 1.0), 0.0), 0.0))
+    centre = t[starts] + t_mean
+    for k in range(starts.size):
+        tm, ym = float(centre[k]), float(y_mean[k])
         if len(at) >= 2:  # the drift so far, continued linearly
             predicted = ay[-1] + (ay[-1] - ay[-2]) / (at[-1] - at[-2]) * (tm - at[-1])
         else:
             predicted = ay[-1] if at else 0.0
-        still = b - a < 3 or float(np.std(y0[a:b] - np.polyval(np.polyfit(t[a:b], y0[a:b], 1), t[a:b]))) < TOPPED_STILL
+        still = count[k] < 3 or resid[k] < TOPPED_STILL
         if still and ym - predicted > -TOPPED_OUT_FRACTION * s_static:
             at.append(tm)
             ay.append(ym)

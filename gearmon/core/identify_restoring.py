@@ -237,18 +237,14 @@ def _fit_velocity(
         return None
     # regressors in units of the landing's peak velocity keep the search well conditioned
     u = v / vmax
-    if sig.spring_column is not None:
-        # a strut hanging topped out before the contact: its spring law from full extension, both
-        # columns only where it works (:func:`~gearmon.core.identify_signals.with_target`)
-        spring = sig.spring_column
-    elif math.isinf(gas_length):
+    if math.isinf(gas_length):
         # a linear spring's column is filtered like every other: the stroke integrated from the
         # damper's velocity, whose drift the nuisance columns take
         spring = _cumulative_simpson(v, 1.0 / fs)
     else:
         # a gas spring's shape needs the stroke itself about static (high-passed against the drift)
         spring = spring_shape(sig.stroke, gas_length, gas_exponent)
-    design = _design(sig, filters, others, _working(sig, _damper_feature(u, alphas)), spring, fc, n_fit, high_passed=high_passed)
+    design = _design(sig, filters, others, _damper_feature(u, alphas), spring, fc, n_fit, high_passed=high_passed)
     beta, rss = _solve(design)
     a_best = float(alphas[0])
     if alphas.size > 1:
@@ -259,15 +255,10 @@ def _fit_velocity(
             den = y0 - 2.0 * y1 + y2
             if den > 0:
                 a_best = float(alphas[i] + 0.5 * ALPHA_STEP * (y0 - y2) / den)
-        features = _working(sig, _damper_feature(u, np.array([a_best])))
+        features = _damper_feature(u, np.array([a_best]))
         design = _design(sig, filters, others, features, spring, fc, design.target.size, high_passed=high_passed)
         beta, rss = _solve(design)
     return _Fit(design, v, high_passed, vmax, i_peak, t_peak, a_best, beta[0], float(rss[0]), spring)
-
-
-def _working(sig: StrokeSignals, features: FloatArray) -> FloatArray:
-    """The damper columns where the strut works (zero where it hangs topped out, if it does)."""
-    return features if sig.in_contact is None else features * sig.in_contact[None, :]
 
 
 def _noise_covariance(
@@ -305,16 +296,11 @@ def _noise_covariance(
     with np.errstate(divide="ignore"):
         slope = fit.alpha * np.abs(u) ** (fit.alpha - 1.0) / fit.vmax  # the damper's slope d phi / d v
     slope[~np.isfinite(slope)] = 0.0
-    if sig.in_contact is not None:
-        slope = slope * sig.in_contact
     # weights on the damper's velocity noise: its own column and, for a linear spring, its integral
     on_v = -b_phi * slope * z_strut
     gas_length, gas_exponent = gas
     on_d = np.zeros((k, n))
-    if sig.spring_slope is not None:
-        # the spring law of the stroke integrated from the raw velocity (no high-pass)
-        on_v = on_v - b_spring * integral_adjoint(sig.spring_slope * z_strut)
-    elif math.isinf(gas_length):
+    if math.isinf(gas_length):
         on_v = on_v - b_spring * integral_adjoint(z_strut)
     else:
         h = 1e-4 * max(float(np.max(np.abs(sig.stroke))), 1e-6)

@@ -71,9 +71,9 @@ class StrokeSignals:
     in_contact : numpy.ndarray or None
         A strut resting topped out before the contact (:func:`with_target`): 1 where it works
         (below its top stop), 0 where it hangs topped out; None: it rests at its static position. [-]
-    spring_column, spring_slope : numpy.ndarray or None
-        Then also: its spring column, ``-in_contact * law(s)`` of its compression from full extension
-        ``s = -stroke``, and the column's derivative with respect to ``stroke``. [m], [-]
+    spring_column : numpy.ndarray or None
+        Then also its spring column, ``-in_contact * law(s)`` of its compression from full extension
+        ``s = -stroke`` (:mod:`gearmon.core.identify_joint`). [m]
     """
 
     fs: float
@@ -90,7 +90,6 @@ class StrokeSignals:
     nuisance: FloatArray = field(default_factory=lambda: np.empty((0, 0)))
     in_contact: FloatArray | None = None
     spring_column: FloatArray | None = None
-    spring_slope: FloatArray | None = None
 
 
 def _noise(x: FloatArray, rest: int) -> float:
@@ -164,10 +163,6 @@ def with_target(
     contact[held:] = 0.0  # the stroke unknown there: no sample of the fit (:mod:`gearmon.core.identify_joint`)
     topped = 1.0 - contact
     law = np.asarray(spring_law(s), dtype=float)
-    h = 1e-6
-    slope = (np.asarray(spring_law(s + h), dtype=float) - np.asarray(spring_law(np.maximum(s - h, 0.0)), dtype=float)) / (
-        s + h - np.maximum(s - h, 0.0)
-    )
     gear = sig.fuselage - sig.stroke_acceleration
     return replace(
         sig,
@@ -178,7 +173,6 @@ def with_target(
         velocity_raw=velocity,
         in_contact=contact,
         spring_column=-contact * law,
-        spring_slope=contact * slope,
     )
 
 

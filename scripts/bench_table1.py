@@ -135,13 +135,15 @@ def library_table1_case(table: paper.Table1, case: dict[str, float | int]) -> tu
 
 
 # -- strong baseline: the same algorithm as gearmon's, fully vectorised in numpy ---------------------
-def strong_table1() -> np.ndarray:
+def strong_table1(direct: bool = False) -> np.ndarray:
     """Table 1 (9 zeta2 rows x 11 columns, the layout of ``table1.csv``), gearmon's algorithm as one
     vectorised numpy computation over all 162 cases.
 
     The rfft of both sampled pulses at the in-band bins (one call), the transfer functions of eq. (14)
     ``X1''/X0''`` and ``X2''/X0''`` at ``s = 2 pi i f`` for every (pulse width, zeta2, tire case) at
     once by broadcasting, and :func:`baseline_band_index` over the last axis: no Python loop.
+    ``direct``: the pulses' spectra at those bins summed directly over the samples where a pulse is
+    non-zero (one matrix product), as gearmon does since issue 28, instead of the whole rfft.
     """
     n = round(DURATION * FS)
     t = np.arange(n) / FS
@@ -152,7 +154,12 @@ def strong_table1() -> np.ndarray:
     s2 = s * s
     mu, w2 = paper.MU, paper.OMEGA2
     sigmas = np.asarray(paper.SIGMAS)[:, None]
-    x0 = np.fft.rfft(gaussian_pulse(t[None, :], paper.V0, sigmas, paper.TC), axis=-1)[:, keep]  # (2, bins)
+    pulses = gaussian_pulse(t[None, :], paper.V0, sigmas, paper.TC)  # (2, n)
+    if direct:
+        cols = np.flatnonzero(np.any(pulses != 0.0, axis=0))
+        x0 = pulses[:, cols] @ np.exp(-2j * math.pi * (np.outer(cols, np.flatnonzero(keep)) % n) / n)
+    else:
+        x0 = np.fft.rfft(pulses, axis=-1)[:, keep]  # (2, bins)
     zeta2 = np.asarray(paper.ZETA2)[:, None, None]  # (9, 1, 1)
     zeta1 = np.repeat(paper.ZETA1, len(paper.F1))[None, :, None]  # tire cases in the columns' order
     w1 = 2.0 * math.pi * np.tile(paper.F1, len(paper.ZETA1))[None, :, None]  # (1, 9, 1)
@@ -276,6 +283,7 @@ def bench_table1(repeat: int, baseline_cases: int, log: Callable[[str], None]) -
             "gearmon": (paper.table1, TABLE1_INNER),
             "naive": (lambda: [baseline_table1_case(c) for c in picked], 1),
             "strong": (strong_table1, TABLE1_INNER),
+            "strong_direct": (lambda: strong_table1(direct=True), TABLE1_INNER),
         },
         repeat,
     )
@@ -294,6 +302,19 @@ def bench_table1(repeat: int, baseline_cases: int, log: Callable[[str], None]) -
         f"({ratio:.0f}x), strong {s_seconds * 1e3:.2f} ms (CPU {strong['cpu_seconds'] * 1e3:.2f}; {s_ratio:.2f}x); "
         f"load average {load_before} -> {load_after}"
     )
+    direct = timed["strong_direct"]
+    d_diff = float(np.max(np.abs(direct["result"] - table.index)))
+    log(
+        f"  table1 strong baseline with gearmon's direct in-band sums: {direct['seconds'] * 1e3:.2f} ms (CPU "
+        f"{direct['cpu_seconds'] * 1e3:.2f}; {direct['seconds'] / seconds:.2f}x), max |Id diff| {d_diff:.2e}"
+    )
     require_agreement("table1 naive baseline (lsim)", max_diff, ID_AGREEMENT_TOL)
+    require_agreement("table1 strong baseline, direct sums", d_diff, STRONG_FREQ_AGREEMENT_TOL)
     require_agreement("table1 strong baseline (numpy frequency domain)", s_diff, STRONG_FREQ_AGREEMENT_TOL)
-    return _table1_summary(repeat, picked, timed, checks, max_diff, s_diff, (load_before, load_after))
+    summary = _table1_summary(repeat, picked, timed, checks, max_diff, s_diff, (load_before, load_after))
+    summary["strong_direct"] = {
+        **strong_summary(direct, ours, direct["seconds"] / seconds, d_diff, STRONG_FREQ_AGREEMENT_TOL),
+        "baseline": "strong_table1(direct=True): the strong baseline with the pulses' in-band spectra summed over their "
+        "non-zero samples (gearmon's algorithm since issue 28), reported without a target",
+    }
+    return summary

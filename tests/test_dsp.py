@@ -160,3 +160,51 @@ def test_filter_errors():
     with pytest.raises(SignalError, match="longer than"):
         # one section: 9 samples of padding at each end
         dsp.sosfiltfilt(dsp.butter_sos(2, 10.0, "lowpass", 200.0), np.ones(9))
+
+
+# -- dsp.resample_poly: scipy.signal.resample_poly(..., padtype="line") without scipy.signal -------
+RESAMPLE_CASES = [
+    (1, 5, 15001),  # 1 kHz simulation to a 200 Hz sensor (the direct-convolution path)
+    (1, 20, 3000),  # to 50 Hz
+    (2, 125, 15001),  # to 16 Hz, a flight recorder's (the gathered polyphase path)
+    (2, 5, 4001),  # to 400 Hz
+    (3, 2, 101),  # up-sampling
+    (1, 5, 7),  # shorter than the filter: the line extension on both sides of every output
+]
+
+
+@pytest.mark.parametrize(("up", "down", "n"), RESAMPLE_CASES)
+def test_resample_poly_matches_scipy_signal(up, down, n):
+    """Same length as scipy's and within 1e-13 of its peak (rounding of a 101-2501-tap sum in
+    another order) on random walks of three rows, whose ends the line extension must follow."""
+    from scipy import signal
+
+    x = np.random.default_rng(7).normal(size=(3, n)).cumsum(axis=1)
+    want = signal.resample_poly(x, up, down, axis=-1, padtype="line")
+    got = dsp.resample_poly(x, up, down)
+    assert got.shape == want.shape
+    assert np.max(np.abs(got - want)) < 1e-13 * np.max(np.abs(want))
+    assert_allclose(dsp.resample_poly(x[0], up, down), want[0], rtol=0, atol=1e-13 * np.max(np.abs(want)))
+
+
+def test_resample_poly_errors_and_identity():
+    with pytest.raises(ParameterError, match="integers >= 1"):
+        dsp.resample_poly(np.ones(10), 0, 5)
+    with pytest.raises(SignalError, match="at least 2 samples"):
+        dsp.resample_poly(np.ones(1), 1, 5)
+    x = np.arange(5.0)
+    assert np.array_equal(dsp.resample_poly(x, 3, 3), x)  # 3 / 3 reduces to 1 / 1: a copy
+
+
+def test_rfft_at_equals_the_whole_transform():
+    """dsp.rfft_at at chosen bins equals np.fft.rfft there within 1e-12 of the spectrum's peak: a short
+    pulse in a long record (zeros around it), rows with different supports, and a dense record."""
+    rng = np.random.default_rng(11)
+    x = np.zeros((2, 15000))
+    x[0, 20:460] = rng.normal(size=440)
+    x[1, 900:1700] = rng.normal(size=800)
+    bins = np.array([0, 1, 7, 60, 133, 7499, 7500])
+    dense = rng.normal(size=999)
+    for arr, k in ((x, bins), (dense, np.arange(500))):
+        want = np.fft.rfft(arr, axis=-1)[..., k]
+        assert np.max(np.abs(dsp.rfft_at(arr, k) - want)) < 1e-12 * np.max(np.abs(want))

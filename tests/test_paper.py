@@ -47,6 +47,24 @@ def test_table1_all_99_cells(computed, published_table1):
     assert_allclose(computed.index, index, atol=TABLE1_TOLERANCE)
 
 
+def test_table1_equals_the_whole_record_fft_path(computed):
+    """paper.table1 sums the pulses' spectra directly at the band's bins (issue 28); the library's
+    general path (``calibration.linear_damping_index``: whole-record rfft) gives every cell within
+    1e-12 (rounding: the index is a ratio of sums of about ten products)."""
+    from gearmon.core import calibration
+
+    z1 = np.repeat(paper.ZETA1, 3)
+    f1 = np.tile(paper.F1, 3)
+    car = QuarterCar.from_ratios(
+        mu=paper.MU, omega1=2 * math.pi * f1[None, :, None], omega2=paper.OMEGA2, zeta1=z1[None, :, None],
+        zeta2=np.asarray(paper.ZETA2)[None, None, :],
+    )  # fmt: skip
+    pulses = np.stack([p.sample(paper.FS, paper.DURATION) for p in paper.shocks()])[:, None, None, :]
+    idx = calibration.linear_damping_index(car, pulses, paper.FS)  # (2, 9, 9): sigma, tire case, zeta2
+    whole = np.concatenate([idx[0].T, idx.mean(axis=1).T], axis=1)
+    assert np.max(np.abs(computed.index - whole)) < 1e-12
+
+
 def test_table1_in_the_time_domain(computed):
     """All 162 cases simulated with RK4 and brick-wall filtered agree with the exact path within 1e-3."""
     z1 = np.repeat(paper.ZETA1, 3)

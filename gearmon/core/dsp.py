@@ -290,6 +290,20 @@ INDEX_METHODS: dict[str, Callable[[FloatArray, FloatArray, float, float, float],
 }
 
 
+def rfft_at(x: ArrayLike, bins: ArrayLike) -> NDArray[np.complex128]:
+    """``np.fft.rfft(x, axis=-1)[..., bins]`` as a direct sum over the columns where some row of ``x``
+    is non-zero (the others add exactly nothing): for a short pulse in a long record (the paper's
+    Gaussian shocks are zero to the last bit outside about 80 sigma) and a few bins, far less work
+    than the whole transform; the same values to rounding, the phases reduced exactly
+    (``k n mod N``). [x's unit]"""
+    arr = np.asarray(x, dtype=float)
+    k = np.asarray(bins, dtype=np.int64)
+    n = arr.shape[-1]
+    cols = np.flatnonzero(np.any(arr.reshape(-1, n) != 0.0, axis=0))
+    phase = np.outer(cols, k) % n  # (cols, bins), exact in integers
+    return np.asarray(arr[..., cols] @ np.exp(phase * (-2j * math.pi / n)))
+
+
 def damping_index_from_spectra(X1: ArrayLike, X2: ArrayLike) -> FloatArray:
     """Eq. (16) for a brick-wall band, from the two spectra at the band's bins (last axis). [-]
 
@@ -423,3 +437,52 @@ def sosfiltfilt(sos: NDArray[np.float64], x: ArrayLike, *, axis: int = -1) -> Fl
     forward = sosfilt(sos, lead, zi=zi * lead[None, :, :1])
     backward = sosfilt(sos, forward[:, ::-1], zi=zi * forward[None, :, -1:])[:, ::-1]
     return np.moveaxis(backward[:, pad:-pad].reshape(arr.shape), -1, axis)
+
+
+#: Output samples gathered at once by :func:`resample_poly` (bounds its working memory). [-]
+_RESAMPLE_BLOCK = 4096
+
+
+def resample_poly(x: ArrayLike, up: int, down: int) -> FloatArray:
+    """``x`` resampled by ``up / down`` along its last axis, as :func:`scipy.signal.resample_poly`
+    ``(x, up, down, axis=-1, padtype="line")`` computes it with its default window: the low-pass FIR
+    ``firwin(20 r + 1, 1 / r, window=("kaiser", 5.0))`` (``r = max(up, down)``, unit gain at 0 Hz,
+    times ``up``) applied to the zero-stuffed signal, the signal extended at both ends along the line
+    through its first and last samples, the output delayed to the centre of the filter;
+    ``ceil(n up / down)`` samples. [x's unit]"""
+    if up != int(up) or down != int(down) or up < 1 or down < 1:
+        raise ParameterError(f"the resampling factors must be integers >= 1, got {up!r} / {down!r}")
+    g = math.gcd(int(up), int(down))
+    up, down = int(up) // g, int(down) // g
+    arr = np.asarray(x, dtype=float)
+    n = arr.shape[-1]
+    if up == down == 1:
+        return arr.copy()
+    if n < 2:
+        raise SignalError(f"resampling needs at least 2 samples, got {n}")
+    rate = max(up, down)
+    half = 10 * rate
+    m = np.arange(2 * half + 1) - half
+    h = np.sinc(m / rate) / rate * np.kaiser(2 * half + 1, 5.0)
+    h *= up / np.sum(h)
+    n_out = -(-n * up // down)
+    pre_pad = down - half % down
+    pre_remove = (half + pre_pad) // down
+    # output j is sum_k x_ext[k] h[p_j - k up] over 0 <= p_j - k up <= 2 half (upfirdn's convolution)
+    p = (np.arange(n_out) + pre_remove) * down - pre_pad
+    k = -((2 * half - p) // up) + np.arange(-(-(2 * half + 1) // up))[:, None]  # (taps, n_out): every k in reach
+    first, last = arr[..., :1], arr[..., -1:]
+    slope = (last - first) / (n - 1)
+    lo, hi = int(k.min()), int(k.max())
+    ext = np.concatenate([first + np.arange(lo, 0) * slope, arr, last + np.arange(1, hi - n + 2) * slope], axis=-1)
+    if up == 1:  # plain decimation: one direct convolution per row (C speed), every down-th sample kept
+        rows = ext.reshape(-1, ext.shape[-1])
+        full = np.stack([np.convolve(row, h) for row in rows])
+        return np.asarray(full[:, p - lo].reshape(*arr.shape[:-1], n_out))
+    out = np.empty((*arr.shape[:-1], n_out))
+    for start in range(0, n_out, _RESAMPLE_BLOCK):  # blocks bound the gathered (taps, block) array
+        kb = k[:, start : start + _RESAMPLE_BLOCK]
+        tap = p[start : start + _RESAMPLE_BLOCK] - kb * up
+        weight = np.where((tap >= 0) & (tap <= 2 * half), h[np.clip(tap, 0, 2 * half)], 0.0)
+        out[..., start : start + _RESAMPLE_BLOCK] = np.einsum("...tm,tm->...m", ext[..., kb - lo], weight)
+    return out

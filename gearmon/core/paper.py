@@ -30,6 +30,7 @@ from gearmon.core.arrays import FloatArray
 from gearmon.core.calibration import Calibration
 from gearmon.core.shock import GaussianPulse
 from gearmon.core.strut import QuarterCar
+from gearmon.core.strut_frequency import frequency_response
 
 #: Shock velocity of eq. (18). [m/s]
 V0 = 1.0
@@ -132,6 +133,11 @@ class Table1:
 def table1(fs: float = FS, half_width: float = dsp.DEFAULT_HALF_WIDTH) -> Table1:
     """Recompute Table 1 (162 cases) by the exact frequency-domain path.
 
+    The brick-wall index of eq. (16) from the spectra at the band's bins (Parseval), as
+    :func:`gearmon.core.calibration.linear_damping_index` takes it, with the pulses' spectra summed
+    directly over their non-zero samples at those few bins (:func:`gearmon.core.dsp.rfft_at`) rather
+    than by whole-record FFTs: every case of the table has the same ``f_c`` and so the same band.
+
     Parameters
     ----------
     fs : float
@@ -146,7 +152,13 @@ def table1(fs: float = FS, half_width: float = dsp.DEFAULT_HALF_WIDTH) -> Table1
         mu=MU, omega1=2 * math.pi * f1[None, :, None], omega2=OMEGA2, zeta1=z1[None, :, None], zeta2=zeta2[None, None, :]
     )
     pulses = np.stack([p.sample(fs, DURATION) for p in shocks()])  # (2, N)
-    idx = calibration.linear_damping_index(car, pulses[:, None, None, :], fs, half_width=half_width)  # (2, 9, 9)
+    n = pulses.shape[-1]
+    fc = OMEGA2 / (2.0 * math.pi)
+    dsp.check_sampling(fs, n, fc, half_width, "shock input")
+    bins = np.flatnonzero(dsp.band_mask(n, fs, fc, half_width))
+    x0 = dsp.rfft_at(pulses, bins)[:, None, None, :]  # (2, 1, 1, bins)
+    h1, h2 = frequency_response(car, bins * (fs / n))  # (1, 9, 9, bins)
+    idx = dsp.damping_index_from_spectra(h1 * x0, h2 * x0)  # (2, 9, 9)
     per_case = idx[0].T  # sigma = 0.01 s columns, rows zeta2
     averages = idx.mean(axis=1).T  # (9, 2)
     _, names, _ = published_table1()

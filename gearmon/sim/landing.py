@@ -42,7 +42,6 @@ from fractions import Fraction
 from typing import Any
 
 import numpy as np
-from scipy import signal
 
 from gearmon.core import assess, damping, dsp
 from gearmon.core.arrays import FloatArray
@@ -222,15 +221,18 @@ def sensor_samples(x: FloatArray, fs_in: float, fs_out: float) -> FloatArray:
     """The sensor's samples at ``fs_out`` of a signal simulated at ``fs_in`` (time on the last axis).
 
     Like a real accelerometer's digital output: an anti-aliasing low-pass then decimation, by
-    :func:`scipy.signal.resample_poly` (a zero-phase Kaiser-windowed FIR, cut-off at the output's
-    Nyquist frequency) for a rational rate ratio. Without it the strut's sharp stroke-velocity
+    :func:`gearmon.core.dsp.resample_poly` (``scipy.signal.resample_poly``'s zero-phase
+    Kaiser-windowed FIR, cut-off at the output's Nyquist frequency, without scipy.signal's import
+    cost) for a rational rate ratio. Without it the strut's sharp stroke-velocity
     reversals alias into the band (measured: 2 % on an identified pa28 damper at 200 Hz).
     """
     frac = Fraction(fs_out / fs_in).limit_denominator(1000)
     if frac == 1:
         return np.asarray(x)
-    n_out = math.floor((x.shape[-1] - 1) / fs_in * fs_out) + 1
-    y = signal.resample_poly(x, frac.numerator, frac.denominator, axis=-1, padtype="line")
+    # every output instant k / fs_out up to the last input's (n - 1) / fs_in, counted in integers: the
+    # float (n - 1) / fs_in * fs_out can fall just below a whole number and drop the last sample
+    n_out = (x.shape[-1] - 1) * frac.numerator // frac.denominator + 1
+    y = dsp.resample_poly(x, frac.numerator, frac.denominator)
     return np.asarray(y[..., :n_out])
 
 

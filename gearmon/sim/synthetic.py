@@ -18,7 +18,6 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from scipy.integrate import cumulative_trapezoid
 
 from gearmon.core.arrays import FloatArray
 from gearmon.core.errors import TelemetryError
@@ -182,6 +181,15 @@ def _position_and_hud(
     return position, _with_approach(vfr_hud, POSITION_RATE, {"alt": -down})
 
 
+def _cumulative_trapezoid(y: FloatArray, t: FloatArray) -> FloatArray:
+    """The running trapezoid integral of ``y`` over ``t`` [s] from 0 at ``t[0]``, as
+    ``scipy.integrate.cumulative_trapezoid(y, t, initial=0)`` sums it (without importing
+    scipy.integrate). [y's unit times s]"""
+    out = np.zeros(y.shape)
+    out[1:] = np.cumsum(np.diff(t) * (y[1:] + y[:-1]) / 2.0)
+    return out
+
+
 def _imu_record(
     landing: SimulatedLanding, t_run: FloatArray, rng: np.random.Generator, acc_noise: float, gyro_noise: float
 ) -> tuple[Channel, FloatArray, FloatArray, FloatArray]:
@@ -195,8 +203,8 @@ def _imu_record(
     first = int(np.searchsorted(t_run, min((s.record_start for s in landing.struts if s.touched), default=t_run[-1])))
     p = np.array(run.p, dtype=float)
     q = np.array(run.q, dtype=float)
-    p[first:] = p[first] + cumulative_trapezoid(pdot[first:], t_run[first:], initial=0.0)
-    q[first:] = q[first] + cumulative_trapezoid(qdot[first:], t_run[first:], initial=0.0)
+    p[first:] = p[first] + _cumulative_trapezoid(pdot[first:], t_run[first:])
+    q[first:] = q[first] + _cumulative_trapezoid(qdot[first:], t_run[first:])
     t_imu, si = _on_clock(run, t_run, frame.imu_rate)
     n = t_imu.size
 

@@ -33,6 +33,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from gearmon.core import dsp
 from gearmon.core.arrays import FloatArray
 from gearmon.core.errors import ParameterError, TelemetryError
 from gearmon.core.outputs import replacing
@@ -140,8 +141,6 @@ class DataflashSummary:
 def sensor_signal(record: FlightRecord, sensor_rate: float) -> tuple[FloatArray, FloatArray, FloatArray]:
     """The CG IMU at the sensor's rate: times ``k / sensor_rate`` [s], specific force (3, n) [m/s^2],
     rates (3, n) [rad/s], body FRD; band-limited interpolation of the record's uniform samples."""
-    from scipy import signal
-
     t = record.imu.t
     rate = 1.0 / float(np.median(np.diff(t)))
     frac = Fraction(sensor_rate / rate).limit_denominator(1000)
@@ -152,7 +151,7 @@ def sensor_signal(record: FlightRecord, sensor_rate: float) -> tuple[FloatArray,
         )
     keys = ("xacc", "yacc", "zacc", "xgyro", "ygyro", "zgyro")
     x = np.stack([record.imu.values[k] for k in keys])
-    y = signal.resample_poly(x, frac.numerator, frac.denominator, axis=1, padtype="line") if frac != 1 else x
+    y = dsp.resample_poly(x, frac.numerator, frac.denominator) if frac != 1 else x
     first = math.ceil(float(t[0]) * sensor_rate - 1e-9)
     n = min(y.shape[1], math.floor(float(t[-1]) * sensor_rate + 1e-9) - first + 1)
     ts = (first + np.arange(n)) / sensor_rate
@@ -181,14 +180,13 @@ def _fmt_rows() -> NDArray[Any]:
 def _loop_imu(ts: FloatArray, acc: FloatArray, gyr: FloatArray, sensor_rate: float, loop_rate: float, accel_filter: float,
               gyro_filter: float, t_end: float) -> tuple[NDArray[np.int64], NDArray[Any]]:  # fmt: skip
     """``IMU`` at the loop rate: the latest sample at each tick of each axis through its biquad. [s], [SI]"""
-    from scipy import signal
 
     def lowpass(x: FloatArray, cutoff: float) -> FloatArray:
         if cutoff <= 0:
             return x
-        b, a = signal.butter(2, cutoff, fs=sensor_rate)
-        zi = signal.lfilter_zi(b, a)[None, :] * x[:, :1]
-        return np.asarray(signal.lfilter(b, a, x, axis=1, zi=zi)[0])
+        sos = dsp.butter_sos(2, cutoff, "lowpass", sensor_rate)  # scipy.signal.butter(2, cutoff, fs=...)
+        zi = dsp.sosfilt_zi(sos)[:, None, :] * x[None, :, :1]  # started at rest on the first sample
+        return dsp.sosfilt(sos, x, axis=1, zi=zi)
 
     fa, fg = lowpass(acc, accel_filter), lowpass(gyr, gyro_filter)
     ticks = np.arange(math.ceil(ts[0] * loop_rate), math.floor(min(ts[-1], t_end) * loop_rate) + 1) / loop_rate

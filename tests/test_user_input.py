@@ -439,10 +439,21 @@ def test_a_removed_log_is_refused_until_restored(tmp_path: Path, series: list[Pa
 
 
 def test_a_touchdown_time_says_its_clock_and_utc(
-    shared_dir: Path, series: list[Path], capsys: pytest.CaptureFixture[str]
+    shared_dir: Path, series: list[Path], capsys: pytest.CaptureFixture[str], tmp_path: Path
 ) -> None:
-    """The PX4 sample carries no UTC: its touchdown is on the log's clock, said so; a simulated tlog's has its UTC."""
-    code, out, err = _run(capsys, ["analyze", str(shared_dir / "logs" / "pyulog_sample_px4_events.ulg")])
+    """The PX4 sample's touchdown on the log's clock with the UTC of its GPS (a SITL log: its clock is
+    UNIX time already); the same log with its GPS topics renamed carries no UTC, said so; a
+    simulated tlog's has its UTC."""
+    sample = shared_dir / "logs" / "pyulog_sample_px4_events.ulg"
+    code, out, err = _run(capsys, ["analyze", str(sample)])
+    assert code == 0, err
+    (line,) = [line for line in out.splitlines() if line.startswith("  landing 1:")]
+    assert "t = 1710773376.35 s on the log's clock (2024-03-18 14:49:36.350 UTC)" in line
+    no_gps = tmp_path / "no_gps.ulg"  # the same length: every name of the topics' formats and subscriptions
+    no_gps.write_bytes(
+        sample.read_bytes().replace(b"vehicle_gps_position", b"vehicle_gps_pos1tion").replace(b"sensor_gps", b"sensor_gp5")
+    )
+    code, out, err = _run(capsys, ["analyze", str(no_gps)])
     assert code == 0, err
     (line,) = [line for line in out.splitlines() if line.startswith("  landing 1:")]
     assert "s on the log's clock (the log carries no UTC)" in line

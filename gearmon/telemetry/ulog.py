@@ -3,7 +3,9 @@
 Each topic instance becomes a stream named ``topic`` or ``topic[i]``, on its ``timestamp`` [us]
 converted to seconds; the numeric fields are kept as PX4 logs them (SI: m/s^2, rad/s, m); the
 FIFO topics ``sensor_accel_fifo`` / ``sensor_gyro_fifo`` become one sample per row at its own time
-(:mod:`gearmon.telemetry.highrate`); the parameters become :attr:`LogData.parameters`. pyulog's complaints
+(:mod:`gearmon.telemetry.highrate`); the parameters become :attr:`LogData.parameters`; the GPS
+receiver's ``time_utc_usec`` becomes a ``UTC`` stream (field ``unix`` [s], on the log's clock), as
+the CSV reader's, from which ``gearmon analyze`` gives the touchdown's UTC. pyulog's complaints
 about corrupt data become warnings, and a read budget [bytes] stops pyulog where it would loop.
 """
 
@@ -33,7 +35,15 @@ ULOG_DEFAULTS: dict[str, tuple[str, ...]] = {
     # the high-rate logging profile's raw sensor FIFOs (:func:`gearmon.telemetry.highrate.fifo_stream`)
     "sensor_accel_fifo": (),
     "sensor_gyro_fifo": (),
+    # the GPS receiver's UTC (PX4 writes 0 until it has one) with its fix, for the ``UTC`` stream
+    "vehicle_gps_position": ("time_utc_usec", "fix_type"),
+    "sensor_gps": ("time_utc_usec", "fix_type"),
 }
+#: Topics whose ``time_utc_usec`` [us since 1970] gives the ``UTC`` stream, the first one present
+#: (``vehicle_gps_position``: the selected or blended receiver; ``sensor_gps``: each receiver). [-]
+_ULOG_UTC_TOPICS = ("vehicle_gps_position", "sensor_gps")
+#: A GPS UTC counts from a 2D fix on (``fix_type`` >= 2; PX4 sets ``time_utc_usec`` 0 before). [-]
+_ULOG_UTC_FIX = 2
 #: FIFO topics flattened to one sample per row, fields ``x``, ``y``, ``z`` [m/s^2 or rad/s]. [-]
 _ULOG_FIFOS = ("sensor_accel_fifo", "sensor_gyro_fifo")
 
@@ -107,6 +117,27 @@ def _read_ulog(path: Path, data: bytes, wanted: dict[str, tuple[str, ...]], expl
         streams[name] = Stream(t, fields, np.zeros(t.size, dtype=np.int64), info)
     if explicit:
         warnings += _absent(wanted, streams, "messages")
+    utc = _utc_stream(streams)
+    if utc is not None:
+        streams["UTC"] = utc
     first = float(getattr(log, "start_timestamp", 0))
     last = float(getattr(log, "last_timestamp", first))
     return LogData(path, "ulog", max(last - first, 0.0) * US_TO_S, 0, warnings, streams, params)
+
+
+def _utc_stream(streams: dict[str, Stream]) -> Stream | None:
+    """``UTC`` (field ``unix`` [s since 1970]) on the log's clock [s] from the first GPS topic of
+    ``_ULOG_UTC_TOPICS`` with a UTC: the rows with a fix (``fix_type`` >= 2, where the topic has it)
+    and a non-zero ``time_utc_usec``; None where no row has one. PX4's ``time_ref_utc`` info field is
+    not a clock: it is the offset of local time from UTC (``SDLOG_UTC_OFFSET``)."""
+    for name in _ULOG_UTC_TOPICS:
+        gps = streams.get(name)
+        if gps is None or "time_utc_usec" not in gps.fields:
+            continue
+        usec = gps.fields["time_utc_usec"]
+        ok = np.isfinite(gps.t) & (usec > 0)
+        if "fix_type" in gps.fields:
+            ok &= gps.fields["fix_type"] >= _ULOG_UTC_FIX
+        if np.any(ok):
+            return Stream(gps.t[ok], {"unix": usec[ok] * US_TO_S}, gps.segment[ok])
+    return None

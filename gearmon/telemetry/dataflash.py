@@ -9,7 +9,9 @@ to radians, cm/s to m/s) give SI. Also the DataFlash half of format detection (`
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
+import mmap
 import struct
 from collections.abc import Mapping
 from dataclasses import dataclass
@@ -25,7 +27,7 @@ from gearmon.core.units import CMPS_TO_MPS, DEG_TO_RAD, MS_TO_S, US_TO_S
 from gearmon.telemetry import highrate
 from gearmon.telemetry.clock import _Clock
 from gearmon.telemetry.logdata import SYNC_RUN, LogData, Stream, _absent, _text
-from gearmon.telemetry.walk import _groups, _pairs, _skips_warning, _walk_chain
+from gearmon.telemetry.walk import _groups, _links, _offset_kind, _pairs, _skips_warning, _walk_chain
 
 #: DataFlash record types read by default (``IMU``, ``ACC`` and ``GYR`` take in every instance; the
 #: batch sampler's ``ISBH``/``ISBD`` and the raw ``ACC``/``GYR`` become high-rate IMU streams,
@@ -149,6 +151,40 @@ def _rows(buf: NDArray[np.uint8], starts: NDArray[np.int64], width: int) -> NDAr
     return np.lib.stride_tricks.sliding_window_view(buf, width)[starts]
 
 
+#: A mapped log is scanned and decoded by spans of this many bytes, each span's pages let go after
+#: it (``_release``): the file's bytes never all resident at once. [bytes]
+_DF_SPAN = 1 << 23
+
+
+def _release(data: Any, start: int, stop: int) -> None:
+    """Let the pages of ``data[start:stop]`` go when ``data`` is a map of the file (``madvise``
+    ``MADV_DONTNEED``: they are read again from the page cache if touched); nothing for bytes. [bytes]"""
+    advise = getattr(mmap, "MADV_DONTNEED", None)
+    if not isinstance(data, mmap.mmap) or advise is None:
+        return
+    first = start - start % mmap.PAGESIZE
+    stop = min(stop, len(data))
+    if stop > first:
+        with contextlib.suppress(OSError, ValueError):
+            data.madvise(advise, first, stop - first)
+
+
+def _heads_and_types(data: Any, buf: NDArray[np.uint8]) -> tuple[NDArray[np.int64], NDArray[np.uint8]]:
+    """Every ``0xA3 0x95`` candidate's offset [bytes] and the type byte after it, span by span (each
+    span's pages let go after it). [-]"""
+    n = buf.size
+    heads, types = [], []
+    for at in range(0, max(n - 2, 0), _DF_SPAN):
+        end = min(at + _DF_SPAN, n - 2)
+        h = _pairs(buf[at : end + 1], 0xA3, 0x95, end - at).astype(_offset_kind(n)) + at
+        heads.append(h)
+        types.append(buf[h + 2])
+        _release(data, at, end)
+    if not heads:
+        return np.zeros(0, dtype=_offset_kind(n)), np.zeros(0, dtype=np.uint8)  # type: ignore[return-value]
+    return np.concatenate(heads), np.concatenate(types)
+
+
 def _walk_dataflash(
     data: bytes, start: int = 0
 ) -> tuple[dict[int, NDArray[np.int64]], dict[int, _DfFormat], list[tuple[int, int]], int, bool]:
@@ -161,8 +197,7 @@ def _walk_dataflash(
     """
     buf = np.frombuffer(data, dtype=np.uint8)
     n = buf.size
-    heads = _pairs(buf, 0xA3, 0x95, n - 2)
-    types = buf[heads + 2]
+    heads, types = _heads_and_types(data, buf)
     formats: dict[int, _DfFormat] = {}
     for h in heads[(types == _DF_FMT_TYPE) & (heads + _DF_FMT_LENGTH <= n)].tolist():
         fmt = _df_format(data[h + 3 : h + _DF_FMT_LENGTH])
@@ -175,27 +210,29 @@ def _walk_dataflash(
             length_of[t] = fmt.length
     length = length_of[types]
     ends = heads + length
-    link = np.searchsorted(heads, ends).astype(heads.dtype)
-    linked = (length > 0) & (link < heads.size) & (heads[np.minimum(link, max(heads.size - 1, 0))] == ends)
-    nxt = np.where(linked, link, heads.dtype.type(-1))
-    del link
-    resumable = (length > 0) & (linked | (ends >= n))
+    nxt = _links(heads, ends)
+    nxt[length == 0] = -1  # a type no FMT defines links nowhere
+    resumable = (length > 0) & ((nxt >= 0) | (ends >= n))
     m = heads.size
 
     def cut_short(pos: int) -> bool:
-        tail = data[pos:]
-        return (len(tail) < 3 and _DF_HEAD.startswith(tail)) or (tail[:2] == _DF_HEAD and length_of[tail[2]] > len(tail))
+        rest, tail = n - pos, data[pos : pos + 3]  # not the whole tail: a copy of the rest of the file
+        return (rest < 3 and _DF_HEAD.startswith(tail)) or (tail[:2] == _DF_HEAD and rest >= 3 and length_of[tail[2]] > rest)
 
     chain, skips, truncated = _walk_chain(heads, ends, nxt, resumable, n, cut_short, start, drop_unlinked=True)
+    del ends, nxt, resumable  # the walk's arrays: freed before the records are grouped (the working set)
     taken = np.zeros(m, dtype=bool)
     taken[chain] = True
+    del chain
     # heads of types no FMT defines, inside the skipped runs (elsewhere they are payload bytes)
     unknown = 0
     if skips:
         unknown_heads = heads[length == 0]
         for at, count in skips:
             unknown += int(np.searchsorted(unknown_heads, at + count) - np.searchsorted(unknown_heads, at))
+    del length
     offsets = {t: heads[idx] for t, idx in _groups(types, taken).items()}
+    _release(data, 0, n)  # FMT records and the walk's checks touched a few pages
     return offsets, formats, skips, unknown, truncated
 
 
@@ -211,6 +248,7 @@ def _df_tick(time_col: str | None) -> float:
 
 
 def _df_decode(
+    data: Any,
     buf: NDArray[np.uint8],
     offsets: dict[int, NDArray[np.int64]],
     formats: dict[int, _DfFormat],
@@ -219,12 +257,13 @@ def _df_decode(
     """The wanted record types decoded, and the clock of the log's ``TimeUS`` [us] or ``TimeMS`` [ms]."""
     clock_off: list[NDArray[np.int64]] = []
     clock_t: list[FloatArray] = []
-    decoded: list[_Decoded] = []
     # the clock: every wanted record type with a time, and the usual carriers (else every timed type)
     timed = {t for t in offsets if t in formats and t != _DF_FMT_TYPE and _df_time_column(formats[t])}
     clock_types = {t for t in timed if formats[t].name in wanted or _DF_INSTANCES.get(formats[t].name, ("",))[0] in wanted} | {
         t for t in timed if formats[t].name in _DF_CLOCK
     } or timed
+    jobs: list[tuple[NDArray[np.int64], _DfFormat, str | None]] = []  # whole records (None) or one column
+    kept: list[tuple[str, int, _DfFormat, NDArray[np.int64], str | None]] = []
     for typ, offs in offsets.items():
         fmt = formats.get(typ)
         if fmt is None or typ == _DF_FMT_TYPE:
@@ -239,14 +278,15 @@ def _df_decode(
                 clock_off.append(ends)
                 clock_t.append(_df_column(buf, ends, fmt, time_col) * _df_tick(time_col))
             continue
+        jobs.append((offs, fmt, None if base else time_col))
+        kept.append((base, instance, fmt, offs, time_col))
+    decoded: list[_Decoded] = []
+    for (base, instance, fmt, offs, time_col), got in zip(kept, _gathered(data, buf, jobs)):
         if base:
-            rows = _rows(buf, offs + 3, fmt.length - 3)
-            record = rows.view(fmt.dtype).ravel()
-            decoded.append((base, instance, fmt, offs, record))
-            times = record[time_col] if time_col else None
+            decoded.append((base, instance, fmt, offs, got))
+            times = got[time_col] if time_col else None
         else:
-            assert time_col is not None
-            times = _df_column(buf, offs, fmt, time_col)
+            times = got
         if times is not None:
             clock_off.append(offs)
             clock_t.append(times.astype(np.float64) * _df_tick(time_col))
@@ -255,6 +295,26 @@ def _df_decode(
         np.concatenate(clock_t) if clock_t else np.zeros(0),
     )
     return decoded, clock
+
+
+def _gathered(
+    data: Any, buf: NDArray[np.uint8], jobs: list[tuple[NDArray[np.int64], _DfFormat, str | None]]
+) -> list[NDArray[Any]]:
+    """Per job ``(offsets, format, column)`` the records at ``offsets`` (``column`` None) or that one
+    column of them, into arrays allocated once and filled span by span of the file in one pass,
+    each span's pages let go after it (``_release``). [-]"""
+    outs = [np.empty(offs.size, dtype=fmt.dtype if col is None else fmt.dtype.fields[col][0]) for offs, fmt, col in jobs]
+    bounds = np.arange(0, buf.size + _DF_SPAN, _DF_SPAN)
+    cuts = [np.searchsorted(offs, bounds) for offs, _, _ in jobs]
+    for j, at in enumerate(bounds[:-1].tolist()):
+        for (offs, fmt, col), out, cut in zip(jobs, outs, cuts):
+            lo, hi = int(cut[j]), int(cut[j + 1])
+            if hi > lo and col is None:
+                out[lo:hi] = _rows(buf, offs[lo:hi] + 3, fmt.length - 3).view(fmt.dtype).ravel()
+            elif hi > lo:
+                out[lo:hi] = _df_column(buf, offs[lo:hi], fmt, col)
+        _release(data, at, at + _DF_SPAN)
+    return outs
 
 
 def _df_fields(record: NDArray[Any], fmt: _DfFormat, key: str, wanted: dict[str, tuple[str, ...]]) -> dict[str, NDArray[Any]]:
@@ -346,7 +406,7 @@ def _read_dataflash(path: Path, data: bytes, wanted: dict[str, tuple[str, ...]],
         warnings.append(f"{unknown} records of a type with no FMT skipped")
     if _DF_FMT_TYPE not in offsets:
         raise TelemetryError(f"{path} holds no DataFlash FMT record: not a readable DataFlash log")
-    decoded, clock = _df_decode(buf, offsets, formats, wanted)
+    decoded, clock = _df_decode(data, buf, offsets, formats, wanted)
     pieces = _df_pieces(decoded, clock, wanted)
     del decoded, offsets  # the raw records: freed before the streams are merged (the working set)
     streams = _df_streams(pieces, clock)

@@ -15,8 +15,11 @@ segments, bad packets and warnings.
 
 from __future__ import annotations
 
+import mmap
+
 from collections.abc import Mapping, Sequence
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -171,18 +174,52 @@ def read_log(path: str | Path, messages: Mapping[str, Sequence[str]] | None = No
     path = Path(path)
     wanted, explicit = _normalise(messages)
     try:
-        data = path.read_bytes()
+        with path.open("rb") as f:
+            head = f.read(_HEAD_BYTES)
+            mapped = _mapped(f) if len(head) == _HEAD_BYTES else None
     except OSError as exc:
         raise TelemetryError(f"cannot read the log {path}: {exc.strerror or exc}") from exc
-    if not data:
+    if not head:
         raise TelemetryError(f"{path} is empty: expected a MAVLink .tlog, a DataFlash .bin, a ULog .ulg or a gearmon CSV")
-    found = _find_start(data)
+    found = _find_start(head)  # a run that starts in the search window ends in the head
     if found is None:
         raise TelemetryError(
             f"{path} is not a flight log: expected a MAVLink .tlog ({SYNC_RUN} consecutive CRC-valid frames, each after "
             f"an 8-byte stamp), a DataFlash .bin ({SYNC_RUN} consecutive records of FMT-defined types), a ULog (the "
-            f"'ULog' magic) or a gearmon CSV ('t_s,' header), none found in its first {min(len(data), SYNC_SEARCH)} "
-            f"bytes; it starts {data[:12].hex(' ')}"
+            f"'ULog' magic) or a gearmon CSV ('t_s,' header), none found in its first {min(len(head), SYNC_SEARCH)} "
+            f"bytes; it starts {head[:12].hex(' ')}"
         )
     kind, start = found
+    if kind == "dataflash" and mapped is not None:
+        # a DataFlash log is read from a map of the file, its pages let go as the reader passes them
+        # (docs/readers.md, "Memory"); the other formats read the bytes whole
+        try:
+            return _read_dataflash(path, mapped, wanted, explicit, start)
+        finally:
+            _unmap(mapped)
+    if mapped is not None:
+        _unmap(mapped)
+    try:
+        data = head if len(head) < _HEAD_BYTES else path.read_bytes()
+    except OSError as exc:
+        raise TelemetryError(f"cannot read the log {path}: {exc.strerror or exc}") from exc
     return _READERS[kind](path, data, wanted, explicit, start)
+
+
+#: The bytes read first to recognise the format: the search window and room for a run in it. [bytes]
+_HEAD_BYTES = SYNC_SEARCH + (1 << 13)
+
+
+def _mapped(f: Any) -> mmap.mmap | None:
+    """A read-only map of the open file, None where the system gives none (then the bytes are read)."""
+    try:
+        return mmap.mmap(f.fileno(), 0, access=mmap.ACCESS_READ)
+    except (OSError, ValueError):
+        return None
+
+
+def _unmap(mapped: mmap.mmap) -> None:
+    try:
+        mapped.close()
+    except BufferError:  # a view on it still alive: the map goes with its last view
+        pass

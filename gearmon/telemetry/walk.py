@@ -8,6 +8,7 @@ Beside it: grouping indices by message type [-] and the warning that lists skipp
 
 from __future__ import annotations
 
+import array
 from collections.abc import Callable
 from typing import Any
 
@@ -21,15 +22,26 @@ _ACCEPT_TRIES = 64
 
 
 def _chain(nxt: NDArray[np.int64], start: int) -> NDArray[np.int64]:
-    """The indices reached from ``start`` by following ``nxt`` until -1, in order (pointer doubling)."""
+    """The indices reached from ``start`` by following ``nxt`` until -1, in order (pointer doubling:
+    the chain's first ``L`` members give the next ``L`` through the links ``L`` steps ahead). The
+    members fill one preallocated array of the links' own width (32-bit below 2**31 candidates),
+    not a list of growing copies: the walk's working set (typed as int64)."""
     m = nxt.size
-    jump = np.append(np.where(nxt < 0, m, nxt), m)  # m: the sink, which stays put
-    members = np.array([start], dtype=np.int64)
-    while members[-1] != m:
-        ahead = jump[members]  # the next len(members) nodes
-        members = np.concatenate([members, ahead])
+    kind = nxt.dtype if np.issubdtype(nxt.dtype, np.integer) and nxt.dtype.itemsize >= 4 else np.dtype(np.int64)
+    jump = np.empty(m + 1, dtype=kind)
+    np.copyto(jump[:m], nxt)
+    jump[:m][nxt < 0] = m  # m: the sink, which stays put
+    jump[m] = m
+    # a chain has at most m members, so the sink is at position m at the latest: m + 1 places do
+    members = np.empty(m + 1, dtype=kind)
+    members[0] = start
+    length = 1
+    while members[length - 1] != m:
+        k = min(length, m + 1 - length)  # the last round fills the array up to the sink
+        np.take(jump, members[:k], out=members[length : length + k])
+        length += k
         jump = jump[jump]
-    return members[: int(np.argmax(members == m))]
+    return members[: int(np.argmax(members[:length] == m))]  # its own width, like _pairs' offsets
 
 
 class _Follower:
@@ -40,21 +52,23 @@ class _Follower:
     def __init__(self, nxt: NDArray[np.int64]) -> None:
         self.nxt = nxt
         self.calls = 0
-        self.links: list[int] | None = None
+        self.links: array.array[int] | None = None
 
     def __call__(self, start: int) -> NDArray[np.int64]:
         self.calls += 1
         if self.calls <= self.DOUBLING:
             return _chain(self.nxt, start)
         if self.links is None:
-            self.links = self.nxt.tolist()
+            # a typed array, not a list: a list of Python ints costs 36 bytes a candidate (0.9 x a
+            # DataFlash file), this 8; indexing it is as fast
+            self.links = array.array("q", self.nxt.astype(np.int64).tobytes())
         links = self.links
-        out = [start]
+        out = array.array("q", [start])
         k = links[start]
         while k >= 0:
             out.append(k)
             k = links[k]
-        return np.asarray(out, dtype=np.int64)
+        return np.frombuffer(out, dtype=np.int64).copy()
 
 
 def _resume(cand: NDArray[np.int64], allowed: NDArray[np.int64], pos: int, k: int, accept: Callable[[int], bool] | None) -> int:
@@ -123,7 +137,7 @@ def _walk_chain(
     if start > 0:
         skips.append((0, start))
     follow = _Follower(nxt)
-    allowed = np.flatnonzero(resumable)
+    allowed = _indices(resumable)
     while True:
         k = _resume(cand, allowed, pos, k, accept if pos > start else None)
         begin = int(cand[k]) if k < m else n
@@ -153,29 +167,64 @@ def _walk_chain(
 SCAN_CHUNK = 1 << 18
 
 
+def _offset_kind(n: int) -> type[np.signedinteger[Any]]:
+    """32-bit offsets and indices below 2 GiB (half the working set of the walk's arrays), else 64. [-]"""
+    return np.int32 if n < 2**31 - 1 else np.int64
+
+
+def _scan(n: int, hits: Callable[[int, int], NDArray[np.bool_]], kind: type[np.signedinteger[Any]]) -> NDArray[np.int64]:
+    """The positions ``i < n`` where ``hits(at, end)`` (a mask of positions ``at..end-1``) holds, by
+    chunks of ``SCAN_CHUNK``, each chunk's positions cast to ``kind`` at once: no whole-file
+    boolean temporary, no 64-bit index array of all hits (typed as int64). [-]"""
+    found = [(np.flatnonzero(hits(at, min(at + SCAN_CHUNK, n))) + at).astype(kind) for at in range(0, max(n, 0), SCAN_CHUNK)]
+    return np.concatenate(found) if found else np.zeros(0, dtype=kind)  # type: ignore[return-value]
+
+
+def _indices(mask: NDArray[np.bool_]) -> NDArray[np.int64]:
+    """``np.flatnonzero(mask)`` in ``_offset_kind`` (chunked: no 64-bit temporary of every index). [-]"""
+    return _scan(mask.size, lambda at, end: mask[at:end], _offset_kind(mask.size))
+
+
 def _pairs(buf: NDArray[np.uint8], first: int, second: int, stop: int) -> NDArray[np.int64]:
     """Offsets ``i < stop`` where ``buf[i] == first`` and ``buf[i + 1] == second``, scanned by chunks;
     32-bit below 2 GiB (half the working set of the walk's candidate arrays; typed as int64). [bytes]"""
-    found = []
-    for at in range(0, max(stop, 0), SCAN_CHUNK):
-        end = min(at + SCAN_CHUNK, stop)
+
+    def hits(at: int, end: int) -> NDArray[np.bool_]:
         hit = buf[at:end] == first
         hit &= buf[at + 1 : end + 1] == second
-        found.append(np.flatnonzero(hit) + at)
-    kind = np.int32 if buf.size < 2**31 - 1 else np.int64
-    out = np.concatenate(found).astype(kind) if found else np.zeros(0, dtype=kind)
-    return out  # type: ignore[return-value]
+        return hit
+
+    return _scan(max(stop, 0), hits, _offset_kind(buf.size))
+
+
+def _links(cand: NDArray[np.int64], ends: NDArray[np.int64]) -> NDArray[np.int64]:
+    """Index of the candidate starting where each one ends, -1 if none, in the candidates' width
+    (``searchsorted`` by chunks: no 64-bit array of every link). [-]"""
+    m = cand.size
+    nxt = np.empty(m, dtype=cand.dtype)
+    step = SCAN_CHUNK // 4
+    for at in range(0, m, step):
+        e = ends[at : at + step]
+        link = np.searchsorted(cand, e)
+        ok = (link < m) & (cand[np.minimum(link, max(m - 1, 0))] == e)
+        nxt[at : at + step] = np.where(ok, link, -1)
+    return nxt
 
 
 def _groups(keys: NDArray[np.integer[Any]], mask: NDArray[np.bool_]) -> dict[int, NDArray[np.int64]]:
-    """Indices where ``mask`` holds, grouped by key, each group in index order."""
-    idx = np.flatnonzero(mask)
+    """Indices where ``mask`` holds, grouped by key, each group in index order (``_offset_kind``)."""
+    idx = _indices(mask)
     sub = keys[idx]
     if sub.size and 0 <= sub.min() and sub.max() < 1 << 16:
         sub = sub.astype(np.uint16)  # numpy's stable sort of 16-bit keys is a radix sort
-    order = idx[np.argsort(sub, kind="stable")]
-    values, starts = np.unique(keys[order], return_index=True)
-    return {int(v): part for v, part in zip(values.tolist(), np.split(order, starts[1:]))}
+    order = np.argsort(sub, kind="stable")
+    idx, sub = idx[order], sub[order]
+    del order
+    if not idx.size:
+        return {}
+    starts = np.flatnonzero(sub[1:] != sub[:-1]) + 1  # sorted: each key's run starts where it changes
+    values = sub[np.concatenate([[0], starts])]
+    return {int(v): part for v, part in zip(values.tolist(), np.split(idx, starts))}
 
 
 def _skips_warning(skips: list[tuple[int, int]], what: str) -> list[str]:

@@ -16,7 +16,6 @@ segments, bad packets and warnings.
 from __future__ import annotations
 
 import mmap
-
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any

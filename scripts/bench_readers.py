@@ -38,10 +38,16 @@ LOGS = Path(__file__).resolve().parents[1].parent / "shared" / "logs"
 OLD_INSTANCES = {"IMU": ("IMU2", "IMU3"), "ACC": ("ACC1", "ACC2", "ACC3"), "GYR": ("GYR1", "GYR2", "GYR3")}
 #: ``--memory``: one read in a fresh process, the high-water mark of its resident set (VmHWM) after
 #: it minus the resident set before it (Linux /proc; the high-water mark reset first).
+#: The code the readers load lazily (pymavlink's dialect, pyulog) is imported first: its pages are
+#: the program's, not the log's working set (a cold process reading a 2.7 MB tlog adds 15 MB of
+#: them). Then the peak of Python's allocations (tracemalloc) over the same read.
 _MEMORY_PROBE = """
-import sys
+import sys, tracemalloc
 from pathlib import Path
 from gearmon.telemetry.readers import read_log
+from gearmon.telemetry.tlog import _mav_defs
+import pyulog
+_mav_defs()
 def kb(key):
     with open("/proc/self/status") as f:
         return next(int(line.split()[1]) for line in f if line.startswith(key))
@@ -49,7 +55,11 @@ with open("/proc/self/clear_refs", "w") as f:
     f.write("5")
 before = kb("VmRSS")
 log = read_log(Path(sys.argv[1]))
-print((kb("VmHWM") - before) * 1024)
+rss = (kb("VmHWM") - before) * 1024
+del log
+tracemalloc.start()
+log = read_log(Path(sys.argv[1]))
+print(rss, tracemalloc.get_traced_memory()[1])
 """
 
 
@@ -101,12 +111,15 @@ def damaged_copy(data: bytes, fmt: str, seed: int = 1) -> bytes:
     return bytes(out)
 
 
-def working_set(path: Path) -> int:
-    """The peak resident set of one ``read_log`` of ``path`` in a fresh process, minus the set before it. [bytes]"""
+def working_set(path: Path) -> tuple[int, int]:
+    """One ``read_log`` of ``path`` in a fresh process (the readers' code imported first): the peak
+    resident set minus the set before it, and the peak of Python's allocations in a second read
+    (tracemalloc; a mapped file's pages are not allocations). [bytes]"""
     import subprocess
 
     out = subprocess.run([sys.executable, "-c", _MEMORY_PROBE, str(path)], capture_output=True, text=True, check=True)
-    return int(out.stdout.strip().splitlines()[-1])
+    rss, traced = out.stdout.strip().splitlines()[-1].split()
+    return int(rss), int(traced)
 
 
 def bench_readers(
@@ -131,7 +144,8 @@ def bench_readers(
         Per log: ``log``, ``format``, ``read_log_s`` [s], ``recv_match_s`` [s], ``speedup`` [-],
         ``read_log_records`` and ``recv_match_records`` (records of the types asked for) [-];
         with ``damaged``, ``damaged_read_log_s`` [s] and ``damaged_records`` [-]; with ``memory``,
-        ``working_set_bytes`` [bytes] and ``working_set_ratio`` (to the file's size) [-].
+        ``working_set_bytes`` and ``traced_peak_bytes`` [bytes], ``working_set_ratio`` and
+        ``traced_peak_ratio`` (to the file's size) [-].
     """
     if paths is None:
         paths = sorted(p for p in LOGS.glob("*") if p.suffix in (".tlog", ".bin"))
@@ -158,8 +172,9 @@ def bench_readers(
             row["damaged_read_log_s"] = t_damaged
             row["damaged_records"] = sum(len(s) for s in read.streams.values())
         if memory:
-            row["working_set_bytes"] = working_set(path)
+            row["working_set_bytes"], row["traced_peak_bytes"] = working_set(path)
             row["working_set_ratio"] = row["working_set_bytes"] / path.stat().st_size
+            row["traced_peak_ratio"] = row["traced_peak_bytes"] / path.stat().st_size
         rows.append(row)
     return rows
 
@@ -193,7 +208,11 @@ def main(argv: Sequence[str] | None = None) -> int:
                 if "damaged_read_log_s" in row
                 else ""
             )
-            + (f"   working set x{row['working_set_ratio']:.2f} the file" if "working_set_ratio" in row else "")
+            + (
+                f"   working set x{row['working_set_ratio']:.2f} the file (allocations x{row['traced_peak_ratio']:.2f})"
+                if "working_set_ratio" in row
+                else ""
+            )
         )
     return 0
 

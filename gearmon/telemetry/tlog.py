@@ -24,7 +24,7 @@ from gearmon.core.errors import TelemetryError
 from gearmon.core.units import CDEG_TO_RAD, CMPS_TO_MPS, DEGE7_TO_DEG, MG_TO_MPS2, MM_TO_M, MRADPS_TO_RADPS, MS_TO_S, US_TO_S
 from gearmon.telemetry.clock import _Clock
 from gearmon.telemetry.logdata import SYNC_RUN, LogData, Stream, _absent, _text
-from gearmon.telemetry.walk import _groups, _skips_warning, _walk_chain
+from gearmon.telemetry.walk import _groups, _links, _offset_kind, _scan, _skips_warning, _walk_chain
 
 _IMU_FIELDS = ("xacc", "yacc", "zacc", "xgyro", "ygyro", "zgyro")
 
@@ -156,7 +156,7 @@ def _x25(data: bytes, starts: NDArray[np.int64], widths: NDArray[np.int64], extr
         rows = np.flatnonzero((starts & 1) == parity)
         if not rows.size:
             continue
-        rows = rows[np.argsort(-widths[rows], kind="stable")]
+        rows = rows[np.argsort(-widths[rows], kind="stable")].astype(np.int32 if starts.size < 2**31 else np.int64)
         width = widths[rows]
         words = np.frombuffer(data, dtype="<u2", count=(len(data) - parity) // 2, offset=parity)  # a view, no copy
         at = (starts[rows] - parity) >> 1
@@ -180,7 +180,7 @@ def _x25(data: bytes, starts: NDArray[np.int64], widths: NDArray[np.int64], extr
             at[:n_words] += 1
         crc[rows] = c
     crc = (crc >> 8) ^ _CRC8[(crc ^ extra.astype(np.uint8)) & 0xFF]
-    return crc.astype(np.int64)
+    return crc.astype(np.int32)
 
 
 def _gather(buf: NDArray[np.uint8], starts: NDArray[np.int64], lengths: NDArray[np.int64], width: int) -> NDArray[np.uint8]:
@@ -210,21 +210,28 @@ def _walk_tlog(
     n = buf.size
     if n < 17:
         return np.zeros(0, dtype=np.int64), [(0, n)] if n else [], n > 0, np.zeros(0, dtype=np.int64)
-    body = buf[8:]
-    # a frame magic 8 bytes on, and a stamp whose top byte is 0 (microseconds since 1970, until 2254)
-    cand = np.flatnonzero(((body == 0xFE) | (body == 0xFD)) & (buf[:-8] == 0)).astype(np.int64)
-    cand = cand[cand + 10 < n]
+
+    def hits(at: int, end: int) -> NDArray[np.bool_]:
+        # a frame magic 8 bytes on, and a stamp whose top byte is 0 (microseconds since 1970, until
+        # 2254); by chunks (no whole-file boolean temporaries), the offsets 32-bit below 2 GiB
+        magic = buf[at + 8 : end + 8]
+        hit = magic == 0xFE
+        hit |= magic == 0xFD
+        hit &= buf[at:end] == 0
+        return hit
+
+    cand = _scan(n - 10, hits, _offset_kind(n))  # cand + 10 < n
     if exclude is not None and exclude.size:
         cand = cand[~np.isin(cand, exclude)]
     v2 = buf[cand + 8] == 0xFD
-    flags = np.where(v2, buf[cand + 10], 0).astype(np.int64)
+    flags = np.where(v2, buf[cand + 10], 0).astype(np.uint8)
     good = ~v2 | ((flags & 0xFE) == 0)
     cand, v2, flags = cand[good], v2[good], flags[good]
-    plen = buf[cand + 9].astype(np.int64)
-    ends = cand + np.where(v2, 20 + plen + 13 * (flags & 1), 16 + plen)
-    link = np.searchsorted(cand, ends)
-    linked = (link < cand.size) & (cand[np.minimum(link, cand.size - 1)] == ends)
-    nxt = np.where(linked, link, -1)
+    del good
+    plen = buf[cand + 9].astype(cand.dtype)
+    ends = cand + np.where(v2, 20 + plen + 13 * (flags & 1).astype(cand.dtype), 16 + plen)
+    del v2, flags, plen
+    nxt = _links(cand, ends)
     # any candidate may resume the walk if it passes its CRC (``accept``): a frame between two
     # foreign blocks is read too
     resumable = np.ones(cand.size, dtype=bool)
@@ -262,26 +269,31 @@ _Checked = tuple[NDArray[np.bool_], NDArray[np.bool_], NDArray[np.int64], NDArra
 
 def _tlog_crc(data: bytes, buf: NDArray[np.uint8], frames: NDArray[np.int64], defs: Mapping[int, _MavDef]) -> _Checked:
     """Per frame: CRC valid, id known to pymavlink, message id, header length, payload length and offset."""
-    magic = buf[frames + 8]
-    v2 = magic == 0xFD
-    plen = buf[frames + 9].astype(np.int64)
-    msgid = np.where(v2, 0, buf[np.minimum(frames + 13, buf.size - 1)]).astype(np.int64)
+    # every per-frame array 32-bit (ids are 24-bit, lengths under 300, offsets below 2 GiB where
+    # frames is): half the working set of 64-bit ones
+    kind = np.int32 if frames.dtype.itemsize <= 4 else np.int64
+    v2 = buf[frames + 8] == 0xFD
+    plen = buf[frames + 9].astype(kind)
+    msgid = np.where(v2, 0, buf[np.minimum(frames + 13, buf.size - 1)]).astype(np.int32)
     v2i = np.flatnonzero(v2)
     f2 = frames[v2i]
-    msgid[v2i] = buf[f2 + 15].astype(np.int64) | (buf[f2 + 16].astype(np.int64) << 8) | (buf[f2 + 17].astype(np.int64) << 16)
-    header = np.where(v2, 10, 6)
+    msgid[v2i] = buf[f2 + 15].astype(np.int32) | (buf[f2 + 16].astype(np.int32) << 8) | (buf[f2 + 17].astype(np.int32) << 16)
+    del v2i, f2
+    header = np.where(v2, 10, 6).astype(kind)
+    del v2
     payload = frames + 8 + header
     # CRC of every frame, grouped by the number of bytes covered
-    extra_of = np.full(max(defs) + 2, -1, dtype=np.int64)  # the last entry: any id beyond the dialect
+    extra_of = np.full(max(defs) + 2, -1, dtype=np.int32)  # the last entry: any id beyond the dialect
     for k, d in defs.items():
         extra_of[k] = d.crc_extra
     extra = extra_of[np.minimum(msgid, extra_of.size - 1)]
     known = extra >= 0
     ok = np.zeros(frames.size, dtype=bool)
-    covered = header - 1 + plen
-    stored = buf[payload + plen].astype(np.int64) | (buf[payload + plen + 1].astype(np.int64) << 8)
+    end = payload + plen
+    stored = buf[end].astype(np.int32) | (buf[end + 1].astype(np.int32) << 8)
+    del end
     idx = np.flatnonzero(known)
-    ok[idx] = _x25(data, frames[idx] + 9, covered[idx], extra[idx]) == stored[idx]
+    ok[idx] = _x25(data, frames[idx] + 9, (header - 1 + plen)[idx], extra[idx]) == stored[idx]
     return ok, known, msgid, header, plen, payload
 
 

@@ -181,12 +181,12 @@ def _heads_and_types(data: Any, buf: NDArray[np.uint8]) -> tuple[NDArray[np.int6
         types.append(buf[h + 2])
         _release(data, at, end)
     if not heads:
-        return np.zeros(0, dtype=_offset_kind(n)), np.zeros(0, dtype=np.uint8)  # type: ignore[return-value]
+        return np.zeros(0, dtype=_offset_kind(n)), np.zeros(0, dtype=np.uint8)
     return np.concatenate(heads), np.concatenate(types)
 
 
 def _walk_dataflash(
-    data: bytes, start: int = 0
+    data: bytes | mmap.mmap, start: int = 0
 ) -> tuple[dict[int, NDArray[np.int64]], dict[int, _DfFormat], list[tuple[int, int]], int, bool]:
     """Offsets of the records of each type, their formats, skipped runs, unknown records, truncation.
 
@@ -303,7 +303,7 @@ def _gathered(
     """Per job ``(offsets, format, column)`` the records at ``offsets`` (``column`` None) or that one
     column of them, into arrays allocated once and filled span by span of the file in one pass,
     each span's pages let go after it (``_release``). [-]"""
-    outs = [np.empty(offs.size, dtype=fmt.dtype if col is None else fmt.dtype.fields[col][0]) for offs, fmt, col in jobs]
+    outs = [np.empty(offs.size, dtype=fmt.dtype if col is None else fmt.dtype[col]) for offs, fmt, col in jobs]
     bounds = np.arange(0, buf.size + _DF_SPAN, _DF_SPAN)
     cuts = [np.searchsorted(offs, bounds) for offs, _, _ in jobs]
     for j, at in enumerate(bounds[:-1].tolist()):
@@ -311,7 +311,7 @@ def _gathered(
             lo, hi = int(cut[j]), int(cut[j + 1])
             if hi > lo and col is None:
                 out[lo:hi] = _rows(buf, offs[lo:hi] + 3, fmt.length - 3).view(fmt.dtype).ravel()
-            elif hi > lo:
+            elif hi > lo and col is not None:
                 out[lo:hi] = _df_column(buf, offs[lo:hi], fmt, col)
         _release(data, at, at + _DF_SPAN)
     return outs
@@ -396,7 +396,9 @@ def _df_highrate(streams: dict[str, Stream]) -> tuple[dict[str, float], list[str
     return params, warnings
 
 
-def _read_dataflash(path: Path, data: bytes, wanted: dict[str, tuple[str, ...]], explicit: bool, start: int = 0) -> LogData:
+def _read_dataflash(
+    path: Path, data: bytes | mmap.mmap, wanted: dict[str, tuple[str, ...]], explicit: bool, start: int = 0
+) -> LogData:
     offsets, formats, skips, unknown, truncated = _walk_dataflash(data, start)
     buf = np.frombuffer(data, dtype=np.uint8)
     warnings = _skips_warning(skips, "DataFlash records")

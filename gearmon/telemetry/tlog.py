@@ -14,7 +14,7 @@ import struct
 from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import Any, cast
 
 import numpy as np
 from numpy.typing import NDArray
@@ -273,20 +273,20 @@ def _tlog_crc(data: bytes, buf: NDArray[np.uint8], frames: NDArray[np.int64], de
     # frames is): half the working set of 64-bit ones
     kind = np.int32 if frames.dtype.itemsize <= 4 else np.int64
     v2 = buf[frames + 8] == 0xFD
-    plen = buf[frames + 9].astype(kind)
-    msgid = np.where(v2, 0, buf[np.minimum(frames + 13, buf.size - 1)]).astype(np.int32)
+    plen = cast(NDArray[np.int64], buf[frames + 9].astype(kind))  # typed as int64 (the offsets' width)
+    msgid = cast(NDArray[np.int64], np.where(v2, 0, buf[np.minimum(frames + 13, buf.size - 1)]).astype(np.int32))
     v2i = np.flatnonzero(v2)
     f2 = frames[v2i]
     msgid[v2i] = buf[f2 + 15].astype(np.int32) | (buf[f2 + 16].astype(np.int32) << 8) | (buf[f2 + 17].astype(np.int32) << 16)
     del v2i, f2
-    header = np.where(v2, 10, 6).astype(kind)
+    header = cast(NDArray[np.int64], np.where(v2, 10, 6).astype(kind))
     del v2
     payload = frames + 8 + header
     # CRC of every frame, grouped by the number of bytes covered
     extra_of = np.full(max(defs) + 2, -1, dtype=np.int32)  # the last entry: any id beyond the dialect
     for k, d in defs.items():
         extra_of[k] = d.crc_extra
-    extra = extra_of[np.minimum(msgid, extra_of.size - 1)]
+    extra = cast(NDArray[np.int64], extra_of[np.minimum(msgid, extra_of.size - 1)])
     known = extra >= 0
     ok = np.zeros(frames.size, dtype=bool)
     end = payload + plen

@@ -177,7 +177,7 @@ def _scan(n: int, hits: Callable[[int, int], NDArray[np.bool_]], kind: type[np.s
     chunks of ``SCAN_CHUNK``, each chunk's positions cast to ``kind`` at once: no whole-file
     boolean temporary, no 64-bit index array of all hits (typed as int64). [-]"""
     found = [(np.flatnonzero(hits(at, min(at + SCAN_CHUNK, n))) + at).astype(kind) for at in range(0, max(n, 0), SCAN_CHUNK)]
-    return np.concatenate(found) if found else np.zeros(0, dtype=kind)  # type: ignore[return-value]
+    return np.concatenate(found) if found else np.zeros(0, dtype=kind)
 
 
 def _indices(mask: NDArray[np.bool_]) -> NDArray[np.int64]:

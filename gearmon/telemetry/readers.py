@@ -189,6 +189,9 @@ def read_log(path: str | Path, messages: Mapping[str, Sequence[str]] | None = No
             f"bytes; it starts {head[:12].hex(' ')}"
         )
     kind, start = found
+    whole = len(head) < _HEAD_BYTES  # the head is the whole file
+    data = head if whole else b""
+    del head  # 1 MiB: not held beside the map or the bytes read whole
     if kind == "dataflash" and mapped is not None:
         # a DataFlash log is read from a map of the file, its pages let go as the reader passes them
         # (docs/readers.md, "Memory"); the other formats read the bytes whole
@@ -199,7 +202,7 @@ def read_log(path: str | Path, messages: Mapping[str, Sequence[str]] | None = No
     if mapped is not None:
         _unmap(mapped)
     try:
-        data = head if len(head) < _HEAD_BYTES else path.read_bytes()
+        data = data if whole else path.read_bytes()
     except OSError as exc:
         raise TelemetryError(f"cannot read the log {path}: {exc.strerror or exc}") from exc
     return _READERS[kind](path, data, wanted, explicit, start)

@@ -532,7 +532,7 @@ def to_dict(landing: SimulatedLanding, assessments: list[StrutAssessment]) -> di
                 "peak_stroke_velocity_true": s.peak_stroke_velocity if s.touched else None,
                 "bottomed_true": s.bottomed if s.touched else None,
                 "health_true": s.health,
-                "damping_index_true": s.damping_index if s.touched else None,
+                "damping_index_noise_free": s.damping_index if s.touched else None,
                 "verdict": verdict(a, frame.service_health),
             }
         )

@@ -53,6 +53,20 @@ def shocks_for(contact_sink_rate: float, sigmas: Sequence[float]) -> list[Gaussi
     return [GaussianPulse(V0=contact_sink_rate, sigma=s, tc=PRE_CONTACT + 3.0 * s) for s in sigmas]
 
 
+def spanned_widths(sigmas: Sequence[float]) -> tuple[float, ...]:
+    """The shock widths a linear calibration spans: two widths (a range's ends) and their middle. [s]
+
+    The index moves with the shock width along a curve (the 737 nose's in ``docs/analyze.md``, "The
+    paper's error bar"): the two ends alone cannot show that curvature, and the error of a landing
+    whose width lies anywhere between them (``calibration.nuisance_spread``) needs it. The
+    middle costs one more frequency-domain case per tire case. Other lists are used as given.
+    """
+    widths = tuple(float(s) for s in sigmas)
+    if len(widths) == 2 and widths[0] != widths[1]:
+        return (min(widths), 0.5 * (widths[0] + widths[1]), max(widths))
+    return widths
+
+
 def _key(kind: str, **params: Any) -> str:
     """A stable cache key: the parameters' exact reprs (floats round-trip), hashed."""
     blob = repr(sorted((k, repr(v)) for k, v in params.items()))
@@ -78,11 +92,13 @@ def linear_calibration(
     zeta1 : sequence of float
         Tire damping ratios spanned. [-]
     sigmas : sequence of float
-        Shock widths spanned. [s]
+        Shock widths spanned; two widths are the ends of a range, spanned at its middle too
+        (:func:`spanned_widths`). [s]
     cache : mutable mapping, optional
         Where calibrations are kept between calls.
     """
     mu, w1, w2 = float(car.mu), float(car.omega1), float(car.omega2)
+    sigmas = spanned_widths(sigmas)
     key = _key(
         "linear", mu=mu, omega1=w1, omega2=w2, duration=duration, zeta1=list(zeta1), sigmas=list(sigmas), fs=CALIBRATION_RATE
     )

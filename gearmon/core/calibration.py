@@ -108,6 +108,67 @@ def _monotone_branch(curve: FloatArray) -> tuple[int, int]:
     return start, stop
 
 
+#: Variances of ``t`` and ``t^2`` for ``t`` uniform on [-1, 1]: 1/3 and 1/5 - 1/9 = 4/45. [-]
+_UNIFORM_T_VAR, _UNIFORM_T2_VAR = 1.0 / 3.0, 4.0 / 45.0
+
+
+def nuisance_spread(per_case: FloatArray, cases: dict[str, FloatArray], value: FloatArray | None = None) -> FloatArray:
+    """RMS error of a reading over a nuisance spread uniformly across the calibrated ranges. [-]
+
+    The nuisance cases are a full factorial grid whose levels span each nuisance's range to its ends
+    (tire damping 0, 0.05, 0.1; tire stiffness 0.9, 1, 1.1; the shock widths). The plain standard
+    deviation over the grid is that of a nuisance sitting on the grid, two thirds of it at the ends of
+    each range: for a reading linear in a nuisance it is ``sqrt(2)`` (three levels) or ``sqrt(3)``
+    (two levels) times the standard deviation over the range, and an interval built on it is that
+    much too wide. Here each nuisance's main effect (the per-case readings averaged over the other
+    nuisances, per level) is fitted by a polynomial of degree up to 2, ``c0 + c1 t + c2 t^2``, in the
+    level's place ``t`` in [-1, 1] of its range (the shock cases in the order given, evenly spread),
+    and taken for ``t`` uniform: variance ``c1^2 / 3 + c2^2 4 / 45``, mean ``c0 + c2 / 3``. What the
+    main effects leave (interactions) adds its variance over the grid. With ``value`` (the reading off
+    the mean curve), its offset from the readings' mean over the uniform nuisance adds in quadrature:
+    a curved effect makes the grid's mean curve read off-centre.
+
+    Parameters
+    ----------
+    per_case : numpy.ndarray, shape ``(K, ...)``
+        The reading off each of the ``K`` nuisance curves. [-]
+    cases : dict of str to numpy.ndarray, each of shape ``(K,)``
+        The nuisance values of the cases (:attr:`Calibration.cases`); empty: the grid's standard
+        deviation.
+    value : numpy.ndarray, optional
+        The reading whose error this is (default: the readings' mean over the uniform nuisance). [-]
+
+    Returns
+    -------
+    numpy.ndarray
+        Shape ``per_case.shape[1:]``. [-]
+    """
+    values = np.asarray(per_case, dtype=float)
+    grand = values.mean(axis=0)
+    residual = values - grand
+    variance = np.zeros(grand.shape)
+    mean = grand.copy()
+    for level_values in cases.values():
+        v = np.asarray(level_values, dtype=float)
+        levels = np.unique(v)
+        if levels.size < 2:
+            continue
+        t = 2.0 * (levels - levels[0]) / (levels[-1] - levels[0]) - 1.0
+        effect = np.stack([residual[v == lv].mean(axis=0) for lv in levels])  # (L, ...)
+        degree = min(levels.size - 1, 2)
+        coef = np.polynomial.polynomial.polyfit(t, effect.reshape(levels.size, -1), degree).reshape(degree + 1, *grand.shape)
+        variance = variance + coef[1] ** 2 * _UNIFORM_T_VAR
+        mean = mean + coef[0]
+        if degree == 2:
+            variance = variance + coef[2] ** 2 * _UNIFORM_T2_VAR
+            mean = mean + coef[2] / 3.0
+        residual = residual - effect[np.searchsorted(levels, v)]
+    variance = variance + np.mean(residual**2, axis=0)
+    if value is not None:
+        variance = variance + (np.asarray(value, dtype=float) - mean) ** 2
+    return np.asarray(np.sqrt(variance))
+
+
 @dataclass(frozen=True)
 class DampingEstimate:
     """A damping value read off a calibration curve.
@@ -117,7 +178,8 @@ class DampingEstimate:
     value : numpy.ndarray
         Estimate from the mean curve (``zeta2`` or ``lambda2``). [-]
     sigma : numpy.ndarray
-        Standard deviation of the estimates from the individual nuisance curves. [-]
+        RMS error from the nuisance: of the estimate over a nuisance spread uniformly across the
+        calibrated ranges (:func:`nuisance_spread`). [-]
     in_range : numpy.ndarray of bool
         False where the index lies outside the calibrated, monotone range (value clipped to it).
     """
@@ -230,7 +292,7 @@ class Calibration:
         for inv in case_invs:
             x = inv.x
             per_case.append(inv(np.clip(idx, x[0], x[-1])))
-        sigma = np.std(np.stack(per_case), axis=0)
+        sigma = nuisance_spread(np.stack(per_case), self.cases, value)
         return DampingEstimate(value=np.asarray(value), sigma=np.asarray(sigma), in_range=np.asarray(in_range))
 
     def polynomial(self, degree: int = 3, rows: ArrayLike | None = None) -> FloatArray:

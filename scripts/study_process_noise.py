@@ -19,7 +19,12 @@ main's typical standard error, which the filter is told), 100 seeds: misses of i
 (tracked health within 0.05 after landing 20; SERVICE within 10 landings of the true crossing of
 0.7; the forecast 50 landings ahead within 15 %).
 
-Run: ``python scripts/study_process_noise.py [--seeds 100] [--scenario-json FILE]`` (parts 1 and 2
+Part 4, the systematic error (``--noise-free``): noise-free JSBSim landings of the 737 at 1, 2 and 3
+m/s, the left main at health 1.0, 0.7, 0.4, 0.1 and 0.05: the identification's health error per
+strut, the part of every reading's error that no number of landings averages away
+(``tracking.SYSTEMATIC_ERROR``). About 25 CPU s.
+
+Run: ``python scripts/study_process_noise.py [--seeds 100] [--scenario-json FILE] [--noise-free]`` (parts 1 and 2
 run the JSBSim scenario, 200 landings, about 70 s on two idle cores, unless ``--scenario-json``
 gives its saved output; ``--save-scenario FILE`` saves it).
 """
@@ -139,6 +144,23 @@ def issue5(noise: float, seeds: int, threshold: float = 0.7) -> dict[str, int]:
     return misses
 
 
+def noise_free_table() -> list[str]:
+    """Part 4: the identification's health error on noise-free 737 landings, per sink rate and left-main health. [-]"""
+    from gearmon.sim.airframe import load_airframe
+    from gearmon.sim.landing import assess_landing, simulate_landing
+
+    frame = load_airframe("737")
+    rows = [f"{'sink':>5} {'health':>6} " + " ".join(f"{s.name:>11}" for s in frame.struts)]
+    for sink in (1.0, 2.0, 3.0):
+        base = simulate_landing(frame, sink_rate=sink, noise=0.0, seed=1)
+        for health in (1.0, 0.7, 0.4, 0.1, 0.05):
+            landing = simulate_landing(frame, sink_rate=sink, health={"left_main": health}, noise=0.0, seed=1, run=base.run)
+            truth = {s.name: s.health for s in landing.struts}
+            cells = [f"{a.health - truth[a.name]:>+11.4f}" for a in assess_landing(landing)]
+            rows.append(f"{sink:>5.1f} {health:>6.2f} " + " ".join(cells))
+    return rows
+
+
 #: The grid of parts 2 and 3: HEALTH_WALK [-], PROCESS_VARIANCE [1/landing^2], lower bound of SCALE_RANGE [-].
 GRID = [(w, v, lo) for w in (0.0, 0.001, 0.002) for v in (1e-8, 1e-7) for lo in (0.05, 0.3, 0.5, 1.0)]
 
@@ -149,7 +171,12 @@ def main() -> None:
     parser.add_argument("--seeds", type=int, default=100, help="synthetic runs per cell of part 3 (default 100)")
     parser.add_argument("--scenario-json", type=Path, help="the JSBSim scenario's saved output instead of running it")
     parser.add_argument("--save-scenario", type=Path, help="save the JSBSim scenario's output here")
+    parser.add_argument("--noise-free", action="store_true", help="only part 4: the noise-free identification error")
     args = parser.parse_args()
+    if args.noise_free:
+        print("part 4: identification health error on noise-free 737 landings (left main worn)")
+        print("\n".join(noise_free_table()))
+        return
     if args.scenario_json:
         scenario = json.loads(args.scenario_json.read_text())
     else:

@@ -81,18 +81,24 @@ SHAPES: dict[str, np.ndarray] = {
 }
 
 
-def shape_readings(scenario: list[dict[str, Any]], truth: np.ndarray) -> list[tuple[float, float]]:
+def shape_readings(
+    scenario: list[dict[str, Any]], truth: np.ndarray, sources: tuple[str, ...] = ("wear", "failure")
+) -> list[tuple[float, float]]:
     """The wearing strut's readings (health, standard error) [-] for a series of true healths, from the scenario.
 
     Each landing of ``truth`` takes the unused reading of the two scenarios (wear to 0.5 and failure
     to 0.05, 400 JSBSim landings) whose simulated health is nearest its own, and keeps that
     reading's error and standard error: ``(truth + (h - h_true), sigma_h)``. The readings are the
-    identification's, with its real errors; only their truth is moved.
+    identification's, with its real errors; only their truth is moved. ``sources``: the scenarios whose
+    readings are drawn (``"wear"``, ``"failure"``).
     """
     _, wear = scenario_truth()
     _, failure = scenario_truth(FAILED_HEALTH)
-    pool = [(float(wear[i]), m["struts"][WEARING]) for i, m in enumerate(scenario)]
-    pool += [(float(failure[i]), m["failure"]["struts"][WEARING]) for i, m in enumerate(scenario)]
+    pool = []
+    if "wear" in sources:
+        pool += [(float(wear[i]), m["struts"][WEARING]) for i, m in enumerate(scenario)]
+    if "failure" in sources:
+        pool += [(float(failure[i]), m["failure"]["struts"][WEARING]) for i, m in enumerate(scenario)]
     used: set[int] = set()
     out = []
     for t in truth:

@@ -28,10 +28,11 @@ def _kalman_by_hand(state: hl.TrackState, z: float | None, sigma: float) -> tupl
     big_q[0, 0] += hl.HEALTH_WALK**2  # plus the health's own random walk
     f = np.array([[1.0, 1.0], [0.0, 1.0]])
     x = f @ np.array([state.health, state.drift])
-    p = f @ np.array([[state.p_hh, state.p_hd], [state.p_hd, state.p_dd]]) @ f.T + big_q
+    b2 = hl.SYSTEMATIC_ERROR**2  # carried in the stored P_hh, not part of the filter's own covariance
+    p = f @ np.array([[state.p_hh - b2, state.p_hd], [state.p_hd, state.p_dd]]) @ f.T + big_q
     num, den = state.scale_num, state.scale_den
     if z is None:
-        return x, p, num, den
+        return x, p + np.diag([b2, 0.0]), num, den
     reported = sigma**2 + hl.MEASUREMENT_FLOOR**2
     lo, hi = hl.SCALE_RANGE
     r = min(max(num / den, lo), hi) * reported
@@ -47,7 +48,7 @@ def _kalman_by_hand(state: hl.TrackState, z: float | None, sigma: float) -> tupl
     k = (p @ h.T)[:, 0] / s
     x = x + k * (z - x[0])
     p = (np.eye(2) - np.outer(k, h[0])) @ p
-    return x, p, num, den
+    return x, p + np.diag([b2, 0.0]), num, den
 
 
 @pytest.mark.parametrize(
@@ -73,8 +74,10 @@ def test_step_matches_the_filter_equations(z: float | None, sigma: float, scale:
 
 
 def p_pred_hh(state: hl.TrackState) -> float:
-    """The predicted health variance, written out: P_hh + 2 P_hd + P_dd + q/4 + walk^2."""
-    return state.p_hh + 2 * state.p_hd + state.p_dd + hl.PROCESS_VARIANCE / 4 + hl.HEALTH_WALK**2
+    """The filter's predicted health variance, written out: P_hh - B^2 + 2 P_hd + P_dd + q/4 + walk^2 (B the
+    systematic error the stored P_hh carries)."""
+    own = state.p_hh - hl.SYSTEMATIC_ERROR**2
+    return own + 2 * state.p_hd + state.p_dd + hl.PROCESS_VARIANCE / 4 + hl.HEALTH_WALK**2
 
 
 def test_a_jump_is_flagged_and_followed() -> None:
@@ -93,7 +96,9 @@ def test_a_jump_is_flagged_and_followed() -> None:
 def test_restart_after_service() -> None:
     worn = hl.track([(0.55, 0.01)] * 5)[-1]
     fresh = hl.restart(worn, 1.0)
-    assert (fresh.health, fresh.health_sigma, fresh.drift) == (1.0, hl.SERVICE_SIGMA, hl.PRIOR_DRIFT[0])
+    # the serviced health's spread and the identification's systematic error, in quadrature
+    assert fresh.health_sigma == pytest.approx(math.hypot(hl.SERVICE_SIGMA, hl.SYSTEMATIC_ERROR), rel=1e-12)
+    assert (fresh.health, fresh.drift) == (1.0, hl.PRIOR_DRIFT[0])
     assert (fresh.landings, fresh.assessed) == (worn.landings, worn.assessed)
     with pytest.raises(ParameterError):
         hl.restart(worn, 0.0)
@@ -312,29 +317,40 @@ def test_interval_coverage_over_three_wear_shapes(degradation: list[dict[str, An
 COVERAGE_BOUNDS = (0.85, 0.97)
 
 
-#: Measured on this test's first run (issue 27): the failing left main's interval covered its truth in 71.5 % of
-#: the 200 landings, missing at the end of the failure (health towards 0.05): the tracker's interval is too
-#: narrow there. Kept as a strict expected failure, which fails the day it passes, until that is fixed.
-HELD_OUT_FAILING_STRUT = pytest.mark.xfail(
-    strict=True, reason="issue 27: tracker coverage 0.715 on the held-out failure to 0.05 (left main); needs its own issue"
-)
-
-
-@pytest.mark.parametrize("strut", ["nose", pytest.param("left_main", marks=HELD_OUT_FAILING_STRUT), "right_main"])
-def test_interval_coverage_on_held_out_noise_every_strut(degradation: list[dict[str, Any]], strut: str) -> None:
-    """The tracker's noise floor and scale were set on the wear scenario's left main (seeds 2026..2225); here
-    every strut of the failure scenario, whose noise has its own seeds (2226..2425): the left main failing
-    linearly to 0.05, the nose and right main healthy (truth 1.0). The 90 % interval must cover the truth in
-    85-97 % of the 200 landings (the binomial spread of a true 90 % is 2.1 %)."""
+def _held_out_series(degradation: list[dict[str, Any]]) -> dict[str, tuple[np.ndarray, list[tuple[float | None, float]]]]:
+    """Truth and readings the tracker's constants were not set on: every strut of the failure scenario (noise seeds
+    2226..2425; the noise study used the wear scenario's 2026..2225 and the scenario rerun on seeds 7001..7400, the
+    systematic error comes from noise-free landings): the left main failing linearly to 0.05, the nose and right main
+    healthy (truth 1.0), and issue 13's fast wear and step failure drawn from the failure scenario's readings only."""
     _, failing = scenario_truth(FAILED_HEALTH)
-    truth = failing if strut == WEARING else np.ones(LANDINGS)
-    readings = [(m["failure"]["struts"][strut]["health"], m["failure"]["struts"][strut]["health_sigma"]) for m in degradation]
-    states = hl.track(readings)
-    h = np.array([st.health for st in states])
-    sd = np.array([st.health_sigma for st in states])
-    hit = np.abs(h - truth) <= hl.FORECAST_Z * sd
+    out: dict[str, tuple[np.ndarray, list[tuple[float | None, float]]]] = {}
+    for strut in ("left_main", "nose", "right_main"):
+        rows = [m["failure"]["struts"][strut] for m in degradation]
+        readings = [(r["health"] if r["assessable"] else None, r["health_sigma"]) for r in rows]
+        out[strut] = (failing if strut == WEARING else np.ones(LANDINGS), readings)
+    for name, truth in SHAPES.items():
+        out[name] = (truth, list(shape_readings(degradation, truth, sources=("failure",))))
+    return out
+
+
+def test_interval_coverage_on_held_out_noise_every_strut(degradation: list[dict[str, Any]]) -> None:
+    """The tracker's 90 % interval on held-out noise inside 85-97 % (COVERAGE_BOUNDS) for each 200-landing series
+    (the left main failing, the healthy nose and right main) and pooled over the five (680 landings). A track's
+    misses come in runs (its error is smooth from landing to landing), so one series' coverage spreads more than a
+    binomial's 2.1 %: about 2-3 % for a filter fed white readings with their true sigma (docs/fleet.md, "Held-out
+    coverage"). The 40-landing shapes count in the pooled figure only: alone, one miss is 2.5 %."""
+    hits = {}
+    for name, (truth, readings) in _held_out_series(degradation).items():
+        states = hl.track(readings)
+        h = np.array([st.health for st in states])
+        sd = np.array([st.health_sigma for st in states])
+        hits[name] = np.abs(h - truth) <= hl.FORECAST_Z * sd
+    report = {name: f"{hit.mean():.3f} of {hit.size}" for name, hit in hits.items()}
+    pooled = float(np.mean(np.concatenate(list(hits.values()))))
     low, high = COVERAGE_BOUNDS
-    assert low <= hit.mean() <= high, f"{strut}: {hit.mean():.3f} of {hit.size} covered"
+    assert low <= pooled <= high, f"pooled {pooled:.3f}: {report}"
+    for name in ("left_main", "nose", "right_main"):
+        assert low <= hits[name].mean() <= high, f"{name}: {report}"
 
 
 def test_fast_wear_and_step_are_flagged_not_averaged(degradation: list[dict[str, Any]]) -> None:

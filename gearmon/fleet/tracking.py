@@ -17,6 +17,12 @@ Model (one step per landing of the airframe, assessed or not)::
 * ``sigma_h`` is the identification's standard error of the landing's health
   (``StrutAssessment.health_sigma``); ``MEASUREMENT_FLOOR`` is added in quadrature so that no
   reading claims to be better than the identification ever is.
+* The identification also errs by about the same amount at every landing of a strut (its error on
+  noise-free records, ``SYSTEMATIC_ERROR``): no number of landings averages that away. The filter
+  follows the readings' health ``h + b``; the true health's error is the filter's plus ``b``, so the
+  stored ``P_hh`` (and every sigma shown) is the filter's plus ``SYSTEMATIC_ERROR^2`` (a
+  "consider" bias, issue 27: without it the band of a strut read for 200 landings shrank below the
+  identification's own bias and covered a failing strut's truth in 72 % of its landings).
 * ``lambda`` (``TrackState.noise_scale``) is the strut's measurement-noise scale, estimated from its
   own innovations by covariance matching (``E[y^2] = P_hh + lambda R``, each landing weighted by
   its information ``(R / S)^2``, a prior of ``SCALE_PRIOR`` landings at 1), kept in ``SCALE_RANGE``.
@@ -56,6 +62,10 @@ from gearmon.core.rules import STATUS_ORDER, WATCH_MARGIN, health_status, worst
 PROCESS_VARIANCE = 1e-8
 #: Random walk of the health itself per landing, 1-sigma (wear that is not a steady trend). [-]
 HEALTH_WALK = 0.001
+#: 1-sigma of the error every reading of a strut shares, beside its own: the identification's error on
+#: noise-free records of the 737's mains at 1-3 m/s, +0.0012 at health 0.4-1.0 (up to +0.007 at
+#: 0.05; docs/fleet.md, "Held-out coverage"). [-]
+SYSTEMATIC_ERROR = 0.0012
 #: Added in quadrature to each landing's health standard error. [-]
 MEASUREMENT_FLOOR = 0.002
 #: Prior weight (in landings' worth of innovations) of the measurement-noise scale 1. [-]
@@ -106,7 +116,8 @@ class TrackState:
     health, drift : float
         Estimated health [-] and drift per landing [1/landing].
     p_hh, p_hd, p_dd : float
-        Covariance of (health, drift). [-^2, 1/landing, 1/landing^2]
+        Covariance of (health, drift); ``p_hh`` includes ``SYSTEMATIC_ERROR^2`` (the filter's own is
+        ``p_hh - SYSTEMATIC_ERROR^2``). [-^2, 1/landing, 1/landing^2]
     landings : int
         Landings of the airframe stepped through (assessed or not). [-]
     assessed : int
@@ -141,7 +152,7 @@ class TrackState:
     @classmethod
     def prior(cls) -> TrackState:
         """A strut never assessed (see the module notes)."""
-        return cls(PRIOR_HEALTH[0], PRIOR_DRIFT[0], PRIOR_HEALTH[1] ** 2, 0.0, PRIOR_DRIFT[1] ** 2)
+        return cls(PRIOR_HEALTH[0], PRIOR_DRIFT[0], PRIOR_HEALTH[1] ** 2 + SYSTEMATIC_ERROR**2, 0.0, PRIOR_DRIFT[1] ** 2)
 
     @property
     def health_sigma(self) -> float:
@@ -176,7 +187,8 @@ def step(state: TrackState, health: float | None = None, sigma: float | None = N
     """
     predict, update, q = _kalman()
     x = np.array([state.health, state.drift])
-    p = np.array([[state.p_hh, state.p_hd], [state.p_hd, state.p_dd]])
+    # the filter's own covariance (a track stored before 0.2.0 lacks the systematic part: floored at 0)
+    p = np.array([[max(state.p_hh - SYSTEMATIC_ERROR**2, 0.0), state.p_hd], [state.p_hd, state.p_dd]])
     x, p = predict(x, p, _F, q)
     assessed = health is not None and math.isfinite(health)
     nis, jump = math.nan, False
@@ -207,7 +219,7 @@ def step(state: TrackState, health: float | None = None, sigma: float | None = N
     return TrackState(
         float(x[0]),
         float(x[1]),
-        float(p[0, 0]),
+        float(p[0, 0]) + SYSTEMATIC_ERROR**2,
         float(0.5 * (p[0, 1] + p[1, 0])),
         float(p[1, 1]),
         state.landings + 1,
@@ -232,14 +244,14 @@ def restart(state: TrackState, health: float = 1.0) -> TrackState:
     Returns
     -------
     TrackState
-        Health ``health +- SERVICE_SIGMA``, drift the prior's (``PRIOR_DRIFT``).
+        Health ``health +- SERVICE_SIGMA`` (and ``SYSTEMATIC_ERROR``), drift the prior's (``PRIOR_DRIFT``).
     """
     if not (math.isfinite(health) and 0 < health <= 2):
         raise ParameterError(f"the health of a serviced strut must be in (0, 2], got {health!r}")
     return TrackState(
         health,
         PRIOR_DRIFT[0],
-        SERVICE_SIGMA**2,
+        SERVICE_SIGMA**2 + SYSTEMATIC_ERROR**2,
         0.0,
         PRIOR_DRIFT[1] ** 2,
         state.landings,
@@ -421,6 +433,7 @@ __all__ = [
     "PROCESS_VARIANCE",
     "SERVICE_SIGMA",
     "STATUS_ORDER",
+    "SYSTEMATIC_ERROR",
     "WATCH_LANDINGS",
     "WATCH_MARGIN",
     "Forecast",

@@ -63,7 +63,7 @@ PROCESS_VARIANCE = 1e-8
 #: Random walk of the health itself per landing, 1-sigma (wear that is not a steady trend). [-]
 HEALTH_WALK = 0.001
 #: 1-sigma of the error every reading of a strut shares, beside its own: the identification's error on
-#: noise-free records of the 737's mains at 1-3 m/s, +0.0012 at health 0.4-1.0 (up to +0.007 at
+#: noise-free records of the 737's mains at 1-3 m/s, +0.0012-0.0017 at health 0.4-1.0 (up to +0.007 at
 #: 0.05; docs/fleet.md, "Held-out coverage"). [-]
 SYSTEMATIC_ERROR = 0.0012
 #: Added in quadrature to each landing's health standard error. [-]

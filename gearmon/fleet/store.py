@@ -11,9 +11,9 @@ ids, types, schema version, locking, errors) is in :mod:`gearmon.fleet.backends`
 migration rules are in ``docs/fleet.md``.
 
 * The schema is versioned (SQLite: ``PRAGMA user_version``; PostgreSQL: the ``gearmon_schema``
-  table); :data:`MIGRATIONS` holds the numbered forward steps, each run in its own write
-  transaction that also sets the version, so a database is always at one version and two
-  processes never both migrate it.
+  table); :data:`MIGRATIONS` holds the numbered forward steps, all pending ones run in one write
+  transaction that also sets the version, so a database is always at one version (an interrupted
+  open leaves the old one) and two processes never both migrate it.
 * On PostgreSQL many ingests may run at once: each log's transaction takes an advisory lock on its
   SHA-256, then one on its tail, before it reads anything (:meth:`Store._lock`).
 * Foreign keys are on; WAL journal and a busy timeout (:data:`BUSY_TIMEOUT`) let two ingests run
@@ -511,16 +511,17 @@ def _migrate(store: Store) -> None:
         raise StoreError(
             f"{store.path} has schema version {version}, newer than this gearmon's {SCHEMA_VERSION}; upgrade gearmon"
         )
-    while version < SCHEMA_VERSION:
+    if version < SCHEMA_VERSION:
+        # every pending step in one transaction: an interrupted open (Ctrl-C, a kill) leaves the
+        # database at its old version or the new one, never a new file with half a schema
         with store.transaction():
             store._lock("schema", "gearmon")  # PostgreSQL: one migrating client at a time (SQLite: BEGIN IMMEDIATE)
             # another process may have migrated while this one waited for the lock
             version = dialect.schema_version(db)
-            if version >= SCHEMA_VERSION:
-                break
-            MIGRATIONS[version](db)
-            dialect.set_schema_version(db, version + 1)
-        version += 1
+            while version < SCHEMA_VERSION:
+                MIGRATIONS[version](db)
+                version += 1
+                dialect.set_schema_version(db, version)
 
 
 def open_store(path: str | Path | None = None, *, create: bool = True) -> Store:

@@ -1,9 +1,11 @@
 """The safety that must hold in both worlds (issue 23, acceptance 4): a strut whose true health is
-below its service threshold is never read OK, by either path.
+below its service threshold is never read OK, by any path (the quarter car's two, and the rigid
+airframe's, ``analyze --airframe-model rigid``).
 
 One landing per case at 2 m/s with the airframe's default noise, simulated in the coupled world,
-written as a MAVLink log and analysed from the two accelerometers and from the CG IMU alone
-(``scripts/validate_worlds.py``'s ``one_case``, the sweep behind docs/validation.md).
+written as a MAVLink log and analysed from the two accelerometers, from the CG IMU alone and by the
+rigid airframe's path (``scripts/validate_worlds.py``'s ``one_case``, the sweep behind
+docs/validation.md).
 The cases are the failures first: each airframe's left main worn to 0.3 (its neighbour healthy: a
 worn main must not hide behind the cross-talk), and the 737's nose worn to 0.3 (the strut the
 coupled world reads worst). Nothing here asserts the accuracy today's estimators lack in the
@@ -42,6 +44,6 @@ def rows(request: pytest.FixtureRequest) -> list[dict[str, Any]]:
 
 def test_a_worn_strut_is_never_read_ok(rows: list[dict[str, Any]]) -> None:
     worn = [r for r in rows if r["health_true"] < r["service"]]
-    assert len(worn) == 2  # the worn strut, by both paths
+    assert len(worn) == 3  # the worn strut, by the three paths
     for r in worn:
         assert r["verdict"] != "OK", r

@@ -121,6 +121,22 @@ def series_table(docs: list[dict[str, Any]]) -> str:
     return "\n".join(rows)
 
 
+def landing_verdict_lines(landing: dict[str, Any], limits: dict[str, Any]) -> list[str]:
+    """The lines of one landing's figures and hard-landing verdict: rule, value, threshold and rate, or why none is made."""
+    verdict = landing.get("hard_landing_verdict")
+    figures = (
+        f"    sink rate {fmt(landing['sink_rate'], '.2f')} m/s, peak load factor {fmt(landing['peak_load_factor'], '.2f')} g"
+    )
+    if verdict is None:
+        hard = "YES - " + "; ".join(landing["hard_landing_reasons"]) if landing["hard_landing"] else "no"
+        return [f"{figures} (limits {limits['sink_rate']:g} m/s, {limits['load_factor']:g} g), hard landing: {hard}"]
+    rows = [f"{figures}; {verdict['text']}"]
+    if verdict["hard"]:
+        rows.append(f"    ATA {landing['ata']}: hard landing conditional inspection")
+    rows += [f"    {note}" for note in verdict["notes"]]
+    return rows
+
+
 def analyze_text(doc: dict[str, Any]) -> str:
     """The human-readable report of one log's ``--json`` entry."""
     limits = doc["thresholds"]
@@ -141,11 +157,7 @@ def analyze_text(doc: dict[str, Any]) -> str:
             extra.append("touch-and-go")
         extra.append("found by " + ", ".join(landing["confirmed_by"]))
         rows.append(f"  landing {i}: {when}, {'; '.join(extra)}")
-        rows.append(
-            f"    sink rate {fmt(landing['sink_rate'], '.2f')} m/s (limit {limits['sink_rate']:g}), peak load factor "
-            f"{fmt(landing['peak_load_factor'], '.2f')} g (limit {limits['load_factor']:g}), hard landing: "
-            + ("YES - " + "; ".join(landing["hard_landing_reasons"]) if landing["hard_landing"] else "no")
-        )
+        rows += landing_verdict_lines(landing, limits)
         for note in landing["notes"]:
             rows.append(f"    {note}")
         if landing["struts"]:
@@ -158,6 +170,8 @@ def analyze_text(doc: dict[str, Any]) -> str:
             )
         for s in landing["struts"]:
             verdict = s["verdict"] + ("" if s["assessable"] else f" ({s['reason']})")
+            if s.get("ata") and s["verdict"] in ("SERVICE", "INSPECT", "WATCH"):
+                verdict += f" (ATA {s['ata']})"
             if s.get("method") == "cg_only":
                 verdict += " (from the CG IMU alone)"
             if s.get("health_reference") == "baseline":

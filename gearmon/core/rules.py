@@ -25,6 +25,12 @@ SERVICE_STIFFNESS = 0.85
 #: Status order, worst first (INSPECT is the airframe's, after a hard landing).
 STATUS_ORDER = ("INSPECT", "SERVICE", "WATCH", "OK", "NO DATA")
 
+#: ATA iSpec 2200 chapters of a finding: main gear, nose (and tail) gear, and the conditional
+#: inspection after a hard landing (chapter 05-51, "unscheduled maintenance checks").
+ATA_MAIN_GEAR = "32-10"
+ATA_NOSE_GEAR = "32-20"
+ATA_HARD_LANDING = "05-51"
+
 #: Record length after each contact. [s]
 DEFAULT_DURATION = 15.0
 #: A simulation or a live record runs this much longer than the record so a nose gear touching
@@ -86,18 +92,28 @@ def verdict(assessment: StrutAssessment, service_health: float, service_stiffnes
     return health_status(a.health, a.health - OK_SIGMAS * sigma, service_health)
 
 
+def ata_chapter(strut: str) -> str:
+    """The ATA chapter of a strut by its name: ``32-20`` for a nose or tail gear, else ``32-10`` (main gear)."""
+    low = strut.lower()
+    return ATA_NOSE_GEAR if "nose" in low or "tail" in low else ATA_MAIN_GEAR
+
+
 def worst(statuses: Sequence[str]) -> str:
     """The worst of some statuses (``STATUS_ORDER``); NO DATA for none."""
     return min(statuses, key=STATUS_ORDER.index, default="NO DATA")
 
 
 __all__ = [
+    "ATA_HARD_LANDING",
+    "ATA_MAIN_GEAR",
+    "ATA_NOSE_GEAR",
     "DEFAULT_DURATION",
     "LATE_CONTACT_MARGIN",
     "OK_SIGMAS",
     "SERVICE_STIFFNESS",
     "STATUS_ORDER",
     "WATCH_MARGIN",
+    "ata_chapter",
     "health_status",
     "verdict",
     "worst",

@@ -89,7 +89,7 @@ class LandingReport:
     def hard_landing(self) -> bool | None:
         """The landing's hard-landing verdict; None (unknown) when frames were lost around it (:data:`frame_gaps`):
         the impact may be among them, and the touchdown found another moment."""
-        return None if self.frame_gaps else bool(self.landing.hard_landing)
+        return None if self.frame_gaps else self.landing.hard_landing_known
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready view (keys in ``docs/watch.md``; the landing's as in ``docs/analyze.md``)."""

@@ -287,6 +287,8 @@ def format_landing(report: LandingReport) -> str:
         f"{fmt(doc['peak_load_factor'], '.2f')} g (limit {limits['load_factor']:g}), hard landing: "
         + (
             "unknown (frames lost around it)"
+            if report.hard_landing is None and report.frame_gaps
+            else "cannot be judged: " + str((doc.get("hard_landing_verdict") or {}).get("reason"))
             if report.hard_landing is None
             else "YES - " + "; ".join(doc["hard_landing_reasons"])
             if doc["hard_landing"]

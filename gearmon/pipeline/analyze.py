@@ -11,8 +11,9 @@ the touchdowns (:func:`gearmon.pipeline.detect.find_touchdowns`) and, per landin
 * with an airframe, the touchdown moves to the earliest strut's gear-accelerometer contact (its
   shock fit's start), the first gear contact itself;
 * the peak vertical load factor at the CG from the first contact to ``PEAK_AFTER`` after the last;
-* the hard-landing verdict against the airframe's thresholds, or ``GENERIC_SINK_RATE`` /
-  ``GENERIC_LOAD_FACTOR`` without an airframe;
+* the hard-landing verdict under the airframe's rule (:mod:`gearmon.pipeline.hard_landing`: the
+  manual's ``[hard_landing]``, else its ``[thresholds]``), or ``GENERIC_SINK_RATE`` /
+  ``GENERIC_LOAD_FACTOR`` without an airframe; ``unknown`` when a gap in the records covers the touchdown;
 * per strut (with an airframe whose gear streams are in the log): the contact in the gear
   accelerometer (:mod:`gearmon.pipeline.impact`), the record from ``PRE_CONTACT`` before it, the fuselage
   acceleration above the strut (its own stream, or the CG IMU moved to the strut by rigid-body
@@ -44,11 +45,13 @@ from gearmon.core.calibration import Calibration
 from gearmon.core.errors import GearmonError, TelemetryError
 from gearmon.pipeline import gates
 from gearmon.pipeline.detect import FlightSignals, Touchdown, find_touchdowns
+from gearmon.pipeline.hard_landing import generic_rule, landing_verdict
 from gearmon.pipeline.results import LandingResult, LogAnalysis, StrutResult
 from gearmon.pipeline.signals import flight_signals, segment_signals
 from gearmon.pipeline.streams import RECORD_STEP, CgImu, cg_imu, gear_stream, in_segment, on_grid
 from gearmon.pipeline.struts import CONTACT_BEFORE, assess_landing_strut, suspension_frequency
 from gearmon.sim.airframe import Airframe
+from gearmon.sim.manual import manual_of
 from gearmon.telemetry.columns import ColumnMap, read_columns
 from gearmon.telemetry.readers import LogData, read_log
 
@@ -175,9 +178,15 @@ def _first_gear_contact(td: Touchdown, struts: tuple[StrutResult, ...]) -> Touch
     return dataclasses.replace(td, time=float(min(contacts)), method="gear")
 
 
-def _peak_load(sig: FlightSignals, td: Touchdown) -> float:
+def _peak_window(td: Touchdown) -> tuple[float, float]:
+    """Where the peak load factor is taken: from 0.2 s before the first contact to ``PEAK_AFTER`` after the last. [s]"""
     last = td.bounces[-1] if td.bounces else td.time
-    m = (sig.t_load >= td.time - 0.2) & (sig.t_load <= last + PEAK_AFTER)
+    return td.time - 0.2, last + PEAK_AFTER
+
+
+def _peak_load(sig: FlightSignals, td: Touchdown) -> float:
+    start, stop = _peak_window(td)
+    m = (sig.t_load >= start) & (sig.t_load <= stop)
     return float(np.max(sig.load_factor[m])) if np.any(m) else math.nan
 
 
@@ -214,7 +223,9 @@ def analyze_data(
         limit_sink, limit_load, source = GENERIC_SINK_RATE, GENERIC_LOAD_FACTOR, "generic"
     else:
         limit_sink, limit_load, source = airframe.sink_rate_limit, airframe.load_factor_limit, airframe.name
-    thresholds: dict[str, Any] = {"sink_rate": limit_sink, "load_factor": limit_load, "source": source}
+    generic = generic_rule(GENERIC_SINK_RATE, GENERIC_LOAD_FACTOR)
+    rule = generic if airframe is None else manual_of(airframe).rule
+    thresholds: dict[str, Any] = {"sink_rate": limit_sink, "load_factor": limit_load, "source": source, "rule": rule.to_dict()}
     warnings = list(log.warnings)
     for name, key in _EVENT_FIELDS:
         if name in log.streams and key not in log.streams[name].fields:
@@ -252,14 +263,14 @@ def analyze_data(
                         "no strut could be assessed: " + "; ".join(f"{s.assessment.name}: {s.assessment.reason}" for s in struts),
                     )
                 td = _first_gear_contact(td, struts)
+                chapters = manual_of(airframe).ata
+                struts = tuple(dataclasses.replace(s, ata=chapters.get(s.assessment.name, "")) for s in struts)
             sink, sink_source = _sink_rate(sig, td.time)
             peak = _peak_load(sig, td)
-            reasons = []
-            if sink > limit_sink:
-                reasons.append(f"sink rate {sink:.2f} m/s > {limit_sink:g} m/s")
-            if peak > limit_load:
-                reasons.append(f"peak load factor {peak:.2f} g > {limit_load:g} g")
-            landings.append(LandingResult(td, td.time + offset, sink, peak, tuple(reasons), struts, notes, sink_source))
+            judged = landing_verdict(log, sig, td, airframe, sink, peak, generic=generic, peak_window=_peak_window(td))
+            landings.append(
+                LandingResult(td, td.time + offset, sink, peak, judged.reasons, struts, notes, sink_source, verdict=judged)
+            )
     return LogAnalysis(Path(log.path), log, tuple(landings), airframe, thresholds, tuple(warnings))
 
 

@@ -17,7 +17,9 @@ from typing import Any
 import numpy as np
 
 from gearmon.core.assess import StrutAssessment
+from gearmon.core.hard_landing import KPV_NAMES, HardLandingVerdict
 from gearmon.core.jsonable import clean
+from gearmon.core.rules import ATA_HARD_LANDING, ata_chapter
 from gearmon.pipeline.detect import Touchdown
 from gearmon.pipeline.impact import ShockFit
 from gearmon.sim.airframe import Airframe
@@ -54,6 +56,8 @@ class StrutResult:
         (``"BAT_ACC[0] (batch sampler, 1000 Hz, unfiltered; rates from IMU[0], INS_GYRO_FILTER 20 Hz)"``).
     coverage : str
         CG-only: which high-rate stream covered the touchdown's window and when, or why none did.
+    ata : str
+        The strut's ATA chapter (``32-10`` main, ``32-20`` nose gear; the airframe's ``[ata]``).
     """
 
     assessment: StrutAssessment
@@ -67,6 +71,7 @@ class StrutResult:
     fuselage_source: str | None = None
     imu_source: str | None = None
     coverage: str = ""
+    ata: str = ""
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready view (keys in ``docs/analyze.md``; NaN becomes None)."""
@@ -90,6 +95,7 @@ class StrutResult:
                 "fuselage_source": self.fuselage_source,
                 "imu_source": self.imu_source,
                 "coverage": self.coverage or None,
+                "ata": self.ata or ata_chapter(self.assessment.name),
             }
         )
         return clean(out)
@@ -110,7 +116,7 @@ class LandingResult:
     peak_load_factor : float
         Largest CG vertical load factor of the landing. [g]
     hard_landing_reasons : tuple of str
-        Thresholds exceeded (empty: not a hard landing).
+        Thresholds exceeded (empty: not a hard landing), each naming rule, value, threshold and rate.
     struts : tuple of StrutResult
         Per strut of the airframe (empty without one).
     notes : tuple of str
@@ -118,6 +124,8 @@ class LandingResult:
     sink_rate_source : str
         What gave the sink rate: the log's vertical speed (``"VFR_HUD.climb"``, ``"CTUN.CRt"``) or
         the height's rate (``"height rate (CTUN.Alt)"``).
+    verdict : HardLandingVerdict or None
+        The hard-landing verdict under the airframe's rule (:mod:`gearmon.pipeline.hard_landing`).
     """
 
     touchdown: Touchdown
@@ -128,11 +136,19 @@ class LandingResult:
     struts: tuple[StrutResult, ...] = ()
     notes: tuple[str, ...] = ()
     sink_rate_source: str = ""
+    verdict: HardLandingVerdict | None = None
 
     @property
     def hard_landing(self) -> bool:
-        """True when a threshold was exceeded."""
+        """True when a threshold was exceeded (False also when no verdict could be made: see :attr:`hard_landing_known`)."""
+        if self.verdict is not None:
+            return bool(self.verdict.hard)
         return bool(self.hard_landing_reasons)
+
+    @property
+    def hard_landing_known(self) -> bool | None:
+        """True / False for a hard landing or none; None when the verdict cannot be made (a gap over the touchdown)."""
+        return self.verdict.hard if self.verdict is not None else bool(self.hard_landing_reasons)
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready view (keys in ``docs/analyze.md``)."""
@@ -149,8 +165,11 @@ class LandingResult:
                 "sink_rate": self.sink_rate,
                 "sink_rate_source": self.sink_rate_source or None,
                 "peak_load_factor": self.peak_load_factor,
-                "hard_landing": self.hard_landing,
+                "hard_landing": self.hard_landing_known,
                 "hard_landing_reasons": list(self.hard_landing_reasons),
+                "hard_landing_verdict": self.verdict.to_dict() if self.verdict else None,
+                "ata": ATA_HARD_LANDING if self.hard_landing else None,
+                "kpv": {KPV_NAMES["peak_load_factor"]: self.peak_load_factor, KPV_NAMES["sink_rate"]: self.sink_rate},
                 "struts": [s.to_dict() for s in self.struts],
                 "notes": list(self.notes),
             }

@@ -201,12 +201,13 @@ class SimulatedLanding:
 
     def hard_landing_reasons(self) -> list[str]:
         """Which airframe limits were exceeded (empty: not a hard landing)."""
-        frame = self.airframe
-        reasons = []
-        if self.sink_rate > frame.sink_rate_limit:
-            reasons.append(f"sink rate {self.sink_rate:.2f} m/s > {frame.sink_rate_limit:g} m/s")
-        if self.peak_load_factor > frame.load_factor_limit:
-            reasons.append(f"peak load factor {self.peak_load_factor:.2f} g > {frame.load_factor_limit:g} g")
+        from gearmon.core.hard_landing import judge_record
+        from gearmon.sim.manual import manual_of
+
+        after = self.run.t >= self.run.touchdown_time
+        rate = 1.0 / float(np.median(np.diff(self.run.t)))
+        # the airframe's rule (gearmon.sim.manual), as gearmon analyze judges it
+        reasons = list(judge_record(manual_of(self.airframe).rule, self.sink_rate, self.load_factor[after], rate).reasons)
         for s in self.struts:
             if s.bottomed:
                 reasons.append(f"{s.name} bottomed out: stroke {s.max_stroke:.3f} m > its {s.travel:.3f} m travel")

@@ -33,7 +33,7 @@ import sys
 from collections.abc import Sequence
 
 from gearmon import __version__
-from gearmon.cli import aircraft, analyze, docs, fleet, ingest, paper, report, simulate, watch
+from gearmon.cli import aircraft, analyze, docs, export, fleet, ingest, paper, report, simulate, watch
 from gearmon.cli.progress import PROGRESS_BYTES
 from gearmon.core.errors import GearmonError
 
@@ -57,6 +57,7 @@ def build_parser() -> argparse.ArgumentParser:
     report.add_parser(sub)
     aircraft.add_parser(sub)
     fleet.add_db_parser(sub)  # db copy
+    export.add_parser(sub)
     docs.add_parser(sub)
     return parser
 

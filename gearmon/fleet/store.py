@@ -265,6 +265,7 @@ class Store:
                     "peak_load_factor": peak,
                     "hard_landing": bool(hard),
                     "hard_landing_reasons": extra.get("hard_landing_reasons", []),
+                    "hard_landing_verdict": extra.get("hard_landing_verdict"),
                     "struts": {},
                 }
             if name is not None and (strut is None or name == strut):

@@ -37,8 +37,11 @@ from gearmon.telemetry.readers import LogData
 #: The gap check spans this long before the touchdown and after it. [s]
 GAP_BEFORE = 0.6
 GAP_AFTER = 1.0
-#: The nominal pulse is simulated at this rate. [Hz]
-PULSE_RATE = 2000.0
+#: The nominal pulse is simulated at this rate, over this span. [Hz], [s]
+PULSE_RATE = 800.0
+PULSE_SPAN = 1.5
+#: Its sink rate is the landing's rounded to this step (the pulses are cached). [m/s]
+PULSE_SINK_STEP = 0.1
 #: Records at or above this rate need no pulse model: the cosine pulse of the strut's frequency bounds them. [Hz]
 FAST_RATE = 100.0
 #: Without an airframe the load pulse is taken as a cosine of this frequency. [Hz]
@@ -81,19 +84,37 @@ def pulse_ratios(airframe: Airframe | None, sink: float, fs: float) -> tuple[Flo
         return hl.cosine_ratios(GENERIC_FREQUENCY, fs), f"a cosine pulse of {GENERIC_FREQUENCY:g} Hz (no airframe)"
     shares = airframe.load_shares()
     main = max(airframe.struts, key=lambda s: shares.get(s.name, 0.0))
-    car = airframe.quarter_car(main)
     if fs >= FAST_RATE:
-        f = float(np.asarray(car.fc))
+        f = float(np.asarray(airframe.quarter_car(main).fc))
         return hl.cosine_ratios(2.0 * f, fs), f"a cosine pulse of twice {main.name}'s {f:.2g} Hz"
+    v0 = min(max(sink, PULSE_SINK[0]), PULSE_SINK[1]) if math.isfinite(sink) else 2.0
+    v0 = round(v0 / PULSE_SINK_STEP) * PULSE_SINK_STEP
+    loads = _nominal_pulses(airframe, main.name, v0)
+    ratios = np.concatenate([hl.sampled_ratios(load, PULSE_RATE, fs) for load in loads])
+    return ratios, f"{main.name}'s nominal load pulse at {v0:.1f} m/s"
+
+
+#: The nominal pulses computed so far, by strut model and sink rate.
+_PULSES: dict[tuple[float, ...], tuple[FloatArray, ...]] = {}
+
+
+def _nominal_pulses(airframe: Airframe, strut: str, v0: float) -> tuple[FloatArray, ...]:
+    """The strut's nominal load factor [g] at ``PULSE_RATE`` after a shock of ``v0`` [m/s], at the two ends of the
+    calibration's shock widths (one batch; cached by the model's parameters)."""
+    from gearmon.core.strut import QuarterCar
     from gearmon.core.strut_simulation import simulate
 
-    v0 = min(max(sink, PULSE_SINK[0]), PULSE_SINK[1]) if math.isfinite(sink) else 2.0
-    out = []
-    for sigma in (min(airframe.calibration_sigma), max(airframe.calibration_sigma)):
-        x0 = GaussianPulse(V0=v0, sigma=sigma, tc=0.1 + 3.0 * sigma).sample(PULSE_RATE, 2.0)
-        load = 1.0 + np.asarray(simulate(car, x0, PULSE_RATE).x2dd, dtype=float) / STANDARD_GRAVITY
-        out.append(hl.sampled_ratios(load, PULSE_RATE, fs))
-    return np.concatenate(out), f"{main.name}'s nominal load pulse at {v0:.2f} m/s"
+    car = airframe.quarter_car(airframe.strut(strut))
+    sigmas = (min(airframe.calibration_sigma), max(airframe.calibration_sigma))
+    params = (car.m, car.M, car.k1, car.c1, car.k2, car.a2, car.alpha, car.gas_length, car.gas_exponent)
+    key = (*(float(np.asarray(p)) for p in params), *sigmas, v0)
+    if key not in _PULSES:
+        x0 = np.stack([GaussianPulse(V0=v0, sigma=s, tc=0.1 + 3.0 * s).sample(PULSE_RATE, PULSE_SPAN) for s in sigmas])
+        x2dd = np.asarray(simulate(QuarterCar.stack([car, car]), x0, PULSE_RATE).x2dd, dtype=float)
+        if len(_PULSES) > 512:
+            _PULSES.clear()
+        _PULSES[key] = tuple(1.0 + x2dd[k] / STANDARD_GRAVITY for k in range(len(sigmas)))
+    return _PULSES[key]
 
 
 def landing_verdict(

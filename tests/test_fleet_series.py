@@ -148,6 +148,81 @@ def test_series_report_lists_the_landings_in_order_with_seconds(
 
 
 # ============================================================================================
+# issue 26, acceptance 3: the series' findings exported for a maintenance system
+
+#: Issue 26's ATA chapters: 32-10 main gear, 32-20 nose gear, 05-51 the conditional inspection after a hard landing.
+ATA = {"nose": "32-20", "left_main": "32-10", "right_main": "32-10", None: "05-51"}
+
+
+def _expected_findings(series: dict[str, Any]) -> list[tuple[int, str | None, str]]:
+    """(landing, strut or None for the airframe, status) of every finding, from plain sqlite3 reads of the store."""
+    con = sqlite3.connect(series["db"])
+    try:
+        landings = con.execute("SELECT id, hard_landing, detail FROM landings ORDER BY order_utc, id").fetchall()
+        out: list[tuple[int, str | None, str]] = []
+        for number, (lid, hard, detail) in enumerate(landings, 1):
+            status = (json.loads(detail).get("hard_landing_verdict") or {}).get("status", "hard" if hard else "no")
+            if status != "no":
+                out.append((number, None, status.upper()))
+            for strut, verdict in con.execute(
+                "SELECT strut, verdict FROM assessments WHERE landing_id = ? ORDER BY strut", (lid,)
+            ):
+                if verdict in ("INSPECT", "SERVICE", "WATCH"):
+                    out.append((number, strut, verdict))
+        return out
+    finally:
+        con.close()
+
+
+def test_export_one_record_per_finding_csv_equals_json_and_is_stable(
+    series: dict[str, Any], capsys: pytest.CaptureFixture[str]
+) -> None:
+    import csv
+
+    folder, db = series["folder"], series["db"]
+    before = sha256_of(db)
+    for fmt in ("csv", "json"):
+        rc, _, err = run(capsys, "export", "N13", "--db", db, "--format", fmt, "--out", folder / f"findings.{fmt}")
+        assert rc == 0, err
+    with (folder / "findings.csv").open(newline="", encoding="utf-8") as f:
+        rows = list(csv.DictReader(f))
+    doc = json.loads((folder / "findings.json").read_text(encoding="utf-8"))
+    expected = _expected_findings(series)
+    got = [(int(r["landing"]), r["position"] or None, r["status"]) for r in rows]
+    assert got == expected and expected  # one record per finding, in flight order
+    # the worn strut's findings: SERVICE on landings whose true health is below the 0.7 threshold minus 2 sigma
+    assert any(strut == "left_main" and status == "SERVICE" for _, strut, status in expected)
+    # CSV and JSON hold the same records: every cell equal (numbers to the CSV's repr, empty cells as null)
+    assert len(doc["records"]) == len(rows) and list(rows[0]) == doc["columns"]
+    for r, j in zip(rows, doc["records"], strict=True):
+        assert r == {k: "" if v is None else str(v) for k, v in j.items()}
+    # the ATA chapters as the issue states them; the source log's digest as computed here
+    digests = {str(p): sha256_of(p) for p in series["paths"]}
+    for r in rows:
+        assert r["ata_chapter"] == ATA[r["position"] or None], r
+        assert r["aircraft_registration"] == "N13" and r["source_log_sha256"] == digests[r["source_log"]]
+        assert r["rule"] and r["recommended_action"] and r["threshold"]
+    # exporting again gives the same bytes; the database was not touched
+    first = {fmt: (folder / f"findings.{fmt}").read_bytes() for fmt in ("csv", "json")}
+    for fmt in ("csv", "json"):
+        assert run(capsys, "export", "N13", "--db", db, "--format", fmt, "--out", folder / f"again.{fmt}")[0] == 0
+        assert (folder / f"again.{fmt}").read_bytes() == first[fmt]
+    assert sha256_of(db) == before
+
+
+def test_export_is_refused_onto_the_database_or_a_log(series: dict[str, Any], capsys: pytest.CaptureFixture[str]) -> None:
+    db, log = series["db"], series["paths"][0]
+    kept = {p: sha256_of(p) for p in (db, log)}
+    for target, needle in ((db, "is the fleet database"), (log, "is a stored log")):
+        rc, out, err = run(capsys, "export", "N13", "--db", db, "--out", target)
+        assert rc == OutputError.exit_code and needle in err and not out, (rc, err)
+    assert {p: sha256_of(p) for p in kept} == kept
+    # --since: only the landings at or after it (the series' boots are a day apart from START)
+    rc, out, _ = run(capsys, "export", "N13", "--db", db, "--since", "2026-03-07T00:00:00Z")
+    assert rc == 0 and {line.split(",")[8] for line in out.splitlines()[1:]} == {"7", "8"}
+
+
+# ============================================================================================
 # acceptance 3: a maintenance action, then healthy landings; a log removed
 
 

@@ -23,10 +23,11 @@ from gearmon.core.calibration import Calibration
 from gearmon.core.errors import GearmonError
 from gearmon.core.jsonable import unclean
 from gearmon.core.outputs import atomic_write, check_outputs
-from gearmon.core.rules import DEFAULT_DURATION, STATUS_ORDER
+from gearmon.core.rules import ATA_HARD_LANDING, DEFAULT_DURATION, STATUS_ORDER, ata_chapter
 from gearmon.fleet.store import Store
 from gearmon.report import figures
 from gearmon.report.data import PAPER_REFERENCE, FleetData, ReportData, StrutSummary, collect, collect_fleet
+from gearmon.sim.manual import manual_of
 
 #: Paper sizes ``write_pdf`` accepts (CSS ``@page size``).
 PAGE_SIZES = {"a4": "A4", "letter": "letter"}
@@ -117,6 +118,15 @@ def _action_positions(data: ReportData, strut: str) -> list[float]:
     return [0.5 + sum(1 for t in times if t <= float(m["order_utc"])) for m in data.maintenance if m["strut"] == strut]
 
 
+def _servicing(section: dict[str, Any], frame: Any, strut: str, stored: dict[str, Any]) -> None:
+    """The servicing chart and state of a gas strut from its latest stored stiffness ratio (``report.servicing``)."""
+    from gearmon.report.servicing import servicing_figure
+
+    drawn = servicing_figure(frame, strut, unclean(stored.get("stiffness_ratio")), unclean(stored.get("stiffness_ratio_sigma")))
+    if drawn is not None:
+        section["servicing"], section["servicing_state"] = figures.data_uri(drawn[0]), drawn[1]
+
+
 def _strut_sections(data: ReportData) -> list[dict[str, Any]]:
     status = {s.strut: s for s in data.status.struts}
     hard = [e["number"] for e in data.landings if e["hard_landing"]]
@@ -124,6 +134,8 @@ def _strut_sections(data: ReportData) -> list[dict[str, Any]]:
     for sm in data.struts:
         st = status.get(sm.name)
         section: dict[str, Any] = {"name": sm.name, "summary": sm, "status": st.status if st else "NO DATA"}
+        section["ata"] = manual_of(data.airframe).ata.get(sm.name) if data.airframe is not None else ata_chapter(sm.name)
+        section["servicing"] = None
         section["trend"] = None
         if st is not None and sm.assessed:
             section["trend"] = figures.data_uri(
@@ -157,6 +169,7 @@ def _strut_sections(data: ReportData) -> list[dict[str, Any]]:
                     )
                 )
                 section["damper_health"] = (stored.get("health"), stored.get("health_sigma"))
+                _servicing(section, data.airframe, sm.name, stored)
                 section["damper_method"] = stored.get("identification_method")
             section["records_rate"] = rec.fs
             section["records_source"] = rec.fuselage_source
@@ -261,6 +274,12 @@ def render_report(data: ReportData) -> str:
             "the airframe's damper exponent, no calibration); definition " + str(frame.path)
         )
     summaries = {sm.name: sm for sm in data.struts}
+    sections = _strut_sections(data)
+    actions = actions + [
+        f"{sec['name']} (ATA {sec['ata']}): {sec['servicing_state'].text}"
+        for sec in sections
+        if sec["servicing"] and sec["servicing_state"].state in ("low", "high")
+    ]
     context = {
         "d": data,
         "st": st,
@@ -268,13 +287,14 @@ def render_report(data: ReportData) -> str:
         "status_order": STATUS_ORDER,
         "struts_status": {s.strut: s for s in st.struts},
         "forecast_text": {s.strut: _forecast_text(s, summaries.get(s.strut)) for s in st.struts},
-        "sections": _strut_sections(data),
+        "sections": sections,
         "landings_fig": landings_fig,
         "quality": _quality_notes(data),
         "rates": _rates(data),
         "calibration_used": calibration_used,
         "paper": PAPER_REFERENCE,
         "version": __version__,
+        "ata_hard_landing": ATA_HARD_LANDING,
         "strut_names": [sm.name for sm in data.struts],
         "log_formats": _count(g["format"] for g in data.logs),
         "log_issues": [g for g in data.logs if g["warnings"] or g["bad_packets"]],

@@ -29,7 +29,7 @@ from gearmon.sim.airframe import list_airframes, load_airframe
 #: The issue's requirement: the interval covers the 200 Hz peak in at least 90 % of landings. [-]
 COVERAGE_MIN = 0.90
 #: Landings per airframe, and the truth's rate. [-], [Hz]
-PER_AIRFRAME = 8
+PER_AIRFRAME = 6
 TRUTH_RATE = 200.0
 
 

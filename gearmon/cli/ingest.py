@@ -26,6 +26,13 @@ def _cmd_ingest(args: argparse.Namespace) -> int:
     from gearmon.fleet import ingest
 
     on_cluster = args.workers is not None or args.scheduler is not None
+    columns = None
+    if args.columns:
+        from gearmon.telemetry.columns import parse_columns
+
+        if on_cluster:
+            raise ParameterError("--columns reads CSV exports here: not with --workers or --scheduler")
+        columns = parse_columns(args.columns)  # a bad map: one error line, exit 8, before any log
     if on_cluster:
         ingest.check_cluster(args.workers, args.scheduler)
     elif args.send_bytes:
@@ -53,7 +60,7 @@ def _cmd_ingest(args: argparse.Namespace) -> int:
             cache = calibration_cache(args)
             progress = FileProgress(args, args.logs)
             outcomes = ingest.ingest_logs(
-                store, progress, frame, tail=args.tail, aircraft=aircraft, cache=cache, progress=progress
+                store, progress, frame, tail=args.tail, aircraft=aircraft, cache=cache, progress=progress, columns=columns
             )
         totals = _print_outcomes(args.tail, outcomes, progress)
         if isinstance(progress, ClusterProgress):
@@ -121,6 +128,12 @@ def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None
     )
     ing.add_argument(
         "--aircraft", metavar="NAME|PATH", help="type of a new tail (shipped name or folder); a stored tail keeps its type"
+    )
+    ing.add_argument(
+        "--columns",
+        metavar="MAP",
+        help="read the logs as CSV exports of another tool through a column map: QUANTITY=COLUMN:UNIT,... "
+        "(time, az|nz, p, q, height, climb, armed, ground[:inverted], roll, utc) or a TOML file (docs/readers.md)",
     )
     ing.add_argument("--quiet", action="store_true", help="no progress bar")
     ing.add_argument("--no-cache", action="store_true", help="neither read nor write the calibration cache")

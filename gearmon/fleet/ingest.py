@@ -21,6 +21,7 @@ if TYPE_CHECKING:
     from gearmon.core.calibration import Calibration
     from gearmon.fleet.store import IngestResult, Store
     from gearmon.sim.airframe import Airframe
+    from gearmon.telemetry.columns import ColumnMap
 
 
 @dataclass(frozen=True)
@@ -128,6 +129,7 @@ def ingest_logs(
     aircraft: str,
     cache: MutableMapping[str, Calibration] | None = None,
     progress: Callable[[str], None] | None = None,
+    columns: ColumnMap | None = None,
 ) -> Iterator[Ingested]:
     """Analyse and store logs one after the other, skipping those already stored (same SHA-256).
 
@@ -145,6 +147,8 @@ def ingest_logs(
         The calibration cache (:class:`gearmon.pipeline.cache.CalibrationCache`).
     progress : callable, optional
         ``progress(text)`` during a log's analysis and before storing it. [-]
+    columns : ColumnMap, optional
+        Read every log as a CSV export through this column map (:mod:`gearmon.telemetry.columns`).
 
     Yields
     ------
@@ -169,7 +173,7 @@ def ingest_logs(
             yield Ingested(path, IngestResult("removed", gone[0], notes=(f"removed at {gone[1]}",)))
             continue
         try:
-            analysis = analyze_log(path, frame, cache=cache, progress=progress)
+            analysis = analyze_log(path, frame, cache=cache, progress=progress, columns=columns)
         except GearmonError as exc:
             yield Ingested(path, error=str(exc))
             continue

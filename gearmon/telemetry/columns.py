@@ -52,7 +52,13 @@ QUANTITIES: dict[str, tuple[str, str, dict[str, float], str]] = {
         "vertical speed, up positive",
     ),
     "armed": ("STATE", "armed", {"": 1.0}, "armed state, 1 armed, 0 disarmed"),
-    "ground": ("STATE", "landed_state", {"": 1.0}, "air/ground discrete, 1 on the ground, 0 in the air"),
+    "ground": (
+        "STATE",
+        "landed_state",
+        {"": 1.0, "inverted": 1.0},
+        "air/ground discrete (weight on wheels), 1 on the ground, 0 in the air; :inverted for 0 on the ground",
+    ),
+    "roll": ("ATTITUDE", "roll", {"rad": 1.0, "deg": DEG_TO_RAD}, "roll angle, right wing down positive"),
     "utc": ("UTC", "unix", {"s": 1.0}, "UNIX time of the row"),
 }
 #: Quantities a map must give: the clock, the CG IMU (one of az, nz; both rates) and the height. [-]
@@ -64,6 +70,17 @@ REST_SPAN = (4.0, 20.0)
 GYRO_MAX = 20.0
 #: The IMU's median time step must lie within this span (a time in ms declared as s gives 1000 times the step). [s]
 STEP_SPAN = (1e-4, 1.0)
+#: Recorders' dropouts: an exact value that recurs at least ``SENTINEL_COUNT`` times, each run of it
+#: jumping from the samples on both sides by more than ``SENTINEL_JUMP`` times the column's sample-to-
+#: sample spread (a fixed out-of-range word such as -3.375 g in a normal acceleration). [-]
+SENTINEL_COUNT = 3
+SENTINEL_JUMP = 20.0
+#: A frozen parameter: at least this many equal consecutive samples of a noisy quantity (the CG
+#: accelerometer); all but the first are removed. [-]
+FROZEN_RUN = 16
+#: Quantities checked for sentinels, and for frozen runs. [-]
+SENTINEL_QUANTITIES = ("az", "nz", "p", "q", "height", "climb", "roll")
+FROZEN_QUANTITIES = ("az", "nz")
 
 
 @dataclass(frozen=True)
@@ -285,12 +302,16 @@ def read_columns(path: str | Path, columns: ColumnMap) -> LogData:
             )
         i = where[c.name]
         cells = [r[i] if i < len(r) else "" for r in body]
-        data[c.quantity] = _numbers(path, c.name, cells, skip + 2) * c.factor
+        values = _numbers(path, c.name, cells, skip + 2)
+        if c.quantity == "ground" and c.unit == "inverted":  # weight on wheels 0 on the ground: flipped once, here
+            values = np.where(np.isfinite(values), np.where(values > 0.5, 0.0, 1.0), np.nan)
+        data[c.quantity] = values * c.factor
     t = data.pop("time")
+    cleaning = _drop_sentinels_and_frozen(path, columns, data)
     keep = np.isfinite(t)
     if not np.any(keep):
         raise TelemetryError(f"{path}: column {columns.get('time').name!r} (time) holds no number")  # type: ignore[union-attr]
-    warnings = []
+    warnings = cleaning
     if np.any(np.diff(t[keep]) < 0):
         warnings.append(f"the rows of {path.name} are not in time order: each stream was sorted by time")
     order = np.flatnonzero(keep)[np.argsort(t[keep], kind="stable")]  # in time order before the states are held
@@ -300,6 +321,71 @@ def read_columns(path: str | Path, columns: ColumnMap) -> LogData:
         data["az"] = -data.pop("nz")
     _plausible(path, columns, t, data)
     return LogData(path, "csv", float(np.ptp(t)), 0, warnings, _streams(t, data))
+
+
+def _runs(x: FloatArray) -> list[tuple[int, int]]:
+    """The runs of equal finite values of ``x`` (NaN cells skipped): (first, last) indices into ``x``."""
+    idx = np.flatnonzero(np.isfinite(x))
+    if idx.size == 0:
+        return []
+    v = x[idx]
+    breaks = np.flatnonzero(np.diff(v) != 0)
+    starts = np.concatenate(([0], breaks + 1))
+    ends = np.concatenate((breaks, [v.size - 1]))
+    return [(int(idx[a]), int(idx[b])) for a, b in zip(starts, ends, strict=True)]
+
+
+def _sentinels(x: FloatArray) -> tuple[FloatArray, float | None, int]:
+    """``x`` with a recorder's dropout value removed (NaN), the value and how many cells held it."""
+    finite = x[np.isfinite(x)]
+    if finite.size < 8:
+        return x, None, 0
+    spread = 1.4826 * float(np.median(np.abs(np.diff(finite)))) / math.sqrt(2.0)
+    values, counts = np.unique(finite, return_counts=True)
+    for value in values[counts >= SENTINEL_COUNT][np.argsort(-counts[counts >= SENTINEL_COUNT])]:
+        m = x == value
+        others = np.where(m, np.nan, x)
+        good = np.flatnonzero(np.isfinite(others))
+        if good.size < 2:
+            continue
+        hits = np.flatnonzero(m)
+        before = np.searchsorted(good, hits) - 1
+        after = before + 1
+        lo = others[good[np.clip(before, 0, good.size - 1)]]
+        hi = others[good[np.clip(after, 0, good.size - 1)]]
+        jump = np.minimum(np.abs(lo - value), np.abs(hi - value))
+        if spread > 0 and bool(np.all(jump > SENTINEL_JUMP * spread)):
+            return np.where(m, np.nan, x), float(value), int(m.sum())
+    return x, None, 0
+
+
+def _drop_sentinels_and_frozen(path: Path, columns: ColumnMap, data: dict[str, FloatArray]) -> list[str]:
+    """Recorders' dropout values and frozen runs removed from the mapped columns (in place), with a warning each."""
+    warnings = []
+    for q in SENTINEL_QUANTITIES:
+        if q not in data:
+            continue
+        c = columns.get(q)
+        name = c.name if c else q
+        cleaned, value, count = _sentinels(data[q])
+        if value is not None and c is not None:
+            data[q] = cleaned
+            warnings.append(
+                f"{path.name}: column {name!r}: {count} sample(s) at {value / c.factor:g} {c.unit} (a recorder's dropout "
+                "value, far from the samples around each) removed"
+            )
+        if q in FROZEN_QUANTITIES:
+            frozen = [(a, b) for a, b in _runs(data[q]) if np.count_nonzero(np.isfinite(data[q][a : b + 1])) >= FROZEN_RUN]
+            if frozen:
+                x = data[q].copy()
+                for a, b in frozen:
+                    x[a + 1 : b + 1] = np.nan
+                data[q] = x
+                warnings.append(
+                    f"{path.name}: column {name!r}: {len(frozen)} frozen run(s) of {FROZEN_RUN} or more equal samples "
+                    f"(the longest {max(b - a + 1 for a, b in frozen)} rows): all but the first sample of each removed"
+                )
+    return warnings
 
 
 def _streams(t: FloatArray, data: dict[str, FloatArray]) -> dict[str, Stream]:

@@ -405,6 +405,8 @@ def _streams(t: FloatArray, data: dict[str, FloatArray]) -> dict[str, Stream]:
             fields.setdefault("armed", np.ones(t.size))
             fields.setdefault("landed_state", np.full(t.size, float(LANDED_STATE_IN_AIR)))
             have = np.all(np.isfinite(np.column_stack(list(fields.values()))), axis=1)
+        elif name == "IMU":  # an IMU record is whole or none: a dropped accelerometer sample drops the row's rates too
+            have = np.all(np.isfinite(np.column_stack(list(fields.values()))), axis=1)
         else:
             have = np.any(np.isfinite(np.column_stack(list(fields.values()))), axis=1)
         streams[name] = Stream(t[have], {k: v[have] for k, v in fields.items()}, np.zeros(int(have.sum()), dtype=np.int64))

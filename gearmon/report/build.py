@@ -118,6 +118,19 @@ def _action_positions(data: ReportData, strut: str) -> list[float]:
     return [0.5 + sum(1 for t in times if t <= float(m["order_utc"])) for m in data.maintenance if m["strut"] == strut]
 
 
+def _rule_thresholds(landings: list[dict[str, Any]]) -> tuple[list[float] | None, list[float] | None]:
+    """Per landing, the sink-rate and load-factor thresholds its verdict was judged against (None: no verdicts stored)."""
+    if not any(e.get("hard_landing_verdict") for e in landings):
+        return None, None
+    out: dict[str, list[float]] = {"sink_rate": [], "peak_load_factor": []}
+    for e in landings:
+        checks = (e.get("hard_landing_verdict") or {}).get("checks") or []
+        for quantity, values in out.items():
+            first = [c["threshold"] for c in checks if c.get("quantity") == quantity and c.get("level") == "hard"]
+            values.append(float(first[0]) if first and first[0] is not None else math.nan)
+    return out["sink_rate"], out["peak_load_factor"]
+
+
 def _servicing(section: dict[str, Any], frame: Any, strut: str, stored: dict[str, Any]) -> None:
     """The servicing chart and state of a gas strut from its latest stored stiffness ratio (``report.servicing``)."""
     from gearmon.report.servicing import servicing_figure
@@ -252,15 +265,16 @@ def render_report(data: ReportData) -> str:
     st = data.status
     actions = _headline_actions(st)
     landings_fig = None
-    if data.landings and data.airframe is not None:
+    if data.landings:  # also when no strut can be identified: the peak-g and sink-rate trend of the tail
         landings_fig = figures.data_uri(
             figures.landings_figure(
                 [e["number"] for e in data.landings],
                 [math.nan if e["sink_rate"] is None else e["sink_rate"] for e in data.landings],
                 [math.nan if e["peak_load_factor"] is None else e["peak_load_factor"] for e in data.landings],
                 [e["hard_landing"] for e in data.landings],
-                data.airframe.sink_rate_limit,
-                data.airframe.load_factor_limit,
+                data.airframe.sink_rate_limit if data.airframe else math.nan,
+                data.airframe.load_factor_limit if data.airframe else math.nan,
+                *_rule_thresholds(data.landings),
             )
         )
     frame = data.airframe

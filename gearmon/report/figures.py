@@ -418,8 +418,13 @@ def landings_figure(
     hard: Sequence[bool],
     sink_limit: float,
     load_limit: float,
+    sink_limits: Sequence[float] | None = None,
+    load_limits: Sequence[float] | None = None,
 ) -> bytes:
     """Sink rate and peak load factor per landing against the hard-landing limits.
+
+    ``sink_limits`` / ``load_limits`` (per landing, NaN for none) are the thresholds each landing's
+    verdict was judged against (a rate- or roll-dependent rule); drawn as ticks instead of one line.
 
     Parameters
     ----------
@@ -440,10 +445,16 @@ def landings_figure(
     fig = Figure(figsize=(WIDTH, 3.2))
     fig.subplots_adjust(left=0.09, right=0.985, bottom=0.14, top=0.91, hspace=0.1)
     ax1, ax2 = fig.subplots(2, 1, sharex=True)
-    for ax, y, limit, label in ((ax1, v, sink_limit, "sink rate [m/s]"), (ax2, g, load_limit, "peak load [g]")):
+    per = (sink_limits, load_limits)
+    panels = ((ax1, v, sink_limit, "sink rate [m/s]"), (ax2, g, load_limit, "peak load [g]"))
+    for k, (ax, y, limit, label) in enumerate(panels):
         ax.plot(n[~bad], y[~bad], "o", ms=2.5, color="tab:blue")
         ax.plot(n[bad], y[bad], "o", ms=5, color="tab:red", label="hard landing")
-        ax.axhline(limit, color="tab:red", ls="--", lw=1.0, label=f"limits {sink_limit:g} m/s, {load_limit:g} g")
+        limits = per[k]
+        if limits is not None:
+            ax.plot(n, np.asarray(limits, dtype=float), "_", ms=9, mew=1.5, color="tab:red", label="the rule's threshold")
+        elif math.isfinite(limit):
+            ax.axhline(limit, color="tab:red", ls="--", lw=1.0, label=f"limits {sink_limit:g} m/s, {load_limit:g} g")
         ax.set_ylabel(label, fontsize=8)
         ax.grid(alpha=0.3)
         ax.tick_params(labelsize=8)

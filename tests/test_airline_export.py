@@ -143,3 +143,40 @@ def test_damaged_export_finds_the_clean_landing(exports: dict[str, Any]) -> None
     assert verdict["roll"] is not None and abs(verdict["roll"]) < 5.0  # a wings-level JSBSim landing
     # the rate-aware peak at 16 Hz: an interval above the recorded peak
     assert verdict["peak"]["low"] == d["peak_load_factor"] < verdict["peak"]["high"]
+
+
+def test_watch_follows_the_export_as_it_is_written(exports: dict[str, Any], capsys: pytest.CaptureFixture[str]) -> None:
+    """``gearmon watch --columns``: the file written in two halves; the landing reported once, when its record is in,
+    with the figures ``analyze`` gives the whole file."""
+    from gearmon.live.follow import follow
+    from gearmon.telemetry.columns import parse_columns
+
+    whole = (exports["folder"] / "damaged.csv").read_text(encoding="utf-8").splitlines(keepends=True)
+    (c,) = exports["damaged"]["landings"]
+    # the first part ends 5 s after the touchdown: less than the 15 s record; the rest comes at the first poll
+    cut = next(i for i, line in enumerate(whole[1:], 1) if float(line.split(",")[0]) > c["touchdown_time"] + 5.0)
+    growing = exports["folder"] / "growing.csv"
+    growing.write_text("".join(whole[:cut]), encoding="utf-8")
+    ticks = iter(range(100))
+
+    def sleep(_: float) -> None:
+        with growing.open("a", encoding="utf-8") as f:
+            f.write("".join(whole[cut:]))
+        whole[cut:] = []
+
+    columns = parse_columns(COLUMNS.replace("ground=WOW", "ground=WOW:inverted"))
+    events, appended_before = [], []
+    for event in follow(growing, columns, None, timeout=3.0, clock=lambda: float(next(ticks)), sleep=sleep):
+        events.append(event)
+        appended_before.append(not whole[cut:])
+    landings = [e for e in events if e.kind == "landing"]
+    assert len(landings) == 1 and events[-1].kind == "end"
+    assert appended_before[events.index(landings[0])]  # not at the first read: its record was not in yet
+    got = landings[0].to_dict()
+    assert (got["touchdown_time"], got["sink_rate"], got["peak_load_factor"]) == (
+        c["touchdown_time"], c["sink_rate"], c["peak_load_factor"],
+    )  # fmt: skip
+    # through the command line: one text line with the verdict
+    rc = main(["watch", str(growing), "--columns", COLUMNS.replace("ground=WOW", "ground=WOW:inverted"), "--timeout", "0.01"])
+    out = capsys.readouterr().out
+    assert rc == 0 and out.count("landing at t = ") == 1 and "hard landing:" in out

@@ -23,6 +23,8 @@ def _cmd_watch(args: argparse.Namespace) -> int:
     from gearmon.fleet.ingest import open_tail
     from gearmon.live.watch import watch
 
+    if args.columns:
+        return _follow(args)
     with contextlib.ExitStack() as stack:
         store: Any = None
         aircraft = args.aircraft
@@ -45,6 +47,27 @@ def _cmd_watch(args: argparse.Namespace) -> int:
             aircraft=aircraft,
         )
         return _watch_output(args, events)
+
+
+def _follow(args: argparse.Namespace) -> int:
+    """``gearmon watch --columns MAP FILE``: follow a growing CSV export (:mod:`gearmon.live.follow`)."""
+    from gearmon.core.errors import ParameterError
+    from gearmon.live.follow import follow
+    from gearmon.telemetry.columns import parse_columns
+
+    if args.tail or args.db:
+        raise ParameterError("--columns follows a CSV export: store it afterwards with `gearmon ingest --columns`, not --tail")
+    columns = parse_columns(args.columns)
+    frame = load_airframe(args.aircraft) if args.aircraft else None
+    events = follow(
+        args.connection,
+        columns,
+        frame,
+        timeout=args.timeout,
+        max_landings=args.max_landings,
+        cache=calibration_cache(args) if frame else None,
+    )
+    return _watch_output(args, events)
 
 
 def _watch_output(args: argparse.Namespace, events: Any) -> int:
@@ -101,6 +124,12 @@ def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None
         type=tail_option,
         metavar="ID",
         help="ingest each landing into the fleet store under this tail number (trimmed, upper case)",
+    )
+    wat.add_argument(
+        "--columns",
+        metavar="MAP",
+        help="CONNECTION is a CSV flight-data export being written: follow it through this column map (as for "
+        "`analyze --columns`, docs/readers.md) and report each landing once its record is in",
     )
     wat.add_argument("--no-cache", action="store_true", help="neither read nor write the calibration cache")
     wat.set_defaults(func=_cmd_watch)

@@ -89,7 +89,7 @@ def test_boeing_limit_at_both_sides(boeing: hl.Rule, rate: int, roll: int) -> No
         assert needle in text, (needle, text)
     doc = json.loads(json.dumps(above.to_dict()))
     assert doc["rule"] == "Boeing 737 AMM 05-51-01" and doc["rate"] == rate and doc["status"] == "hard"
-    assert doc["checks"][0] | {} == doc["checks"][0] and doc["checks"][0]["value"] == pytest.approx(limit + EPS)
+    assert doc["checks"][0]["value"] == pytest.approx(limit + EPS)
     assert doc["checks"][0]["threshold"] == pytest.approx(limit) and doc["checks"][0]["exceeded"] is True
     assert "no (" in below.text() and f"{limit:g} g" in below.text()
 
@@ -145,13 +145,13 @@ def test_missing_figures_give_unknown_not_no(airbus: hl.Rule, boeing: hl.Rule) -
 
 
 def test_bad_sections_are_refused_naming_file_and_key(tmp_path: Path) -> None:
+    boeing = 'style = "boeing"\nname = "x"\nsource = "y"\n'
+    severe_below = AIRBUS.replace("load_factor_severe = 2.86", "load_factor_severe = 2.5").split("[hard_landing]")[1]
     bad = {
         'style = "fokker"': "style = 'fokker'",
-        AIRBUS.replace("load_factor_severe = 2.86", "load_factor_severe = 2.5").split("[hard_landing]")[
-            1
-        ]: "load_factor_severe must be above",
-        'style = "boeing"\nname = "x"\nsource = "y"\nrates = [16.0, 8.0]\nroll = [0.0]\nload_factor_table = [[2.2], [2.1]]': "rates",
-        'style = "boeing"\nname = "x"\nsource = "y"\nrates = [8.0]\nroll = [0.0, 6.0]\nload_factor_table = [[2.1]]': "load_factor_table",
+        severe_below: "load_factor_severe must be above",
+        boeing + "rates = [16.0, 8.0]\nroll = [0.0]\nload_factor_table = [[2.2], [2.1]]": "rates",
+        boeing + "rates = [8.0]\nroll = [0.0, 6.0]\nload_factor_table = [[2.1]]": "load_factor_table",
     }
     for k, (section, needle) in enumerate(bad.items()):
         folder = tmp_path / str(k)

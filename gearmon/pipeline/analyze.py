@@ -190,6 +190,15 @@ def _peak_load(sig: FlightSignals, td: Touchdown) -> float:
     return float(np.max(sig.load_factor[m])) if np.any(m) else math.nan
 
 
+def _thresholds(airframe: Airframe | None, generic: Any) -> dict[str, Any]:
+    """The ``thresholds`` of the JSON: the plain limits [m/s], [g], their source and the rule applied."""
+    if airframe is None:
+        limits = {"sink_rate": GENERIC_SINK_RATE, "load_factor": GENERIC_LOAD_FACTOR, "source": "generic"}
+        return limits | {"rule": generic.to_dict()}
+    limits = {"sink_rate": airframe.sink_rate_limit, "load_factor": airframe.load_factor_limit, "source": airframe.name}
+    return limits | {"rule": manual_of(airframe).rule.to_dict()}
+
+
 def analyze_data(
     log: LogData,
     airframe: Airframe | None = None,
@@ -219,13 +228,8 @@ def analyze_data(
     """
     if log.format == "csv" and not math.isfinite(log.duration):  # the CSV's only clock is t_s
         raise TelemetryError(f"{log.path}: column t_s holds a NaN or infinite time; expected seconds since boot in every row")
-    if airframe is None:
-        limit_sink, limit_load, source = GENERIC_SINK_RATE, GENERIC_LOAD_FACTOR, "generic"
-    else:
-        limit_sink, limit_load, source = airframe.sink_rate_limit, airframe.load_factor_limit, airframe.name
     generic = generic_rule(GENERIC_SINK_RATE, GENERIC_LOAD_FACTOR)
-    rule = generic if airframe is None else manual_of(airframe).rule
-    thresholds: dict[str, Any] = {"sink_rate": limit_sink, "load_factor": limit_load, "source": source, "rule": rule.to_dict()}
+    thresholds = _thresholds(airframe, generic)
     warnings = list(log.warnings)
     for name, key in _EVENT_FIELDS:
         if name in log.streams and key not in log.streams[name].fields:

@@ -496,8 +496,10 @@ def test_frames_lost_at_the_touchdown_make_the_verdict_unknown(flight_tlog: Path
 
     td = analyzed["touchdown_time"]
     (whole,) = _fed_monitor(flight_tlog, None)
-    assert whole.frame_gaps == () and whole.hard_landing is False
-    assert "hard landing: no" in format_landing(whole) and "frames lost" not in format_landing(whole)
+    # with every frame the live verdict is analyze's of the file (the 737 file's rule: its AMM 05-51-01 figures)
+    assert whole.frame_gaps == () and whole.hard_landing is analyzed["hard_landing"] is not None
+    verdict = "hard landing: YES" if analyzed["hard_landing"] else "hard landing: no"
+    assert verdict in format_landing(whole) and "frames lost" not in format_landing(whole)
     reports = _fed_monitor(flight_tlog, (td - 1.0, td + 1.0))
     assert reports, "the landing is still reported (elsewhere, or at the bounce)"
     for report in reports:

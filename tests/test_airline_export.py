@@ -180,3 +180,21 @@ def test_watch_follows_the_export_as_it_is_written(exports: dict[str, Any], caps
     rc = main(["watch", str(growing), "--columns", COLUMNS.replace("ground=WOW", "ground=WOW:inverted"), "--timeout", "0.01"])
     out = capsys.readouterr().out
     assert rc == 0 and out.count("landing at t = ") == 1 and "hard landing:" in out
+
+
+def test_ingest_reads_exports_through_the_map(exports: dict[str, Any], capsys: pytest.CaptureFixture[str]) -> None:
+    """``gearmon ingest --columns``: the damaged export stored as one landing with the figures analyze gives it."""
+    db = exports["folder"] / "fleet.db"
+    inverted = COLUMNS.replace("ground=WOW", "ground=WOW:inverted")
+    assert main(["ingest", str(exports["folder"] / "damaged.csv"), "--tail", "N26CSV", "--aircraft", "uav20",
+                 "--columns", inverted, "--db", str(db), "--quiet"]) == 0  # fmt: skip
+    capsys.readouterr()
+    assert main(["history", "N26CSV", "--db", str(db), "--json"]) == 0
+    (stored,) = json.loads(capsys.readouterr().out)["landings"]
+    (c,) = exports["damaged"]["landings"]
+    assert stored["touchdown_time"] == c["touchdown_time"] and stored["sink_rate"] == c["sink_rate"]
+    assert stored["peak_load_factor"] == c["peak_load_factor"]
+    # a bad map: one error line, exit 8, nothing stored
+    assert main(["ingest", str(exports["folder"] / "damaged.csv"), "--tail", "N26CSV", "--columns", "nz=NZ",
+                 "--db", str(db)]) == 8  # fmt: skip
+    assert "--columns" in capsys.readouterr().err

@@ -49,7 +49,8 @@ def test_verdict_names_rule_value_threshold_and_rate(landing: dict[str, Any]) ->
     verdict = entry["hard_landing_verdict"]
     assert verdict["rule"] == "Boeing 737 AMM 05-51-01" and verdict["style"] == "boeing" and verdict["source"]
     assert verdict["rate"] == pytest.approx(200.0, rel=0.01)  # the simulated CG IMU's rate (737 file: imu_rate 200 Hz)
-    (check,) = verdict["checks"]
+    check, sink = verdict["checks"]  # the table's load factor; the file's 10 ft/s sink rate beside it
+    assert sink["quantity"] == "sink_rate" and sink["threshold"] == 3.048 and sink["exceeded"] is False
     assert check["threshold"] == LIMIT_16HZ and check["rate"] == 16.0 and check["quantity"] == "peak_load_factor"
     # the value judged: what a 16 Hz recorder reads of the 200 Hz record, by recorder_peak on the record itself
     log = read_log(landing["log"])

@@ -90,11 +90,16 @@ def test_a_degraded_strut_is_told_apart(transport_landings):
     assert verdicts == {"nose": "OK", "left_main": "SERVICE", "right_main": "OK"}
 
 
-def test_hard_landing_exactly_when_a_threshold_is_exceeded(transport_landings):
-    """Each threshold just above and just below this landing's own figure, the other out of reach."""
+def test_hard_landing_exactly_when_a_threshold_is_exceeded(transport_landings, tmp_path):
+    """Each threshold just above and just below this landing's own figure, the other out of reach (the ``limits``
+    rule of ``[thresholds]``: the 737 file without its ``[hard_landing]`` table)."""
     landing, _ = transport_landings["healthy", False]
     sink, nz = landing.sink_rate, landing.peak_load_factor
-    frame = landing.airframe
+    text = landing.airframe.path.read_text(encoding="utf-8")
+    head, _, rest = text.partition("[hard_landing]")
+    plain = tmp_path / "gearmon.toml"
+    plain.write_text(head + "[servicing]" + rest.partition("\n[servicing]")[2], encoding="utf-8")
+    frame = dataclasses.replace(landing.airframe, path=plain)
     for sink_limit, nz_limit, expected in (
         (sink * 0.99, 9.0, True),
         (sink * 1.01, 9.0, False),

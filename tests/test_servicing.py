@@ -32,11 +32,14 @@ TASK = "AMM 12-15-31 main landing gear shock strut servicing"
 
 def test_state_at_both_sides_of_the_band() -> None:
     assert servicing_state("m", 0.7, 0.01, TOLERANCE, TASK).text == f"charge low: service per {TASK}"
-    assert servicing_state("m", 0.9 - 1e-6, 0.01, TOLERANCE, TASK).state == "low"
-    assert servicing_state("m", 0.9 + 1e-6, 0.01, TOLERANCE, TASK).state == "within"
+    assert servicing_state("m", 0.9 - 1e-6, 0.0, TOLERANCE, TASK).state == "low"
+    assert servicing_state("m", 0.9 + 1e-6, 0.0, TOLERANCE, TASK).state == "within"
     assert servicing_state("m", 1.0, 0.01, TOLERANCE, TASK).text == "within the servicing band"
-    assert servicing_state("m", 1.1 + 1e-6, 0.01, TOLERANCE, TASK).state == "high"
+    assert servicing_state("m", 1.1 + 1e-6, 0.0, TOLERANCE, TASK).state == "high"
     assert servicing_state("m", float("nan"), float("nan"), TOLERANCE, TASK).state == "unknown"
+    # outside the band by less than 2 standard errors: not stated as low, said as possible
+    assert servicing_state("m", 0.85, 0.05, TOLERANCE, TASK).state == "uncertain"  # 0.85 + 2 x 0.05 = 0.95 > 0.9
+    assert servicing_state("m", 0.85, 0.02, TOLERANCE, TASK).state == "low"  # 0.85 + 2 x 0.02 = 0.89 < 0.9
 
 
 def test_the_strut_rests_where_its_charge_carries_the_load() -> None:

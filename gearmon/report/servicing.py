@@ -30,6 +30,8 @@ from gearmon.sim.manual import manual_of
 PA_PER_PSI = 6894.757293168
 #: Metres per inch. [m/in]
 M_PER_IN = 0.0254
+#: A state outside the band is stated when the identified ratio is this many standard errors beyond the band's edge. [-]
+CONFIDENCE_SIGMAS = 2.0
 
 
 @dataclass(frozen=True)
@@ -45,7 +47,8 @@ class ServicingState:
     tolerance : float
         The band's half-width, a fraction of the nominal pressure. [-]
     state : str
-        ``low`` (below the band), ``high`` (above it), ``within`` or ``unknown``.
+        ``low`` (below the band by ``CONFIDENCE_SIGMAS`` standard errors), ``high`` (above it so),
+        ``uncertain`` (outside the band, not by that much), ``within`` or ``unknown``.
     text : str
         What the report says: ``"charge low: service per <task>"`` or ``"within the servicing band"``.
     """
@@ -64,10 +67,14 @@ def servicing_state(strut: str, ratio: float, ratio_sigma: float, tolerance: flo
         return ServicingState(
             strut, ratio, ratio_sigma, tolerance, "unknown", "servicing state unknown: the spring was not identified"
         )
-    if ratio < 1.0 - tolerance:
+    margin = CONFIDENCE_SIGMAS * (ratio_sigma if math.isfinite(ratio_sigma) else 0.0)
+    if ratio + margin < 1.0 - tolerance:
         return ServicingState(strut, ratio, ratio_sigma, tolerance, "low", f"charge low: service per {task}")
-    if ratio > 1.0 + tolerance:
+    if ratio - margin > 1.0 + tolerance:
         return ServicingState(strut, ratio, ratio_sigma, tolerance, "high", f"charge high: check the servicing per {task}")
+    if abs(ratio - 1.0) > tolerance:  # outside the band, but not by CONFIDENCE_SIGMAS standard errors
+        text = f"possibly {'low' if ratio < 1.0 else 'high'}: check the charge at the next servicing ({task})"
+        return ServicingState(strut, ratio, ratio_sigma, tolerance, "uncertain", text)
     return ServicingState(strut, ratio, ratio_sigma, tolerance, "within", "within the servicing band")
 
 

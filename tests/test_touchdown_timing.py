@@ -41,6 +41,10 @@ EXTRA = {"uav20": (4.0,)}
 #: A load factor this close to its limit is not compared: the tlog's SCALED_IMU is in 1 mG steps
 #: and the IMU's 200 Hz samples of the 1 kHz peak differ from it by up to 3 mG here. [g]
 LOAD_BAND = 0.01
+#: A rule judged at its table's recorder rate (the 737's Boeing AMM rule at 16 Hz) reads the median over the
+#: recorder's sampling phases: from simulate's run and from the tlog's 200 Hz IMU those medians are of different
+#: phase sets (the pulse's shape between samples), so a reading this close to the threshold is not compared. [g]
+RATE_BAND = 0.05
 RECORD = 5.0  # record length after each contact [s]
 
 
@@ -83,6 +87,10 @@ def sweep(tmp_path_factory: pytest.TempPathFactory) -> dict[str, list[dict[str, 
             (cg_only,) = analyze_log(path).landings  # without --aircraft: the CG IMU's impact alone
             sim_sink, sim_load = _threshold_verdicts(landing.hard_landing_reasons())
             got_sink, got_load = _threshold_verdicts(found.hard_landing_reasons)
+            # the airframe rule's load-factor criterion as analyze judged it (a rate-dependent rule judges what its
+            # table's recorder reads: docs/airframe.md), and its threshold
+            assert found.verdict is not None
+            load_check = next(c for c in found.verdict.checks if c.quantity == "peak_load_factor" and c.level == "hard")
             rows.append(
                 {
                     "asked": v,
@@ -100,7 +108,9 @@ def sweep(tmp_path_factory: pytest.TempPathFactory) -> dict[str, list[dict[str, 
                     "sim_hard_load": sim_load,
                     "hard_load": got_load,
                     "sink_limit": frame.sink_rate_limit,
-                    "load_limit": frame.load_factor_limit,
+                    "load_limit": load_check.threshold,
+                    "judged_load": load_check.value,
+                    "band": LOAD_BAND if load_check.rate == found.verdict.rate else RATE_BAND,
                 }
             )
         out[name] = rows
@@ -155,11 +165,11 @@ def test_hard_landing_verdict_is_simulate_s_on_both_sides_of_each_threshold(swee
     rows = sweep[name]
     for row in rows:
         assert row["hard_sink"] == row["sim_hard_sink"], row
-        if abs(row["sim_peak"] - row["load_limit"]) > LOAD_BAND:
+        if abs(row["judged_load"] - row["load_limit"]) > row["band"]:
             assert row["hard_load"] == row["sim_hard_load"], row
     # both sides of both thresholds are in the sweep (else the test could not fail)
     assert {r["sim_hard_sink"] for r in rows} == {False, True}
-    assert {r["sim_hard_load"] for r in rows if abs(r["sim_peak"] - r["load_limit"]) > LOAD_BAND} == {False, True}
+    assert {r["sim_hard_load"] for r in rows if abs(r["judged_load"] - r["load_limit"]) > r["band"]} == {False, True}
     # and the sink-rate cases next to the limit, 3 % either side, are among them
     near = [r for r in rows if abs(r["sim_sink_rate"] / r["sink_limit"] - 1.0) < 0.05]
     assert {r["sim_hard_sink"] for r in near} == {False, True}

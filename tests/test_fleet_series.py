@@ -167,7 +167,7 @@ def _expected_findings(series: dict[str, Any]) -> list[tuple[int, str | None, st
             for strut, verdict in con.execute(
                 "SELECT strut, verdict FROM assessments WHERE landing_id = ? ORDER BY strut", (lid,)
             ):
-                if verdict in ("INSPECT", "SERVICE", "WATCH"):
+                if verdict in ("INSPECT", "SERVICE"):  # docs/fleet.md: the verdicts that ask for an action
                     out.append((number, strut, verdict))
         return out
     finally:

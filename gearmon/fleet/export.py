@@ -2,7 +2,7 @@
 
 ``gearmon export TAIL|--fleet --format csv|json [--since] --out FILE`` writes every finding the fleet
 store holds: a hard landing (or one whose verdict could not be made), and each strut's assessment that
-asks for an action (INSPECT, SERVICE, WATCH). The records follow chapter 11's logbook record
+asks for an action (INSPECT, SERVICE). The records follow chapter 11's logbook record
 (a defect written up against an aircraft, its ATA chapter and the corrective action) and its event
 record (the hard landing); the field names, and which of chapter 11's are mapped and which left out,
 are in ``docs/fleet.md`` ("Export"). The content depends on the database only: exporting again gives
@@ -53,8 +53,8 @@ COLUMNS = (
     "source_log",
     "source_log_sha256",
 )
-#: Strut verdicts that are findings.
-FINDING_VERDICTS = ("INSPECT", "SERVICE", "WATCH")
+#: Strut verdicts that are findings: those that ask for an action (a WATCH is the fleet status's, not a defect).
+FINDING_VERDICTS = ("INSPECT", "SERVICE")
 #: A health's interval: this many standard errors either side. [-]
 INTERVAL_SIGMAS = 2.0
 
@@ -123,19 +123,14 @@ def _strut_record(
     if verdict not in FINDING_VERDICTS:
         return None
     k, ks = s.get("stiffness_ratio"), s.get("stiffness_ratio_sigma")
-    soft = k is not None and k < SERVICE_STIFFNESS
-    if soft:
+    value, sigma, unit, threshold = s.get("health"), s.get("health_sigma"), "health (a2/a2_nominal)", service
+    if verdict == "INSPECT":  # core.rules.verdict: it bottomed out
+        finding, action = "strut bottomed out", "inspect the strut and its attachments per the AMM"
+    elif k is not None and k < SERVICE_STIFFNESS:  # SERVICE for its spring (core.rules.verdict)
         value, sigma, unit, threshold = k, ks, "stiffness/nominal", SERVICE_STIFFNESS
         finding, action = "gas charge low", f"service the strut's gas charge per {task}"
     else:
-        value, sigma, unit, threshold = s.get("health"), s.get("health_sigma"), "health (a2/a2_nominal)", service
-        finding = {"INSPECT": "strut bottomed out", "SERVICE": "damper health below the service threshold"}.get(
-            verdict, "damper health near the service threshold"
-        )
-        action = {
-            "INSPECT": "inspect the strut and its attachments per the AMM",
-            "SERVICE": f"service or replace the strut per {task}",
-        }.get(verdict, "monitor: re-assess at the next landings")
+        finding, action = "damper health below the service threshold", f"service or replace the strut per {task}"
     low = None if value is None or sigma is None else value - INTERVAL_SIGMAS * sigma
     high = None if value is None or sigma is None else value + INTERVAL_SIGMAS * sigma
     return base | {

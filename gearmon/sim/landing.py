@@ -204,10 +204,13 @@ class SimulatedLanding:
         from gearmon.core.hard_landing import judge_record
         from gearmon.sim.manual import manual_of
 
-        after = self.run.t >= self.run.touchdown_time
-        rate = 1.0 / float(np.median(np.diff(self.run.t)))
+        run = self.run
+        after = run.t >= run.touchdown_time
+        rate = 1.0 / float(np.median(np.diff(run.t)))
+        roll = math.degrees(float(np.interp(run.touchdown_time, run.t, run.roll)))  # [rad] -> [deg]
         # the airframe's rule (gearmon.sim.manual), as gearmon analyze judges it
-        reasons = list(judge_record(manual_of(self.airframe).rule, self.sink_rate, self.load_factor[after], rate).reasons)
+        rule = manual_of(self.airframe).rule
+        reasons = list(judge_record(rule, self.sink_rate, self.load_factor[after], rate, roll_deg=roll).reasons)
         for s in self.struts:
             if s.bottomed:
                 reasons.append(f"{s.name} bottomed out: stroke {s.max_stroke:.3f} m > its {s.travel:.3f} m travel")

@@ -210,6 +210,17 @@ def test_export_one_record_per_finding_csv_equals_json_and_is_stable(
     assert sha256_of(db) == before
 
 
+def test_status_names_the_hard_landings_ata_chapter(series: dict[str, Any], capsys: pytest.CaptureFixture[str]) -> None:
+    """Every open hard landing of the series under the 737's rule (2 m/s: about 2.37 g read at 16 Hz > 2.2 g) is
+    an inspection of ATA 05-51, in the JSON and in the text."""
+    events = series["status"]["inspect"]
+    assert len(events) == len([f for f in _expected_findings(series) if f[1] is None]) == SERIES
+    assert all(e["ata"] == "05-51" for e in events)
+    rc, out, _ = run(capsys, "status", "N13", "--db", series["db"])
+    lines = [line for line in out.splitlines() if line.startswith("  ! inspect the gear")]
+    assert rc == 0 and len(lines) == SERIES and all(line.endswith("(ATA 05-51)") for line in lines)
+
+
 def test_export_is_refused_onto_the_database_or_a_log(series: dict[str, Any], capsys: pytest.CaptureFixture[str]) -> None:
     db, log = series["db"], series["paths"][0]
     kept = {p: sha256_of(p) for p in (db, log)}

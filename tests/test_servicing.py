@@ -112,3 +112,13 @@ def test_report_pdf_says_the_same(report: dict[str, Any]) -> None:
     text = subprocess.run([PDFTOTEXT, str(report["pdf"]), "-"], capture_output=True, text=True, check=True, timeout=60).stdout
     words = " ".join(text.split())
     assert "charge low: service per AMM 12-15-31" in words and "within the servicing band" in words
+
+
+def test_status_names_the_strut_ata_chapters(report: dict[str, Any], capsys: pytest.CaptureFixture[str]) -> None:
+    """Issue 26: the ATA chapter on every strut in the status JSON (32-10 main, 32-20 nose gear)."""
+    import json
+
+    db = report["folder"] / "fleet.db"
+    assert main(["status", "N70", "--db", str(db), "--json"]) == 0
+    doc = json.loads(capsys.readouterr().out)
+    assert {s["strut"]: s["ata"] for s in doc["struts"]} == {"nose": "32-20", "left_main": "32-10", "right_main": "32-10"}

@@ -189,13 +189,23 @@ def analyze_text(doc: dict[str, Any]) -> str:
     return "\n".join(rows)
 
 
+def _ata_of_action(action: str, st: Any) -> str:
+    """`` (ATA 05-51)`` after a hard landing's inspection, `` (ATA 32-10)`` after a strut's action; else nothing."""
+    from gearmon.core.rules import ATA_HARD_LANDING, ata_chapter
+
+    if action.startswith("inspect the gear"):
+        return f" (ATA {ATA_HARD_LANDING})"
+    strut = next((s.strut for s in st.struts if s.strut in action.split()), None)
+    return f" (ATA {ata_chapter(strut)})" if strut else ""
+
+
 def status_text(st: Any) -> str:
     """One airframe's status (``Store.status``): its struts' tracked health, drift, forecast and baselines."""
     lines = [
         f"{st.tail} ({st.aircraft}): {st.status}, {st.landings} landing(s) in {st.logs} log(s), "
         f"{utc_minutes(st.first_utc)} to {utc_minutes(st.last_utc)}; service below health {st.service_health:g}",
     ]
-    lines += [f"  ! {a}" for a in st.actions()]
+    lines += [f"  ! {a}{_ata_of_action(a, st)}" for a in st.actions()]
     lines.append(f"  {'strut':<11} {'status':<8} {'health':>14} {'drift/100':>15} {'service in (90 %)':>22} {'assessed':>9}")
     for s in st.struts:
         fc = s.forecast

@@ -7,6 +7,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from gearmon.core.jsonable import clean
+from gearmon.core.rules import ATA_HARD_LANDING, ata_chapter
 from gearmon.fleet import baseline as bl
 from gearmon.fleet import tracking as hl
 
@@ -111,9 +112,9 @@ class AirframeStatus:
                 "first_utc": self.first_utc,
                 "last_utc": self.last_utc,
                 "last_inspection": self.last_inspection,
-                "inspect": self.inspect,
+                "inspect": [event | {"ata": ATA_HARD_LANDING} for event in self.inspect],
                 "actions": self.actions(),
-                "struts": [s.to_dict() for s in self.struts],
+                "struts": [s.to_dict() | {"ata": ata_chapter(s.strut)} for s in self.struts],
                 "baselines": {name: b.to_dict() for name, b in sorted(self.baselines.items())},
             }
         )

@@ -50,6 +50,8 @@ EARLY = 70
 #: figure, then per strut a trend, the latest records, the damper identified from them and the
 #: calibration. [-]
 PER_STRUT_FIGURES = ("trend", "records", "damper", "calibration")
+#: The 737's gas-spring struts (its mains) each have a servicing chart too (issue 26; the nose is a linear spring). [-]
+SERVICING_CHARTS = 2
 PLOTS_PER_STRUT = len(PER_STRUT_FIGURES)
 
 
@@ -279,7 +281,8 @@ def test_scenario_report_shows_the_wearing_strut_as_service(fleet: dict[str, Any
     assert figs.count("landings") == 1
     for kind in PER_STRUT_FIGURES:
         assert figs.count(kind) == 3, kind
-    assert len(dom.find("img")) == 1 + PLOTS_PER_STRUT * 3
+    assert len(dom.find("img")) == 1 + PLOTS_PER_STRUT * 3 + SERVICING_CHARTS
+    assert figs.count("servicing") == SERVICING_CHARTS
     assert all(str(a["src"]).startswith("data:image/png;base64,") for a in dom.find("img"))
     # every strut whose records are shown has its identified damper beside them, in its own section
     with_records = sorted(str(a["data-strut"]) for a in dom.find("figure", data_figure="records"))
@@ -417,7 +420,7 @@ def test_chromium_renders_the_report(fleet: dict[str, Any], tmp_path: Path) -> N
     assert non_white > 0.05 and colours > 50, (non_white, colours)
     dom = _dom(_chromium(["--dump-dom", path.as_uri()], tmp_path).stdout)
     assert {a["data-strut"] for a in dom.has("tr", "data-strut", within="struts")} == {"nose", "left_main", "right_main"}
-    assert len(dom.find("img")) == 1 + PLOTS_PER_STRUT * 3
+    assert len(dom.find("img")) == 1 + PLOTS_PER_STRUT * 3 + SERVICING_CHARTS
     assert len(dom.has("tr", "data-landing", within="landings")) == fleet["counts"][TAILS["scenario"]]
     assert dom.find("footer", id="footer") and f"gearmon {gearmon.__version__}" in dom.words
 

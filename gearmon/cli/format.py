@@ -121,6 +121,22 @@ def series_table(docs: list[dict[str, Any]]) -> str:
     return "\n".join(rows)
 
 
+def landing_verdict_lines(landing: dict[str, Any], limits: dict[str, Any]) -> list[str]:
+    """The lines of one landing's figures and hard-landing verdict: rule, value, threshold and rate, or why none is made."""
+    verdict = landing.get("hard_landing_verdict")
+    figures = (
+        f"    sink rate {fmt(landing['sink_rate'], '.2f')} m/s, peak load factor {fmt(landing['peak_load_factor'], '.2f')} g"
+    )
+    if verdict is None:
+        hard = "YES - " + "; ".join(landing["hard_landing_reasons"]) if landing["hard_landing"] else "no"
+        return [f"{figures} (limits {limits['sink_rate']:g} m/s, {limits['load_factor']:g} g), hard landing: {hard}"]
+    rows = [f"{figures}; {verdict['text']}"]
+    if verdict["hard"]:
+        rows.append(f"    ATA {landing['ata']}: hard landing conditional inspection")
+    rows += [f"    {note}" for note in verdict["notes"]]
+    return rows
+
+
 def analyze_text(doc: dict[str, Any]) -> str:
     """The human-readable report of one log's ``--json`` entry."""
     limits = doc["thresholds"]
@@ -141,11 +157,7 @@ def analyze_text(doc: dict[str, Any]) -> str:
             extra.append("touch-and-go")
         extra.append("found by " + ", ".join(landing["confirmed_by"]))
         rows.append(f"  landing {i}: {when}, {'; '.join(extra)}")
-        rows.append(
-            f"    sink rate {fmt(landing['sink_rate'], '.2f')} m/s (limit {limits['sink_rate']:g}), peak load factor "
-            f"{fmt(landing['peak_load_factor'], '.2f')} g (limit {limits['load_factor']:g}), hard landing: "
-            + ("YES - " + "; ".join(landing["hard_landing_reasons"]) if landing["hard_landing"] else "no")
-        )
+        rows += landing_verdict_lines(landing, limits)
         for note in landing["notes"]:
             rows.append(f"    {note}")
         if landing["struts"]:
@@ -158,6 +170,8 @@ def analyze_text(doc: dict[str, Any]) -> str:
             )
         for s in landing["struts"]:
             verdict = s["verdict"] + ("" if s["assessable"] else f" ({s['reason']})")
+            if s.get("ata") and s["verdict"] in ("SERVICE", "INSPECT", "WATCH"):
+                verdict += f" (ATA {s['ata']})"
             if s.get("method") == "cg_only":
                 verdict += " (from the CG IMU alone)"
             if s.get("health_reference") == "baseline":
@@ -175,13 +189,23 @@ def analyze_text(doc: dict[str, Any]) -> str:
     return "\n".join(rows)
 
 
+def _ata_of_action(action: str, st: Any) -> str:
+    """`` (ATA 05-51)`` after a hard landing's inspection, `` (ATA 32-10)`` after a strut's action; else nothing."""
+    from gearmon.core.rules import ATA_HARD_LANDING, ata_chapter
+
+    if action.startswith("inspect the gear"):
+        return f" (ATA {ATA_HARD_LANDING})"
+    strut = next((s.strut for s in st.struts if s.strut in action.split()), None)
+    return f" (ATA {ata_chapter(strut)})" if strut else ""
+
+
 def status_text(st: Any) -> str:
     """One airframe's status (``Store.status``): its struts' tracked health, drift, forecast and baselines."""
     lines = [
         f"{st.tail} ({st.aircraft}): {st.status}, {st.landings} landing(s) in {st.logs} log(s), "
         f"{utc_minutes(st.first_utc)} to {utc_minutes(st.last_utc)}; service below health {st.service_health:g}",
     ]
-    lines += [f"  ! {a}" for a in st.actions()]
+    lines += [f"  ! {a}{_ata_of_action(a, st)}" for a in st.actions()]
     lines.append(f"  {'strut':<11} {'status':<8} {'health':>14} {'drift/100':>15} {'service in (90 %)':>22} {'assessed':>9}")
     for s in st.struts:
         fc = s.forecast

@@ -23,10 +23,11 @@ from gearmon.core.calibration import Calibration
 from gearmon.core.errors import GearmonError
 from gearmon.core.jsonable import unclean
 from gearmon.core.outputs import atomic_write, check_outputs
-from gearmon.core.rules import DEFAULT_DURATION, STATUS_ORDER
+from gearmon.core.rules import ATA_HARD_LANDING, DEFAULT_DURATION, STATUS_ORDER, ata_chapter
 from gearmon.fleet.store import Store
 from gearmon.report import figures
 from gearmon.report.data import PAPER_REFERENCE, FleetData, ReportData, StrutSummary, collect, collect_fleet
+from gearmon.sim.manual import manual_of
 
 #: Paper sizes ``write_pdf`` accepts (CSS ``@page size``).
 PAGE_SIZES = {"a4": "A4", "letter": "letter"}
@@ -117,6 +118,28 @@ def _action_positions(data: ReportData, strut: str) -> list[float]:
     return [0.5 + sum(1 for t in times if t <= float(m["order_utc"])) for m in data.maintenance if m["strut"] == strut]
 
 
+def _rule_thresholds(landings: list[dict[str, Any]]) -> tuple[list[float] | None, list[float] | None]:
+    """Per landing, the sink-rate and load-factor thresholds its verdict was judged against (None: no verdicts stored)."""
+    if not any(e.get("hard_landing_verdict") for e in landings):
+        return None, None
+    out: dict[str, list[float]] = {"sink_rate": [], "peak_load_factor": []}
+    for e in landings:
+        checks = (e.get("hard_landing_verdict") or {}).get("checks") or []
+        for quantity, values in out.items():
+            first = [c["threshold"] for c in checks if c.get("quantity") == quantity and c.get("level") == "hard"]
+            values.append(float(first[0]) if first and first[0] is not None else math.nan)
+    return out["sink_rate"], out["peak_load_factor"]
+
+
+def _servicing(section: dict[str, Any], frame: Any, strut: str, stored: dict[str, Any]) -> None:
+    """The servicing chart and state of a gas strut from its latest stored stiffness ratio (``report.servicing``)."""
+    from gearmon.report.servicing import servicing_figure
+
+    drawn = servicing_figure(frame, strut, unclean(stored.get("stiffness_ratio")), unclean(stored.get("stiffness_ratio_sigma")))
+    if drawn is not None:
+        section["servicing"], section["servicing_state"] = figures.data_uri(drawn[0]), drawn[1]
+
+
 def _strut_sections(data: ReportData) -> list[dict[str, Any]]:
     status = {s.strut: s for s in data.status.struts}
     hard = [e["number"] for e in data.landings if e["hard_landing"]]
@@ -124,6 +147,8 @@ def _strut_sections(data: ReportData) -> list[dict[str, Any]]:
     for sm in data.struts:
         st = status.get(sm.name)
         section: dict[str, Any] = {"name": sm.name, "summary": sm, "status": st.status if st else "NO DATA"}
+        section["ata"] = manual_of(data.airframe).ata.get(sm.name) if data.airframe is not None else ata_chapter(sm.name)
+        section["servicing"] = None
         section["trend"] = None
         if st is not None and sm.assessed:
             section["trend"] = figures.data_uri(
@@ -157,6 +182,7 @@ def _strut_sections(data: ReportData) -> list[dict[str, Any]]:
                     )
                 )
                 section["damper_health"] = (stored.get("health"), stored.get("health_sigma"))
+                _servicing(section, data.airframe, sm.name, stored)
                 section["damper_method"] = stored.get("identification_method")
             section["records_rate"] = rec.fs
             section["records_source"] = rec.fuselage_source
@@ -239,15 +265,16 @@ def render_report(data: ReportData) -> str:
     st = data.status
     actions = _headline_actions(st)
     landings_fig = None
-    if data.landings and data.airframe is not None:
+    if data.landings:  # also when no strut can be identified: the peak-g and sink-rate trend of the tail
         landings_fig = figures.data_uri(
             figures.landings_figure(
                 [e["number"] for e in data.landings],
                 [math.nan if e["sink_rate"] is None else e["sink_rate"] for e in data.landings],
                 [math.nan if e["peak_load_factor"] is None else e["peak_load_factor"] for e in data.landings],
                 [e["hard_landing"] for e in data.landings],
-                data.airframe.sink_rate_limit,
-                data.airframe.load_factor_limit,
+                data.airframe.sink_rate_limit if data.airframe else math.nan,
+                data.airframe.load_factor_limit if data.airframe else math.nan,
+                *_rule_thresholds(data.landings),
             )
         )
     frame = data.airframe
@@ -261,6 +288,12 @@ def render_report(data: ReportData) -> str:
             "the airframe's damper exponent, no calibration); definition " + str(frame.path)
         )
     summaries = {sm.name: sm for sm in data.struts}
+    sections = _strut_sections(data)
+    actions = actions + [
+        f"{sec['name']} (ATA {sec['ata']}): {sec['servicing_state'].text}"
+        for sec in sections
+        if sec["servicing"] and sec["servicing_state"].state in ("low", "high")
+    ]
     context = {
         "d": data,
         "st": st,
@@ -268,13 +301,14 @@ def render_report(data: ReportData) -> str:
         "status_order": STATUS_ORDER,
         "struts_status": {s.strut: s for s in st.struts},
         "forecast_text": {s.strut: _forecast_text(s, summaries.get(s.strut)) for s in st.struts},
-        "sections": _strut_sections(data),
+        "sections": sections,
         "landings_fig": landings_fig,
         "quality": _quality_notes(data),
         "rates": _rates(data),
         "calibration_used": calibration_used,
         "paper": PAPER_REFERENCE,
         "version": __version__,
+        "ata_hard_landing": ATA_HARD_LANDING,
         "strut_names": [sm.name for sm in data.struts],
         "log_formats": _count(g["format"] for g in data.logs),
         "log_issues": [g for g in data.logs if g["warnings"] or g["bad_packets"]],

@@ -155,3 +155,18 @@ def test_a_record_without_a_response_is_not_identified() -> None:
     t = np.arange(quiet.size) / 200.0
     onset, snr = cg_only.find_onset(t, quiet, float(car.fc), 2.0, 5.0)
     assert onset is None and snr < cg_only.ONSET_SNR
+
+
+def test_cg_only_onset_refuses_a_record_with_nan() -> None:
+    """A NaN sample in the fuselage record (a blank cell of a CSV export) is a clear SignalError, not an
+    IndexError from an empty search (it was: issue 26's helper found it)."""
+    from gearmon.core.cg_only import find_onset
+    from gearmon.core.errors import SignalError
+
+    t = np.arange(400) / 200.0
+    up = 9.80665 + np.where(t > 1.0, np.sin(2 * np.pi * 2.0 * (t - 1.0)), 0.0)
+    contact, _ = find_onset(t, up, 2.0, 0.9, 1.5)
+    assert contact is not None and abs(contact - 1.0) < 0.05  # the clean record's onset, where the motion starts
+    up[250] = np.nan
+    with pytest.raises(SignalError, match="NaN or infinite"):
+        find_onset(t, up, 2.0, 0.9, 1.5)

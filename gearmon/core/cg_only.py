@@ -48,7 +48,7 @@ from numpy.typing import NDArray
 
 from gearmon.core import dsp
 from gearmon.core.arrays import FloatArray
-from gearmon.core.errors import SimulationError
+from gearmon.core.errors import SignalError, SimulationError
 from gearmon.core.identify_covariance import HAC_PERIODS, _hac_covariance
 from gearmon.core.shock import GaussianPulse
 from gearmon.core.strut import QuarterCar, simulate
@@ -120,7 +120,14 @@ def find_onset(t: FloatArray, up: FloatArray, fc: float, t_from: float, t_to: fl
         Nominal suspension frequency. [Hz]
     t_from, t_to : float
         Search window. [s]
+
+    Raises
+    ------
+    SignalError
+        If ``t`` or ``up`` holds NaN or infinite values.
     """
+    if not (np.all(np.isfinite(up)) and np.all(np.isfinite(t))):
+        raise SignalError("the record holds NaN or infinite samples: no onset can be found in it")
     rate = 1.0 / float(np.median(np.diff(t)))
     sos = dsp.butter_sos(4, min(LOWPASS * fc, 0.4 * rate), "lowpass", rate)
     smooth = dsp.sosfiltfilt(sos, up) if up.size > 27 else up

@@ -338,7 +338,10 @@ def _assess_strut_cg_only(
         up_f = vertical_at_point(imu.t, imu.f_up, imu.p, imu.q, strut.position)
     except SignalError as exc:
         return refuse(f"cannot move the CG IMU to the strut: {exc}", **said)
-    contact, snr = cg_only.find_onset(imu.t, up_f, fc, td.time - CONTACT_BEFORE, min(td.time + LATE_CONTACT_MARGIN, until))
+    try:
+        contact, snr = cg_only.find_onset(imu.t, up_f, fc, td.time - CONTACT_BEFORE, min(td.time + LATE_CONTACT_MARGIN, until))
+    except SignalError as exc:
+        return refuse(f"the CG IMU moved to the strut: {exc}", **said)
     if contact is None:
         return refuse(
             f"no response above the noise at the strut (peak {snr:.1f} noise deviations, needs {cg_only.ONSET_SNR:g}): "

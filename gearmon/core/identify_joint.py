@@ -32,7 +32,7 @@ import numpy as np
 
 from gearmon.core.arrays import FloatArray
 from gearmon.core.identify_covariance import HAC_PERIODS, _hac_covariance
-from gearmon.core.identify_restoring import ALPHA_RANGE, ALPHA_STEP, _damping_ratio
+from gearmon.core.identify_restoring import ALPHA_RANGE, ALPHA_STEP, _damping_ratio, _physical
 from gearmon.core.identify_result import Identification
 from gearmon.core.identify_signals import StrokeSignals
 
@@ -81,35 +81,15 @@ def fit_working(sig: StrokeSignals, fc: float, alpha: float | None) -> Identific
     cov = _hac_covariance(X, r, round(HAC_PERIODS * fs / fc))
     gain = -float(beta[0]) / vmax**a_best
     p = float(beta[1])
-    if not (p > 0 and gain > 0):
-        return Identification(
-            False,
-            reason=f"the fit gave no physical strut (k2/M = {p:.3g} 1/s^2, a2/M = {gain:.3g})",
-            fit_quality=quality,
-            samples=k,
-        )
     cov_b = cov.copy()
     cov_b[1, :] *= -1.0  # _damping_ratio reads the spring's coefficient with the quarter-car path's sign
     cov_b[:, 1] *= -1.0
-    zeta, zeta_sigma = _damping_ratio(gain, p, vmax, a_best, cov_b, 0.0, np.zeros(2), None)
-    w2 = math.sqrt(p)
-    return Identification(
-        True,
-        alpha=a_best,
-        alpha_sigma=0.0,
-        damping_per_mass=gain,
-        damping_per_mass_sigma=math.sqrt(max(cov[0, 0], 0.0)) / vmax**a_best,
-        omega2_squared=p,
-        omega2_squared_sigma=math.sqrt(max(cov[1, 1], 0.0)),
-        frequency=w2 / (2.0 * math.pi),
-        frequency_sigma=math.sqrt(max(cov[1, 1], 0.0)) / (2.0 * w2) / (2.0 * math.pi),
-        peak_stroke_velocity=vmax,
-        peak_stroke_velocity_sigma=0.0,
-        zeta2=zeta,
-        zeta2_sigma=zeta_sigma,
-        fit_quality=quality,
-        samples=k,
-        alpha_fixed=alpha is not None,
+    return _physical(
+        (gain, cov[0, 0] / vmax ** (2 * a_best), p, cov[1, 1], vmax, 0.0),
+        (a_best, 0.0, alpha is not None),
+        lambda: _damping_ratio(gain, p, vmax, a_best, cov_b, 0.0, np.zeros(2), None),
+        quality,
+        k,
     )
 
 

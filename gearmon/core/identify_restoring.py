@@ -12,6 +12,7 @@ point is :func:`gearmon.core.identify.identify`. SI throughout: [m/s^2], [m/s], 
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
@@ -427,18 +428,40 @@ def _identification(
     if not fixed:
         sos = filters[0] if best.high_passed else filters[1]
         alpha_sigma = _alpha_sigma(sig, sos, best.v / vmax, a, float(b[0]), X, r, lags, n_fit)
+    return _physical(
+        (gain, gain_var, p, p_var, vmax, vmax_var),
+        (a, alpha_sigma, fixed),
+        lambda: _damping_ratio(gain, p, vmax, a, cov, vmax_var, cov_bv, alpha_sigma if not fixed else None),
+        quality,
+        n_fit,
+    )
+
+
+def _physical(
+    values: tuple[float, float, float, float, float, float],
+    exponent: tuple[float, float, bool],
+    zeta: Callable[[], tuple[float, float]],
+    quality: float,
+    samples: int,
+) -> Identification:
+    """The :class:`Identification` of a fit's ``a2/M``, ``k2/M`` and peak stroke velocity with their
+    variances (``values``: gain, its variance, k2/M, its variance, peak velocity, its variance), the
+    exponent (value, standard error, fixed) and ``zeta`` (the damping ratio and its standard error,
+    computed only for a physical strut); not identified when either coefficient is not positive."""
+    gain, gain_var, p, p_var, vmax, vmax_var = values
+    alpha, alpha_sigma, fixed = exponent
     if not (p > 0 and gain > 0):
         return Identification(
             False,
             reason=f"the fit gave no physical strut (k2/M = {p:.3g} 1/s^2, a2/M = {gain:.3g})",
             fit_quality=quality,
-            samples=n_fit,
+            samples=samples,
         )
     w2 = math.sqrt(p)
-    zeta, zeta_sigma = _damping_ratio(gain, p, vmax, a, cov, vmax_var, cov_bv, alpha_sigma if not fixed else None)
+    zeta2, zeta2_sigma = zeta()
     return Identification(
         True,
-        alpha=a,
+        alpha=alpha,
         alpha_sigma=alpha_sigma,
         damping_per_mass=gain,
         damping_per_mass_sigma=math.sqrt(max(gain_var, 0.0)),
@@ -448,10 +471,10 @@ def _identification(
         frequency_sigma=math.sqrt(max(p_var, 0.0)) / (2.0 * w2) / (2.0 * math.pi),
         peak_stroke_velocity=vmax,
         peak_stroke_velocity_sigma=math.sqrt(max(vmax_var, 0.0)),
-        zeta2=zeta,
-        zeta2_sigma=zeta_sigma,
+        zeta2=zeta2,
+        zeta2_sigma=zeta2_sigma,
         fit_quality=quality,
-        samples=n_fit,
+        samples=samples,
         alpha_fixed=fixed,
     )
 

@@ -37,6 +37,8 @@ AERO_STATES = ("heave_velocity", "pitch", "pitch_rate", "roll", "roll_rate")
 AERO_VARIANTS: tuple[tuple[int, ...], ...] = ((0, 1, 2, 3, 4), (0, 2, 4), ())
 #: A spring scale read to no better than this (one standard deviation) is not reported. [-]
 STIFFNESS_PRECISION = 0.10
+#: The two-sided 90 % normal quantile. [-]
+Z90 = 1.645
 #: The method's name in results. [-]
 METHOD = "rigid body"
 
@@ -67,7 +69,7 @@ def assess_strut_joint(
     health 1 [N (s/m)^alpha]; ``spring_law``: the nominal spring force over the nominal tangent
     stiffness, of the compression from full extension [m] -> [m]; ``static_compression``: that
     compression at rest under the static load [m]; ``travel``: the usable stroke from static [m];
-    ``precision``: a health read to no better than this (one standard deviation) is refused as
+    ``precision``: a health whose 90 % interval is wider than this either side is refused as
     imprecise, an interval spanning OK and SERVICE saying nothing a maintainer can act on [-].
     """
     fc = float(np.asarray(car.fc))
@@ -87,19 +89,11 @@ def assess_strut_joint(
     ]
     main = fits[0]
     if not main.identified:
-        return StrutAssessment(name=name, assessable=False, reason=f"not identified: {main.reason}", fc=fc, damping_index=index)
+        return _refused(name, f"not identified: {main.reason}", fc, index)
     (health, health_sigma), (kappa, kappa_sigma) = _with_spread(fits, gain_nominal, stiffness_nominal)
-    if not health_sigma <= precision:
-        return StrutAssessment(
-            name=name,
-            assessable=False,
-            reason=(
-                f"imprecise: health {health:.2f} +- {health_sigma:.2f} (90 % interval wider than +-{1.645 * precision:.2f}; "
-                f"the strut worked for {main.samples / fs:.2f} s of the record)"
-            ),
-            fc=fc,
-            damping_index=index,
-        )
+    if not Z90 * health_sigma <= precision:
+        why = f"90 % interval wider than +-{precision:.2f}; the strut worked for {main.samples / fs:.2f} s of the record"
+        return _refused(name, f"imprecise: health {health:.2f} +- {health_sigma:.2f} ({why})", fc, index)
     warnings: list[str] = []
     stiffness, stiffness_sigma, frequency = kappa, kappa_sigma, main.frequency
     if not kappa_sigma <= STIFFNESS_PRECISION:
@@ -162,6 +156,11 @@ def _assessment(
     )
 
 
+def _refused(name: str, reason: str, fc: float, index: float) -> StrutAssessment:
+    """A strut the rigid path cannot read, with the reason (its nominal frequency [Hz] and the paper's index [-] kept)."""
+    return StrutAssessment(name=name, assessable=False, reason=reason, fc=fc, damping_index=index, identification_method=METHOD)
+
+
 def _with_spread(fits: list[Identification], gain_nominal: float, stiffness_nominal: float) -> tuple[tuple[float, float], ...]:
     """Health and spring scale of the first fit, each with its standard error: the fit's own (HAC)
     and the spread of the other fits' readings, in quadrature (see the module notes). [-]"""
@@ -176,4 +175,4 @@ def _with_spread(fits: list[Identification], gain_nominal: float, stiffness_nomi
     )
 
 
-__all__ = ["AERO_STATES", "AERO_VARIANTS", "METHOD", "STIFFNESS_PRECISION", "assess_strut_joint"]
+__all__ = ["AERO_STATES", "AERO_VARIANTS", "METHOD", "STIFFNESS_PRECISION", "Z90", "assess_strut_joint"]

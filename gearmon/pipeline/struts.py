@@ -52,8 +52,6 @@ JOINT_PRE_CONTACT = 0.5
 #: main (wider spans OK to SERVICE), +-0.15 on a nose (issue 24's allowance for a strut that carries
 #: a few percent of the weight and meets the runway slowly). [-]
 MAIN_PRECISION, NOSE_PRECISION = 0.25, 0.15
-#: The two-sided 90 % normal quantile. [-]
-Z90 = 1.645
 
 
 def suspension_frequency(gear: FloatArray, fuselage: FloatArray, fs: float, fc: float) -> float:
@@ -157,39 +155,69 @@ def assess_landing_strut(
         return refuse(str(exc), contact_time=contact, rate=rate, fuselage_source=source)
     g = on_grid(t_g, up_g, start, fs, n)
     f = on_grid(t_f, up_f, start, fs, n)
-    result = _assessed(airframe, strut, car, head, fit, g, f, fs, contact, rate, source, cache)
     if isinstance(rigid, RigidSegment):
-        lead = min(JOINT_PRE_CONTACT, contact - max(float(t_g[0]), float(t_f[0]), float(rigid.t[0])))
-        records = (t_g, up_g, t_f, up_f)
-        result = _rigid_choice(result, airframe, strut, rigid, records, contact, lead, stop, fs)
-    return result
+        joint = _rigid_result(airframe, strut, rigid, (t_g, up_g, t_f, up_f), (contact, stop, fs), (fit, g, f, rate, source))
+        if joint is not None:
+            return joint
+    return _assessed(airframe, strut, car, head, fit, g, f, fs, contact, rate, source, cache)
 
 
-def _rigid_choice(
-    result: StrutResult,
+def _rigid_result(
+    airframe: Airframe,
+    strut: StrutDefinition,
+    rigid: RigidSegment,
+    records: tuple[FloatArray, FloatArray, FloatArray, FloatArray],
+    timing: tuple[float, float, float],
+    quarter: tuple[ShockFit, FloatArray, FloatArray, float, str],
+) -> StrutResult | None:
+    """The strut by the rigid airframe's joint path (:func:`gearmon.core.assess_joint.assess_strut_joint`):
+    its records (gear and fuselage, time and up specific force [s], [m/s^2]) from ``JOINT_PRE_CONTACT``
+    before the contact (``timing``: contact and end [s], rate [Hz]), as far as the log allows; with
+    the quarter car's shock fit, records on its grid, rate [Hz] and fuselage source (``quarter``).
+    None (the quarter car's path instead) when the log holds too little before the contact (no
+    hanging reference) or after it. A joint path that cannot read the strut says why: the quarter
+    car's reading of a rigid airframe's strut is not one to give instead."""
+    contact, stop, fs = timing
+    fit, g, f, rate, source = quarter
+    joint = _rigid_assessment(airframe, strut, rigid, records, contact, stop, fs)
+    if joint is None:
+        return None
+    fc = float(np.asarray(airframe.quarter_car(strut).fc))
+    v_lin = joint.peak_stroke_velocity if joint.assessable and strut.damper_alpha != 1.0 else math.nan
+    return StrutResult(
+        joint,
+        verdict(joint, airframe.service_health),
+        contact_time=contact,
+        shock=fit,
+        linearization_velocity=v_lin,
+        frequency=suspension_frequency(g, f, fs, fc),
+        frequency_nominal=fc,
+        rate=rate,
+        fuselage_source=source,
+    )
+
+
+def _rigid_assessment(
     airframe: Airframe,
     strut: StrutDefinition,
     rigid: RigidSegment,
     records: tuple[FloatArray, FloatArray, FloatArray, FloatArray],
     contact: float,
-    lead: float,
     stop: float,
     fs: float,
-) -> StrutResult:
-    """The strut's assessment by the rigid airframe's joint path (:func:`gearmon.core.assess_joint.assess_strut_joint`)
-    instead of ``result`` (the quarter car's); the records start ``lead`` [s] before the contact [s].
-    Too little log before the contact (no hanging reference) keeps ``result``."""
+) -> StrutAssessment | None:
+    """:func:`_rigid_result`'s assessment (None: too little log before or after the contact)."""
     t_g, up_g, t_f, up_f = records
     i = airframe.struts.index(strut)
+    lead = min(JOINT_PRE_CONTACT, contact - max(float(t_g[0]), float(t_f[0]), float(rigid.t[0])))
     rest = round(lead * fs)
     if rest < MIN_REST_SAMPLES:
-        return result
+        return None
     start = contact - rest / fs
     n = math.floor((min(stop, float(rigid.t[-1])) - start) * fs)
     if n < 4 * rest:
-        return result
+        return None
     law, static = spring_law(airframe, i)
-    car = airframe.quarter_car(strut)
     joint = assess_strut_joint(
         strut.name,
         on_grid(t_g, up_g, start, fs, n),
@@ -197,22 +225,15 @@ def _rigid_choice(
         on_grid(rigid.t, rigid.forces[i], start, fs, n),
         np.stack([on_grid(rigid.t, row, start, fs, n) for row in rigid.states]),
         fs,
-        car,
+        airframe.quarter_car(strut),
         nominal_a2=strut.damper_a2,
         spring_law=law,
         static_compression=static,
         travel=airframe.travel(strut),
         rest_samples=rest,
-        precision=(MAIN_PRECISION if strut.contact in airframe.main_contacts else NOSE_PRECISION) / Z90,
+        precision=MAIN_PRECISION if strut.contact in airframe.main_contacts else NOSE_PRECISION,
     )
-    if not joint.assessable:
-        # the quarter car's reading of a rigid airframe's strut is not one to give instead
-        return dataclasses.replace(result, assessment=joint, verdict="NOT ASSESSED")
-    joint = _health_reference(joint, strut)
-    v_lin = joint.peak_stroke_velocity if strut.damper_alpha != 1.0 else math.nan
-    return dataclasses.replace(
-        result, assessment=joint, verdict=verdict(joint, airframe.service_health), linearization_velocity=v_lin
-    )
+    return _health_reference(joint, strut)
 
 
 def _fuselage(
@@ -262,7 +283,7 @@ def _assessed(
         g,
         f,
         fs,
-        car,
+        airframe.quarter_car(strut),
         nominal_a2=strut.damper_a2,
         zeta1=airframe.calibration_zeta1,
         sigmas=airframe.calibration_sigma,
@@ -289,6 +310,21 @@ def _assessed(
         rate=rate,
         fuselage_source=source,
     )
+
+
+def _onset(t: FloatArray, up: FloatArray, fc: float, t_from: float, t_to: float) -> float | str:
+    """The strut's contact in the CG IMU moved above it (:func:`gearmon.core.cg_only.find_onset`) [s],
+    or why the record gives none."""
+    try:
+        contact, snr = cg_only.find_onset(t, up, fc, t_from, t_to)
+    except SignalError as exc:
+        return f"the CG IMU moved to the strut: {exc}"
+    if contact is None:
+        return (
+            f"no response above the noise at the strut (peak {snr:.1f} noise deviations, needs {cg_only.ONSET_SNR:g}): "
+            "the CG IMU cannot resolve it (a quieter or faster IMU, or a gear accelerometer, would)"
+        )
+    return contact
 
 
 def _health_reference(a: StrutAssessment, strut: StrutDefinition) -> StrutAssessment:
@@ -338,16 +374,10 @@ def _assess_strut_cg_only(
         up_f = vertical_at_point(imu.t, imu.f_up, imu.p, imu.q, strut.position)
     except SignalError as exc:
         return refuse(f"cannot move the CG IMU to the strut: {exc}", **said)
-    try:
-        contact, snr = cg_only.find_onset(imu.t, up_f, fc, td.time - CONTACT_BEFORE, min(td.time + LATE_CONTACT_MARGIN, until))
-    except SignalError as exc:
-        return refuse(f"the CG IMU moved to the strut: {exc}", **said)
-    if contact is None:
-        return refuse(
-            f"no response above the noise at the strut (peak {snr:.1f} noise deviations, needs {cg_only.ONSET_SNR:g}): "
-            "the CG IMU cannot resolve it (a quieter or faster IMU, or a gear accelerometer, would)",
-            **said,
-        )
+    onset = _onset(imu.t, up_f, fc, td.time - CONTACT_BEFORE, min(td.time + LATE_CONTACT_MARGIN, until))
+    if isinstance(onset, str):
+        return refuse(onset, **said)
+    contact = onset
     start = contact - CG_ONLY_PRE_CONTACT
     stop = min(float(imu.t[-1]), until)
     available = min(DEFAULT_DURATION, stop - contact)

@@ -101,3 +101,16 @@ def pg_server() -> Any:
 def pg_url(pg_server: Any) -> str:
     """A fresh, empty database on the session's PostgreSQL server: its ``postgresql://`` URL."""
     return str(pg_server.create_database())
+
+
+@pytest.fixture(autouse=True)
+def _sigint_handler_restored() -> Any:
+    """Each test leaves the process's SIGINT handler as it found it. A handler a test leaves set to
+    SIG_IGN is inherited by every process the later tests start, whose Ctrl-C then does nothing
+    (``test_watch``'s and ``test_distributed``'s SIGINT tests failed in a full run, passing alone)."""
+    import signal
+
+    before = signal.getsignal(signal.SIGINT)
+    yield
+    if signal.getsignal(signal.SIGINT) is not before:
+        signal.signal(signal.SIGINT, before)

@@ -8,9 +8,13 @@
   ``GAP_MIN``, from ``GAP_BEFORE`` before the touchdown to ``GAP_AFTER`` after it): then no verdict
   can be made (``unknown``), the peak may have fallen in it;
 * the rate-aware peak: the recorded peak's interval from the phases' ratios of the airframe's
-  nominal load pulse (its main strut's quarter car at the landing's sink rate, at the two ends of
-  the calibration's shock widths, simulated at ``PULSE_RATE``); without an airframe a cosine pulse
-  of ``GENERIC_FREQUENCY``;
+  nominal touchdown pulse (:func:`touchdown_pulse`: its main leg, nominal, from full extension onto
+  the runway at the landing's sink rate under its share of the airframe, lift holding the weight,
+  simulated at ``PULSE_RATE``); without an airframe a cosine pulse of ``GENERIC_FREQUENCY``. A
+  touchdown is not the quarter car's shock: the leg meets the runway topped out against its gas
+  preload and the load rises at once (the tire, then the preload overcome), where the quarter car
+  strokes about its static position under a smooth shock; the quarter car's pulse, wider at its
+  top, stated too small an interval at 8 Hz (``tests/test_rate_aware_peak.py``);
 * a Boeing-style rule on a record faster than its table's fastest rate is judged as a recorder at
   that rate reads the record: the median over the sampling phases of the decimated peak.
 
@@ -19,27 +23,31 @@ Units: SI inside, load factors in g, roll in degrees in the verdict.
 
 from __future__ import annotations
 
+import functools
 import math
 
 import numpy as np
 
 from gearmon.core import hard_landing as hl
 from gearmon.core.arrays import FloatArray
-from gearmon.core.shock import GaussianPulse
+from gearmon.core.leg import Leg, advance, hanging, substeps_for
 from gearmon.core.units import STANDARD_GRAVITY
 from gearmon.pipeline.detect import FlightSignals, Touchdown
 from gearmon.pipeline.gates import GAP_FACTOR, GAP_MIN, longest_gap
 from gearmon.pipeline.streams import in_segment
-from gearmon.sim.airframe import Airframe
+from gearmon.sim.airframe import Airframe, StrutDefinition
 from gearmon.sim.manual import manual_of
 from gearmon.telemetry.readers import LogData
 
 #: The gap check spans this long before the touchdown and after it. [s]
 GAP_BEFORE = 0.6
 GAP_AFTER = 1.0
-#: The nominal pulse is simulated at this rate, over this span. [Hz], [s]
-PULSE_RATE = 800.0
-PULSE_SPAN = 1.5
+#: The nominal pulse is simulated at this rate (the leg's coupling step to its share of the airframe;
+#: the leg sub-steps its stiff tire itself), over this span after the contact. [Hz], [s]
+PULSE_RATE = 2000.0
+PULSE_SPAN = 1.0
+#: The leg starts topped out this far above the runway. [m]
+PULSE_CLEARANCE = 0.005
 #: Its sink rate is the landing's rounded to this step (the pulses are cached). [m/s]
 PULSE_SINK_STEP = 0.1
 #: Records at or above this rate need no pulse model: the cosine pulse of the strut's frequency bounds them. [Hz]
@@ -82,39 +90,79 @@ def pulse_ratios(airframe: Airframe | None, sink: float, fs: float) -> tuple[Flo
     """The ratios recorded / true peak increment over the sampling phases at ``fs`` [Hz], and what they came from."""
     if airframe is None:
         return hl.cosine_ratios(GENERIC_FREQUENCY, fs), f"a cosine pulse of {GENERIC_FREQUENCY:g} Hz (no airframe)"
-    shares = airframe.load_shares()
-    main = max(airframe.struts, key=lambda s: shares.get(s.name, 0.0))
+    main = main_strut(airframe)
     if fs >= FAST_RATE:
         f = float(np.asarray(airframe.quarter_car(main).fc))
         return hl.cosine_ratios(2.0 * f, fs), f"a cosine pulse of twice {main.name}'s {f:.2g} Hz"
     v0 = min(max(sink, PULSE_SINK[0]), PULSE_SINK[1]) if math.isfinite(sink) else 2.0
     v0 = round(v0 / PULSE_SINK_STEP) * PULSE_SINK_STEP
-    loads = _nominal_pulses(airframe, main.name, v0)
-    ratios = np.concatenate([hl.sampled_ratios(load, PULSE_RATE, fs) for load in loads])
-    return ratios, f"{main.name}'s nominal load pulse at {v0:.1f} m/s"
-
-
-#: The nominal pulses computed so far, by strut model and sink rate.
-_PULSES: dict[tuple[float, ...], tuple[FloatArray, ...]] = {}
-
-
-def _nominal_pulses(airframe: Airframe, strut: str, v0: float) -> tuple[FloatArray, ...]:
-    """The strut's nominal load factor [g] at ``PULSE_RATE`` after a shock of ``v0`` [m/s], at the two ends of the
-    calibration's shock widths (one batch; cached by the model's parameters)."""
-    from gearmon.core.strut import QuarterCar
-    from gearmon.core.strut_simulation import simulate
-
-    car = airframe.quarter_car(airframe.strut(strut))
-    sigmas = (min(airframe.calibration_sigma), max(airframe.calibration_sigma))
-    params = (car.m, car.M, car.k1, car.c1, car.k2, car.a2, car.alpha, car.gas_length, car.gas_exponent)
-    key = (*(float(np.asarray(p)) for p in params), *sigmas, v0)
+    key = (repr(nominal_leg(airframe, main)), airframe.sprung_mass(main, airframe.mass), round(v0, 6))
     if key not in _PULSES:
-        x0 = np.stack([GaussianPulse(V0=v0, sigma=s, tc=0.1 + 3.0 * s).sample(PULSE_RATE, PULSE_SPAN) for s in sigmas])
-        x2dd = np.asarray(simulate(QuarterCar.stack([car, car]), x0, PULSE_RATE).x2dd, dtype=float)
         if len(_PULSES) > 512:
             _PULSES.clear()
-        _PULSES[key] = tuple(1.0 + x2dd[k] / STANDARD_GRAVITY for k in range(len(sigmas)))
-    return _PULSES[key]
+        _PULSES[key] = touchdown_pulse(airframe, main, v0)
+    ratios = hl.sampled_ratios(_PULSES[key], PULSE_RATE, fs)
+    return ratios, f"{main.name}'s nominal touchdown at {v0:.1f} m/s"
+
+
+#: The nominal touchdown pulses computed so far, by leg, sprung mass and sink rate.
+_PULSES: dict[tuple[str, float, float], FloatArray] = {}
+
+
+def main_strut(airframe: Airframe) -> StrutDefinition:
+    """The strut carrying the largest static share of the weight (the first of equals)."""
+    shares = airframe.load_shares()
+    return max(airframe.struts, key=lambda s: shares.get(s.name, 0.0))
+
+
+def nominal_leg(airframe: Airframe, strut: StrutDefinition) -> Leg:
+    """The strut's leg as the airframe file gives it, nominal (health and charge 1), at the file's mass: its unsprung
+    mass and tire, its gas spring from the charge at full extension (or its linear spring), its damper, the full
+    stroke at the static compression plus the travel (SI)."""
+    mass = airframe.mass
+    c1 = 2.0 * strut.tire_damping_ratio * math.sqrt(strut.tire_stiffness * strut.unsprung_mass)
+    leg = functools.partial(
+        Leg, name=strut.name, m=strut.unsprung_mass, k1=strut.tire_stiffness, c1=c1, a2=strut.damper_a2, alpha=strut.damper_alpha
+    )
+    gas = airframe.gas_spring(strut, mass)
+    if gas is not None and strut.gas_precharge and strut.gas_area and strut.gas_volume and strut.gas_exponent:
+        return leg(
+            stroke_max=gas.static_compression + airframe.travel(strut, mass),
+            gas_force0=strut.gas_precharge * strut.gas_area,
+            gas_length0=strut.gas_volume / strut.gas_area,
+            gas_exponent=strut.gas_exponent,
+        )
+    k2 = float(strut.strut_stiffness or math.nan)
+    static = airframe.sprung_mass(strut, mass) * STANDARD_GRAVITY / k2
+    return leg(stroke_max=static + airframe.travel(strut, mass), k2=k2)
+
+
+def touchdown_pulse(airframe: Airframe, strut: StrutDefinition, v0: float) -> FloatArray:
+    """The CG load factor [g] at ``PULSE_RATE`` [Hz] of a nominal touchdown on ``strut`` at ``v0`` [m/s].
+
+    The leg (:func:`nominal_leg`) hangs topped out ``PULSE_CLEARANCE`` above the runway below its
+    sprung mass ``M`` (its static share of the airframe), descending at ``v0``; lift holds ``M`` and
+    the leg (``(M + m) g``) throughout the impact, so that the load factor is
+    ``1 + (F_strut + m g) / (M g)`` (1 in the air). The sprung mass moves under the leg's strut force
+    (:func:`gearmon.core.leg.advance`: the step's mean force advances its velocity, the end force
+    its next step's acceleration) for ``PULSE_SPAN`` [s] after the contact.
+    """
+    leg = nominal_leg(airframe, strut)
+    sprung = airframe.sprung_mass(strut, airframe.mass)
+    g, dt = STANDARD_GRAVITY, 1.0 / PULSE_RATE
+    over = (leg.spring0 + leg.m * g) / leg.k_stop
+    h, v, a = PULSE_CLEARANCE + over, -v0, 0.0
+    states = [hanging(leg, h)]
+    substeps = substeps_for([leg], dt)
+    n = round((PULSE_SPAN + PULSE_CLEARANCE / v0) * PULSE_RATE)
+    out = np.empty(n)
+    for k in range(n):
+        step = advance([leg], states, [h], [v], [a], dt, substeps)[0]
+        h += v * dt + 0.5 * a * dt * dt
+        v += (step.strut_force + leg.m * g) / sprung * dt
+        a = (step.strut_force_end + leg.m * g) / sprung
+        out[k] = 1.0 + (step.strut_force_end + leg.m * g) / (sprung * g)
+    return out
 
 
 def landing_verdict(
@@ -156,4 +204,13 @@ def landing_verdict(
     return hl.HardLandingVerdict(verdict.status, rule, rate, verdict.checks, verdict.reason, interval, roll, tuple(notes))
 
 
-__all__ = ["generic_rule", "landing_verdict", "pulse_ratios", "record_rate", "roll_at"]
+__all__ = [
+    "generic_rule",
+    "landing_verdict",
+    "main_strut",
+    "nominal_leg",
+    "pulse_ratios",
+    "record_rate",
+    "roll_at",
+    "touchdown_pulse",
+]

@@ -110,3 +110,12 @@ def test_no_more_mains_refused_than_today(readings: list[Read]) -> None:
     """Until the above holds: the refusals counted, so that more cannot pass unseen (measured 3 of 12)."""
     mains = [r.struts[name].assessment for r in readings for name in r.mains]
     assert len(mains) == 12 and sum(not a.assessable for a in mains) <= 3
+
+
+def test_sound_sensors_raise_no_sensor_fault(readings: list[Read]) -> None:
+    """The gain checks (:mod:`gearmon.core.sensor_checks`) never fire on these landings' unfaulted
+    sensors: a sensor-fault refusal of a sound strut would be a false alarm (tests/test_sensor_faults.py
+    has the faulted ones)."""
+    for r in readings:
+        for name, s in r.struts.items():
+            assert not (s.assessment.reason or "").startswith("sensor fault"), (r.aircraft, name, s.assessment.reason)

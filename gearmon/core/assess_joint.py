@@ -28,6 +28,7 @@ from gearmon.core.assess import StrutAssessment
 from gearmon.core.errors import SamplingError, SignalError
 from gearmon.core.identify_joint import fit_working
 from gearmon.core.identify_result import Identification
+from gearmon.core.sensor_checks import hanging_gain
 from gearmon.core.strut import QuarterCar
 
 #: The aerodynamic states the nuisance columns are made of, in the rows of ``states``: heave
@@ -41,6 +42,9 @@ STIFFNESS_PRECISION = 0.10
 Z90 = 1.645
 #: The method's name in results. [-]
 METHOD = "rigid body"
+#: The gear accelerometer's gain is read against the fuselage record over this leading fraction of
+#: the rest samples (the leg hanging topped out; the last ones may hold the tire's first touch). [-]
+HANGING_FRACTION = 0.8
 
 
 def assess_strut_joint(
@@ -71,6 +75,9 @@ def assess_strut_joint(
     compression at rest under the static load [m]; ``travel``: the usable stroke from static [m];
     ``precision``: a health whose 90 % interval is wider than this either side is refused as
     imprecise, an interval spanning OK and SERVICE saying nothing a maintainer can act on [-].
+    A gear accelerometer whose gain over the fuselage record's, while the leg hangs, is off
+    (:func:`gearmon.core.sensor_checks.hanging_gain`) is refused as a sensor fault: its stroke would
+    be read as a damper change.
     """
     fc = float(np.asarray(car.fc))
     M = float(np.asarray(car.M))
@@ -80,13 +87,16 @@ def assess_strut_joint(
         index = float(dsp.damping_index(gear, fuselage, fs, fc))
     except (SamplingError, SignalError):
         index = math.nan
+    hanging = hanging_gain(gear[: int(HANGING_FRACTION * rest_samples)], fuselage[: int(HANGING_FRACTION * rest_samples)], fs)
+    if hanging is not None and hanging.faulty:
+        return _refused(name, f"sensor fault: {hanging.describe('the gear accelerometer')}", fc, index)
     # the stroke, its drift and the working samples once; the three fits differ in their nuisance rows
     ident_mod.check_options(alpha, math.inf, math.nan)
-    base = ident_mod.with_target(ident_mod.stroke_signals(gear, fuselage, fs, fc, rest_samples), force, None, spring_law, fc)
-    fits = [
-        fit_working(dataclasses.replace(base, nuisance=np.vstack([states[list(rows)], base.nuisance])), fc, alpha)
-        for rows in AERO_VARIANTS
-    ]
+    base = ident_mod.with_target(
+        ident_mod.stroke_signals(gear, fuselage, fs, fc, rest_samples, highpass=False), force, None, spring_law, fc
+    )
+    variants = [dataclasses.replace(base, nuisance=np.vstack([states[list(rows)], base.nuisance])) for rows in AERO_VARIANTS]
+    fits = [fit_working(v, fc, alpha) for v in variants]
     main = fits[0]
     if not main.identified:
         return _refused(name, f"not identified: {main.reason}", fc, index)
@@ -175,4 +185,11 @@ def _with_spread(fits: list[Identification], gain_nominal: float, stiffness_nomi
     )
 
 
-__all__ = ["AERO_STATES", "AERO_VARIANTS", "METHOD", "STIFFNESS_PRECISION", "Z90", "assess_strut_joint"]
+__all__ = [
+    "AERO_STATES",
+    "AERO_VARIANTS",
+    "METHOD",
+    "STIFFNESS_PRECISION",
+    "Z90",
+    "assess_strut_joint",
+]

@@ -219,7 +219,9 @@ def identify_target(
     fuselage's).
     """
     check_options(alpha, gas_length, gas_exponent)
-    sig = with_target(stroke_signals(gear, fuselage, fs, fc, rest_samples), target, nuisance, spring_law, fc)
+    # with a spring law the stroke is re-zeroed where the leg tops out: the high-passed pair is not used
+    signals = stroke_signals(gear, fuselage, fs, fc, rest_samples, highpass=spring_law is None)
+    sig = with_target(signals, target, nuisance, spring_law, fc)
     if spring_law is not None:
         return fit_working(sig, fc, alpha)
     return _fitted(sig, fc, alpha, gas_length, gas_exponent)

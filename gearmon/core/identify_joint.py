@@ -46,23 +46,11 @@ def fit_working(sig: StrokeSignals, fc: float, alpha: float | None) -> Identific
     """The force law fitted on ``sig``'s working samples (see the module notes): ``sig`` from
     :func:`~gearmon.core.identify_signals.with_target` with a spring law; ``alpha`` the damper
     exponent, None to search ``ALPHA_RANGE``. ``omega2_squared`` is ``kappa k2 / M``."""
-    assert sig.in_contact is not None and sig.spring_column is not None
-    working = sig.in_contact > 0
-    fs = sig.fs
-    k = int(np.count_nonzero(working))
-    if k < max(MIN_WORKING_SAMPLES, round(MIN_WORKING_PERIODS * fs / fc)):
-        return Identification(False, reason=f"the strut worked for only {k / fs:.2f} s of the record (topped out the rest)")
-    v = sig.velocity_raw[working]
-    vmax = float(np.max(np.abs(v)))
-    if not vmax > 0:
-        return Identification(False, reason="the strut did not move (no stroke velocity)")
-    u = v / vmax
-    t = np.flatnonzero(working) / fs
-    t = t / max(float(t[-1]), 1e-12)
-    extra = sig.nuisance[:, working] if sig.nuisance.size else np.empty((0, k))
-    keep = np.std(extra, axis=1) > 0 if extra.size else np.zeros(0, dtype=bool)
-    others = np.vstack([-sig.spring_column[working], np.ones(k), t, t * t, extra[keep]]).T
-    y = sig.fuselage[working]
+    design = _design(sig, fc)
+    if isinstance(design, str):
+        return Identification(False, reason=design)
+    u, others, y, vmax = design
+    fs, k = sig.fs, y.size
     alphas = (
         [float(alpha)] if alpha is not None else list(np.round(np.arange(ALPHA_RANGE[0], ALPHA_RANGE[1] + 1e-9, ALPHA_STEP), 6))
     )
@@ -91,6 +79,28 @@ def fit_working(sig: StrokeSignals, fc: float, alpha: float | None) -> Identific
         quality,
         k,
     )
+
+
+def _design(sig: StrokeSignals, fc: float) -> tuple[FloatArray, FloatArray, FloatArray, float] | str:
+    """The working samples' stroke velocity over its peak ``u`` [-], the columns besides the damper's
+    (``-law(s), 1, t, t^2, nuisance...``), the target [m/s^2] and the peak stroke velocity [m/s];
+    or why the strut cannot be fitted."""
+    assert sig.in_contact is not None and sig.spring_column is not None
+    working = sig.in_contact > 0
+    fs = sig.fs
+    k = int(np.count_nonzero(working))
+    if k < max(MIN_WORKING_SAMPLES, round(MIN_WORKING_PERIODS * fs / fc)):
+        return f"the strut worked for only {k / fs:.2f} s of the record (topped out the rest)"
+    v = sig.velocity_raw[working]
+    vmax = float(np.max(np.abs(v)))
+    if not vmax > 0:
+        return "the strut did not move (no stroke velocity)"
+    t = np.flatnonzero(working) / fs
+    t = t / max(float(t[-1]), 1e-12)
+    extra = sig.nuisance[:, working] if sig.nuisance.size else np.empty((0, k))
+    keep = np.std(extra, axis=1) > 0 if extra.size else np.zeros(0, dtype=bool)
+    others = np.vstack([-sig.spring_column[working], np.ones(k), t, t * t, extra[keep]]).T
+    return v / vmax, others, sig.fuselage[working], vmax
 
 
 def _columns(u: FloatArray, alpha: float, others: FloatArray) -> FloatArray:

@@ -100,7 +100,9 @@ def _noise(x: FloatArray, rest: int) -> float:
     return float(np.std(tail)) / math.sqrt(2.0) if tail.size > 1 else 0.0
 
 
-def stroke_signals(gear: FloatArray, fuselage: FloatArray, fs: float, fc: float, rest_samples: int = 0) -> StrokeSignals:
+def stroke_signals(
+    gear: FloatArray, fuselage: FloatArray, fs: float, fc: float, rest_samples: int = 0, *, highpass: bool = True
+) -> StrokeSignals:
     """Stroke acceleration, velocity and stroke from the gear and fuselage records.
 
     Parameters
@@ -115,9 +117,13 @@ def stroke_signals(gear: FloatArray, fuselage: FloatArray, fs: float, fc: float,
     rest_samples : int
         Samples at the start before the strut's contact (at rest): their mean stroke is the static
         reference of ``stroke``, their mean stroke acceleration the sensors' relative offset. [-]
+    highpass : bool
+        False: ``stroke_velocity`` is ``velocity_raw`` and ``stroke`` its integral, neither high-passed
+        (for :func:`with_target` with a spring law, which reads and removes the drift itself where
+        the leg tops out, and would discard the high-passed pair).
     """
     x1, x2 = _checked(gear, fuselage, fs, fc)
-    return _stroke_signals(x1, x2, fs, fc, rest_samples, stroke=True)
+    return _stroke_signals(x1, x2, fs, fc, rest_samples, stroke=True, highpass=highpass)
 
 
 #: A strut resting topped out before the contact works where its compression from full extension
@@ -280,7 +286,9 @@ def _checked_signals(gear: FloatArray, fuselage: FloatArray, fs: float, fc: floa
     return _stroke_signals(x1, x2, fs, fc, rest_samples, stroke=False)
 
 
-def _stroke_signals(x1: FloatArray, x2: FloatArray, fs: float, fc: float, rest_samples: int, *, stroke: bool) -> StrokeSignals:
+def _stroke_signals(
+    x1: FloatArray, x2: FloatArray, fs: float, fc: float, rest_samples: int, *, stroke: bool, highpass: bool = True
+) -> StrokeSignals:
     """:func:`stroke_signals` on checked records; without ``stroke`` (a linear strut's fit needs neither),
     ``stroke_velocity`` and ``velocity_hp`` are ``velocity_raw`` high-passed from rest and ``stroke``
     is empty."""
@@ -300,6 +308,9 @@ def _stroke_signals(x1: FloatArray, x2: FloatArray, fs: float, fc: float, rest_s
     if not stroke:
         v_hp = _zero_phase(hp, v_raw)
         return StrokeSignals(fs, x2, d, v_hp, np.empty(0), v_hp, v_raw, rest, _noise(x1, rest), _noise(x2, rest))
+    if not highpass:
+        y_raw = _cumulative_simpson(v_raw, dt)
+        return StrokeSignals(fs, x2, d, v_raw, y_raw, v_raw, v_raw, rest, _noise(x1, rest), _noise(x2, rest))
     v = _cumulative_trapezoid(d, dt)
     # the sensors' offset and noise, integrated, wander off (b t, a random walk); the strut's own
     # stroke velocity has almost nothing below a fraction of its suspension frequency (its integral,

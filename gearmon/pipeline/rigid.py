@@ -20,6 +20,7 @@ from gearmon.core.arrays import FloatArray
 from gearmon.core.errors import SignalError
 from gearmon.core.kinematics import vertical_at_point
 from gearmon.core.rigid_body import body_loads, force_rows, strut_forces
+from gearmon.core.sensor_checks import GainCheck, steady_gain, steady_windows
 from gearmon.core.units import STANDARD_GRAVITY
 from gearmon.pipeline.streams import CgImu, in_segment
 from gearmon.sim.airframe import Airframe
@@ -51,12 +52,16 @@ class RigidSegment:
         [rad/s], roll [rad], roll rate [rad/s].
     mass : MassProperties
         What the forces were computed with.
+    imu_gain : GainCheck or None
+        The CG IMU's gain read where the gyros show the airframe steady
+        (:func:`gearmon.core.sensor_checks.steady_gain`); None where the segment has no steady stretch.
     """
 
     t: FloatArray
     forces: FloatArray
     states: FloatArray
     mass: MassProperties
+    imu_gain: GainCheck | None = None
 
 
 def attitude(log: LogData, segment: int, t: FloatArray) -> tuple[FloatArray, FloatArray] | None:
@@ -116,7 +121,8 @@ def rigid_segment(log: LogData, airframe: Airframe, segment: int, imu: CgImu | N
     states = np.stack([heave, pitch, imu.q, roll, imu.p])
     if not (np.all(np.isfinite(forces)) and np.all(np.isfinite(states))):
         return "the CG IMU or the attitude holds NaN or infinite values"
-    return RigidSegment(imu.t, forces / sprung[:, None], states, mp)
+    imu_gain = steady_gain(imu.t, imu.f_up, pitch, roll, steady_windows(imu.t, imu.p, imu.q))
+    return RigidSegment(imu.t, forces / sprung[:, None], states, mp, imu_gain)
 
 
 def spring_law(airframe: Airframe, index: int) -> tuple[Callable[[FloatArray], FloatArray], float]:

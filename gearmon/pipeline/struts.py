@@ -20,7 +20,7 @@ import numpy as np
 from gearmon.core import cg_only, dsp
 from gearmon.core.arrays import FloatArray
 from gearmon.core.assess import PRE_CONTACT, StrutAssessment, assess_strut, assess_strut_cg_only
-from gearmon.core.assess_joint import assess_strut_joint
+from gearmon.core.assess_joint import METHOD, assess_strut_joint
 from gearmon.core.calibration import Calibration
 from gearmon.core.errors import SamplingError, SignalError
 from gearmon.core.identify_signals import MIN_REST_SAMPLES
@@ -217,6 +217,10 @@ def _rigid_assessment(
     n = math.floor((min(stop, float(rigid.t[-1])) - start) * fs)
     if n < 4 * rest:
         return None
+    if rigid.imu_gain is not None and rigid.imu_gain.faulty:
+        fc = float(np.asarray(airframe.quarter_car(strut).fc))
+        why = f"sensor fault: {rigid.imu_gain.describe(f'the CG IMU ({airframe.imu_message})')}"
+        return StrutAssessment(name=strut.name, assessable=False, reason=why, fc=fc, identification_method=METHOD)
     law, static = spring_law(airframe, i)
     joint = assess_strut_joint(
         strut.name,

@@ -436,6 +436,7 @@ def landing_from_raw(
         world="coupled",
         imu=imu,
         estimate={"height": h_est, "vertical_speed": -climb},
+        imu_gain=imu_gain,
     )
 
 
@@ -483,16 +484,9 @@ def _strut(
     gear_true = gear_reading(f_point, legs[col("ydot")], run.pitch, run.roll, raw.fs)
     fs_out = strut.gear_rate or frame.imu_rate
     skew, gain = tables["skew"], tables["gain"]
-    gear = sensor_samples(
-        record(_faulted(gear_true, raw.fs, _fault(skew, "gear", strut.name, 0.0), _fault(gain, "gear", strut.name, 1.0))),
-        raw.fs,
-        fs_out,
-    )
-    fus = sensor_samples(
-        record(_faulted(fus_true, raw.fs, _fault(skew, "fuselage", None, 0.0), _fault(gain, "fuselage", None, 1.0))),
-        raw.fs,
-        fs_out,
-    )
+    gains = (_fault(gain, "gear", strut.name, 1.0), _fault(gain, "fuselage", None, 1.0))
+    gear = sensor_samples(record(_faulted(gear_true, raw.fs, _fault(skew, "gear", strut.name, 0.0), gains[0])), raw.fs, fs_out)
+    fus = sensor_samples(record(_faulted(fus_true, raw.fs, _fault(skew, "fuselage", None, 0.0), gains[1])), raw.fs, fs_out)
     if noise > 0:
         gear = gear + rng.normal(0.0, noise, gear.shape)
         fus = fus + rng.normal(0.0, noise, fus.shape)
@@ -518,4 +512,5 @@ def _strut(
         peak_stroke_velocity=peak_velocity,
         bottomed=bool(np.max(stroke) > leg.stroke_max),
         travel=frame.travel(strut, gross),
+        gains=gains,
     )

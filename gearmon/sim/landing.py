@@ -105,6 +105,9 @@ class StrutLanding:
         Largest strut force, spring plus damper, from the oleo model. [N]
     max_stroke : float
         Largest strut compression from its extended position. [m]
+    gains : tuple of float
+        The gear and fuselage accelerometers' scale errors (coupled world's ``gain``; 1: none), applied
+        to the records and, by :func:`gearmon.sim.synthetic.flight_record`, to the approach before them. [-]
     """
 
     definition: StrutDefinition
@@ -126,6 +129,7 @@ class StrutLanding:
     peak_stroke_velocity: float = math.nan
     bottomed: bool = False
     travel: float = math.nan
+    gains: tuple[float, float] = (1.0, 1.0)
 
     @property
     def name(self) -> str:
@@ -168,6 +172,9 @@ class SimulatedLanding:
         force, z down) [m/s^2] and ``xgyro``, ``ygyro``, ``zgyro`` [rad/s], faults applied.
     estimate : dict of str to numpy.ndarray, optional
         Coupled world: the autopilot's ``height`` [m] and ``vertical_speed`` (down) [m/s] on the run's grid.
+    imu_gain : float
+        The CG IMU accelerometers' scale error (coupled world's ``gain``; 1: none), applied to ``imu``
+        and, by :func:`gearmon.sim.synthetic.flight_record`, to the approach before it. [-]
     """
 
     airframe: Airframe
@@ -181,6 +188,7 @@ class SimulatedLanding:
     world: str = "quarter-car"
     imu: dict[str, FloatArray] | None = field(default=None, repr=False)
     estimate: dict[str, FloatArray] | None = field(default=None, repr=False)
+    imu_gain: float = 1.0
 
     @property
     def load_factor(self) -> FloatArray:

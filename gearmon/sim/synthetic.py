@@ -253,13 +253,14 @@ def _strut_streams(landing: SimulatedLanding, rng: np.random.Generator, acc_nois
         first = math.floor(s.record_start * s.fs)
         lead = np.arange(max(first, 0)) / s.fs
         t = BOOT_LEAD + np.concatenate([lead, s.record_start + np.arange(s.gear.size) / s.fs])
-        for stream, rate, values in (
-            (s.definition.gear_stream, s.definition.gear_rate, s.gear),
-            (s.definition.fuselage_stream, s.definition.fuselage_rate, s.fuselage),
+        for stream, rate, values, gain in (
+            (s.definition.gear_stream, s.definition.gear_rate, s.gear, s.gains[0]),
+            (s.definition.fuselage_stream, s.definition.fuselage_rate, s.fuselage, s.gains[1]),
         ):
             if stream is None or rate is None:
                 continue
-            approach = STANDARD_GRAVITY + (rng.normal(0.0, acc_noise, lead.size) if acc_noise else np.zeros(lead.size))
+            # a scale error is the sensor's: it reads the approach's 1 g scaled as it reads the record
+            approach = STANDARD_GRAVITY * gain + (rng.normal(0.0, acc_noise, lead.size) if acc_noise else np.zeros(lead.size))
             channel = Channel(t, {"acc": -np.concatenate([approach, values])})
             accelerometers.append((StreamSpec.parse(stream, rate), channel))
     return accelerometers
@@ -277,13 +278,14 @@ def _imu_approach(
 ) -> Channel:
     """``imu`` preceded by the steady approach from boot: 1 g and the release rates, with noise."""
     run, frame = landing.run, landing.airframe
+    g_imu = STANDARD_GRAVITY * landing.imu_gain  # 1 g as the IMU reads it (its scale error included)
     lead = np.arange(math.ceil(BOOT_LEAD * frame.imu_rate)) / frame.imu_rate
     lead = lead[lead < t_imu[0] - 0.5 / frame.imu_rate]
     k = lead.size
     steady = {
         "xacc": float(imu.values["xacc"][0]) if landing.imu is not None else 0.0,
         "yacc": float(imu.values["yacc"][0]) if landing.imu is not None else 0.0,
-        "zacc": float(imu.values["zacc"][0]) if not acc_noise else -STANDARD_GRAVITY * float(landing.load_factor[0]),
+        "zacc": float(imu.values["zacc"][0]) if not acc_noise else -g_imu * float(landing.load_factor[0]),
         "xgyro": float(p[0]),
         "ygyro": float(q[0]),
         "zgyro": float(run.r[0]),

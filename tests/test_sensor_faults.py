@@ -160,3 +160,40 @@ def test_a_gain_within_the_tolerance_passes(flown: tuple) -> None:
     struts = _read(flown, {"imu": 1.03})
     assert not any((a.reason or "").startswith("sensor fault") for a in struts.values())
     assert abs(struts["left_main"].health - 0.5) <= 0.10
+
+
+@pytest.mark.parametrize("factor", [1.1, 0.9])
+def test_a_landing_mass_10_percent_off_the_files_is_covered(factor: float) -> None:
+    """Issue 24 acceptance 4: the world lands at 1.1 (0.9) times the airframe file's mass, which the
+    log does not state; the analysis uses the file's. The mass part of each strut's force (the heave
+    row) carries the file's ``mass_uncertainty`` (5 %, one sigma) into its health's standard error:
+    every assessed main's 90 % interval (+-1.645 sigma) covers its truth, on two noise seeds."""
+    frame = load_airframe("pa28")
+    mass = factor * frame.mass
+    raw = run_coupled(
+        frame.jsbsim_model,
+        legs=legs_of(frame, mass, WORN, {}),
+        strut_contacts=[s.contact for s in frame.struts],
+        main_contacts=frame.main_contacts,
+        sink_rate=2.0,
+        mass=mass,
+        speed=frame.approach_speed * math.sqrt(factor),
+        aircraft_path=frame.jsbsim_root,
+        duration=15.0,
+    )  # fmt: skip  (the approach speed scaled as `simulate --mass` scales it: the same lift coefficient)
+    read = []
+    for seed in (31, 32):
+        tables = {"health": WORN, "stiffness": {}, "skew": {}, "gain": {}}
+        landing = landing_from_raw(frame, raw, mass, tables, frame.noise_rms, seed, 15.0)
+        assert landing.mass == pytest.approx(mass) and frame.mass != pytest.approx(mass)
+        with tempfile.TemporaryDirectory() as tmp:
+            path = Path(tmp) / "landing.tlog"
+            write_tlog(path, flight_record(landing))
+            analysis = analyze_log(path, frame, airframe_model="rigid")
+        for s in analysis.landings[0].struts:
+            a = s.assessment
+            if a.assessable and a.name.endswith("main"):
+                truth = WORN.get(a.name, 1.0)
+                read.append((seed, a.name, a.health, a.health_sigma, truth))
+                assert abs(a.health - truth) <= 1.645 * a.health_sigma, read[-1]
+    assert len(read) >= 2, read  # two mains read at least: a test of refusals alone would pass vacuously

@@ -26,8 +26,9 @@ from gearmon.core import identify as ident_mod
 from gearmon.core.arrays import FloatArray
 from gearmon.core.assess import StrutAssessment
 from gearmon.core.errors import SamplingError, SignalError
-from gearmon.core.identify_joint import fit_working
+from gearmon.core.identify_joint import damper_gain, fit_working
 from gearmon.core.identify_result import Identification
+from gearmon.core.identify_signals import StrokeSignals
 from gearmon.core.sensor_checks import hanging_gain
 from gearmon.core.strut import QuarterCar
 
@@ -62,6 +63,7 @@ def assess_strut_joint(
     travel: float,
     rest_samples: int,
     precision: float = math.inf,
+    mass_share: tuple[FloatArray, float, float] | None = None,
 ) -> StrutAssessment:
     """Assess one strut from its records and its own force (see the module notes).
 
@@ -75,6 +77,9 @@ def assess_strut_joint(
     compression at rest under the static load [m]; ``travel``: the usable stroke from static [m];
     ``precision``: a health whose 90 % interval is wider than this either side is refused as
     imprecise, an interval spanning OK and SERVICE saying nothing a maintainer can act on [-].
+    ``mass_share``: the part of ``force`` that the airframe's mass gives (the heave row, same grid,
+    [m/s^2]; the rest is the inertias'), with the landing mass's and the inertias' relative standard
+    deviations [-]: the health's standard error takes both (:func:`_mass_sigma`).
     A gear accelerometer whose gain over the fuselage record's, while the leg hangs, is off
     (:func:`gearmon.core.sensor_checks.hanging_gain`) is refused as a sensor fault: its stroke would
     be read as a damper change.
@@ -101,6 +106,8 @@ def assess_strut_joint(
     if not main.identified:
         return _refused(name, f"not identified: {main.reason}", fc, index)
     (health, health_sigma), (kappa, kappa_sigma) = _with_spread(fits, gain_nominal, stiffness_nominal)
+    if mass_share is not None:
+        health_sigma = math.hypot(health_sigma, _mass_sigma(variants[0], fc, main.alpha, mass_share, gain_nominal, health))
     if not Z90 * health_sigma <= precision:
         why = f"90 % interval wider than +-{precision:.2f}; the strut worked for {main.samples / fs:.2f} s of the record"
         return _refused(name, f"imprecise: health {health:.2f} +- {health_sigma:.2f} ({why})", fc, index)
@@ -121,6 +128,20 @@ def assess_strut_joint(
         warnings.append(f"bottomed out: peak stroke {peak_stroke:.3f} m beyond the {travel:g} m travel; inspect the strut")
     return _assessment(name, main, (health, health_sigma), (stiffness, stiffness_sigma, frequency), nominal_a2, alpha,
                        (peak_stroke, bottomed), warnings, fc, index)  # fmt: skip
+
+
+def _mass_sigma(
+    sig: StrokeSignals, fc: float, alpha: float, mass_share: tuple[FloatArray, float, float], gain_nominal: float, health: float
+) -> float:
+    """The health's standard error from the mass properties [-]. The recovered force is the heave row's
+    part, proportional to the landing mass, plus the pitch and roll rows', proportional to the
+    inertias; the fit is linear in its target, so each part carries its part of the health, and a
+    relative error of the mass or of the inertias moves the health by that part times it."""
+    part, mass_sigma, inertia_sigma = mass_share
+    from_mass = damper_gain(sig, fc, alpha, part) / gain_nominal
+    if not math.isfinite(from_mass):
+        return 0.0
+    return math.hypot(mass_sigma * from_mass, inertia_sigma * (health - from_mass))
 
 
 def _assessment(

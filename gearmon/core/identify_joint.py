@@ -26,6 +26,7 @@ Standard errors: the working samples' residuals with a HAC (Newey-West) covarian
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
@@ -103,6 +104,19 @@ def _design(sig: StrokeSignals, fc: float) -> tuple[FloatArray, FloatArray, Floa
     return v / vmax, others, sig.fuselage[working], vmax
 
 
+def damper_gain(sig: StrokeSignals, fc: float, alpha: float, target: FloatArray) -> float:
+    """The damper coefficient per sprung mass, ``a2 / M`` [m/s^2 (s/m)^alpha], that :func:`fit_working`'s
+    least squares at the exponent ``alpha`` give for another ``target`` on ``sig``'s working samples
+    and columns (the fit is linear in its target: a part of the force gives its part of the
+    coefficient); NaN where nothing can be fitted."""
+    design = _design(dataclasses.replace(sig, fuselage=np.asarray(target, dtype=float)), fc)
+    if isinstance(design, str):
+        return math.nan
+    u, others, y, vmax = design
+    b, _ = _solve(u, alpha, others, y)
+    return -float(b[0]) / vmax**alpha
+
+
 def _columns(u: FloatArray, alpha: float, others: FloatArray) -> FloatArray:
     """``[phi_alpha(u), -law(s), 1, t, t^2, nuisance...]`` on the working samples."""
     return np.column_stack([np.sign(u) * np.abs(u) ** alpha, others])
@@ -116,4 +130,4 @@ def _solve(u: FloatArray, alpha: float, others: FloatArray, y: FloatArray) -> tu
     return np.asarray(b, dtype=np.float64), float(r @ r)
 
 
-__all__ = ["MIN_WORKING_SAMPLES", "fit_working"]
+__all__ = ["MIN_WORKING_SAMPLES", "damper_gain", "fit_working"]

@@ -52,6 +52,9 @@ class RigidSegment:
         [rad/s], roll [rad], roll rate [rad/s].
     mass : MassProperties
         What the forces were computed with.
+    mass_part : numpy.ndarray, shape (n_struts, N)
+        The part of ``forces`` that the heave row gives (the airframe's mass times its specific
+        force); the rest is the inertias' (pitch and roll rows). [m/s^2]
     imu_gain : GainCheck or None
         The CG IMU's gain read where the gyros show the airframe steady
         (:func:`gearmon.core.sensor_checks.steady_gain`); None where the segment has no steady stretch.
@@ -61,6 +64,7 @@ class RigidSegment:
     forces: FloatArray
     states: FloatArray
     mass: MassProperties
+    mass_part: FloatArray
     imu_gain: GainCheck | None = None
 
 
@@ -114,7 +118,10 @@ def rigid_segment(log: LogData, airframe: Airframe, segment: int, imu: CgImu | N
         loads = body_loads(-f_up, rates, imu.t, sprung_airframe, mp.tensor())
     except SignalError as exc:
         return f"cannot use the CG IMU: {exc}"
-    forces = strut_forces(loads, force_rows(mp.positions(airframe), pitch, roll))
+    rows = force_rows(mp.positions(airframe), pitch, roll)
+    forces = strut_forces(loads, rows)
+    heave_only = loads * np.array([1.0, 0.0, 0.0])
+    mass_part = strut_forces(heave_only, rows)
     sprung = np.array([float(np.asarray(airframe.quarter_car(s).M)) for s in airframe.struts])
     dt = np.diff(imu.t, prepend=imu.t[0])
     heave = np.cumsum((f_up * np.cos(roll) * np.cos(pitch) - STANDARD_GRAVITY) * dt)
@@ -122,7 +129,7 @@ def rigid_segment(log: LogData, airframe: Airframe, segment: int, imu: CgImu | N
     if not (np.all(np.isfinite(forces)) and np.all(np.isfinite(states))):
         return "the CG IMU or the attitude holds NaN or infinite values"
     imu_gain = steady_gain(imu.t, imu.f_up, pitch, roll, steady_windows(imu.t, imu.p, imu.q))
-    return RigidSegment(imu.t, forces / sprung[:, None], states, mp, imu_gain)
+    return RigidSegment(imu.t, forces / sprung[:, None], states, mp, mass_part / sprung[:, None], imu_gain)
 
 
 def spring_law(airframe: Airframe, index: int) -> tuple[Callable[[FloatArray], FloatArray], float]:

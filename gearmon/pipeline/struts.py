@@ -222,6 +222,7 @@ def _rigid_assessment(
         why = f"sensor fault: {rigid.imu_gain.describe(f'the CG IMU ({airframe.imu_message})')}"
         return StrutAssessment(name=strut.name, assessable=False, reason=why, fc=fc, identification_method=METHOD)
     law, static = spring_law(airframe, i)
+    mp = rigid.mass
     joint = assess_strut_joint(
         strut.name,
         on_grid(t_g, up_g, start, fs, n),
@@ -236,6 +237,7 @@ def _rigid_assessment(
         travel=airframe.travel(strut),
         rest_samples=rest,
         precision=MAIN_PRECISION if strut.contact in airframe.main_contacts else NOSE_PRECISION,
+        mass_share=(on_grid(rigid.t, rigid.mass_part[i], start, fs, n), mp.mass_uncertainty, mp.inertia_uncertainty),
     )
     return _health_reference(joint, strut)
 

@@ -23,6 +23,10 @@ REBOOT_CONFIRM = 50
 GAP = 5.0
 
 
+#: The reboot search runs over chunks of this many clock entries. [-]
+_REBOOT_CHUNK = 1 << 16
+
+
 class _Clock:
     """File-order autopilot clock: (byte offset, time) of every record carrying a time."""
 
@@ -34,25 +38,43 @@ class _Clock:
 
     def _reboots(self) -> NDArray[np.int64]:
         """Offsets where the clock restarts: a drop by more than REBOOT_DROP that the next records confirm."""
-        times = self.times
-        if times.size < 2:
-            return np.zeros(0, dtype=np.int64)
         out: list[int] = []
         start, search = 0, 1
-        while search < times.size:
-            peak = np.maximum.accumulate(times[start:])
-            drops = np.flatnonzero(times[start + 1 :] < peak[:-1] - REBOOT_DROP) + start + 1
-            found = -1
-            for i in drops[drops >= search].tolist():
-                # a reboot, not a burst of late messages: the clock stays down for the next entries
-                if np.all(times[i : i + REBOOT_CONFIRM] < peak[i - 1 - start] - REBOOT_DROP):
-                    found = i
-                    break
+        while search < self.times.size:
+            found = self._next_reboot(start, search)
             if found < 0:
                 break
             out.append(int(self.offsets[found]))
             start, search = found, found + 1
         return np.asarray(out, dtype=np.int64)
+
+    def _next_reboot(self, start: int, search: int) -> int:
+        """The first entry from ``search`` on that lies more than REBOOT_DROP below the clock's peak
+        since ``start``, the next REBOOT_CONFIRM entries too; -1 if none. The peak is carried
+        chunk by chunk (``_REBOOT_CHUNK`` entries): no whole-log temporaries, and the search ends
+        at the reboot found (linear in the log, however many reboots). [-]"""
+        times = self.times
+        n = times.size
+        carry = -np.inf
+        at = start
+        while at < n:
+            end = min(at + _REBOOT_CHUNK, n)
+            peak = np.maximum(np.maximum.accumulate(times[at:end]), carry)  # peak[j]: max of times[start .. at + j]
+            hi = min(end + 1, n)
+            for j in np.flatnonzero(times[at + 1 : hi] < peak[: hi - at - 1] - REBOOT_DROP).tolist():
+                i = at + 1 + j
+                # a reboot, not a burst of late messages: the clock stays down for the next entries
+                if i >= search and np.all(times[i : i + REBOOT_CONFIRM] < peak[j] - REBOOT_DROP):
+                    return i
+            carry = float(peak[-1])
+            at = end
+        return -1
+
+    def forget_times(self) -> None:
+        """Let the clocked records' offsets and times go, keeping the reboots: :meth:`segment` still
+        works, :meth:`fill` and :meth:`duration_and_warnings` see no clock (the working set)."""
+        self.offsets = self.offsets[:0].copy()
+        self.times = self.times[:0].copy()
 
     def segment(self, offsets: NDArray[np.int64]) -> NDArray[np.int64]:
         return np.searchsorted(self.boundaries, offsets, side="right").astype(np.int64)
@@ -66,12 +88,13 @@ class _Clock:
     def duration_and_warnings(self) -> tuple[float, list[str]]:
         if self.times.size == 0:
             return 0.0, []
-        seg = self.segment(self.offsets)
+        # the offsets are in file order: each segment is one slice of the entries
+        cuts = np.concatenate([[0], np.searchsorted(self.offsets, self.boundaries, side="left"), [self.times.size]])
         warnings: list[str] = []
         duration = 0.0
         gaps: list[str] = []
-        for k in range(int(seg.max()) + 1):
-            t = self.times[seg == k]
+        for k in range(cuts.size - 1):
+            t = self.times[int(cuts[k]) : int(cuts[k + 1])]
             duration += float(t.max() - t.min())
             order = np.sort(t)
             jumps = np.flatnonzero(np.diff(order) > GAP)

@@ -9,7 +9,7 @@ or pyulog here.
 
 from __future__ import annotations
 
-from collections.abc import Callable, Iterable
+from collections.abc import Callable, Iterable, Iterator, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -28,6 +28,96 @@ MAX_LISTED = 5
 SYNC_RUN = 4
 
 
+#: How a :class:`Fields` entry becomes float64 SI on access: kept as it is (text, float64), cast, cast
+#: and scaled, or MAVLink's heading (``UINT16_MAX``: unknown, NaN) scaled. [-]
+_AS_IS, _CAST, _SCALE, _HEADING = 0, 1, 2, 3
+_HDG_UNKNOWN = 65535
+
+
+def _convert(raw: NDArray[Any], how: int, factor: float) -> NDArray[Any]:
+    """A raw field in float64 SI: the same expressions, element by element, as a reader converting at once."""
+    if how == _AS_IS:
+        return raw
+    if how == _HEADING:
+        return np.where(raw == _HDG_UNKNOWN, np.nan, raw * factor)
+    with np.errstate(invalid="ignore"):  # signalling NaNs in damaged float fields
+        return raw.astype(np.float64) * factor if how == _SCALE else raw.astype(np.float64)
+
+
+class Fields(Mapping[str, NDArray[Any]]):
+    """A stream's fields kept as logged (int16 mG, float32, ...), each converted to float64 SI when read.
+
+    ``fields[name]`` gives a new float64 array in SI (text fields as ``str`` arrays) computed from the
+    logged values by the expression a reader would apply at once (cast, times the SI factor [SI per
+    logged unit]): the values are those of an eager conversion, bit for bit, at a quarter to a half of
+    its memory. :meth:`rows` converts only the rows asked for.
+    """
+
+    __slots__ = ("_entries",)
+
+    def __init__(self) -> None:
+        self._entries: dict[str, tuple[NDArray[Any], int, float]] = {}
+
+    def put(self, name: str, raw: NDArray[Any], how: int = _AS_IS, factor: float = 1.0) -> None:
+        """Keep ``raw`` under ``name``, to be converted by ``how`` (``_CAST``, ``_SCALE`` by ``factor``
+        [SI per logged unit], ``_HEADING``, ``_AS_IS``) when read. [-]"""
+        self._entries[name] = (raw, how, float(factor))
+
+    def __getitem__(self, name: str) -> NDArray[Any]:
+        raw, how, factor = self._entries[name]
+        return _convert(raw, how, factor)
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(self._entries)
+
+    def __len__(self) -> int:
+        return len(self._entries)
+
+    def __contains__(self, name: object) -> bool:
+        return name in self._entries
+
+    @property
+    def nbytes(self) -> int:
+        """Memory of the logged values held. [bytes]"""
+        return sum(raw.nbytes for raw, _, _ in self._entries.values())
+
+    def rows(self, index: Any) -> dict[str, NDArray[Any]]:
+        """Every field at the rows ``index`` (a mask or indices) in float64 SI, converting only those rows."""
+        return {name: _convert(raw[index], how, factor) for name, (raw, how, factor) in self._entries.items()}
+
+    def subset(self, index: Any, drop: Iterable[str] = ()) -> Fields:
+        """The rows ``index`` of every field (but ``drop``), still as logged. [-]"""
+        out = Fields()
+        skip = set(drop)
+        for name, (raw, how, factor) in self._entries.items():
+            if name not in skip:
+                out._entries[name] = (raw if index is None else raw[index], how, factor)
+        return out
+
+    @staticmethod
+    def concat(parts: list[Fields], order: NDArray[np.int64] | None, keys: list[str]) -> Fields:
+        """The fields ``keys`` of ``parts`` one after the other, then taken in ``order``: as logged where
+        every part logs a field alike (same type, conversion and factor), else converted first. [-]"""
+        out = Fields()
+        for key in keys:
+            entries = [p._entries[key] for p in parts]
+            alike = all((r.dtype, h, f) == (entries[0][0].dtype, entries[0][1], entries[0][2]) for r, h, f in entries)
+            if alike:
+                raw = np.concatenate([r for r, _, _ in entries])
+                out._entries[key] = (raw if order is None else raw[order], entries[0][1], entries[0][2])
+            else:
+                values = np.concatenate([_convert(*e) for e in entries])
+                out._entries[key] = (values if order is None else values[order], _AS_IS, 1.0)
+        return out
+
+
+def field_rows(fields: Mapping[str, NDArray[Any]], index: Any) -> dict[str, NDArray[Any]]:
+    """The rows ``index`` of every field, in float64 SI (:meth:`Fields.rows` where the fields are kept as logged)."""
+    if isinstance(fields, Fields):
+        return fields.rows(index)
+    return {k: v[index] for k, v in fields.items()}
+
+
 @dataclass(frozen=True, eq=False)
 class Stream:
     """One message type (or one instance of it) decoded from a log.
@@ -40,7 +130,8 @@ class Stream:
         clock, the time of the nearest preceding record that does (NaN before the first). [s]
     fields
         Decoded fields by source name, float64 in SI where the unit is known (``docs/readers.md``),
-        text fields as ``str`` arrays. [SI]
+        text fields as ``str`` arrays; the tlog and DataFlash readers give a :class:`Fields`, which
+        keeps the logged values and converts each field when it is read. [SI]
     segment
         Boot segment of each record: 0 until the first autopilot reboot, then 1, ... [-]
     info
@@ -50,7 +141,7 @@ class Stream:
     """
 
     t: FloatArray
-    fields: dict[str, NDArray[Any]] = field(default_factory=dict)
+    fields: Mapping[str, NDArray[Any]] = field(default_factory=dict)
     segment: NDArray[np.int64] = field(default_factory=lambda: np.zeros(0, dtype=np.int64))
     info: dict[str, Any] = field(default_factory=dict)
 

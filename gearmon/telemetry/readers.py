@@ -37,7 +37,8 @@ from gearmon.telemetry.dataflash import (
     _walk_dataflash,
 )
 from gearmon.telemetry.logdata import MAX_LISTED, SYNC_RUN, LogData, Stream
-from gearmon.telemetry.tlog import MAVLINK_DEFAULTS, MAVLINK_SI, SYNC_STAMP_SPAN, _read_tlog, _tlog_run
+from gearmon.telemetry.tlog import MAVLINK_DEFAULTS, MAVLINK_SI, SYNC_STAMP_SPAN, _tlog_run
+from gearmon.telemetry.tlog_streams import _read_tlog
 from gearmon.telemetry.ulog import _ULOG_MAGIC, ULOG_DEFAULTS, _read_ulog
 
 # the public names, and the private ones that scripts import from here (scripts/bench_analyze.py)
@@ -192,11 +193,11 @@ def read_log(path: str | Path, messages: Mapping[str, Sequence[str]] | None = No
     whole = len(head) < _HEAD_BYTES  # the head is the whole file
     data = head if whole else b""
     del head  # 1 MiB: not held beside the map or the bytes read whole
-    if kind == "dataflash" and mapped is not None:
-        # a DataFlash log is read from a map of the file, its pages let go as the reader passes them
-        # (docs/readers.md, "Memory"); the other formats read the bytes whole
+    if kind in ("dataflash", "tlog") and mapped is not None:
+        # a DataFlash log or a tlog is read from a map of the file, its pages let go as the reader
+        # passes them (docs/readers.md, "Memory"); the other formats read the bytes whole
         try:
-            return _read_dataflash(path, mapped, wanted, explicit, start)
+            return _READERS[kind](path, mapped, wanted, explicit, start)
         finally:
             _unmap(mapped)
     if mapped is not None:

@@ -19,12 +19,10 @@ from typing import Any, cast
 import numpy as np
 from numpy.typing import NDArray
 
-from gearmon.core.arrays import FloatArray
 from gearmon.core.errors import TelemetryError
-from gearmon.core.units import CDEG_TO_RAD, CMPS_TO_MPS, DEGE7_TO_DEG, MG_TO_MPS2, MM_TO_M, MRADPS_TO_RADPS, MS_TO_S, US_TO_S
-from gearmon.telemetry.clock import _Clock
-from gearmon.telemetry.logdata import SYNC_RUN, LogData, Stream, _absent, _text
-from gearmon.telemetry.walk import _groups, _links, _offset_kind, _scan, _skips_warning, _walk_chain
+from gearmon.core.units import CDEG_TO_RAD, CMPS_TO_MPS, DEGE7_TO_DEG, MG_TO_MPS2, MM_TO_M, MRADPS_TO_RADPS
+from gearmon.telemetry.logdata import SYNC_RUN
+from gearmon.telemetry.walk import _links, _offset_kind, _scan, _skips_warning, _walk_chain, by_span, release
 
 _IMU_FIELDS = ("xacc", "yacc", "zacc", "xgyro", "ygyro", "zgyro")
 
@@ -147,7 +145,7 @@ def _x25(data: bytes, starts: NDArray[np.int64], widths: NDArray[np.int64], extr
     """MAVLink's CRC-16/MCRF4XX of ``widths`` bytes from each start, then of its CRC-extra byte.
 
     Table-driven over all frames at once, two bytes per step through little-endian 16-bit views of
-    the file at even and odd offsets. Frames are sorted by width (longest first), so the frames
+    the bytes they cover at even and odd offsets. Frames are sorted by width (longest first), so the frames
     still running at each step are a leading slice.
     """
     crc = np.full(starts.size, 0xFFFF, dtype=np.uint16)
@@ -158,8 +156,14 @@ def _x25(data: bytes, starts: NDArray[np.int64], widths: NDArray[np.int64], extr
             continue
         rows = rows[np.argsort(-widths[rows], kind="stable")].astype(np.int32 if starts.size < 2**31 else np.int64)
         width = widths[rows]
-        words = np.frombuffer(data, dtype="<u2", count=(len(data) - parity) // 2, offset=parity)  # a view, no copy
-        at = (starts[rows] - parity) >> 1
+        # the bytes the frames cover, from an offset of their parity, as an aligned little-endian
+        # 16-bit array: a copy of that range only (an odd-offset view of the file is unaligned, and
+        # np.take copies an unaligned source whole on every call)
+        base = int(starts[rows].min())
+        stop = min(int((starts[rows] + width).max()) + 1, buf.size)
+        span = buf[base:stop].copy()
+        words = span[: span.size - span.size % 2].view("<u2")
+        at = (starts[rows] - base) >> 1
         c = crc[rows]
         scratch = np.empty_like(c)
         # frames whose width exceeds 2 j + 1 take a word at step j; those of width exactly 2 j + 1 a last byte
@@ -183,7 +187,7 @@ def _x25(data: bytes, starts: NDArray[np.int64], widths: NDArray[np.int64], extr
     return crc.astype(np.int32)
 
 
-def _gather(buf: NDArray[np.uint8], starts: NDArray[np.int64], lengths: NDArray[np.int64], width: int) -> NDArray[np.uint8]:
+def _gather(buf: NDArray[np.uint8], starts: NDArray[np.int64], lengths: NDArray[Any], width: int) -> NDArray[np.uint8]:
     """Rows of ``width`` bytes from ``starts``, each zero past its own length (MAVLink 2 truncation)."""
     cols = np.arange(width)
     rows = np.empty((starts.size, width), dtype=np.uint8)
@@ -213,22 +217,28 @@ def _walk_tlog(
 
     def hits(at: int, end: int) -> NDArray[np.bool_]:
         # a frame magic 8 bytes on, and a stamp whose top byte is 0 (microseconds since 1970, until
-        # 2254); by chunks (no whole-file boolean temporaries), the offsets 32-bit below 2 GiB
+        # 2254); by chunks (no whole-file boolean temporaries), the offsets 32-bit below 2 GiB, each
+        # chunk's pages let go after it
         magic = buf[at + 8 : end + 8]
         hit = magic == 0xFE
         hit |= magic == 0xFD
         hit &= buf[at:end] == 0
+        release(data, at, end)
         return hit
 
     cand = _scan(n - 10, hits, _offset_kind(n))  # cand + 10 < n
     if exclude is not None and exclude.size:
         cand = cand[~np.isin(cand, exclude)]
-    v2 = buf[cand + 8] == 0xFD
-    flags = np.where(v2, buf[cand + 10], 0).astype(np.uint8)
+    magic, flags, plen = (np.empty(cand.size, dtype=np.uint8) for _ in range(3))
+    for lo, hi in by_span(data, cand):  # the three header bytes of every candidate, span by span
+        at = cand[lo:hi]
+        magic[lo:hi], plen[lo:hi], flags[lo:hi] = buf[at + 8], buf[at + 9], buf[at + 10]
+    v2 = magic == 0xFD
+    del magic
+    flags = np.where(v2, flags, 0).astype(np.uint8)
     good = ~v2 | ((flags & 0xFE) == 0)
-    cand, v2, flags = cand[good], v2[good], flags[good]
+    cand, v2, flags, plen = cand[good], v2[good], flags[good], plen[good].astype(cand.dtype)
     del good
-    plen = buf[cand + 9].astype(cand.dtype)
     ends = cand + np.where(v2, 20 + plen + 13 * (flags & 1).astype(cand.dtype), 16 + plen)
     del v2, flags, plen
     nxt = _links(cand, ends)
@@ -262,13 +272,34 @@ def _frame_lengths(buf: NDArray[np.uint8], frames: NDArray[np.int64]) -> NDArray
     return np.where(v2, 12 + plen + 13 * signed, 8 + plen)
 
 
-#: What :func:`_tlog_crc` finds per frame: CRC valid, id known, message id, header length, payload
-#: length and payload offset. [-], [-], [-], [bytes], [bytes], [bytes]
-_Checked = tuple[NDArray[np.bool_], NDArray[np.bool_], NDArray[np.int64], NDArray[np.int64], NDArray[np.int64], NDArray[np.int64]]
+#: What :func:`_tlog_crc` finds per frame: CRC valid, id known, message id, header length and
+#: payload length (the last two 8-bit). [-], [-], [-], [bytes], [bytes]
+_Checked = tuple[NDArray[np.bool_], NDArray[np.bool_], NDArray[np.int64], NDArray[np.uint8], NDArray[np.uint8]]
 
 
 def _tlog_crc(data: bytes, buf: NDArray[np.uint8], frames: NDArray[np.int64], defs: Mapping[int, _MavDef]) -> _Checked:
-    """Per frame: CRC valid, id known to pymavlink, message id, header length, payload length and offset."""
+    """Per frame: CRC valid, id known to pymavlink, message id, header and payload length [bytes];
+    span by span of the file for frames in file order (each span's pages let go after it)."""
+    m = frames.size
+    ok, known = np.zeros(m, dtype=bool), np.zeros(m, dtype=bool)
+    msgid = cast(NDArray[np.int64], np.zeros(m, dtype=np.int32))  # ids are 24-bit (typed as int64)
+    header, plen = np.zeros(m, dtype=np.uint8), np.zeros(m, dtype=np.uint8)
+    extra_of = np.full(max(defs) + 2, -1, dtype=np.int32)  # the last entry: any id beyond the dialect
+    for k, d in defs.items():
+        extra_of[k] = d.crc_extra
+    order = None if m < 2 or bool(np.all(frames[1:] >= frames[:-1])) else np.argsort(frames, kind="stable")
+    at = frames if order is None else frames[order]
+    for lo, hi in by_span(data, at):
+        ok[lo:hi], known[lo:hi], msgid[lo:hi], header[lo:hi], plen[lo:hi] = _crc_part(data, buf, at[lo:hi], extra_of)
+    if order is not None:  # back to the frames' own order
+        back = np.empty_like(order)
+        back[order] = np.arange(m)
+        ok, known, msgid, header, plen = ok[back], known[back], msgid[back], header[back], plen[back]
+    return ok, known, msgid, header, plen
+
+
+def _crc_part(data: bytes, buf: NDArray[np.uint8], frames: NDArray[np.int64], extra_of: NDArray[np.int32]) -> _Checked:
+    """:func:`_tlog_crc` of some frames, ``extra_of`` the CRC extra by message id (-1: unknown)."""
     # every per-frame array 32-bit (ids are 24-bit, lengths under 300, offsets below 2 GiB where
     # frames is): half the working set of 64-bit ones
     kind = np.int32 if frames.dtype.itemsize <= 4 else np.int64
@@ -281,20 +312,15 @@ def _tlog_crc(data: bytes, buf: NDArray[np.uint8], frames: NDArray[np.int64], de
     del v2i, f2
     header = cast(NDArray[np.int64], np.where(v2, 10, 6).astype(kind))
     del v2
-    payload = frames + 8 + header
-    # CRC of every frame, grouped by the number of bytes covered
-    extra_of = np.full(max(defs) + 2, -1, dtype=np.int32)  # the last entry: any id beyond the dialect
-    for k, d in defs.items():
-        extra_of[k] = d.crc_extra
     extra = cast(NDArray[np.int64], extra_of[np.minimum(msgid, extra_of.size - 1)])
     known = extra >= 0
     ok = np.zeros(frames.size, dtype=bool)
-    end = payload + plen
+    end = frames + 8 + header + plen
     stored = buf[end].astype(np.int32) | (buf[end + 1].astype(np.int32) << 8)
     del end
     idx = np.flatnonzero(known)
     ok[idx] = _x25(data, frames[idx] + 9, (header - 1 + plen)[idx], extra[idx]) == stored[idx]
-    return ok, known, msgid, header, plen, payload
+    return ok, known, msgid, header.astype(np.uint8), plen.astype(np.uint8)
 
 
 def _swallowing(
@@ -359,139 +385,6 @@ def _tlog_warnings(
             f"{unknown} frames of message ids unknown to pymavlink skipped ({', '.join(map(str, ids[:10].tolist()))})"
         )
     return warnings, bad
-
-
-def _tlog_decode(
-    buf: NDArray[np.uint8],
-    defs: Mapping[int, _MavDef],
-    frames: NDArray[np.int64],
-    by_id: dict[int, NDArray[np.int64]],
-    wanted_ids: set[int],
-    checked: _Checked,
-) -> tuple[dict[int, NDArray[Any]], _Clock]:
-    """The wanted messages decoded, by id, and the clock of the log's ``time_boot_ms`` [ms]."""
-    _ok, _known, _msgid, _header, plen, payload = checked
-    clocked = np.zeros(frames.size, dtype=bool)
-    clock_t = np.zeros(frames.size)
-    decoded: dict[int, NDArray[Any]] = {}
-    timed = {k for k in by_id if defs[k].time_offset is not None}
-    # the clock: the wanted messages with time_boot_ms and the usual clock carriers (else every timed one)
-    clock_ids = {k for k in timed if k in wanted_ids or defs[k].name in _CLOCK_MESSAGES} or timed
-    for k, idx in by_id.items():
-        d = defs[k]
-        if k not in wanted_ids and k not in clock_ids:
-            if k in timed:  # its first and last frames only: they bound the log's span
-                idx = idx[[0, -1]]
-            else:
-                continue
-        if k in wanted_ids:
-            rows = _gather(buf, payload[idx], plen[idx], d.dtype.itemsize)
-            decoded[k] = rows.view(d.dtype).ravel()
-            record = decoded[k]
-            tb = record["time_boot_ms"] if d.time_offset is not None else None
-        else:
-            off = d.time_offset or 0
-            rows = _gather(buf, payload[idx] + off, np.clip(plen[idx] - off, 0, 4), 4)
-            tb = rows.view("<u4").ravel()
-        if tb is not None:
-            clocked[idx] = True
-            clock_t[idx] = tb * MS_TO_S
-    return decoded, _Clock(frames[clocked], clock_t[clocked], ordered=True)
-
-
-def _mav_time(record: NDArray[Any], offsets: NDArray[np.int64], clock: _Clock) -> FloatArray:
-    """Each message's own ``time_boot_ms`` [ms] or boot ``time_usec`` [us], else the clock's time. [s]"""
-    names = record.dtype.names or ()
-    if "time_boot_ms" in names:
-        return record["time_boot_ms"].astype(np.float64) * MS_TO_S
-    if "time_usec" in names and record.size and int(record["time_usec"].max()) < _BOOT_USEC_LIMIT:
-        return record["time_usec"].astype(np.float64) * US_TO_S
-    return clock.fill(offsets)
-
-
-def _mav_groups(
-    name: str, record: NDArray[Any], keep: NDArray[np.bool_], wanted: dict[str, tuple[str, ...]]
-) -> list[tuple[str, NDArray[np.bool_]]]:
-    """The streams of one message type with their rows: one per wanted ``NAMED_VALUE_FLOAT`` label, else one."""
-    if name != "NAMED_VALUE_FLOAT":
-        return [(name, keep)]
-    groups: list[tuple[str, NDArray[np.bool_]]] = []
-    labels = _text(record["name"])
-    for label in sorted(set(labels.tolist())):
-        stream_name = f"NAMED_VALUE_FLOAT:{label}"
-        if "NAMED_VALUE_FLOAT" in wanted or stream_name in wanted:
-            groups.append((stream_name, keep & (labels == label)))
-    return groups
-
-
-def _tlog_streams(
-    defs: Mapping[int, _MavDef],
-    frames: NDArray[np.int64],
-    by_id: dict[int, NDArray[np.int64]],
-    decoded: dict[int, NDArray[Any]],
-    clock: _Clock,
-    wanted: dict[str, tuple[str, ...]],
-    explicit: bool,
-    warnings: list[str],
-) -> dict[str, Stream]:
-    """The decoded messages as streams in SI; a missing field asked for is added to ``warnings``."""
-    streams: dict[str, Stream] = {}
-    for k, record in decoded.items():
-        d = defs[k]
-        offsets = frames[by_id[k]]
-        keep = np.ones(offsets.size, dtype=bool)
-        if d.name == "HEARTBEAT":  # the vehicle's, not the ground station's
-            keep = (record["type"] != _GCS_TYPE) & (record["autopilot"] != _AUTOPILOT_INVALID)
-        names = record.dtype.names or ()
-        t = _mav_time(record, offsets, clock)
-        seg = clock.segment(offsets)
-        for stream_name, mask in _mav_groups(d.name, record, keep, wanted):
-            fields_wanted = wanted.get(stream_name, wanted.get(d.name, ()))
-            fields: dict[str, NDArray[Any]] = {}
-            for f in fields_wanted or names:
-                if f not in names:
-                    if explicit:
-                        warnings.append(f"{d.name} has no field {f!r}")
-                    continue
-                fields.update(_mav_field(d.name, f, record[f][mask]))
-            if d.name == "HEARTBEAT":
-                fields["armed"] = ((record["base_mode"][mask] & _ARMED_FLAG) != 0).astype(np.float64)
-            streams[stream_name] = Stream(t[mask], fields, seg[mask])
-    return streams
-
-
-def _read_tlog(path: Path, data: bytes, wanted: dict[str, tuple[str, ...]], explicit: bool, start: int = 0) -> LogData:
-    defs = _mav_defs()
-    buf = np.frombuffer(data, dtype=np.uint8)
-    frames, skips, truncated, checked = _tlog_frames(path, data, buf, defs, start)
-    ok, known, msgid = checked[:3]
-    warnings, bad = _tlog_warnings(skips, truncated, ok, known, msgid)
-    by_name = {d.name: k for k, d in defs.items()}
-    wanted_ids = {by_name[n.split(":", 1)[0]] for n in wanted if n.split(":", 1)[0] in by_name}
-    by_id = _groups(msgid, ok)
-    decoded, clock = _tlog_decode(buf, defs, frames, by_id, wanted_ids, checked)
-    streams = _tlog_streams(defs, frames, by_id, decoded, clock, wanted, explicit, warnings)
-    if explicit:
-
-        def found(name: str) -> bool:
-            return name in streams or (name == "NAMED_VALUE_FLOAT" and any(s.startswith(name) for s in streams))
-
-        warnings += _absent(wanted, streams, "messages", found)
-    duration, clock_warnings = clock.duration_and_warnings()
-    return LogData(path, "tlog", duration, bad, warnings + clock_warnings, streams)
-
-
-def _mav_field(message: str, name: str, values: NDArray[Any]) -> dict[str, NDArray[Any]]:
-    """One decoded MAVLink field in SI; arrays split into ``name[i]``, text decoded."""
-    if values.dtype.kind == "S":
-        return {name: _text(values)}
-    factor = MAVLINK_SI.get(message, {}).get(name, 1.0)
-    if message == "GLOBAL_POSITION_INT" and name == "hdg":  # UINT16_MAX: unknown
-        return {name: np.where(values == _HDG_UNKNOWN, np.nan, values * factor)}
-    with np.errstate(invalid="ignore"):  # signalling NaNs in damaged float fields
-        if values.ndim == 2:
-            return {f"{name}[{i}]": values[:, i].astype(np.float64) * factor for i in range(values.shape[1])}
-        return {name: values.astype(np.float64) * factor}
 
 
 #: The receive stamps of a tlog run lie within this of each other. [s]

@@ -9,7 +9,9 @@ Beside it: grouping indices by message type [-] and the warning that lists skipp
 from __future__ import annotations
 
 import array
-from collections.abc import Callable
+import contextlib
+import mmap
+from collections.abc import Callable, Iterator
 from typing import Any
 
 import numpy as np
@@ -71,19 +73,26 @@ class _Follower:
         return np.frombuffer(out, dtype=np.int64).copy()
 
 
-def _resume(cand: NDArray[np.int64], allowed: NDArray[np.int64], pos: int, k: int, accept: Callable[[int], bool] | None) -> int:
+def _resume(
+    cand: NDArray[np.int64], allowed: NDArray[np.int64] | None, pos: int, k: int, accept: Callable[[int], bool] | None
+) -> int:
     """Resynchronise: the first candidate at or after ``pos`` (and ``k``) that may resume the walk.
 
-    ``allowed`` holds the indices of the candidates that link on (or end the file); ``accept``, if
-    given, must hold for one of the next ``_ACCEPT_TRIES`` of them, else the walk takes the one
-    after those. Returns the candidate's index, ``cand.size`` if none is left. [-]
+    ``allowed`` holds the indices of the candidates that link on (or end the file), None if every
+    candidate may (then no array of all indices is built); ``accept``, if given, must hold for one
+    of the next ``_ACCEPT_TRIES`` of them, else the walk takes the one after those. Returns the
+    candidate's index, ``cand.size`` if none is left. [-]
     """
-    j = int(np.searchsorted(allowed, max(k, int(np.searchsorted(cand, pos)))))
-    if accept is not None and j < allowed.size:
-        tried = allowed[j : j + _ACCEPT_TRIES].tolist()
+    first = max(k, int(np.searchsorted(cand, pos)))
+    size = cand.size if allowed is None else allowed.size
+    j = min(first, size) if allowed is None else int(np.searchsorted(allowed, first))
+    if accept is not None and j < size:
+        tried = list(range(j, min(j + _ACCEPT_TRIES, size))) if allowed is None else allowed[j : j + _ACCEPT_TRIES].tolist()
         good = next((i for i, h in enumerate(tried) if accept(h)), len(tried))
         j += good if good < len(tried) else len(tried)
-    return int(allowed[j]) if j < allowed.size else cand.size
+    if j >= size:
+        return cand.size
+    return j if allowed is None else int(allowed[j])
 
 
 def _walk_chain(
@@ -137,7 +146,7 @@ def _walk_chain(
     if start > 0:
         skips.append((0, start))
     follow = _Follower(nxt)
-    allowed = _indices(resumable)
+    allowed = None if bool(resumable.all()) else _indices(resumable)
     while True:
         k = _resume(cand, allowed, pos, k, accept if pos > start else None)
         begin = int(cand[k]) if k < m else n
@@ -234,3 +243,44 @@ def _skips_warning(skips: list[tuple[int, int]], what: str) -> list[str]:
     more = f" and {len(skips) - MAX_LISTED} more runs" if len(skips) > MAX_LISTED else ""
     total = sum(n for _, n in skips)
     return [f"skipped {total} bytes that are not {what} ({listed}{more})"]
+
+
+#: A mapped log is scanned and decoded by spans of at most this many bytes, each span's pages let
+#: go after it (:func:`release`): the file's bytes never all resident at once. [bytes]
+SPAN = 1 << 23
+#: Spans are a sixteenth of the file, within ``MIN_SPAN`` and ``SPAN``: the per-span temporaries of
+#: a small log stay a fraction of it too (the CRC's are about 4 bytes per byte of the span). [bytes]
+MIN_SPAN = 1 << 18
+
+
+def span_of(n: int) -> int:
+    """The span of a file of ``n`` bytes: ``n / 16`` within ``MIN_SPAN`` and ``SPAN``. [bytes]"""
+    return int(min(SPAN, max(MIN_SPAN, n // 16)))
+
+
+def release(data: Any, start: int, stop: int) -> None:
+    """Let the pages of ``data[start:stop]`` go when ``data`` is a map of the file (``madvise``
+    ``MADV_DONTNEED``: they are read again from the page cache if touched); nothing for bytes. [bytes]"""
+    advise = getattr(mmap, "MADV_DONTNEED", None)
+    if not isinstance(data, mmap.mmap) or advise is None:
+        return
+    first = start - start % mmap.PAGESIZE
+    stop = min(stop, len(data))
+    if stop > first:
+        with contextlib.suppress(OSError, ValueError):
+            data.madvise(advise, first, stop - first)
+
+
+def by_span(data: Any, offs: NDArray[np.int64], span: int | None = None) -> Iterator[tuple[int, int]]:
+    """``(lo, hi)``: the slice of the sorted offsets ``offs`` [bytes] in each span of ``span`` bytes
+    (default :func:`span_of` the file's size) of the file, in file order; each span's pages let go (:func:`release`)
+    once the caller has used its slice. Empty spans are not given. [-]"""
+    n = len(data)
+    span = span or span_of(n)
+    bounds = np.arange(0, n + span, span, dtype=np.int64)
+    cut = np.searchsorted(offs, bounds)
+    for j in range(bounds.size - 1):
+        lo, hi = int(cut[j]), int(cut[j + 1])
+        if hi > lo:
+            yield lo, hi
+        release(data, int(bounds[j]), int(bounds[j + 1]))

@@ -9,6 +9,8 @@ reboots and gaps over ``GAP`` [s]. Shared by the tlog and DataFlash readers.
 
 from __future__ import annotations
 
+from typing import cast
+
 import numpy as np
 from numpy.typing import NDArray
 
@@ -77,7 +79,11 @@ class _Clock:
         self.times = self.times[:0].copy()
 
     def segment(self, offsets: NDArray[np.int64]) -> NDArray[np.int64]:
-        return np.searchsorted(self.boundaries, offsets, side="right").astype(np.int64)
+        """The boot segment of each record at ``offsets`` [bytes], in the narrowest signed integer
+        type that holds the segment count (8-bit below 127 reboots: an eighth of int64's memory). [-]"""
+        count = self.boundaries.size + 1
+        kind = next(k for k in (np.int8, np.int16, np.int32, np.int64) if count <= np.iinfo(k).max)
+        return cast(NDArray[np.int64], np.searchsorted(self.boundaries, offsets, side="right").astype(kind))
 
     def fill(self, offsets: NDArray[np.int64]) -> FloatArray:
         """Time of the nearest preceding clocked record, NaN before the first."""

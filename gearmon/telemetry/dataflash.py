@@ -26,7 +26,7 @@ from gearmon.core.errors import TelemetryError
 from gearmon.core.units import CMPS_TO_MPS, DEG_TO_RAD, MS_TO_S, US_TO_S
 from gearmon.telemetry import highrate
 from gearmon.telemetry.clock import _Clock
-from gearmon.telemetry.logdata import SYNC_RUN, LogData, Stream, _absent, _text
+from gearmon.telemetry.logdata import _CAST, _SCALE, SYNC_RUN, Fields, LogData, Stream, _absent, _text
 from gearmon.telemetry.walk import _groups, _links, _offset_kind, _pairs, _skips_warning, _walk_chain
 
 #: DataFlash record types read by default (``IMU``, ``ACC`` and ``GYR`` take in every instance; the
@@ -238,8 +238,8 @@ def _walk_dataflash(
 
 #: One decoded record type: stream base name, instance, format, record offsets [bytes], records.
 _Decoded = tuple[str, int, _DfFormat, NDArray[np.int64], NDArray[Any]]
-#: Part of a stream: record offsets [bytes], times [s] and fields by name [SI].
-_Piece = tuple[NDArray[np.int64], FloatArray, dict[str, NDArray[Any]]]
+#: Part of a stream: record offsets [bytes], times [s] and fields by name (as logged, read in SI).
+_Piece = tuple[NDArray[np.int64], FloatArray, Fields]
 
 
 def _df_tick(time_col: str | None) -> float:
@@ -262,7 +262,7 @@ def _df_decode(
     clock_types = {t for t in timed if formats[t].name in wanted or _DF_INSTANCES.get(formats[t].name, ("",))[0] in wanted} | {
         t for t in timed if formats[t].name in _DF_CLOCK
     } or timed
-    jobs: list[tuple[NDArray[np.int64], _DfFormat, str | None]] = []  # whole records (None) or one column
+    jobs: list[tuple[NDArray[np.int64], _DfFormat, list[str] | str | None]] = []  # records' kept columns or one column
     kept: list[tuple[str, int, _DfFormat, NDArray[np.int64], str | None]] = []
     for typ, offs in offsets.items():
         fmt = formats.get(typ)
@@ -278,7 +278,7 @@ def _df_decode(
                 clock_off.append(ends)
                 clock_t.append(_df_column(buf, ends, fmt, time_col) * _df_tick(time_col))
             continue
-        jobs.append((offs, fmt, None if base else time_col))
+        jobs.append((offs, fmt, _df_keep(fmt, base, wanted) if base else time_col))
         kept.append((base, instance, fmt, offs, time_col))
     decoded: list[_Decoded] = []
     for (base, instance, fmt, offs, time_col), got in zip(kept, _gathered(data, buf, jobs)):
@@ -290,57 +290,87 @@ def _df_decode(
         if times is not None:
             clock_off.append(offs)
             clock_t.append(times.astype(np.float64) * _df_tick(time_col))
-    clock = _Clock(
-        np.concatenate(clock_off) if clock_off else np.zeros(0, dtype=np.int64),
-        np.concatenate(clock_t) if clock_t else np.zeros(0),
-    )
-    return decoded, clock
+    return decoded, _merged_clock(clock_off, clock_t)
+
+
+def _merged_clock(offsets: list[NDArray[np.int64]], times: list[FloatArray]) -> _Clock:
+    """The clock of the timed records, given per record type (offsets [bytes] in file order, times
+    [s]): the offsets sorted in place and each type's times put at its records' places, no
+    argsort of every entry (the working set). A type read for its span alone (its first and last
+    record) may give one record twice: both entries kept, as a concatenation would."""
+    if not offsets:
+        return _Clock(np.zeros(0, dtype=np.int64), np.zeros(0))
+    union = np.concatenate(offsets)
+    union.sort(kind="stable")
+    merged = np.empty(union.size)
+    for offs, t in zip(offsets, times, strict=True):
+        merged[np.searchsorted(union, offs, side="left")] = t
+        merged[np.searchsorted(union, offs, side="right") - 1] = t  # the same places, but for a record given twice
+    return _Clock(union, merged, ordered=True)
+
+
+def _packed(fmt: _DfFormat, col: list[str] | str | None) -> np.dtype[Any]:
+    """The layout of a job's output: the columns kept, packed (all: None), or one column's type."""
+    if isinstance(col, str):
+        return fmt.dtype[col]
+    fields = fmt.dtype.fields or {}
+    return fmt.dtype if col is None else np.dtype([(c, fields[c][0]) for c in col])
+
+
+def _df_keep(fmt: _DfFormat, key: str, wanted: dict[str, tuple[str, ...]]) -> list[str]:
+    """The columns of a wanted record type read from the file: those asked for (all if none), its
+    time and its instance ``I``, in layout order (the rest is never copied out of the file). [-]"""
+    asked = set(wanted.get(key if key in wanted else fmt.name, ()) or fmt.columns) | {_df_time_column(fmt), "I"}
+    return [c for c in fmt.columns if c in asked]
 
 
 def _gathered(
-    data: Any, buf: NDArray[np.uint8], jobs: list[tuple[NDArray[np.int64], _DfFormat, str | None]]
+    data: Any, buf: NDArray[np.uint8], jobs: list[tuple[NDArray[np.int64], _DfFormat, list[str] | str | None]]
 ) -> list[NDArray[Any]]:
-    """Per job ``(offsets, format, column)`` the records at ``offsets`` (``column`` None) or that one
-    column of them, into arrays allocated once and filled span by span of the file in one pass,
-    each span's pages let go after it (``_release``). [-]"""
-    outs = [np.empty(offs.size, dtype=fmt.dtype if col is None else fmt.dtype[col]) for offs, fmt, col in jobs]
+    """Per job ``(offsets, format, columns)`` the records at ``offsets``, their columns kept
+    (a list: packed) or that one column of them (a name), into arrays allocated once and filled
+    span by span of the file in one pass, each span's pages let go after it (``_release``). [-]"""
+    outs = [np.empty(offs.size, dtype=_packed(fmt, col)) for offs, fmt, col in jobs]
     bounds = np.arange(0, buf.size + _DF_SPAN, _DF_SPAN)
     cuts = [np.searchsorted(offs, bounds) for offs, _, _ in jobs]
     for j, at in enumerate(bounds[:-1].tolist()):
         for (offs, fmt, col), out, cut in zip(jobs, outs, cuts):
             lo, hi = int(cut[j]), int(cut[j + 1])
-            if hi > lo and col is None:
-                out[lo:hi] = _rows(buf, offs[lo:hi] + 3, fmt.length - 3).view(fmt.dtype).ravel()
-            elif hi > lo and col is not None:
+            if hi > lo and not isinstance(col, str):
+                records = _rows(buf, offs[lo:hi] + 3, fmt.length - 3).view(fmt.dtype).ravel()
+                out[lo:hi] = records if col is None else records[col]
+            elif hi > lo and isinstance(col, str):
                 out[lo:hi] = _df_column(buf, offs[lo:hi], fmt, col)
         _release(data, at, at + _DF_SPAN)
     return outs
 
 
-def _df_fields(record: NDArray[Any], fmt: _DfFormat, key: str, wanted: dict[str, tuple[str, ...]]) -> dict[str, NDArray[Any]]:
-    """The wanted columns of the records of one type in SI: format scale, then ``_DATAFLASH_SI``; text decoded."""
+def _df_fields(record: NDArray[Any], fmt: _DfFormat, key: str, wanted: dict[str, tuple[str, ...]]) -> Fields:
+    """The wanted columns of the records of one type, each copied as logged with its conversion to
+    SI (format scale, then ``_DATAFLASH_SI``; read as float64 from the :class:`Fields`); text decoded."""
     fields_wanted = wanted.get(key, ())
-    fields: dict[str, NDArray[Any]] = {}
+    fields = Fields()
     for col in fields_wanted or fmt.columns:
         if col not in fmt.columns:
             continue
         char = fmt.formats[fmt.columns.index(col)]
         values = record[col]
         if values.dtype.kind == "S":
-            fields[col] = _text(values)
+            fields.put(col, _text(values))
         elif values.ndim == 2:
-            fields[col] = values.astype(np.float64)
+            fields.put(col, np.ascontiguousarray(values), _CAST)
         else:
             factor = _DF_SCALE.get(char, 1.0) * _DATAFLASH_SI.get(key, {}).get(col, 1.0)
-            with np.errstate(invalid="ignore"):  # signalling NaNs in damaged float fields
-                fields[col] = values.astype(np.float64) * factor
+            fields.put(col, np.ascontiguousarray(values), _SCALE, factor)
     return fields
 
 
 def _df_pieces(decoded: list[_Decoded], clock: _Clock, wanted: dict[str, tuple[str, ...]]) -> dict[str, list[_Piece]]:
-    """The decoded records by stream name (``IMU[0]``, ``ATT``), one piece per record type or instance."""
+    """The decoded records by stream name (``IMU[0]``, ``ATT``), one piece per record type or
+    instance; ``decoded`` is emptied as its types are made into pieces."""
     pieces: dict[str, list[_Piece]] = {}
-    for base, instance, fmt, offs, record in decoded:
+    while decoded:  # each type's records let go once its pieces are made (the working set)
+        base, instance, fmt, offs, record = decoded.pop(0)
         time_col = _df_time_column(fmt)
         if time_col:
             t = record[time_col].astype(np.float64) * _df_tick(time_col)
@@ -352,7 +382,7 @@ def _df_pieces(decoded: list[_Decoded], clock: _Clock, wanted: dict[str, tuple[s
             inst = record["I"].astype(np.int64)
             for i in np.unique(inst).tolist():
                 m = inst == i
-                pieces.setdefault(f"{key}[{i}]", []).append((offs[m], t[m], {k: v[m] for k, v in fields.items()}))
+                pieces.setdefault(f"{key}[{i}]", []).append((offs[m], t[m], fields.subset(m)))
         else:
             name = f"{key}[{instance}]" if key in _DF_MULTI else key
             pieces.setdefault(name, []).append((offs, t, fields))
@@ -370,7 +400,7 @@ def _df_streams(pieces: dict[str, list[_Piece]], clock: _Clock) -> dict[str, Str
             order = np.argsort(offs, kind="stable")
             offs, t = offs[order], np.concatenate([p[1] for p in parts])[order]
             keys = [k for k in parts[0][2] if all(k in p[2] for p in parts)]
-            fields = {k: np.concatenate([p[2][k] for p in parts])[order] for k in keys}
+            fields = Fields.concat([p[2] for p in parts], order, keys)
         info = {"offsets": offs} if name in _DF_OFFSETS else {}
         streams[name] = Stream(t, fields, clock.segment(offs), info)
     return streams
@@ -409,15 +439,16 @@ def _read_dataflash(
     if _DF_FMT_TYPE not in offsets:
         raise TelemetryError(f"{path} holds no DataFlash FMT record: not a readable DataFlash log")
     decoded, clock = _df_decode(data, buf, offsets, formats, wanted)
+    del offsets  # the offsets of the types not read (the working set)
+    duration, clock_warnings = clock.duration_and_warnings()
     pieces = _df_pieces(decoded, clock, wanted)
-    del decoded, offsets  # the raw records: freed before the streams are merged (the working set)
+    clock.forget_times()  # the reboots' offsets are all the streams' segments need
     streams = _df_streams(pieces, clock)
     del pieces
     params, highrate_warnings = _df_highrate(streams)
     warnings += highrate_warnings
     if explicit:
         warnings += _absent(wanted, streams, "records")
-    duration, clock_warnings = clock.duration_and_warnings()
     bad = len(skips)
     return LogData(path, "dataflash", duration, bad, warnings + clock_warnings, streams, params)
 

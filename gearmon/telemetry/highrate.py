@@ -30,7 +30,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from gearmon.core.units import US_TO_S
-from gearmon.telemetry.logdata import Stream
+from gearmon.telemetry.logdata import Fields, Stream
 
 #: Samples per ISBD block and per PX4 FIFO row. [-]
 BLOCK = 32
@@ -155,7 +155,11 @@ def raw_imu_stream(stream: Stream) -> Stream:
     if "SampleUS" not in stream.fields:
         return stream
     t = stream.fields["SampleUS"].astype(np.float64) * US_TO_S
-    fields = {k: v for k, v in stream.fields.items() if k != "SampleUS"}
+    fields = (
+        stream.fields.subset(None, drop=("SampleUS",))
+        if isinstance(stream.fields, Fields)
+        else {k: v for k, v in stream.fields.items() if k != "SampleUS"}
+    )
     info = {"kind": KIND_RAW, "rate": _median_rate(t), "filter": ""}
     return Stream(t, fields, stream.segment, info)
 

@@ -133,7 +133,9 @@ class Stream:
         text fields as ``str`` arrays; the tlog and DataFlash readers give a :class:`Fields`, which
         keeps the logged values and converts each field when it is read. [SI]
     segment
-        Boot segment of each record: 0 until the first autopilot reboot, then 1, ... [-]
+        Boot segment of each record: 0 until the first autopilot reboot, then 1, ...; integers,
+        from the tlog and DataFlash readers in the narrowest signed type that holds the count
+        (int8 below 127 reboots). [-]
     info
         What a high-rate IMU stream is (:mod:`gearmon.telemetry.highrate`): ``kind``, nominal
         ``rate`` [Hz], the ``filter`` it went through ("" raw, ``"INS_ACCEL_FILTER 20 Hz"``,

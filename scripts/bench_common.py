@@ -15,8 +15,11 @@ import os
 import platform
 import resource
 import statistics
+import subprocess
+import sys
 import time
 from collections.abc import Callable
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -94,6 +97,72 @@ def time_interleaved(runs: dict[str, tuple[Callable[[], Any], int]], repeat: int
             "result": results[name],
         }
         for name in names
+    }
+
+
+#: The child of :func:`peak_rss`: imports, an optional warm-up on the file's first ``WARM_BYTES`` (a
+#: copy in a temporary folder), the resident set before the call, the call, ``ru_maxrss`` after it.
+_RSS_PROBE = """
+import resource, sys, tempfile
+from pathlib import Path
+what, path, warm = sys.argv[1], Path(sys.argv[2]), int(sys.argv[3])
+import pyulog
+from gearmon.telemetry.readers import read_log
+from gearmon.telemetry.tlog import _mav_defs
+_mav_defs()
+run = read_log
+if what == "analyze":
+    from gearmon.pipeline.analyze import analyze_log as run
+if warm:
+    with tempfile.TemporaryDirectory() as tmp:
+        head = Path(tmp) / ("head" + path.suffix)
+        with path.open("rb") as f:
+            head.write_bytes(f.read(warm))
+        try:
+            run(head)
+        except Exception:
+            pass
+def kb(key):
+    with open("/proc/self/status") as f:
+        return next(int(line.split()[1]) for line in f if line.startswith(key))
+before, high_before = kb("VmRSS"), resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+run(path)
+print(before, high_before, resource.getrusage(resource.RUSAGE_SELF).ru_maxrss)
+"""
+#: The warm-up's share of the log: its first 64 KiB, so that the code numpy and the readers load on
+#: first use (sort kernels: 1 MB) is in the baseline, not in the log's working set. [bytes]
+WARM_BYTES = 1 << 16
+
+
+def peak_rss(path: str | Path, what: str = "read", warm: int = WARM_BYTES) -> dict[str, Any]:
+    """Peak resident set of one ``read_log`` (``what="read"``) or ``analyze_log`` (``"analyze"``) of
+    ``path`` in a fresh child process (Linux; ``nice``-d by the caller if wanted).
+
+    The child imports the readers, pymavlink's dialect and pyulog (and the pipeline for
+    ``analyze``), reads a copy of the file's first ``warm`` bytes once (0: no warm-up), then
+    measures. Returns ``peak_bytes`` (the child's ``ru_maxrss`` after the call: its whole peak,
+    the interpreter and imports included), ``baseline_bytes`` (``VmRSS`` just before the call:
+    the interpreter, imports and warm-up), ``increment_bytes`` (peak - baseline: the call's
+    working set, the file's mapped or read pages included), ``high_before_bytes`` (``ru_maxrss``
+    before the call: if it equals the peak the call did not raise it) [bytes], and
+    ``peak_ratio`` and ``increment_ratio`` over the file's size [-].
+    """
+    path = Path(path)
+    out = subprocess.run(
+        [sys.executable, "-c", _RSS_PROBE, what, str(path), str(int(warm))], capture_output=True, text=True, check=True
+    )
+    before, high_before, peak = (int(v) * 1024 for v in out.stdout.split()[-3:])
+    size = path.stat().st_size
+    return {
+        "what": what,
+        "file_bytes": size,
+        "peak_bytes": peak,
+        "baseline_bytes": before,
+        "high_before_bytes": high_before,
+        "increment_bytes": peak - before,
+        "peak_ratio": peak / size,
+        "increment_ratio": (peak - before) / size,
+        "warm_bytes": int(warm),
     }
 
 

@@ -6,10 +6,12 @@ default set, pymavlink with ``mavutil.mavlink_connection(path).recv_match(type=[
 names of those types (DataFlash: also the old ``IMU2``/``IMU3``/``ACC1``.. names). Each side is
 timed as the best of ``repeat`` runs (wall clock, warm file cache).
 
-With ``--memory`` each log is also read once in a fresh process and the reader's working set is
-given: the peak resident set during ``read_log`` minus the resident set before it [bytes] (the
-file's own bytes, read whole, count in it), and its ratio to the file's size (issue 25 asks for at
-most 1.5).
+With ``--memory`` each log is also read once in a fresh process (``bench_common.peak_rss``): the
+child's peak resident set (``ru_maxrss``, the interpreter and its imports included) and that peak
+minus the resident set just before ``read_log`` (the imports and a warm-up read of the file's first
+64 KiB done: the read's own working set, the file's mapped pages included), each over the file's
+size (issues 25 and 28 ask for at most 1.5); with ``--analyze`` the same for ``analyze_log``.
+``--memory-only`` measures without timing (the large built logs: pymavlink takes minutes on them).
 
 With ``--damaged`` each log is also read as a damaged copy in a temporary folder (a tlog after 100
 random bytes, a DataFlash log in a 64-byte foreign header with a 44-byte foreign block every
@@ -33,34 +35,12 @@ import numpy as np
 from gearmon.core.errors import GearmonError
 from gearmon.telemetry.readers import DATAFLASH_DEFAULTS, MAVLINK_DEFAULTS, read_log
 
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from bench_common import peak_rss  # the shared child-process measure, beside this file
+
 LOGS = Path(__file__).resolve().parents[1].parent / "shared" / "logs"
 #: DataFlash record names pymavlink needs for the instances read_log gathers under one name.
 OLD_INSTANCES = {"IMU": ("IMU2", "IMU3"), "ACC": ("ACC1", "ACC2", "ACC3"), "GYR": ("GYR1", "GYR2", "GYR3")}
-#: ``--memory``: one read in a fresh process, the high-water mark of its resident set (VmHWM) after
-#: it minus the resident set before it (Linux /proc; the high-water mark reset first).
-#: The code the readers load lazily (pymavlink's dialect, pyulog) is imported first: its pages are
-#: the program's, not the log's working set (a cold process reading a 2.7 MB tlog adds 15 MB of
-#: them). Then the peak of Python's allocations (tracemalloc) over the same read.
-_MEMORY_PROBE = """
-import sys, tracemalloc
-from pathlib import Path
-from gearmon.telemetry.readers import read_log
-from gearmon.telemetry.tlog import _mav_defs
-import pyulog
-_mav_defs()
-def kb(key):
-    with open("/proc/self/status") as f:
-        return next(int(line.split()[1]) for line in f if line.startswith(key))
-with open("/proc/self/clear_refs", "w") as f:
-    f.write("5")
-before = kb("VmRSS")
-log = read_log(Path(sys.argv[1]))
-rss = (kb("VmHWM") - before) * 1024
-del log
-tracemalloc.start()
-log = read_log(Path(sys.argv[1]))
-print(rss, tracemalloc.get_traced_memory()[1])
-"""
 
 
 def _pymavlink_types(fmt: str) -> list[str]:
@@ -111,19 +91,22 @@ def damaged_copy(data: bytes, fmt: str, seed: int = 1) -> bytes:
     return bytes(out)
 
 
-def working_set(path: Path) -> tuple[int, int]:
-    """One ``read_log`` of ``path`` in a fresh process (the readers' code imported first): the peak
-    resident set minus the set before it, and the peak of Python's allocations in a second read
-    (tracemalloc; a mapped file's pages are not allocations). [bytes]"""
-    import subprocess
-
-    out = subprocess.run([sys.executable, "-c", _MEMORY_PROBE, str(path)], capture_output=True, text=True, check=True)
-    rss, traced = out.stdout.strip().splitlines()[-1].split()
-    return int(rss), int(traced)
+def memory_rows(path: Path, analyze: bool = False) -> dict[str, Any]:
+    """``bench_common.peak_rss`` of ``read_log`` (and of ``analyze_log`` with ``analyze``) on one log,
+    warm and cold (no warm-up read: the code numpy loads on first use counts in the increment). [-]"""
+    row: dict[str, Any] = {"read_memory": peak_rss(path, "read"), "read_memory_cold": peak_rss(path, "read", warm=0)}
+    if analyze:
+        row["analyze_memory"] = peak_rss(path, "analyze")
+    return row
 
 
 def bench_readers(
-    paths: Sequence[str | Path] | None = None, repeat: int = 3, damaged: bool = False, memory: bool = False
+    paths: Sequence[str | Path] | None = None,
+    repeat: int = 3,
+    damaged: bool = False,
+    memory: bool = False,
+    analyze: bool = False,
+    timing: bool = True,
 ) -> list[dict[str, Any]]:
     """Time read_log and a pymavlink recv_match loop over the same message types on each log.
 
@@ -136,47 +119,56 @@ def bench_readers(
     damaged
         Also time ``read_log`` on a damaged copy of each log (:func:`damaged_copy`). [-]
     memory
-        Also measure the reader's working set (:func:`working_set`). [-]
+        Also measure ``read_log``'s peak resident set in a fresh process (:func:`memory_rows`). [-]
+    analyze
+        With ``memory``, also ``analyze_log``'s. [-]
+    timing
+        Time the two sides (False: the memory figures only). [-]
 
     Returns
     -------
     list of dict
-        Per log: ``log``, ``format``, ``read_log_s`` [s], ``recv_match_s`` [s], ``speedup`` [-],
-        ``read_log_records`` and ``recv_match_records`` (records of the types asked for) [-];
-        with ``damaged``, ``damaged_read_log_s`` [s] and ``damaged_records`` [-]; with ``memory``,
-        ``working_set_bytes`` and ``traced_peak_bytes`` [bytes], ``working_set_ratio`` and
-        ``traced_peak_ratio`` (to the file's size) [-].
+        Per log: ``log``, ``format``, ``bytes``; with ``timing`` ``read_log_s`` [s],
+        ``recv_match_s`` [s], ``speedup`` [-], ``read_log_records`` and ``recv_match_records``
+        (records of the types asked for) [-]; with ``damaged``, ``damaged_read_log_s`` [s] and
+        ``damaged_records`` [-]; with ``memory``, ``read_memory`` and ``read_memory_cold`` (and
+        ``analyze_memory``): ``bench_common.peak_rss``'s figures [bytes, -].
     """
     if paths is None:
         paths = sorted(p for p in LOGS.glob("*") if p.suffix in (".tlog", ".bin"))
     rows = []
     for path in map(Path, paths):
-        t_ours, data = _best(repeat, read_log, path)
-        types = _pymavlink_types(data.format)
-        t_theirs, count = _best(repeat, _recv_match, path, types)
-        ours = sum(len(s) for s in data.streams.values())
-        row: dict[str, Any] = {
-            "log": path.name,
-            "format": data.format,
-            "read_log_s": t_ours,
-            "recv_match_s": t_theirs,
-            "speedup": t_theirs / t_ours,
-            "read_log_records": ours,
-            "recv_match_records": count,
-        }
+        row: dict[str, Any] = {"log": path.name, "bytes": path.stat().st_size}
+        if timing or damaged:
+            t_ours, data = _best(repeat, read_log, path)
+            row["format"] = data.format
+            row["read_log_s"] = t_ours
+            row["read_log_records"] = sum(len(s) for s in data.streams.values())
+        if timing:
+            t_theirs, count = _best(repeat, _recv_match, path, _pymavlink_types(row["format"]))
+            row.update(recv_match_s=t_theirs, speedup=t_theirs / row["read_log_s"], recv_match_records=count)
         if damaged:
             with tempfile.TemporaryDirectory() as tmp:
                 copy = Path(tmp) / path.name
-                copy.write_bytes(damaged_copy(path.read_bytes(), data.format))
+                copy.write_bytes(damaged_copy(path.read_bytes(), row["format"]))
                 t_damaged, read = _best(repeat, read_log, copy)
             row["damaged_read_log_s"] = t_damaged
             row["damaged_records"] = sum(len(s) for s in read.streams.values())
         if memory:
-            row["working_set_bytes"], row["traced_peak_bytes"] = working_set(path)
-            row["working_set_ratio"] = row["working_set_bytes"] / path.stat().st_size
-            row["traced_peak_ratio"] = row["traced_peak_bytes"] / path.stat().st_size
+            row.update(memory_rows(path, analyze))
         rows.append(row)
     return rows
+
+
+def _memory_text(row: dict[str, Any]) -> str:
+    parts = []
+    for key, label in (("read_memory", "read"), ("read_memory_cold", "read cold"), ("analyze_memory", "analyze")):
+        if key in row:
+            m = row[key]
+            peak = f"peak {m['peak_bytes'] / 1e6:.1f} MB = x{m['peak_ratio']:.2f}"
+            over = f"over the {m['baseline_bytes'] / 1e6:.1f} MB baseline {m['increment_bytes'] / 1e6:.1f} MB"
+            parts.append(f"{label}: {peak}, {over} = x{m['increment_ratio']:.2f}")
+    return ("   " + "; ".join(parts)) if parts else ""
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -188,10 +180,14 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--repeat", type=int, default=3, help="runs per side, the fastest counts (default 3)")
     parser.add_argument("--json", action="store_true", help="print the rows as one JSON list")
     parser.add_argument("--damaged", action="store_true", help="also time read_log on a damaged copy of each log")
-    parser.add_argument("--memory", action="store_true", help="also measure read_log's working set in a fresh process")
+    parser.add_argument("--memory", action="store_true", help="also measure read_log's peak resident set in a fresh process")
+    parser.add_argument("--analyze", action="store_true", help="with --memory: also analyze_log's peak resident set")
+    parser.add_argument("--memory-only", action="store_true", help="the memory figures only, no timing (implies --memory)")
     args = parser.parse_args(argv)
     try:
-        rows = bench_readers(args.logs or None, args.repeat, args.damaged, args.memory)
+        rows = bench_readers(
+            args.logs or None, args.repeat, args.damaged, args.memory or args.memory_only, args.analyze, not args.memory_only
+        )
     except GearmonError as exc:
         print(f"bench_readers.py: error: {exc}", file=sys.stderr)
         return 1
@@ -199,21 +195,18 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(json.dumps(rows, indent=2))
         return 0
     for row in rows:
-        print(
-            f"{row['log']:45s} {row['format']:9s} read_log {row['read_log_s'] * 1e3:8.1f} ms   "
-            f"recv_match {row['recv_match_s'] * 1e3:8.1f} ms   x{row['speedup']:6.1f}   "
-            f"records {row['read_log_records']} / {row['recv_match_records']}"
-            + (
-                f"   damaged {row['damaged_read_log_s'] * 1e3:8.1f} ms, {row['damaged_records']} records"
-                if "damaged_read_log_s" in row
-                else ""
-            )
-            + (
-                f"   working set x{row['working_set_ratio']:.2f} the file (allocations x{row['traced_peak_ratio']:.2f})"
-                if "working_set_ratio" in row
-                else ""
-            )
+        timing = (
+            f" {row['format']:9s} read_log {row['read_log_s'] * 1e3:8.1f} ms   recv_match {row['recv_match_s'] * 1e3:8.1f} ms"
+            f"   x{row['speedup']:6.1f}   records {row['read_log_records']} / {row['recv_match_records']}"
+            if "speedup" in row
+            else f" {row['bytes'] / 1e6:8.1f} MB"
         )
+        damaged = (
+            f"   damaged {row['damaged_read_log_s'] * 1e3:8.1f} ms, {row['damaged_records']} records"
+            if "damaged_read_log_s" in row
+            else ""
+        )
+        print(f"{row['log']:45s}{timing}{damaged}{_memory_text(row)}")
     return 0
 
 

@@ -19,6 +19,7 @@ from numpy.typing import NDArray
 
 from gearmon.core.arrays import FloatArray
 from gearmon.sim.airframe import Airframe
+from gearmon.telemetry.logdata import field_rows
 from gearmon.telemetry.readers import LogData, Stream
 from gearmon.telemetry.records import StreamSpec
 
@@ -31,7 +32,7 @@ _TLOG_IMUS = ("HIGHRES_IMU", "SCALED_IMU", "SCALED_IMU2", "SCALED_IMU3")
 def in_segment(stream: Stream, segment: int) -> tuple[FloatArray, dict[str, NDArray[Any]]]:
     """The records of one boot segment that have a finite time: (t [s], fields by name)."""
     m = (stream.segment == segment) & np.isfinite(stream.t)
-    return stream.t[m], {k: v[m] for k, v in stream.fields.items()}
+    return stream.t[m], field_rows(stream.fields, m)  # only those rows converted to float64 SI
 
 
 def _time_order(t: FloatArray) -> NDArray[np.intp]:
@@ -44,7 +45,7 @@ def _time_order(t: FloatArray) -> NDArray[np.intp]:
 def in_segment_all(stream: Stream, segment: int) -> tuple[FloatArray, dict[str, NDArray[Any]]]:
     """Like :func:`in_segment` but keeps records without a clock of their own yet (NaN time)."""
     m = stream.segment == segment
-    return stream.t[m], {k: v[m] for k, v in stream.fields.items()}
+    return stream.t[m], field_rows(stream.fields, m)
 
 
 @dataclass(frozen=True)

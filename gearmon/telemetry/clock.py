@@ -91,7 +91,10 @@ class _Clock:
         out = self.times[np.clip(index, 0, None)] if self.times.size else np.full(offsets.shape, np.nan)
         return np.where(index >= 0, out, np.nan)
 
-    def duration_and_warnings(self) -> tuple[float, list[str]]:
+    def duration_and_warnings(self, in_place: bool = False) -> tuple[float, list[str]]:
+        """The duration [s] (the sum of the segments' spans) and the reboot and gap warnings; with
+        ``in_place`` each segment's times are sorted where they are (no copy: the working set),
+        which leaves the clock for :meth:`segment` only."""
         if self.times.size == 0:
             return 0.0, []
         # the offsets are in file order: each segment is one slice of the entries
@@ -102,8 +105,15 @@ class _Clock:
         for k in range(cuts.size - 1):
             t = self.times[int(cuts[k]) : int(cuts[k + 1])]
             duration += float(t.max() - t.min())
-            order = np.sort(t)
-            jumps = np.flatnonzero(np.diff(order) > GAP)
+            if in_place:
+                t.sort()
+            order = t if in_place else np.sort(t)
+            jumps = np.concatenate(
+                [
+                    np.flatnonzero(np.diff(order[a : a + _REBOOT_CHUNK + 1]) > GAP) + a
+                    for a in range(0, max(order.size - 1, 1), _REBOOT_CHUNK)
+                ]
+            )
             gaps += [f"{order[j + 1] - order[j]:.1f} s at t = {order[j]:.1f} s (segment {k})" for j in jumps.tolist()]
             if k:
                 warnings.append(f"autopilot reboot: the clock restarts at t = {t.min():.3f} s (segment {k})")

@@ -27,7 +27,7 @@ from gearmon.core.units import CMPS_TO_MPS, DEG_TO_RAD, MS_TO_S, US_TO_S
 from gearmon.telemetry import highrate
 from gearmon.telemetry.clock import _Clock
 from gearmon.telemetry.logdata import _CAST, _SCALE, SYNC_RUN, Fields, LogData, Stream, _absent, _text
-from gearmon.telemetry.walk import _groups, _links, _offset_kind, _pairs, _skips_warning, _walk_chain
+from gearmon.telemetry.walk import _groups, _links, _offset_kind, _pairs, _skips_warning, _walk_chain, span_of
 
 #: DataFlash record types read by default (``IMU``, ``ACC`` and ``GYR`` take in every instance; the
 #: batch sampler's ``ISBH``/``ISBD`` and the raw ``ACC``/``GYR`` become high-rate IMU streams,
@@ -153,7 +153,13 @@ def _rows(buf: NDArray[np.uint8], starts: NDArray[np.int64], width: int) -> NDAr
 
 #: A mapped log is scanned and decoded by spans of this many bytes, each span's pages let go after
 #: it (``_release``): the file's bytes never all resident at once. [bytes]
-_DF_SPAN = 1 << 23
+_DF_SPAN: int | None = None
+
+
+def _df_span(n: int) -> int:
+    """The span of a file of ``n`` bytes: ``_DF_SPAN`` if set, else :func:`~gearmon.telemetry.walk.span_of`
+    (a sixteenth of the file within 256 KiB and 8 MiB: a small log is not all resident either). [bytes]"""
+    return _DF_SPAN or span_of(n)
 
 
 def _release(data: Any, start: int, stop: int) -> None:
@@ -174,8 +180,9 @@ def _heads_and_types(data: Any, buf: NDArray[np.uint8]) -> tuple[NDArray[np.int6
     span's pages let go after it). [-]"""
     n = buf.size
     heads, types = [], []
-    for at in range(0, max(n - 2, 0), _DF_SPAN):
-        end = min(at + _DF_SPAN, n - 2)
+    span = _df_span(n)
+    for at in range(0, max(n - 2, 0), span):
+        end = min(at + span, n - 2)
         h = _pairs(buf[at : end + 1], 0xA3, 0x95, end - at).astype(_offset_kind(n)) + at
         heads.append(h)
         types.append(buf[h + 2])
@@ -313,7 +320,7 @@ def _packed(fmt: _DfFormat, col: list[str] | str | None) -> np.dtype[Any]:
     """The layout of a job's output: the columns kept, packed (all: None), or one column's type."""
     if isinstance(col, str):
         return fmt.dtype[col]
-    fields = fmt.dtype.fields or {}
+    fields: Mapping[str, Any] = fmt.dtype.fields or {}
     return fmt.dtype if col is None else np.dtype([(c, fields[c][0]) for c in col])
 
 
@@ -331,7 +338,8 @@ def _gathered(
     (a list: packed) or that one column of them (a name), into arrays allocated once and filled
     span by span of the file in one pass, each span's pages let go after it (``_release``). [-]"""
     outs = [np.empty(offs.size, dtype=_packed(fmt, col)) for offs, fmt, col in jobs]
-    bounds = np.arange(0, buf.size + _DF_SPAN, _DF_SPAN)
+    span = _df_span(buf.size)
+    bounds = np.arange(0, buf.size + span, span)
     cuts = [np.searchsorted(offs, bounds) for offs, _, _ in jobs]
     for j, at in enumerate(bounds[:-1].tolist()):
         for (offs, fmt, col), out, cut in zip(jobs, outs, cuts):
@@ -341,7 +349,7 @@ def _gathered(
                 out[lo:hi] = records if col is None else records[col]
             elif hi > lo and isinstance(col, str):
                 out[lo:hi] = _df_column(buf, offs[lo:hi], fmt, col)
-        _release(data, at, at + _DF_SPAN)
+        _release(data, at, at + span)
     return outs
 
 
@@ -440,8 +448,8 @@ def _read_dataflash(
         raise TelemetryError(f"{path} holds no DataFlash FMT record: not a readable DataFlash log")
     decoded, clock = _df_decode(data, buf, offsets, formats, wanted)
     del offsets  # the offsets of the types not read (the working set)
-    duration, clock_warnings = clock.duration_and_warnings()
     pieces = _df_pieces(decoded, clock, wanted)
+    duration, clock_warnings = clock.duration_and_warnings(in_place=True)
     clock.forget_times()  # the reboots' offsets are all the streams' segments need
     streams = _df_streams(pieces, clock)
     del pieces

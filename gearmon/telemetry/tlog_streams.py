@@ -110,9 +110,10 @@ def _clock(
     ids = list(ranks)
     jobs: list[_Job] = [(units[k][1], units[k][2], defs[k].dtype, None, defs[k].time_offset or 0) for k in ids]
     stamps = dict(zip(ids, _gathered(data, buf, jobs), strict=True))
+    del jobs
     times = np.empty(offsets.size)
     for k in ids:
-        times[ranks[k]] = stamps[k] * MS_TO_S
+        times[ranks.pop(k)] = stamps[k] * MS_TO_S  # each type's ranks let go once used
     return _Clock(offsets, times, ordered=True), stamps
 
 
@@ -220,9 +221,9 @@ def _read_tlog(path: Path, data: Any, wanted: dict[str, tuple[str, ...]], explic
     del frames, header, plen, by_id  # per message type from here: the working set
     clock, stamps = _clock(data, buf, defs, units, clock_offsets, ranks)
     del clock_offsets, ranks
-    duration, clock_warnings = clock.duration_and_warnings()
     ids = [k for k in units if k in wanted_ids]  # in message id order, as the streams are
     filled = {k: clock.fill(units[k][0]) for k in ids if defs[k].time_offset is None}
+    duration, clock_warnings = clock.duration_and_warnings(in_place=True)
     clock.forget_times()  # the reboots' offsets are all the segments need
     keep = {k: _keep(defs[k], wanted) for k in ids}
     wide = [k for k in ids if keep[k]]

@@ -289,8 +289,21 @@ def _tlog_crc(data: bytes, buf: NDArray[np.uint8], frames: NDArray[np.int64], de
         extra_of[k] = d.crc_extra
     order = None if m < 2 or bool(np.all(frames[1:] >= frames[:-1])) else np.argsort(frames, kind="stable")
     at = frames if order is None else frames[order]
+    late: list[tuple[NDArray[np.int64], NDArray[np.uint8], NDArray[np.int64], NDArray[np.int64], NDArray[np.int64]]] = []
     for lo, hi in by_span(data, at):
-        ok[lo:hi], known[lo:hi], msgid[lo:hi], header[lo:hi], plen[lo:hi] = _crc_part(data, buf, at[lo:hi], extra_of)
+        checked, (where, rows, widths, extra, stored) = _crc_part(data, buf, at[lo:hi], extra_of)
+        ok[lo:hi], known[lo:hi], msgid[lo:hi], header[lo:hi], plen[lo:hi] = checked
+        late.append((where + lo, rows, widths, extra, stored))
+    if any(part[0].size for part in late):  # the longest frames, whose bytes each span copied out
+        where, widths, extra, stored = (np.concatenate([part[i] for part in late]) for i in (0, 2, 3, 4))
+        width = max(part[1].shape[1] for part in late)
+        rows = np.zeros((where.size, width), dtype=np.uint8)
+        at_row = 0
+        for part in late:
+            rows[at_row : at_row + part[1].shape[0], : part[1].shape[1]] = part[1]
+            at_row += part[1].shape[0]
+        ok[where] = _x25(rows.reshape(-1), np.arange(where.size, dtype=np.int64) * width, widths, extra) == stored
+    del late
     if order is not None:  # back to the frames' own order
         back = np.empty_like(order)
         back[order] = np.arange(m)
@@ -298,8 +311,18 @@ def _tlog_crc(data: bytes, buf: NDArray[np.uint8], frames: NDArray[np.int64], de
     return ok, known, msgid, header, plen
 
 
-def _crc_part(data: bytes, buf: NDArray[np.uint8], frames: NDArray[np.int64], extra_of: NDArray[np.int32]) -> _Checked:
-    """:func:`_tlog_crc` of some frames, ``extra_of`` the CRC extra by message id (-1: unknown)."""
+#: A span's CRCs run two bytes a step up to its longest frame: the longest sixty-fourth of its frames
+#: (above this width) is left for one pass over all spans' (their bytes copied out), so that a few
+#: long frames do not make every span take 140 steps. [bytes]
+_SHORT_WIDTH = 64
+
+
+def _crc_part(
+    data: bytes, buf: NDArray[np.uint8], frames: NDArray[np.int64], extra_of: NDArray[np.int32]
+) -> tuple[_Checked, tuple[NDArray[np.int64], NDArray[np.uint8], NDArray[np.int64], NDArray[np.int64], NDArray[np.int64]]]:
+    """:func:`_tlog_crc` of some frames, ``extra_of`` the CRC extra by message id (-1: unknown); the
+    longest frames' CRC not computed but returned to compute: their indices, bytes (one row each,
+    zero after the width), widths, CRC extras and stored CRCs."""
     # every per-frame array 32-bit (ids are 24-bit, lengths under 300, offsets below 2 GiB where
     # frames is): half the working set of 64-bit ones
     kind = np.int32 if frames.dtype.itemsize <= 4 else np.int64
@@ -319,8 +342,14 @@ def _crc_part(data: bytes, buf: NDArray[np.uint8], frames: NDArray[np.int64], ex
     stored = buf[end].astype(np.int32) | (buf[end + 1].astype(np.int32) << 8)
     del end
     idx = np.flatnonzero(known)
-    ok[idx] = _x25(data, frames[idx] + 9, (header - 1 + plen)[idx], extra[idx]) == stored[idx]
-    return ok, known, msgid, header.astype(np.uint8), plen.astype(np.uint8)
+    widths = (header - 1 + plen)[idx]
+    limit = int(np.partition(widths, widths.size - widths.size // 64 - 1)[widths.size - widths.size // 64 - 1]) if idx.size else 0
+    short = widths <= max(limit, _SHORT_WIDTH)
+    now, later = idx[short], idx[~short]
+    ok[now] = _x25(data, frames[now] + 9, widths[short], extra[now]) == stored[now]
+    rows = _gather(buf, frames[later] + 9, widths[~short], int(widths[~short].max(initial=0)))
+    checked = ok, known, msgid, header.astype(np.uint8), plen.astype(np.uint8)
+    return checked, (later.astype(np.int64), rows, widths[~short].astype(np.int64), extra[later], stored[later].astype(np.int64))
 
 
 def _swallowing(

@@ -250,7 +250,7 @@ def _skips_warning(skips: list[tuple[int, int]], what: str) -> list[str]:
 SPAN = 1 << 23
 #: Spans are a sixteenth of the file, within ``MIN_SPAN`` and ``SPAN``: the per-span temporaries of
 #: a small log stay a fraction of it too (the CRC's are about 4 bytes per byte of the span). [bytes]
-MIN_SPAN = 1 << 18
+MIN_SPAN = 1 << 19
 
 
 def span_of(n: int) -> int:

@@ -16,6 +16,10 @@ repeat's TimeUS/TimeMS shifted by (the source's clock span + 1 s) so that the cl
 * ``analyze``: ``gearmon.pipeline.analyze.analyze_log(path)`` end to end, no airframe (landings and
   hard-landing figures only). Target: at most 10 s on at least 100 MB.
 
+With ``--memory``, each of the two also runs once in a fresh process for its peak resident set
+(``bench_common.peak_rss``: ``ru_maxrss``, the interpreter and imports included, and that peak over
+the resident set just before the call; issue 28 asks for at most 1.5x the file).
+
 Baseline: pymavlink's ``mavutil.mavlink_connection(path)`` and a ``recv_match(type=[IMU, IMU2,
 CTUN, EV, BARO, ATT])`` loop over the real source log, scaled by bytes to the built log's size (its
 cost is linear in the bytes: ``--baseline-on-built`` also times one pass over the built log itself
@@ -52,7 +56,7 @@ from gearmon.telemetry.readers import _DF_FMT_LENGTH, _DF_FMT_TYPE, _df_column, 
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 import bench  # scripts/bench.py, beside this file: the shared machine block
-from bench_common import time_median  # the shared timer, beside this file
+from bench_common import peak_rss, time_median  # the shared timer and memory probe, beside this file
 
 LOGS = Path(__file__).resolve().parents[1].parent / "shared" / "logs"
 SOURCE = LOGS / "beastayyg_sample.bin"
@@ -352,9 +356,15 @@ def _time_baseline(
 
 
 def bench_analyze(
-    source: Path, target_bytes: int, repeat: int, log: Callable[[str], None], baseline_on_built: bool = False
+    source: Path,
+    target_bytes: int,
+    repeat: int,
+    log: Callable[[str], None],
+    baseline_on_built: bool = False,
+    memory: bool = False,
 ) -> dict[str, Any]:
-    """Build the big log in a temporary folder, time read_log, analyze_log and the baseline on it."""
+    """Build the big log in a temporary folder, time read_log, analyze_log and the baseline on it;
+    with ``memory`` also their peak resident sets in fresh processes (``bench_common.peak_rss``)."""
     from pymavlink import mavutil  # noqa: F401 - imported before any clock starts, as gearmon is
 
     with tempfile.TemporaryDirectory(prefix="gearmon-bench-") as folder:
@@ -368,6 +378,11 @@ def bench_analyze(
         )
         reader, ev18, events_ok = _time_read_log(path, repeat, expected, log)
         analyze, analyze_reason, analyze_error = _time_analyze(path, repeat, expected, log)
+        rss = {what: peak_rss(path, what) for what in ("read", "analyze")} if memory else None
+        for what, m in (rss or {}).items():
+            peak = f"{m['peak_bytes'] / 1e6:.1f} MB (x{m['peak_ratio']:.2f} the file)"
+            over = f"{m['increment_bytes'] / 1e6:.1f} MB over its {m['baseline_bytes'] / 1e6:.1f} MB baseline"
+            log(f"peak RSS of {what} in a fresh process: {peak}, {over} (x{m['increment_ratio']:.2f})")
         on_built: dict[str, Any] | None = None
         if baseline_on_built:
             log("baseline check: pymavlink recv_match over the built log, 1 run")
@@ -387,6 +402,7 @@ def bench_analyze(
         "analyze": analyze,
         "analyze_unavailable": analyze_reason,
         "analyze_error": analyze_error,
+        "memory": rss,
         "baseline": baseline,
         "ratio": baseline["seconds"] / seconds if seconds else None,
         "ratio_read_log": baseline["seconds"] / reader["seconds"],
@@ -474,6 +490,11 @@ def parse_args(argv: Sequence[str] | None = None) -> argparse.Namespace:
     )
     parser.add_argument("--quick", action="store_true", help=f"fast smoke run: a {QUICK_SIZE_MB:g} MiB log, 1 repeat")
     parser.add_argument(
+        "--memory",
+        action="store_true",
+        help="also the peak resident set of read_log and analyze_log on the built log, each in a fresh process",
+    )
+    parser.add_argument(
         "--source",
         type=Path,
         default=SOURCE,
@@ -503,7 +524,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(f"bench_analyze.py: error: the source log {args.source} is not there (../shared/logs)", file=sys.stderr)
         return 1
     try:
-        result = bench_analyze(args.source, round(args.size_mb * MIB), args.repeat, log, args.baseline_on_built)
+        result = bench_analyze(args.source, round(args.size_mb * MIB), args.repeat, log, args.baseline_on_built, args.memory)
     except (GearmonError, ValueError, OSError) as exc:
         print(f"bench_analyze.py: error: {exc}", file=sys.stderr)
         return 1

@@ -158,7 +158,7 @@ _DF_SPAN: int | None = None
 
 def _df_span(n: int) -> int:
     """The span of a file of ``n`` bytes: ``_DF_SPAN`` if set, else :func:`~gearmon.telemetry.walk.span_of`
-    (a sixteenth of the file within 256 KiB and 8 MiB: a small log is not all resident either). [bytes]"""
+    (a sixteenth of the file within 512 KiB and 8 MiB: a small log is not all resident either). [bytes]"""
     return _DF_SPAN or span_of(n)
 
 

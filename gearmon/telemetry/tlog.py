@@ -141,7 +141,7 @@ def _crc_tables() -> tuple[NDArray[np.uint16], NDArray[np.uint16]]:
 _CRC8, _CRC16 = _crc_tables()
 
 
-def _x25(data: bytes, starts: NDArray[np.int64], widths: NDArray[np.int64], extra: NDArray[np.int64]) -> NDArray[np.int64]:
+def _x25(data: Any, starts: NDArray[np.int64], widths: NDArray[np.int64], extra: NDArray[np.int64]) -> NDArray[np.int64]:
     """MAVLink's CRC-16/MCRF4XX of ``widths`` bytes from each start, then of its CRC-extra byte.
 
     Table-driven over all frames at once, two bytes per step through little-endian 16-bit views of
@@ -189,14 +189,22 @@ def _x25(data: bytes, starts: NDArray[np.int64], widths: NDArray[np.int64], extr
 
 def _gather(buf: NDArray[np.uint8], starts: NDArray[np.int64], lengths: NDArray[Any], width: int) -> NDArray[np.uint8]:
     """Rows of ``width`` bytes from ``starts``, each zero past its own length (MAVLink 2 truncation)."""
-    cols = np.arange(width)
-    rows = np.empty((starts.size, width), dtype=np.uint8)
-    inside = starts <= buf.size - width  # rows of a sliding-window view: no n x width index array
-    if buf.size >= width and np.any(inside):
-        rows[inside] = np.lib.stride_tricks.sliding_window_view(buf, width)[starts[inside]]
-    if not np.all(inside):  # frames that reach the file's end
-        rows[~inside] = buf[np.minimum(starts[~inside, None] + cols, buf.size - 1)]
-    rows[cols[None, :] >= lengths[:, None]] = 0
+    if not starts.size:
+        return np.empty((0, width), dtype=np.uint8)
+    last = buf.size - width
+    if int(starts.max()) <= last:  # rows of a sliding-window view: no n x width index array
+        rows = np.lib.stride_tricks.as_strided(buf, shape=(last + 1, width), strides=(1, 1))[starts]
+    else:
+        rows = np.empty((starts.size, width), dtype=np.uint8)
+        inside = starts <= last
+        if last >= 0 and np.any(inside):
+            rows[inside] = np.lib.stride_tricks.as_strided(buf, shape=(last + 1, width), strides=(1, 1))[starts[inside]]
+        # frames that reach the file's end
+        rows[~inside] = buf[np.minimum(starts[~inside, None] + np.arange(width), buf.size - 1)]
+    short = np.flatnonzero(lengths < width)
+    if short.size:  # truncated payloads: their missing bytes are zero
+        cols = np.arange(width)
+        rows[short[:, None], cols[None, :]] *= cols[None, :] < lengths[short, None]
     return rows
 
 
@@ -295,7 +303,7 @@ def _tlog_crc(data: bytes, buf: NDArray[np.uint8], frames: NDArray[np.int64], de
         ok[lo:hi], known[lo:hi], msgid[lo:hi], header[lo:hi], plen[lo:hi] = checked
         late.append((where + lo, rows, widths, extra, stored))
     if any(part[0].size for part in late):  # the longest frames, whose bytes each span copied out
-        where, widths, extra, stored = (np.concatenate([part[i] for part in late]) for i in (0, 2, 3, 4))
+        where, widths, extra, stored = (cast(NDArray[np.int64], np.concatenate([p[i] for p in late])) for i in (0, 2, 3, 4))
         width = max(part[1].shape[1] for part in late)
         rows = np.zeros((where.size, width), dtype=np.uint8)
         at_row = 0

@@ -249,12 +249,13 @@ def _skips_warning(skips: list[tuple[int, int]], what: str) -> list[str]:
 #: go after it (:func:`release`): the file's bytes never all resident at once. [bytes]
 SPAN = 1 << 23
 #: Spans are a sixteenth of the file, within ``MIN_SPAN`` and ``SPAN``: the per-span temporaries of
-#: a small log stay a fraction of it too (the CRC's are about 4 bytes per byte of the span). [bytes]
+#: a small log stay a fraction of it too (the tlog CRC's are about 2 bytes per byte of the span),
+#: and a small log is not cut into so many spans that their overhead shows. [bytes]
 MIN_SPAN = 1 << 19
 
 
 def span_of(n: int) -> int:
-    """The span of a file of ``n`` bytes: ``n / 16`` within ``MIN_SPAN`` and ``SPAN``. [bytes]"""
+    """The span of a file of ``n`` bytes: ``n / 16`` within ``MIN_SPAN`` (512 KiB) and ``SPAN`` (8 MiB). [bytes]"""
     return int(min(SPAN, max(MIN_SPAN, n // 16)))
 
 

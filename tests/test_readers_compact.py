@@ -205,7 +205,7 @@ def test_segments_narrow_and_equal_to_the_count() -> None:
     assert few.dtype == np.int8 and np.array_equal(few, np.repeat(np.arange(10), 60))
 
 
-def test_merged_clock_equals_concatenate_and_argsort() -> None:
+def test_merged_clock_equals_concatenate_and_argsort(monkeypatch: pytest.MonkeyPatch) -> None:
     """The DataFlash clock merged by sorted offsets equals the concatenation put in order by a stable
     argsort, also when a type read for its span alone has one record (given twice)."""
     rng = np.random.default_rng(5)
@@ -215,6 +215,7 @@ def test_merged_clock_equals_concatenate_and_argsort() -> None:
     ]
     times = [rng.random(p.size) * 100 for p in parts]
     times[-1][:] = times[-1][0]  # one record given twice: the same time
+    monkeypatch.setattr(dataflash, "_MERGE_FROM", 1000)  # merged by searches, as a large log's clock
     merged = dataflash._merged_clock(parts, times)
     offsets, t = np.concatenate(parts), np.concatenate(times)
     order = np.argsort(offsets, kind="stable")

@@ -103,14 +103,43 @@ def pg_url(pg_server: Any) -> str:
     return str(pg_server.create_database())
 
 
-@pytest.fixture(autouse=True)
-def _sigint_handler_restored() -> Any:
-    """Each test leaves the process's SIGINT handler as it found it. A handler a test leaves set to
-    SIG_IGN is inherited by every process the later tests start, whose Ctrl-C then does nothing
-    (``test_watch``'s and ``test_distributed``'s SIGINT tests failed in a full run, passing alone)."""
+def _os_sigint_ignored() -> bool:
+    """Whether the process ignores SIGINT at the OS level (``sigaction``), whatever Python's handler
+    table says: a C library can set SIG_IGN without Python knowing, and every process started after
+    that inherits it. Linux' ``struct sigaction`` begins with the handler. [-]"""
+    import ctypes
     import signal
 
+    libc = ctypes.CDLL(None, use_errno=True)
+    buf = ctypes.create_string_buffer(256)
+    if libc.sigaction(int(signal.SIGINT), None, buf) != 0:
+        return False
+    return ctypes.c_void_p.from_buffer(buf).value == int(signal.SIG_IGN)
+
+
+def _os_sigint_like_python() -> None:
+    """Where the OS ignores SIGINT but Python's handler table does not say so (a C library set
+    SIG_IGN behind Python's back), Python's handler is installed again, with the OS too."""
+    import signal
+
+    handler = signal.getsignal(signal.SIGINT)
+    if handler not in (None, signal.SIG_IGN) and _os_sigint_ignored():
+        signal.signal(signal.SIGINT, handler)
+
+
+@pytest.fixture(autouse=True)
+def _sigint_handler_restored() -> Any:
+    """Each test starts and leaves the process's SIGINT handling as Python's handler table says, and
+    leaves the table as it found it. A SIGINT left ignored is inherited by every process the later
+    tests start, whose Ctrl-C then does nothing: ``test_watch``'s and ``test_distributed``'s SIGINT
+    tests failed in full runs (passing alone) with Python's table unchanged, so something below
+    Python had set SIG_IGN (checked before each test too: a module fixture's teardown runs after
+    this fixture's)."""
+    import signal
+
+    _os_sigint_like_python()
     before = signal.getsignal(signal.SIGINT)
     yield
     if signal.getsignal(signal.SIGINT) is not before:
         signal.signal(signal.SIGINT, before)
+    _os_sigint_like_python()

@@ -19,6 +19,7 @@ import numpy as np
 import pytest
 
 from gearmon.core.sensor_checks import (
+    FAULT_SIGMAS,
     GAIN_TOLERANCE,
     STEADY_RATE,
     STEADY_WINDOW,
@@ -71,14 +72,14 @@ def test_hanging_gain_is_the_ratio_of_two_joined_accelerometers() -> None:
     # sine's 0.35^2 and the noise's 0.1^2 [m/s^2]^2 (g: 1.5 times that, plus its own 0.1^2); to 20 %
     var_f = 0.05**2 * G**2 * float(np.var(np.sin(np.linspace(0.0, 3.0, 100)))) + 0.1**2
     expected = math.sqrt(1.5**2 * var_f + 0.1**2 + 1.5**2 * var_f) / 10.0 / float(np.mean(fuselage))
-    assert check.spread == pytest.approx(expected, rel=0.2)
-    assert abs(check.gain - 1.5) <= 4.0 * check.spread
+    assert check.sigma == pytest.approx(expected, rel=0.2)
+    assert abs(check.gain - 1.5) <= 4.0 * check.sigma
     # a noisy fuselage record (the CG IMU moved by the lever arm: 2 m/s^2 of differentiated gyro noise)
     # leaves the ratio of means unbiased, where a regression's slope would fall by 2^2 / 9.8^2 = 4 %
     # (2000 samples: the mean's noise is 2 / sqrt(2000) / 9.8 = 0.5 % of the ratio, the slope's bias 8 of those)
     base = G * (1.0 + 0.05 * np.sin(np.linspace(0.0, 30.0, 2000)))
     check = hanging_gain(1.5 * base, base + rng.normal(0.0, 2.0, 2000), 200.0)
-    assert check is not None and abs(check.gain - 1.5) <= 4.0 * check.spread < 0.04
+    assert check is not None and abs(check.gain - 1.5) <= 4.0 * check.sigma < 0.04
     assert hanging_gain(gear[:5], fuselage[:5], 200.0) is None
 
 
@@ -99,6 +100,13 @@ def test_a_gain_beyond_the_tolerance_is_a_fault(gain: float, faulty: bool) -> No
     check = GainCheck(gain, 0.0, 1.0, "hanging")
     assert check.faulty is faulty
     assert "gain, range or unit error" in check.describe("the gear accelerometer")
+
+
+def test_a_noisy_reading_near_the_tolerance_is_not_a_fault() -> None:
+    # 1.06 +- 0.01: beyond GAIN_TOLERANCE by one standard error only (FAULT_SIGMAS = 3 are needed)
+    assert FAULT_SIGMAS == 3.0
+    assert not GainCheck(1.0 + GAIN_TOLERANCE + 0.01, 0.01, 1.0, "hanging").faulty
+    assert GainCheck(1.0 + GAIN_TOLERANCE + 0.031, 0.01, 1.0, "hanging").faulty
 
 
 @pytest.fixture(scope="module")

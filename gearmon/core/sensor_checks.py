@@ -9,12 +9,14 @@ hundreds of times too long. Two facts find it without any model of the strut:
   speed (at rest on the ground, or in steady flight), its specific force is ``g`` upward, and a
   body-fixed accelerometer along the body's z axis reads ``g cos(pitch) cos(roll)``. Steady stretches
   are found from the gyros alone (:func:`steady_windows`: a window whose mean rate stays below
-  ``STEADY_RATE``); the accelerometer's gain is the median over them of its mean over that reading.
+  ``STEADY_RATE``); the accelerometer's gain is the median over them of its mean over that expected
+  reading.
 * **Rigidly joined, two accelerometers read the same.** A leg hanging on its top stop in the air
   moves with the airframe: its gear accelerometer (along the strut) reads what the fuselage record
   above it reads. The ratio of the two over the hanging stretch is the gear's gain over the fuselage's.
 
-A gain more than ``GAIN_TOLERANCE`` from 1 is flagged. SI: [m/s^2], [rad], [rad/s], [s], [Hz].
+A gain more than ``GAIN_TOLERANCE`` from 1, by more than ``FAULT_SIGMAS`` of its own standard error
+besides, is flagged. SI: [m/s^2], [rad], [rad/s], [s], [Hz].
 """
 
 from __future__ import annotations
@@ -32,6 +34,9 @@ from gearmon.core.units import STANDARD_GRAVITY
 #: calibration: 0.5-2 %; the steady-flight reading's own spread in light turbulence about 1 %); a
 #: range, unit or gain fault is 10 % or more. [-]
 GAIN_TOLERANCE = 0.05
+#: ... and beyond the tolerance by this many of the reading's standard errors (a noisy reading near the
+#: tolerance is not a fault). [-]
+FAULT_SIGMAS = 3.0
 #: Steady windows: this long, with the gyros' mean rate magnitude below ``STEADY_RATE``. [s]
 STEADY_WINDOW = 0.5
 #: A window is steady if the gyros' mean rate is below this: a coordinated pull-up at load factor
@@ -52,9 +57,9 @@ class GainCheck:
     ----------
     gain : float
         The measured scale: reading over expected. [-]
-    spread : float
-        Half the range of the per-window readings (steady windows), or the ratio's standard error
-        from the records' scatter (hanging). [-]
+    sigma : float
+        Its standard error: the median's over the steady windows (``1.25 std / sqrt(n)`` of the
+        per-window readings), or the ratio's from the records' scatter (hanging). [-]
     seconds : float
         How much record it was read on. [s]
     basis : str
@@ -62,14 +67,14 @@ class GainCheck:
     """
 
     gain: float
-    spread: float
+    sigma: float
     seconds: float
     basis: str
 
     @property
     def faulty(self) -> bool:
-        """True when the gain is more than ``GAIN_TOLERANCE`` from 1."""
-        return not abs(self.gain - 1.0) <= GAIN_TOLERANCE
+        """True when the gain is more than ``GAIN_TOLERANCE`` plus ``FAULT_SIGMAS`` standard errors from 1."""
+        return not abs(self.gain - 1.0) <= GAIN_TOLERANCE + FAULT_SIGMAS * self.sigma
 
     def describe(self, what: str) -> str:
         """The finding in words, for a refusal or a warning."""
@@ -108,7 +113,8 @@ def steady_gain(t: FloatArray, f_up: FloatArray, pitch: FloatArray, roll: FloatA
     if not np.all(np.isfinite(readings)):
         return None
     seconds = float(sum(t[w.stop - 1] - t[w.start] for w in windows))
-    return GainCheck(float(np.median(readings)), 0.5 * float(np.ptp(readings)), seconds, "steady")
+    sigma = 1.2533 * float(np.std(readings, ddof=1)) / math.sqrt(readings.size)  # the median's, of normal readings
+    return GainCheck(float(np.median(readings)), sigma, seconds, "steady")
 
 
 def hanging_gain(gear: FloatArray, fuselage: FloatArray, fs: float) -> GainCheck | None:
@@ -130,4 +136,4 @@ def hanging_gain(gear: FloatArray, fuselage: FloatArray, fs: float) -> GainCheck
     return GainCheck(ratio, sigma, n / fs, "hanging")
 
 
-__all__ = ["GAIN_TOLERANCE", "GainCheck", "hanging_gain", "steady_gain", "steady_windows"]
+__all__ = ["FAULT_SIGMAS", "GAIN_TOLERANCE", "GainCheck", "hanging_gain", "steady_gain", "steady_windows"]

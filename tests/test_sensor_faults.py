@@ -205,3 +205,44 @@ def test_a_landing_mass_10_percent_off_the_files_is_covered(factor: float) -> No
                 read.append((seed, a.name, a.health, a.health_sigma, truth))
                 assert abs(a.health - truth) <= 1.645 * a.health_sigma, read[-1]
     assert len(read) >= 2, read  # two mains read at least: a test of refusals alone would pass vacuously
+
+
+@pytest.mark.parametrize("gain", [0.7, 1.4])
+def test_the_hard_landing_verdict_is_not_judged_on_a_faulty_imu(flown: tuple, gain: float) -> None:
+    """The load factor is the CG IMU's: a 0.7 gain reads a 3 g landing as 2.1 g, a missed inspection.
+    The default (quarter-car) analysis says "cannot be judged" and names the accelerometer; the
+    same landing's sound sensors give a verdict."""
+    frame, raw = flown
+    verdicts = {}
+    for g in (1.0, gain):
+        tables = {"health": WORN, "stiffness": {}, "skew": {}, "gain": {"imu": g}}
+        landing = landing_from_raw(frame, raw, frame.mass, tables, frame.noise_rms, 11, 15.0)
+        with tempfile.TemporaryDirectory() as tmp:
+            path = Path(tmp) / "landing.tlog"
+            write_tlog(path, flight_record(landing))
+            verdicts[g] = analyze_log(path, frame).landings[0].verdict
+    assert verdicts[1.0].status in ("no", "hard", "severe")
+    assert verdicts[gain].status == "unknown" and "load factor's accelerometer reads" in verdicts[gain].reason
+    assert _gain_in(verdicts[gain].reason) == pytest.approx(gain, abs=0.01)
+
+
+def test_real_logs_imus_read_1_g_where_steady() -> None:
+    """The real logs of ../shared/logs (ArduPilot DataFlash and tlog, PX4 ULog): every CG IMU with gyros
+    and an attitude stream reads 1 g within 2 % where its gyros show the airframe steady (a calibrated
+    MEMS IMU's 0.5-2 %), none is flagged; at least five such IMUs, so that the check is exercised."""
+    from gearmon.pipeline.rigid import imu_gain
+    from gearmon.pipeline.signals import segment_signals
+    from gearmon.telemetry.readers import read_log
+
+    logs = Path(__file__).resolve().parents[1].parent / "shared" / "logs"
+    checked = []
+    for path in sorted(logs.iterdir()):
+        if path.suffix not in (".bin", ".tlog", ".ulg"):
+            continue
+        log = read_log(path)
+        for sig, imu in segment_signals(log, None):
+            check = imu_gain(log, sig.segment, imu) if imu is not None else None
+            if check is not None:
+                checked.append((path.name, sig.segment, check.gain))
+                assert abs(check.gain - 1.0) <= 0.02 and not check.faulty, checked[-1]
+    assert len(checked) >= 5, checked

@@ -47,7 +47,7 @@ from gearmon.pipeline import gates
 from gearmon.pipeline.detect import FlightSignals, Touchdown, find_touchdowns
 from gearmon.pipeline.hard_landing import generic_rule, landing_verdict
 from gearmon.pipeline.results import LandingResult, LogAnalysis, StrutResult
-from gearmon.pipeline.rigid import rigid_segment
+from gearmon.pipeline.rigid import imu_gain, rigid_segment
 from gearmon.pipeline.signals import flight_signals, segment_signals
 from gearmon.pipeline.streams import RECORD_STEP, CgImu, cg_imu, gear_stream, in_segment, on_grid
 from gearmon.pipeline.struts import CONTACT_BEFORE, assess_landing_strut, suspension_frequency
@@ -242,6 +242,7 @@ def analyze_data(
     landings: list[LandingResult] = []
     for sig, imu in segment_signals(log, airframe):
         rigid = rigid_segment(log, airframe, sig.segment, imu) if airframe is not None and airframe_model == "rigid" else None
+        gain = imu_gain(log, sig.segment, imu) if imu is not None else None
         options: dict[str, Any] = {"cg_only": cg_only, "model_filter": model_filter, "rigid": rigid}
         if sig.t_load.size == 0 and sig.t_height.size == 0:
             warnings.append(f"segment {sig.segment}: no IMU and no height stream: no landing can be found")
@@ -274,7 +275,8 @@ def analyze_data(
                 struts = tuple(dataclasses.replace(s, ata=chapters.get(s.assessment.name, "")) for s in struts)
             sink, sink_source = _sink_rate(sig, td.time)
             peak = _peak_load(sig, td)
-            judged = landing_verdict(log, sig, td, airframe, sink, peak, generic=generic, peak_window=_peak_window(td))
+            window = _peak_window(td)
+            judged = landing_verdict(log, sig, td, airframe, sink, peak, generic=generic, peak_window=window, imu_gain=gain)
             landings.append(
                 LandingResult(td, td.time + offset, sink, peak, judged.reasons, struts, notes, sink_source, verdict=judged)
             )

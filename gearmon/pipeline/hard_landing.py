@@ -31,6 +31,7 @@ import numpy as np
 from gearmon.core import hard_landing as hl
 from gearmon.core.arrays import FloatArray
 from gearmon.core.leg import Leg, advance, hanging, substeps_for
+from gearmon.core.sensor_checks import GainCheck
 from gearmon.core.units import STANDARD_GRAVITY
 from gearmon.pipeline.detect import FlightSignals, Touchdown
 from gearmon.pipeline.gates import GAP_FACTOR, GAP_MIN, longest_gap
@@ -175,14 +176,20 @@ def landing_verdict(
     *,
     generic: hl.Rule,
     peak_window: tuple[float, float],
+    imu_gain: GainCheck | None = None,
 ) -> hl.HardLandingVerdict:
-    """The landing's verdict (see the module notes); ``peak_window`` [s] is where ``peak`` [g] was taken."""
+    """The landing's verdict (see the module notes); ``peak_window`` [s] is where ``peak`` [g] was taken;
+    ``imu_gain``: the load record's accelerometer gain read where the airframe is steady
+    (:func:`gearmon.pipeline.rigid.imu_gain`): a faulty one leaves the verdict "cannot be judged",
+    as a scale error moves the peak by as much (a 0.7 gain reads a 3 g landing as 2.1 g)."""
     rule = generic if airframe is None else manual_of(airframe).rule
     start, stop = peak_window
     rate = record_rate(sig.t_load, start, stop)
     roll = roll_at(log, sig.segment, td.time)
     if sig.t_load.size == 0 or not math.isfinite(rate):
         return hl.unknown(rule, rate, "no load-factor record over the landing", roll_deg=roll)
+    if imu_gain is not None and imu_gain.faulty:
+        return hl.unknown(rule, rate, imu_gain.describe("the load factor's accelerometer"), roll_deg=roll)
     gap, at = longest_gap(sig.t_load, td.time - GAP_BEFORE, td.time + GAP_AFTER)
     if gap > max(GAP_FACTOR / rate, GAP_MIN):
         return hl.unknown(

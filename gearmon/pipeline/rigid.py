@@ -128,8 +128,20 @@ def rigid_segment(log: LogData, airframe: Airframe, segment: int, imu: CgImu | N
     states = np.stack([heave, pitch, imu.q, roll, imu.p])
     if not (np.all(np.isfinite(forces)) and np.all(np.isfinite(states))):
         return "the CG IMU or the attitude holds NaN or infinite values"
-    imu_gain = steady_gain(imu.t, imu.f_up, pitch, roll, steady_windows(imu.t, imu.p, imu.q))
-    return RigidSegment(imu.t, forces / sprung[:, None], states, mp, mass_part / sprung[:, None], imu_gain)
+    return RigidSegment(imu.t, forces / sprung[:, None], states, mp, mass_part / sprung[:, None], imu_gain(log, segment, imu))
+
+
+def imu_gain(log: LogData, segment: int, imu: CgImu) -> GainCheck | None:
+    """The CG IMU's gain read where the gyros show the airframe steady
+    (:func:`gearmon.core.sensor_checks.steady_gain`), or None: no gyros, no attitude stream or no
+    steady stretch in the segment. Its load factor and the struts' forces scale with it. [-]"""
+    if imu.p is None or imu.q is None:
+        return None
+    att = attitude(log, segment, imu.t)
+    if att is None:
+        return None
+    roll, pitch = att
+    return steady_gain(imu.t, imu.f_up, pitch, roll, steady_windows(imu.t, imu.p, imu.q))
 
 
 def spring_law(airframe: Airframe, index: int) -> tuple[Callable[[FloatArray], FloatArray], float]:
@@ -153,4 +165,4 @@ def spring_law(airframe: Airframe, index: int) -> tuple[Callable[[FloatArray], F
     return linear, float(np.asarray(car.M)) * STANDARD_GRAVITY / k2 if math.isfinite(k2) and k2 > 0 else math.nan
 
 
-__all__ = ["RigidSegment", "attitude", "rigid_segment", "spring_law"]
+__all__ = ["RigidSegment", "attitude", "imu_gain", "rigid_segment", "spring_law"]

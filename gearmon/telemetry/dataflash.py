@@ -351,6 +351,8 @@ def _gathered(
     for j, at in enumerate(bounds[:-1].tolist()):
         for (offs, fmt, col), out, cut in zip(jobs, outs, cuts):
             lo, hi = int(cut[j]), int(cut[j + 1])
+            if hi > lo and isinstance(col, list) and not col:
+                continue  # none of the wanted columns is in this format (a damaged FMT's names): nothing to copy
             if hi > lo and not isinstance(col, str):
                 records = _rows(buf, offs[lo:hi] + 3, fmt.length - 3).view(fmt.dtype).ravel()
                 out[lo:hi] = records if col is None else records[col]

@@ -128,7 +128,7 @@ def _os_sigint_like_python() -> None:
 
 
 @pytest.fixture(autouse=True)
-def _sigint_handler_restored() -> Any:
+def _sigint_handler_restored(request: pytest.FixtureRequest) -> Any:
     """Each test starts and leaves the process's SIGINT handling as Python's handler table says, and
     leaves the table as it found it. A SIGINT left ignored is inherited by every process the later
     tests start, whose Ctrl-C then does nothing: ``test_watch``'s and ``test_distributed``'s SIGINT
@@ -136,7 +136,13 @@ def _sigint_handler_restored() -> Any:
     Python had set SIG_IGN (checked before each test too: a module fixture's teardown runs after
     this fixture's)."""
     import signal
+    import warnings
 
+    handler = signal.getsignal(signal.SIGINT)
+    if handler is signal.SIG_IGN or _os_sigint_ignored():
+        # say where it was found (the culprit is not known: two full CI runs left SIGINT ignored
+        # before test_watch's and test_distributed's Ctrl-C tests, which set their own premise now)
+        warnings.warn(f"SIGINT found ignored before {request.node.nodeid} (Python's table: {handler!r})", stacklevel=1)
     _os_sigint_like_python()
     before = signal.getsignal(signal.SIGINT)
     yield

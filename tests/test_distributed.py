@@ -373,6 +373,10 @@ def test_local_cluster_workers_start_with_sigint_ignored() -> None:
     from gearmon.fleet.distributed import _children_ignore_sigint
 
     ctx = multiprocessing.get_context("spawn")
+    # the premise, as in a terminal: Python's own Ctrl-C handler (two full runs found SIGINT left ignored
+    # by something earlier in the test process, which every child then inherits; tests/conftest.py warns
+    # where, and restores the table after this test)
+    signal.signal(signal.SIGINT, signal.default_int_handler)
     before = signal.getsignal(signal.SIGINT)
     results = []
     for ignored in (True, False):

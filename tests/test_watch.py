@@ -150,13 +150,26 @@ def replay(port: int, packets: list[tuple[float, bytes]], speed: float) -> None:
             s.sendto(data, ("127.0.0.1", port))
 
 
+def _sigint_default() -> None:
+    """In the child before exec: SIGINT at its default, as a terminal starts a program (a SIGINT left
+    ignored in the test process, which two full runs found, would be inherited: tests/conftest.py)."""
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
 class Process:
     """A child process whose stdout lines are read in a thread; waits have a timeout and say what failed."""
 
     def __init__(self, argv: list[str], cwd: Path, env: dict[str, str] | None = None) -> None:
         full_env = dict(os.environ, PYTHONUNBUFFERED="1", **(env or {}))
         self.proc = subprocess.Popen(
-            argv, cwd=cwd, env=full_env, stdin=subprocess.DEVNULL, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True
+            argv,
+            cwd=cwd,
+            env=full_env,
+            stdin=subprocess.DEVNULL,
+            stdout=subprocess.PIPE,
+            stderr=subprocess.PIPE,
+            text=True,
+            preexec_fn=_sigint_default,
         )
         self.lines: queue.Queue[str | None] = queue.Queue()
         self.seen: list[str] = []

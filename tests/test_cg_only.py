@@ -22,13 +22,19 @@ import pytest
 AIRFRAMES = ("737", "pa28", "uav20", "template_uav")
 SINK_RATES = (1.0, 3.0)
 HEALTH = (0.05, 0.2, 0.45, 0.8, 1.2)
-SEED = 16
+#: Noise seeds: landing k of each series uses SEED + k (k = 0..4). The CG-only standard errors (the
+#: rest samples' noise plus the residual's Newey-West beyond it, ``cg_only._fitted``;
+#: ``assess.MODEL_ERROR``) and the precision gate were set on seeds 16-20; this sweep runs on
+#: 1016-1020, held out from them. [-]
+SEED = 1016
 #: Issue 16, acceptance 1: zeta2 within 0.05 and health within 0.15 of the physical truth. [-]
 ZETA_LIMIT = 0.05
 HEALTH_LIMIT = 0.15
-#: ... and the standard error covering the truth in at least 85 % of the cases (within 1.645 sigma,
-#: the two-sided 90 % normal interval, as the two-accelerometer tests read "covering"). [-]
-COVERAGE = 0.85
+#: ... and the standard error covering the truth: within 1.645 sigma (the two-sided 90 % normal
+#: interval, as the two-accelerometer tests read "covering") in 85-97 % of the struts read (issue 27,
+#: acceptance 3: below 85 % the intervals are too narrow, above 97 % too wide: 1.4 times the right width
+#: covers 98 %). Over about 115 struts the binomial spread of a true 90 % is 2.8 %. [-]
+COVERAGE_BOUNDS = (0.85, 0.97)
 Z90 = 1.645
 
 
@@ -124,7 +130,10 @@ def test_cg_only_standard_errors_cover_the_truth(sweep: list[dict[str, Any]]) ->
     for key, truth in (("health", "health_true"), ("zeta2", "zeta2_true")):
         covered = [abs(r["cg"][key] - r[truth]) <= Z90 * r["cg"][f"{key}_sigma"] for r in assessed]
         misses = [_label(r) for r, ok in zip(assessed, covered, strict=True) if not ok]
-        assert np.mean(covered) >= COVERAGE, f"{key}: {np.mean(covered):.3f} of {len(assessed)} within 1.645 sigma: {misses}"
+        share = float(np.mean(covered))
+        print(f"CG-only {key} coverage {share:.3f} of {len(assessed)} struts (seeds {SEED}-{SEED + len(HEALTH) - 1})")
+        low, high = COVERAGE_BOUNDS
+        assert low <= share <= high, f"{key}: {share:.3f} of {len(assessed)} within 1.645 sigma: {misses}"
 
 
 def test_a_record_too_slow_for_the_strut_is_refused_with_the_rate_it_needs() -> None:

@@ -25,14 +25,22 @@ from gearmon.cli import main
 AIRFRAMES = ("737", "pa28", "uav20")
 SINK_RATES = (1.0, 2.0, 3.0)
 HEALTH = (0.05, 0.1, 0.2, 0.3, 0.45, 0.6, 0.8, 1.0, 1.2)
-SEED = 12
+#: Noise seeds: landing k of each series uses SEED + k (k = 0..8). The standard errors' allowances and
+#: their noise level (``assess.MODEL_ERROR``, ``identify_covariance.low_frequency_variance``) were set on
+#: this sweep at SEED = 12 (seeds 12-20); the sweep runs on seeds 112-120, held out from that. [-]
+SEED = 112
 #: Issue 12, acceptance 2: health within 0.05 of the truth noise-free, 0.10 with the default noise.
 DIRECT_LIMITS = {False: 0.05, True: 0.10}
 #: Acceptance 3 (through the tlog, fuselage from the CG IMU): 0.08 noise-free, 0.15 noisy.
 TLOG_LIMITS = {False: 0.08, True: 0.15}
 #: A 90 % two-sided normal interval is +-1.645 sigma: "the standard error covers the true error
-#: in at least 90 % of the noisy cases" is |error| <= 1.645 sigma in 90 % of them.
+#: in 90 % of the noisy cases" is |error| <= 1.645 sigma in 90 % of them.
 Z90 = 1.645
+#: Issue 27, acceptance 3: that coverage bounded on both sides. Below 85 % the intervals are too
+#: narrow; above 97 % too wide (1.4 times the right width covers 98 %). Over the 243 noisy readings
+#: the binomial spread of a true 90 % is 1.9 %, so a right sigma passes with 2.6 and 3.7 spreads to
+#: spare. [-]
+COVERAGE_BOUNDS = (0.85, 0.97)
 
 
 def _one_airframe_sink(args: tuple[str, float, str]) -> list[dict[str, Any]]:
@@ -165,7 +173,10 @@ def test_tlog_standard_errors_cover_the_true_errors(sweep: list[dict[str, Any]])
         for r, ok in zip(rows, covered, strict=True)
         if not ok
     ]
-    assert np.mean(covered) >= 0.9, f"{np.mean(covered):.3f} of {len(rows)} noisy tlog readings within 1.645 sigma: {misses[:12]}"
+    low, high = COVERAGE_BOUNDS
+    share = float(np.mean(covered))
+    print(f"tlog health coverage {share:.3f} of {len(rows)} noisy readings (seeds {SEED}-{SEED + len(HEALTH) - 1})")
+    assert low <= share <= high, f"{share:.3f} of {len(rows)} noisy tlog readings within 1.645 sigma: {misses[:12]}"
 
 
 def test_paper_index_alone_would_pass_a_failed_737_damper(sweep: list[dict[str, Any]]) -> None:

@@ -396,11 +396,18 @@ REST = round(PRE * FS)
 #: Issue acceptance point 1. [-], [-], [-]
 ZETA_TOL = {False: 0.02, True: 0.04}
 FREQUENCY_TOL = 0.02
-COVERAGE = 0.9
 #: A two-sided normal interval holding 90 % is +-1.645 sigma: "the reported standard error covers the
-#: true error in at least 90 % of the noisy cases" is |error| <= 1.645 sigma in 90 % of them (a 1-sigma
+#: true error in 90 % of the noisy cases" is |error| <= 1.645 sigma in 90 % of them (a 1-sigma
 #: interval covers only 68 % of normal errors). [-]
 Z90 = 1.645
+#: Issue 27, acceptance 3: that coverage bounded on both sides, below 85 % too narrow, above 97 % too
+#: wide (1.4 times the right width covers 98 %). [-]
+COVERAGE_BOUNDS = (0.85, 0.97)
+#: Noise seeds of the coverage test, held out: the noise propagation and its level
+#: (``identify_restoring._noise_covariance``, ``identify_covariance.low_frequency_variance``) were
+#: checked on NOISE_SEED's draws. Pooled, 2 x 76 noisy cases: the binomial spread of a true 90 % is
+#: 2.4 %, so a right sigma passes with 2 and 3 spreads to spare. [-]
+COVERAGE_SEEDS = (101, 202)
 
 
 @dataclass(frozen=True)
@@ -536,16 +543,36 @@ def test_heavy_damping_is_handed_to_the_simulation(fits: list[Fit]) -> None:
             assert f.result.method == "equation error", f.label()
 
 
-def test_standard_errors_cover_the_true_errors(fits: list[Fit]) -> None:
-    """Over every noisy case."""
-    chosen = pick(fits, noisy=True)
+@pytest.fixture(scope="module")
+def held_out(landings: list[Landing]) -> list[Fit]:
+    """Every landing with ``NOISE`` drawn from each of ``COVERAGE_SEEDS`` (nominal frequency spread as in
+    :func:`fits`), the airframe's exponent given."""
+    out = []
+    for seed in COVERAGE_SEEDS:
+        rng = np.random.default_rng(seed)
+        for i, landing in enumerate(landings):
+            fc = landing.frequency * NOMINAL_SPREAD ** rng.uniform(-1.0, 1.0)
+            noise = rng.normal(0.0, NOISE, (2, landing.gear.size))
+            gear, fuselage = landing.gear + noise[0], landing.fuselage + noise[1]
+            result = identify.identify(gear, fuselage, FS, fc, alpha=landing.case.alpha, rest_samples=REST)
+            assert result.identified, (seed, i, result.reason)
+            out.append(Fit(i, True, True, landing, result))
+    return out
+
+
+def test_standard_errors_cover_the_true_errors(held_out: list[Fit]) -> None:
+    """Over every noisy case of the held-out seeds: inside 85-97 % (COVERAGE_BOUNDS)."""
+    assert len(held_out) == len(COVERAGE_SEEDS) * len(design())
+    low, high = COVERAGE_BOUNDS
     for name, error, sigma in [
         ("zeta2", lambda f: f.zeta_error, lambda f: f.result.zeta2_sigma),
         ("frequency", lambda f: f.result.frequency - f.landing.frequency, lambda f: f.result.frequency_sigma),
     ]:
-        covered = [abs(error(f)) <= Z90 * sigma(f) for f in chosen]
-        misses = [f.label() for f, ok in zip(chosen, covered) if not ok]
-        assert np.mean(covered) >= COVERAGE, f"{name}: {np.mean(covered):.3f} within 1.645 sigma; misses {misses[:6]}"
+        covered = [abs(error(f)) <= Z90 * sigma(f) for f in held_out]
+        misses = [f.label() for f, ok in zip(held_out, covered) if not ok]
+        share = float(np.mean(covered))
+        print(f"{name} coverage {share:.3f} of {len(held_out)} noisy cases (seeds {COVERAGE_SEEDS})")
+        assert low <= share <= high, f"{name}: {share:.3f} within 1.645 sigma; misses {misses[:6]}"
 
 
 def test_free_search_recovers_alpha(fits: list[Fit]) -> None:

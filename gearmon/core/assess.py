@@ -169,11 +169,13 @@ DISAGREEMENT_SIGMAS = 2.58
 #: Relative standard error added in quadrature to every identified value, for what the fit's
 #: residual cannot show: the records' sampling, anti-alias filtering and integration. Measured noise-free
 #: on the shipped airframes at 200 Hz over sink rates 1-3 m/s and health 0.05-1.2: the identified
-#: health's error has a median of 0.1 % and a 90th percentile of 0.5 %. An equation-error fit adds
+#: health's error has a median of 0.1 % and a 90th percentile of 0.5 %; a 90th percentile is a 90 %
+#: interval's half-width, 1.645 standard errors, so the allowance is 0.5 % / 1.645 (it was 0.5 %,
+#: counted as one standard error: intervals 1.6 times too wide where it dominates). An equation-error fit adds
 #: ``1 - fit_quality`` too: the fuselage motion the fit leaves unexplained is noise or model error, and
 #: the same noise reaches its regressors through the stroke integration (errors in variables), biasing
 #: the coefficients by up to about that fraction. [-]
-MODEL_ERROR = 0.005
+MODEL_ERROR = 0.003
 #: An identification explaining less than this fraction of the band-limited fuselage motion is
 #: reported with a warning (the strut model does not describe the records well). [-]
 POOR_FIT_QUALITY = 0.9

@@ -413,7 +413,8 @@ def _start(
 
 def _fitted(model: _ResponseModel, theta: FloatArray, r: FloatArray, rest: FloatArray, fc: float, quality: float) -> CgOnlyFit:
     """The identified strut at the optimum ``theta`` with residual ``r``: its covariance (the rest
-    samples' noise propagated through the fit, plus the residual's Newey-West) and eq. (8)'s zeta2."""
+    samples' noise propagated through the fit, plus what the residual's Newey-West shows beyond it)
+    and eq. (8)'s zeta2."""
     from scipy import signal
 
     fs = model.fs
@@ -429,7 +430,12 @@ def _fitted(model: _ResponseModel, theta: FloatArray, r: FloatArray, rest: Float
     weight = np.full(psd.size, 2.0)
     weight[0] = weight[-1] = 1.0
     meat = np.real((W.conj() * (weight * psd * fs / 2.0)[:, None]).T @ W) / nfft
-    cov = bread @ meat @ bread + _hac_covariance(J, r, round(HAC_PERIODS * fs / fc))
+    noise = bread @ meat @ bread
+    # the residual of an output-error fit is the noise plus model error: its Newey-West covariance counts
+    # the noise again, so only what it shows beyond the rest samples' noise is added (it was added whole:
+    # the noise counted twice, intervals 1.4 times too wide where it dominates)
+    beyond = np.linalg.eigh(_hac_covariance(J, r, round(HAC_PERIODS * fs / fc)) - noise)
+    cov = noise + (beyond.eigenvectors * np.maximum(beyond.eigenvalues, 0.0)) @ beyond.eigenvectors.T
     z, dz = _zeta2_slopes(model, theta, vmax)
     h, s = math.exp(theta[0]), math.exp(theta[1])
     sd = np.sqrt(np.maximum(np.diag(cov), 0.0))

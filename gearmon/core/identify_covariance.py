@@ -15,6 +15,30 @@ from gearmon.core.arrays import FloatArray
 
 #: Lags of the covariance's Newey-West sum, in nominal suspension periods. [-]
 HAC_PERIODS = 1.0
+#: Autocovariance lags summed for a record's low-frequency noise level (:func:`low_frequency_variance`):
+#: the CG IMU's transfer to a strut adds the pitch and roll rates' central difference
+#: (``np.gradient``), noise whose lag-2 autocovariance is minus half its variance. [-]
+NOISE_LAGS = 2
+
+
+def low_frequency_variance(rest: FloatArray, lags: int = NOISE_LAGS) -> float:
+    """The level a record's noise has at frequencies far below its rate, as a white variance: the sum
+    of its autocovariances up to ``lags`` (``2 pi`` times its spectral density at zero), from the rest
+    samples (their mean removed), between 0 and their variance. [(m/s^2)^2]
+
+    The coefficients of a fit in a band far below the rate, and the integrals of the stroke, see a
+    record's noise only there. For white noise it is the variance; for the CG IMU moved to a strut it
+    is much less: the differentiated gyros' noise (``x q'``, central differences) has its power near
+    half the rate and none at zero, and counting its variance as white made the standard errors of the
+    tlog path two to five times too wide (measured in ``tests/test_identification_landings.py``).
+    """
+    x = np.asarray(rest, dtype=float)
+    if x.size < 2:
+        return 0.0
+    x = x - float(np.mean(x))
+    n = x.size
+    gamma = [float(x[: n - k] @ x[k:]) / n for k in range(min(lags, n - 1) + 1)]
+    return min(max(gamma[0] + 2.0 * sum(gamma[1:]), 0.0), gamma[0])
 
 
 def _hac_covariance(X: FloatArray, r: FloatArray, lags: int) -> FloatArray:

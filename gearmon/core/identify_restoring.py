@@ -20,7 +20,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from gearmon.core.arrays import FloatArray
-from gearmon.core.identify_covariance import HAC_PERIODS, _hac_covariance
+from gearmon.core.identify_covariance import HAC_PERIODS, _hac_covariance, low_frequency_variance
 from gearmon.core.identify_result import Identification
 from gearmon.core.identify_signals import (
     StrokeSignals,
@@ -326,14 +326,26 @@ def _noise_covariance(
         on_dd -= integral_adjoint(np.outer(both @ (np.arange(n) * dt), _end_weights(n, dt)))
     # stroke acceleration = fuselage - gear
     g1 = -on_dd
+    fus_var, gear_var = _noise_levels(sig)
     if sig.target_noise is None:
         g2 = on_dd.copy()
         g2[:k] += z_target
-        full = sig.fuselage_noise**2 * (g2 @ g2.T) + sig.gear_noise**2 * (g1 @ g1.T)
+        full = fus_var * (g2 @ g2.T) + gear_var * (g1 @ g1.T)
     else:  # a target of its own (the joint path): its noise apart from the stroke's records'
         full = (sig.fuselage_noise**2 + sig.gear_noise**2) * (on_dd @ on_dd.T)
         full[:k, :k] += sig.target_noise**2 * (z_target @ z_target.T)
     return full[:k, :k], float(full[k, k]), full[:k, k]
+
+
+def _noise_levels(sig: StrokeSignals) -> tuple[float, float]:
+    """The fuselage's and the gear's noise as the white variances the fit sees (its band and the
+    stroke's integrals lie far below the rate): :func:`low_frequency_variance` of their rest samples,
+    else the records' standard deviations squared (:class:`StrokeSignals`). [(m/s^2)^2]"""
+    rest = sig.rest_samples
+    if not rest:
+        return sig.fuselage_noise**2, sig.gear_noise**2
+    fuselage = sig.fuselage[:rest]
+    return low_frequency_variance(fuselage), low_frequency_variance(fuselage - sig.stroke_acceleration[:rest])
 
 
 def _alpha_sigma(

@@ -26,6 +26,7 @@ Standard errors: the working samples' residuals with a HAC (Newey-West) covarian
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
@@ -46,23 +47,11 @@ def fit_working(sig: StrokeSignals, fc: float, alpha: float | None) -> Identific
     """The force law fitted on ``sig``'s working samples (see the module notes): ``sig`` from
     :func:`~gearmon.core.identify_signals.with_target` with a spring law; ``alpha`` the damper
     exponent, None to search ``ALPHA_RANGE``. ``omega2_squared`` is ``kappa k2 / M``."""
-    assert sig.in_contact is not None and sig.spring_column is not None
-    working = sig.in_contact > 0
-    fs = sig.fs
-    k = int(np.count_nonzero(working))
-    if k < max(MIN_WORKING_SAMPLES, round(MIN_WORKING_PERIODS * fs / fc)):
-        return Identification(False, reason=f"the strut worked for only {k / fs:.2f} s of the record (topped out the rest)")
-    v = sig.velocity_raw[working]
-    vmax = float(np.max(np.abs(v)))
-    if not vmax > 0:
-        return Identification(False, reason="the strut did not move (no stroke velocity)")
-    u = v / vmax
-    t = np.flatnonzero(working) / fs
-    t = t / max(float(t[-1]), 1e-12)
-    extra = sig.nuisance[:, working] if sig.nuisance.size else np.empty((0, k))
-    keep = np.std(extra, axis=1) > 0 if extra.size else np.zeros(0, dtype=bool)
-    others = np.vstack([-sig.spring_column[working], np.ones(k), t, t * t, extra[keep]]).T
-    y = sig.fuselage[working]
+    design = _design(sig, fc)
+    if isinstance(design, str):
+        return Identification(False, reason=design)
+    u, others, y, vmax = design
+    fs, k = sig.fs, y.size
     alphas = (
         [float(alpha)] if alpha is not None else list(np.round(np.arange(ALPHA_RANGE[0], ALPHA_RANGE[1] + 1e-9, ALPHA_STEP), 6))
     )
@@ -93,6 +82,41 @@ def fit_working(sig: StrokeSignals, fc: float, alpha: float | None) -> Identific
     )
 
 
+def _design(sig: StrokeSignals, fc: float) -> tuple[FloatArray, FloatArray, FloatArray, float] | str:
+    """The working samples' stroke velocity over its peak ``u`` [-], the columns besides the damper's
+    (``-law(s), 1, t, t^2, nuisance...``), the target [m/s^2] and the peak stroke velocity [m/s];
+    or why the strut cannot be fitted."""
+    assert sig.in_contact is not None and sig.spring_column is not None
+    working = sig.in_contact > 0
+    fs = sig.fs
+    k = int(np.count_nonzero(working))
+    if k < max(MIN_WORKING_SAMPLES, round(MIN_WORKING_PERIODS * fs / fc)):
+        return f"the strut worked for only {k / fs:.2f} s of the record (topped out the rest)"
+    v = sig.velocity_raw[working]
+    vmax = float(np.max(np.abs(v)))
+    if not vmax > 0:
+        return "the strut did not move (no stroke velocity)"
+    t = np.flatnonzero(working) / fs
+    t = t / max(float(t[-1]), 1e-12)
+    extra = sig.nuisance[:, working] if sig.nuisance.size else np.empty((0, k))
+    keep = np.std(extra, axis=1) > 0 if extra.size else np.zeros(0, dtype=bool)
+    others = np.vstack([-sig.spring_column[working], np.ones(k), t, t * t, extra[keep]]).T
+    return v / vmax, others, sig.fuselage[working], vmax
+
+
+def damper_gain(sig: StrokeSignals, fc: float, alpha: float, target: FloatArray) -> float:
+    """The damper coefficient per sprung mass, ``a2 / M`` [m/s^2 (s/m)^alpha], that :func:`fit_working`'s
+    least squares at the exponent ``alpha`` give for another ``target`` on ``sig``'s working samples
+    and columns (the fit is linear in its target: a part of the force gives its part of the
+    coefficient); NaN where nothing can be fitted."""
+    design = _design(dataclasses.replace(sig, fuselage=np.asarray(target, dtype=float)), fc)
+    if isinstance(design, str):
+        return math.nan
+    u, others, y, vmax = design
+    b, _ = _solve(u, alpha, others, y)
+    return -float(b[0]) / vmax**alpha
+
+
 def _columns(u: FloatArray, alpha: float, others: FloatArray) -> FloatArray:
     """``[phi_alpha(u), -law(s), 1, t, t^2, nuisance...]`` on the working samples."""
     return np.column_stack([np.sign(u) * np.abs(u) ** alpha, others])
@@ -106,4 +130,4 @@ def _solve(u: FloatArray, alpha: float, others: FloatArray, y: FloatArray) -> tu
     return np.asarray(b, dtype=np.float64), float(r @ r)
 
 
-__all__ = ["MIN_WORKING_SAMPLES", "fit_working"]
+__all__ = ["MIN_WORKING_SAMPLES", "damper_gain", "fit_working"]

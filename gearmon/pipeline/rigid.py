@@ -20,6 +20,7 @@ from gearmon.core.arrays import FloatArray
 from gearmon.core.errors import SignalError
 from gearmon.core.kinematics import vertical_at_point
 from gearmon.core.rigid_body import body_loads, force_rows, strut_forces
+from gearmon.core.sensor_checks import GainCheck, steady_gain, steady_windows
 from gearmon.core.units import STANDARD_GRAVITY
 from gearmon.pipeline.streams import CgImu, in_segment
 from gearmon.sim.airframe import Airframe
@@ -51,12 +52,20 @@ class RigidSegment:
         [rad/s], roll [rad], roll rate [rad/s].
     mass : MassProperties
         What the forces were computed with.
+    mass_part : numpy.ndarray, shape (n_struts, N)
+        The part of ``forces`` that the heave row gives (the airframe's mass times its specific
+        force); the rest is the inertias' (pitch and roll rows). [m/s^2]
+    imu_gain : GainCheck or None
+        The CG IMU's gain read where the gyros show the airframe steady
+        (:func:`gearmon.core.sensor_checks.steady_gain`); None where the segment has no steady stretch.
     """
 
     t: FloatArray
     forces: FloatArray
     states: FloatArray
     mass: MassProperties
+    mass_part: FloatArray
+    imu_gain: GainCheck | None = None
 
 
 def attitude(log: LogData, segment: int, t: FloatArray) -> tuple[FloatArray, FloatArray] | None:
@@ -109,14 +118,30 @@ def rigid_segment(log: LogData, airframe: Airframe, segment: int, imu: CgImu | N
         loads = body_loads(-f_up, rates, imu.t, sprung_airframe, mp.tensor())
     except SignalError as exc:
         return f"cannot use the CG IMU: {exc}"
-    forces = strut_forces(loads, force_rows(mp.positions(airframe), pitch, roll))
+    rows = force_rows(mp.positions(airframe), pitch, roll)
+    forces = strut_forces(loads, rows)
+    heave_only = loads * np.array([1.0, 0.0, 0.0])
+    mass_part = strut_forces(heave_only, rows)
     sprung = np.array([float(np.asarray(airframe.quarter_car(s).M)) for s in airframe.struts])
     dt = np.diff(imu.t, prepend=imu.t[0])
     heave = np.cumsum((f_up * np.cos(roll) * np.cos(pitch) - STANDARD_GRAVITY) * dt)
     states = np.stack([heave, pitch, imu.q, roll, imu.p])
     if not (np.all(np.isfinite(forces)) and np.all(np.isfinite(states))):
         return "the CG IMU or the attitude holds NaN or infinite values"
-    return RigidSegment(imu.t, forces / sprung[:, None], states, mp)
+    return RigidSegment(imu.t, forces / sprung[:, None], states, mp, mass_part / sprung[:, None], imu_gain(log, segment, imu))
+
+
+def imu_gain(log: LogData, segment: int, imu: CgImu) -> GainCheck | None:
+    """The CG IMU's gain read where the gyros show the airframe steady
+    (:func:`gearmon.core.sensor_checks.steady_gain`), or None: no gyros, no attitude stream or no
+    steady stretch in the segment. Its load factor and the struts' forces scale with it. [-]"""
+    if imu.p is None or imu.q is None:
+        return None
+    att = attitude(log, segment, imu.t)
+    if att is None:
+        return None
+    roll, pitch = att
+    return steady_gain(imu.t, imu.f_up, pitch, roll, steady_windows(imu.t, imu.p, imu.q))
 
 
 def spring_law(airframe: Airframe, index: int) -> tuple[Callable[[FloatArray], FloatArray], float]:
@@ -140,4 +165,4 @@ def spring_law(airframe: Airframe, index: int) -> tuple[Callable[[FloatArray], F
     return linear, float(np.asarray(car.M)) * STANDARD_GRAVITY / k2 if math.isfinite(k2) and k2 > 0 else math.nan
 
 
-__all__ = ["RigidSegment", "attitude", "rigid_segment", "spring_law"]
+__all__ = ["RigidSegment", "attitude", "imu_gain", "rigid_segment", "spring_law"]

@@ -28,11 +28,13 @@ def _kalman_by_hand(state: hl.TrackState, z: float | None, sigma: float) -> tupl
     big_q[0, 0] += hl.HEALTH_WALK**2  # plus the health's own random walk
     f = np.array([[1.0, 1.0], [0.0, 1.0]])
     x = f @ np.array([state.health, state.drift])
-    b2 = hl.SYSTEMATIC_ERROR**2  # carried in the stored P_hh, not part of the filter's own covariance
-    p = f @ np.array([[state.p_hh - b2, state.p_hd], [state.p_hd, state.p_dd]]) @ f.T + big_q
+    # the systematic error, carried in the stored P_hh and not part of the filter's own covariance:
+    # SYSTEMATIC_ERROR, or FAILING_BIAS / health where larger, at the stored health before the step
+    # and at the updated one after
+    p = f @ np.array([[state.p_hh - _bias2(state.health), state.p_hd], [state.p_hd, state.p_dd]]) @ f.T + big_q
     num, den = state.scale_num, state.scale_den
     if z is None:
-        return x, p + np.diag([b2, 0.0]), num, den
+        return x, p + np.diag([_bias2(x[0]), 0.0]), num, den
     reported = sigma**2 + hl.MEASUREMENT_FLOOR**2
     lo, hi = hl.SCALE_RANGE
     r = min(max(num / den, lo), hi) * reported
@@ -48,7 +50,12 @@ def _kalman_by_hand(state: hl.TrackState, z: float | None, sigma: float) -> tupl
     k = (p @ h.T)[:, 0] / s
     x = x + k * (z - x[0])
     p = (np.eye(2) - np.outer(k, h[0])) @ p
-    return x, p + np.diag([b2, 0.0]), num, den
+    return x, p + np.diag([_bias2(x[0]), 0.0]), num, den
+
+
+def _bias2(health: float) -> float:
+    """The systematic error's variance at ``health``, written out from the module's two constants."""
+    return max(hl.SYSTEMATIC_ERROR, hl.FAILING_BIAS / health) ** 2
 
 
 @pytest.mark.parametrize(
@@ -73,10 +80,26 @@ def test_step_matches_the_filter_equations(z: float | None, sigma: float, scale:
         assert out.nis == pytest.approx((z - predicted) ** 2 / (p_pred_hh(state) + scale * reported), rel=1e-9)
 
 
+@pytest.mark.parametrize(("health", "z"), [(0.08, 0.07), (0.2, 0.31), (0.3, 0.25)])
+def test_step_of_a_failing_damper_matches_the_filter_equations(health: float, z: float) -> None:
+    """Below health 0.29 the systematic error is FAILING_BIAS / health (0.0044 at 0.08), above it
+    SYSTEMATIC_ERROR; a step that crosses the boundary (0.2 -> 0.31, 0.3 -> 0.25) removes the one and adds
+    the other."""
+    state = hl.TrackState(health, -0.002, 0.0004 + _bias2(health), -1e-5, 2e-6, landings=30, assessed=30)
+    x, p, _, _ = _kalman_by_hand(state, z, 0.004)
+    out = hl.step(state, z, 0.004)
+    assert_allclose([out.health, out.drift], x, rtol=0, atol=1e-12)
+    assert_allclose([out.p_hh, out.p_hd, out.p_dd], [p[0, 0], 0.5 * (p[0, 1] + p[1, 0]), p[1, 1]], rtol=1e-9, atol=1e-15)
+    # the stored variance holds exactly the systematic part at the new health (noise-free 737 mains'
+    # largest error: +0.007 at 0.05, +0.004 at 0.1; docs/fleet.md)
+    assert hl.systematic_error(0.05) == pytest.approx(0.007, rel=1e-12)
+    assert hl.systematic_error(0.9) == hl.SYSTEMATIC_ERROR
+
+
 def p_pred_hh(state: hl.TrackState) -> float:
     """The filter's predicted health variance, written out: P_hh - B^2 + 2 P_hd + P_dd + q/4 + walk^2 (B the
     systematic error the stored P_hh carries)."""
-    own = state.p_hh - hl.SYSTEMATIC_ERROR**2
+    own = state.p_hh - _bias2(state.health)
     return own + 2 * state.p_hd + state.p_dd + hl.PROCESS_VARIANCE / 4 + hl.HEALTH_WALK**2
 
 
@@ -98,6 +121,9 @@ def test_restart_after_service() -> None:
     fresh = hl.restart(worn, 1.0)
     # the serviced health's spread and the identification's systematic error, in quadrature
     assert fresh.health_sigma == pytest.approx(math.hypot(hl.SERVICE_SIGMA, hl.SYSTEMATIC_ERROR), rel=1e-12)
+    # a strut returned to service at a low health carries a failing damper's larger systematic error
+    low = hl.restart(worn, 0.05)
+    assert low.health_sigma == pytest.approx(math.hypot(hl.SERVICE_SIGMA, hl.FAILING_BIAS / 0.05), rel=1e-12)
     assert (fresh.health, fresh.drift) == (1.0, hl.PRIOR_DRIFT[0])
     assert (fresh.landings, fresh.assessed) == (worn.landings, worn.assessed)
     with pytest.raises(ParameterError):

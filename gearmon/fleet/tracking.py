@@ -18,9 +18,9 @@ Model (one step per landing of the airframe, assessed or not)::
   (``StrutAssessment.health_sigma``); ``MEASUREMENT_FLOOR`` is added in quadrature so that no
   reading claims to be better than the identification ever is.
 * The identification also errs by about the same amount at every landing of a strut (its error on
-  noise-free records, ``SYSTEMATIC_ERROR``): no number of landings averages that away. The filter
+  noise-free records, :func:`systematic_error`, larger as a damper fails): no number of landings averages that away. The filter
   follows the readings' health ``h + b``; the true health's error is the filter's plus ``b``, so the
-  stored ``P_hh`` (and every sigma shown) is the filter's plus ``SYSTEMATIC_ERROR^2`` (a
+  stored ``P_hh`` (and every sigma shown) is the filter's plus ``systematic_error(h)^2`` (a
   "consider" bias, issue 27: without it the band of a strut read for 200 landings shrank below the
   identification's own bias and covered a failing strut's truth in 72 % of its landings).
 * ``lambda`` (``TrackState.noise_scale``) is the strut's measurement-noise scale, estimated from its
@@ -62,10 +62,15 @@ from gearmon.core.rules import STATUS_ORDER, WATCH_MARGIN, health_status, worst
 PROCESS_VARIANCE = 1e-8
 #: Random walk of the health itself per landing, 1-sigma (wear that is not a steady trend). [-]
 HEALTH_WALK = 0.001
-#: 1-sigma of the error every reading of a strut shares, beside its own: the identification's error on
-#: noise-free records of the 737's mains at 1-3 m/s, +0.0012-0.0017 at health 0.4-1.0 (up to +0.007 at
-#: 0.05; docs/fleet.md, "Held-out coverage"). [-]
+#: 1-sigma of the error every reading of a strut shares, beside its own, where a strut spends its
+#: service life: the identification's error on noise-free records of the 737's mains at 1-3 m/s,
+#: +0.0012 to +0.0017 at health 0.4-1.0 (docs/fleet.md, "Held-out coverage"). Below, as a damper
+#: fails, :func:`systematic_error` grows. [-]
 SYSTEMATIC_ERROR = 0.0012
+#: The systematic error of a failing damper, as ``FAILING_BIAS / health`` where that exceeds
+#: ``SYSTEMATIC_ERROR`` (health below 0.29): the same noise-free records' largest errors, +0.004 at
+#: health 0.1 and +0.007 at 0.05 (0.0035 and 0.007 by this rule). [-]
+FAILING_BIAS = 0.00035
 #: Added in quadrature to each landing's health standard error. [-]
 MEASUREMENT_FLOOR = 0.002
 #: Prior weight (in landings' worth of innovations) of the measurement-noise scale 1. [-]
@@ -88,6 +93,15 @@ WATCH_LANDINGS = 50.0
 FORECAST_SIGNIFICANCE = 2.0
 #: Two-sided 90 % normal quantile, for the forecast interval. [-]
 FORECAST_Z = 1.6449
+
+
+def systematic_error(health: float) -> float:
+    """1-sigma of the error all readings of a strut at ``health`` share (a "consider" bias the filter
+    cannot average away): ``SYSTEMATIC_ERROR``, or ``FAILING_BIAS / health`` where that is larger (a
+    failing damper). [-]"""
+    h = abs(health) if math.isfinite(health) else 1.0
+    return max(SYSTEMATIC_ERROR, FAILING_BIAS / max(h, 0.01))
+
 
 _F = np.array([[1.0, 1.0], [0.0, 1.0]])
 _H = np.array([[1.0, 0.0]])
@@ -116,8 +130,8 @@ class TrackState:
     health, drift : float
         Estimated health [-] and drift per landing [1/landing].
     p_hh, p_hd, p_dd : float
-        Covariance of (health, drift); ``p_hh`` includes ``SYSTEMATIC_ERROR^2`` (the filter's own is
-        ``p_hh - SYSTEMATIC_ERROR^2``). [-^2, 1/landing, 1/landing^2]
+        Covariance of (health, drift); ``p_hh`` includes ``systematic_error(health)^2`` (the filter's
+        own is ``p_hh - systematic_error(health)^2``). [-^2, 1/landing, 1/landing^2]
     landings : int
         Landings of the airframe stepped through (assessed or not). [-]
     assessed : int
@@ -152,7 +166,13 @@ class TrackState:
     @classmethod
     def prior(cls) -> TrackState:
         """A strut never assessed (see the module notes)."""
-        return cls(PRIOR_HEALTH[0], PRIOR_DRIFT[0], PRIOR_HEALTH[1] ** 2 + SYSTEMATIC_ERROR**2, 0.0, PRIOR_DRIFT[1] ** 2)
+        return cls(
+            PRIOR_HEALTH[0],
+            PRIOR_DRIFT[0],
+            PRIOR_HEALTH[1] ** 2 + systematic_error(PRIOR_HEALTH[0]) ** 2,
+            0.0,
+            PRIOR_DRIFT[1] ** 2,
+        )
 
     @property
     def health_sigma(self) -> float:
@@ -188,7 +208,7 @@ def step(state: TrackState, health: float | None = None, sigma: float | None = N
     predict, update, q = _kalman()
     x = np.array([state.health, state.drift])
     # the filter's own covariance (a track stored before 0.2.0 lacks the systematic part: floored at 0)
-    p = np.array([[max(state.p_hh - SYSTEMATIC_ERROR**2, 0.0), state.p_hd], [state.p_hd, state.p_dd]])
+    p = np.array([[max(state.p_hh - systematic_error(state.health) ** 2, 0.0), state.p_hd], [state.p_hd, state.p_dd]])
     x, p = predict(x, p, _F, q)
     assessed = health is not None and math.isfinite(health)
     nis, jump = math.nan, False
@@ -219,7 +239,7 @@ def step(state: TrackState, health: float | None = None, sigma: float | None = N
     return TrackState(
         float(x[0]),
         float(x[1]),
-        float(p[0, 0]) + SYSTEMATIC_ERROR**2,
+        float(p[0, 0]) + systematic_error(float(x[0])) ** 2,
         float(0.5 * (p[0, 1] + p[1, 0])),
         float(p[1, 1]),
         state.landings + 1,
@@ -244,14 +264,14 @@ def restart(state: TrackState, health: float = 1.0) -> TrackState:
     Returns
     -------
     TrackState
-        Health ``health +- SERVICE_SIGMA`` (and ``SYSTEMATIC_ERROR``), drift the prior's (``PRIOR_DRIFT``).
+        Health ``health +- SERVICE_SIGMA`` (and :func:`systematic_error`), drift the prior's (``PRIOR_DRIFT``).
     """
     if not (math.isfinite(health) and 0 < health <= 2):
         raise ParameterError(f"the health of a serviced strut must be in (0, 2], got {health!r}")
     return TrackState(
         health,
         PRIOR_DRIFT[0],
-        SERVICE_SIGMA**2 + SYSTEMATIC_ERROR**2,
+        SERVICE_SIGMA**2 + systematic_error(health) ** 2,
         0.0,
         PRIOR_DRIFT[1] ** 2,
         state.landings,
@@ -426,6 +446,7 @@ def summarize(strut: str, state: TrackState, threshold: float) -> StrutHealth:
 
 
 __all__ = [
+    "FAILING_BIAS",
     "FORECAST_SIGNIFICANCE",
     "HEALTH_WALK",
     "JUMP_SIGMAS",
@@ -443,6 +464,7 @@ __all__ = [
     "restart",
     "step",
     "summarize",
+    "systematic_error",
     "track",
     "worst",
 ]

@@ -65,3 +65,49 @@ def test_every_readme_link_to_a_file_resolves() -> None:
     assert any(t.startswith("docs/figures/") for t in targets)  # the paper's figures are among them
     missing = sorted(t for t in targets if not (ROOT / t).is_file())
     assert missing == [], missing
+
+
+def _clauses(text: str) -> list[str]:
+    """A Markdown text's clauses: each line of a fenced code block; prose split at sentence and clause ends."""
+    out = []
+    for k, part in enumerate(re.split(r"^```.*$", text, flags=re.MULTILINE)):
+        if k % 2:  # inside a fence
+            out += [line for line in part.splitlines() if line.strip()]
+        else:
+            for block in re.split(r"\n\s*\n", part):
+                out += re.split(r"(?<=[;.:])\s+(?=[A-Z`(])", " ".join(block.split()))
+    return out
+
+
+def _make_targets() -> dict[str, list[str]]:
+    """The Makefile's targets, each with its recipe lines (the tab-indented lines after it)."""
+    targets: dict[str, list[str]] = {}
+    current: list[str] = []
+    for line in (ROOT / "Makefile").read_text(encoding="utf-8").splitlines():
+        rule = re.match(r"^([A-Za-z][\w-]*)\s*:(?!=)", line)
+        if rule:
+            current = targets.setdefault(rule.group(1), [])
+        elif line.startswith("\t"):
+            current.append(line.strip())
+    return targets
+
+
+def test_readme_make_targets_exist_and_make_paper_draws_the_papers_figures() -> None:
+    """Issue 27: the README said the paper's figures come from ``make run`` (which simulates one landing). Every
+    ``make TARGET`` the README names is a target of the Makefile; every clause naming a target beside the
+    paper's figures, its recomputation or its reproduction names ``make paper`` alone, whose recipe draws them
+    (``scripts/reproduce_paper.py --plots``), and ``make run``'s does not."""
+    targets = _make_targets()
+    clauses = [(c, re.findall(r"\bmake ([a-z][\w-]*)\b", c)) for c in _clauses((ROOT / "README.md").read_text(encoding="utf-8"))]
+    named = {t for _, names in clauses for t in names}
+    assert {"run", "paper", "test"} <= named, named
+    assert named <= set(targets), sorted(named - set(targets))
+    about_paper = [(c, names) for c, names in clauses if names and re.search(r"recompute|\bfigures?\b|reproduc", c, re.I)]
+    assert about_paper, "the README does not say which make target draws the paper's figures"
+    for clause, names in about_paper:
+        assert names == ["paper"], clause
+    assert any(re.search(r"\bfigures\b", c) for c, _ in about_paper)  # the figures' own attribution among them
+    paper = " ".join(targets["paper"])
+    assert "scripts/reproduce_paper.py" in paper and "--plots" in paper, targets["paper"]
+    assert (ROOT / "scripts" / "reproduce_paper.py").is_file()
+    assert not any("reproduce" in line or "--plots" in line for line in targets["run"]), targets["run"]

@@ -18,9 +18,13 @@ import hashlib
 import io
 import json
 import os
+import queue
 import shutil
 import signal
 import sqlite3
+import subprocess
+import sys
+import threading
 import time
 from pathlib import Path
 from typing import Any
@@ -32,6 +36,10 @@ from gearmon.cli import main
 
 LOGS = 8
 TRIALS = 10
+ROOT = Path(__file__).resolve().parents[1]
+#: How long the ``ingest --workers`` process may take to store its first log (a local cluster starts in
+#: about 7 s on the loaded 2-core machine) or to exit after its Ctrl-C. A limit on a hang, not a timing check. [s]
+RUN = 120.0
 
 
 def _forked(argv: list[str], out: Path, delay: float | None) -> tuple[int, str]:
@@ -160,6 +168,75 @@ def test_sigint_at_random_moments_of_an_ingest(tmp_path: Path, series: list[Path
     # the moments fall inside the ingest: most trials were interrupted (0 only when the signal came after the end)
     print(f"{interrupted} of {TRIALS} ingests interrupted (uninterrupted ingest {length:.2f} s); each completed to {LOGS} logs")
     assert interrupted >= TRIALS // 2, interrupted
+
+
+def _default_sigint() -> None:  # pragma: no cover - runs in the child, before exec
+    """``preexec_fn``: SIGINT at its default in the child, so that Python installs its own handler there
+    (a SIG_IGN inherited from the test process would make Ctrl-C do nothing: tests/conftest.py)."""
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
+def _pump(stream: Any, put: Any) -> None:
+    for line in stream:
+        put(line.rstrip("\n"))
+    put(None)
+
+
+def test_sigint_mid_ingest_on_local_workers(tmp_path: Path, series: list[Path]) -> None:
+    """``gearmon ingest --workers 2`` of the 8 logs as its own process, SIGINT as soon as its first log is stored
+    (the log's line printed; logs are stored in input order, one transaction each): one line on stderr, no
+    traceback, exit 130; the database holds whole logs only, the first ones of the input, every one printed;
+    the same ingest run again (here in this process, serially) completes it to the 8 logs with the tracks of an
+    uninterrupted ingest."""
+    db = tmp_path / "fleet.db"
+    ingest = ["ingest", *map(str, series), "--tail", "U1", "--aircraft", "uav20", "--db", str(db), "--quiet"]
+    env = dict(os.environ, PYTHONUNBUFFERED="1", PYTHONPATH=str(ROOT))
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "gearmon.cli", *ingest, "--workers", "2"],
+        cwd=tmp_path, env=env, stdin=subprocess.DEVNULL, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+        preexec_fn=_default_sigint,
+    )  # fmt: skip
+    lines: queue.Queue[str | None] = queue.Queue()
+    err: list[str | None] = []
+    pumps = [
+        threading.Thread(target=_pump, args=(proc.stdout, lines.put)),
+        threading.Thread(target=_pump, args=(proc.stderr, err.append)),
+    ]
+    for t in pumps:
+        t.start()
+    try:
+        first = lines.get(timeout=RUN)
+        assert first is not None and first.startswith(f"{series[0]}: 1 landing"), (first, err)
+        proc.send_signal(signal.SIGINT)
+        code = proc.wait(RUN)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait()
+        for t in pumps:
+            t.join(RUN)
+    printed = [first, *iter(lines.get_nowait, None)]
+    stderr = "\n".join(line for line in err if line)
+    assert "Traceback" not in stderr, stderr
+    assert stderr.splitlines() == ["gearmon ingest: interrupted (Ctrl-C); work completed before it is kept, nothing half-written"]
+    assert code == 130, (code, stderr)
+    got = _db_rows(db)
+    assert got["integrity"] == "ok" and got["foreign_keys"] == []
+    stored = len(got["logs"])
+    assert 1 <= stored < LOGS, stored  # the first log's line came before the signal; the signal came before the last
+    digests = [hashlib.sha256(p.read_bytes()).hexdigest() for p in series]
+    assert got["logs"] == set(digests[:stored])  # in input order, whole logs only
+    assert set(got["per_log"].values()) == {1}  # one touchdown per simulated flight
+    assert [line.split(":")[0] for line in printed] == [str(p) for p in series[: len(printed)]]
+    assert len(printed) <= stored  # every log said stored is in the database
+    with contextlib.redirect_stdout(io.StringIO()):
+        assert main(ingest) == 0  # the re-run
+        assert main([*ingest[:-3], "--db", str(tmp_path / "reference.db"), "--quiet"]) == 0  # uninterrupted
+    got, want = _db_rows(db), _db_rows(tmp_path / "reference.db")
+    assert got["logs"] == set(digests) and got["per_log"] == want["per_log"]
+    assert [r[:2] for r in got["tracks"]] == [r[:2] for r in want["tracks"]]
+    # the same landings in the same order: the same filter steps, to rounding
+    np.testing.assert_allclose([r[2:] for r in got["tracks"]], [r[2:] for r in want["tracks"]], rtol=1e-12)
 
 
 # --------------------------------------------------------------------------------------------

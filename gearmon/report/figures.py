@@ -50,11 +50,30 @@ FORECAST_SPAN = 1.0
 FORECAST_MIN = 100.0
 
 
-def _png(fig: Figure) -> bytes:
+#: PNG text keys: the landing axis's tick labels as drawn (space separated), and the calibration figure's
+#: landings as plotted (``Id zeta2 health`` per landing, ``;`` between): what a reader without OCR can
+#: check a figure by (the report's tests read them back). [-]
+LANDING_TICKS_KEY = "gearmon landing ticks"
+CALIBRATION_POINTS_KEY = "gearmon calibration landings"
+
+
+def _png(fig: Figure, text: dict[str, str] | None = None) -> bytes:
+    """PNG bytes of ``fig``, with ``text`` as its tEXt chunks."""
     FigureCanvasAgg(fig)
     buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=DPI)
+    fig.savefig(buf, format="png", dpi=DPI, metadata=text)
     return buf.getvalue()
+
+
+def _landing_axis(ax: Axes, lo: float, hi: float) -> str:
+    """The landing-number x axis from ``lo`` to ``hi`` [landings]: integer ticks only, at least one (with
+    matplotlib's default of two, a lone landing's axis 0.5-1.5 fell back to 0.5, 0.6, ..., 1.5). Its tick
+    labels inside the axis, as the axis draws them, space separated."""
+    ax.set_xlim(lo, hi)
+    ax.xaxis.set_major_locator(MaxNLocator(integer=True, min_n_ticks=1))
+    locs = [float(at) for at in ax.xaxis.get_majorticklocs()]
+    labels = ax.xaxis.get_major_formatter().format_ticks(locs)
+    return " ".join(label for at, label in zip(locs, labels, strict=True) if lo <= at <= hi)
 
 
 def data_uri(png: bytes) -> str:
@@ -118,15 +137,15 @@ def trend_limits(
     return max(lo - pad, TREND_HEALTH_RANGE[0]), min(hi + pad, TREND_HEALTH_RANGE[1])
 
 
-def _trend_axes(ax: Axes, strut: str, limits: tuple[float, float], right: float) -> None:
-    """Limits (:func:`trend_limits`), labels, grid and legend of a trend plot."""
+def _trend_axes(ax: Axes, strut: str, limits: tuple[float, float], right: float) -> str:
+    """Limits (:func:`trend_limits`), labels, grid and legend of a trend plot; the landing axis's tick labels."""
     ax.set_ylim(*limits)
-    ax.set_xlim(0.5, right)
-    ax.xaxis.set_major_locator(MaxNLocator(integer=True))
+    ticks = _landing_axis(ax, 0.5, right)
     ax.set_xlabel("landing of the airframe [-]")
     ax.set_ylabel(f"{strut} health a2/a2,nom [-]")
     ax.grid(alpha=0.3)
     ax.legend(fontsize=7, loc="lower left", bbox_to_anchor=(0.0, 1.0), ncol=4, frameon=False, borderaxespad=0.2)
+    return ticks
 
 
 def trend_figure(
@@ -193,8 +212,8 @@ def trend_figure(
         )  # fmt: skip
     for k, at in enumerate(actions):
         ax.axvline(at, color="tab:green", lw=1.2, ls="-.", label="service" if k == 0 else None)
-    _trend_axes(ax, strut, trend_limits(h, hs, th, ts, threshold), right)
-    return _png(fig)
+    ticks = _trend_axes(ax, strut, trend_limits(h, hs, th, ts, threshold), right)
+    return _png(fig, {LANDING_TICKS_KEY: ticks})
 
 
 def records_figure(rec: StrutRecords, window: float = FIG9_WINDOW) -> bytes:
@@ -365,8 +384,9 @@ def calibration_figure(
         The strut's linear calibration.
     damping_index, zeta2, health : sequence of float
         Per landing (NaN where not assessed), in order; the last finite one is the latest. ``zeta2``
-        and ``health`` are the identified ones: a landing off the curve is one the paper's index
-        misreads. [-]
+        and ``health`` are the identified ones; a landing's height off the linear curve is its identified
+        zeta2 less the curve's reading of its Id (a power-law damper's equivalent zeta2 is taken at the
+        landing's own strut velocity, so a healthy one need not lie on the curve). [-]
     """
     start, stop = cal.branch
     grid = cal.grid[start:stop]
@@ -395,8 +415,8 @@ def calibration_figure(
         ax.plot([idx[k]], [z[k]], "*", ms=13, mfc="none", mec="tab:red", mew=1.4, zorder=4, label="latest landing")
         lo_i, hi_i = float(np.min(idx[ok])), float(np.max(idx[ok]))
         lo_z, hi_z = float(np.min(z[ok])), float(np.max(z[ok]))
-        # and the curve where the landings' Id read it: a landing far off it (an identified zeta2 the
-        # paper's index misreads) stays in view with the reading the index gave
+        # and the curve where the landings' Id read it: a landing far off it (its identified zeta2 far
+        # from the curve's reading of its Id) stays in view with the reading the index gave
         rising = np.argsort(cal.mean_index[start:stop])
         paper = np.interp([lo_i, hi_i], cal.mean_index[start:stop][rising], grid[rising])
         lo_z, hi_z = min(lo_z, float(np.min(paper))), max(hi_z, float(np.max(paper)))
@@ -408,7 +428,8 @@ def calibration_figure(
     ax.set_title(f"{strut}: calibration (f_c {cal.omega2 / (2 * math.pi):.2f} Hz, mu {cal.mu:.1f}) and landings", fontsize=10)
     ax.grid(alpha=0.3)
     ax.legend(fontsize=7, loc="upper left")
-    return _png(fig)
+    shown = ";".join(f"{i:.6g} {zz:.6g} {x:.6g}" for i, zz, x in zip(idx[ok], z[ok], hh[ok], strict=True))
+    return _png(fig, {CALIBRATION_POINTS_KEY: shown})
 
 
 def landings_figure(
@@ -460,8 +481,6 @@ def landings_figure(
         ax.tick_params(labelsize=8)
     ax1.legend(fontsize=7, loc="lower right", bbox_to_anchor=(1.0, 1.0), ncol=2, frameon=False, borderaxespad=0.2)
     ax2.set_xlabel("landing of the airframe [-]")
-    ax2.xaxis.set_major_locator(MaxNLocator(integer=True))
-    if n.size:
-        ax2.set_xlim(0.5, float(n.max()) + 0.5)  # every marker inside the axes
+    ticks = _landing_axis(ax2, 0.5, float(n.max()) + 0.5 if n.size else 1.5)  # every marker inside the axes
     ax1.set_title("Touchdown figures per landing", fontsize=10, loc="left")
-    return _png(fig)
+    return _png(fig, {LANDING_TICKS_KEY: ticks})

@@ -182,18 +182,14 @@ def _pump(stream: Any, put: Any) -> None:
     put(None)
 
 
-def test_sigint_mid_ingest_on_local_workers(tmp_path: Path, series: list[Path]) -> None:
-    """``gearmon ingest --workers 2`` of the 8 logs as its own process, SIGINT as soon as its first log is stored
-    (the log's line printed; logs are stored in input order, one transaction each): one line on stderr, no
-    traceback, exit 130; the database holds whole logs only, the first ones of the input, every one printed;
-    the same ingest run again (here in this process, serially) completes it to the 8 logs with the tracks of an
-    uninterrupted ingest."""
-    db = tmp_path / "fleet.db"
+def _ingest_on_workers_interrupted(db: Path, series: list[Path]) -> tuple[int, str, list[str]]:
+    """``gearmon ingest --workers 2`` of ``series`` into ``db`` as its own process, SIGINT as soon as its first
+    log's line is printed: its exit code, its stderr and the lines it printed."""
     ingest = ["ingest", *map(str, series), "--tail", "U1", "--aircraft", "uav20", "--db", str(db), "--quiet"]
     env = dict(os.environ, PYTHONUNBUFFERED="1", PYTHONPATH=str(ROOT))
     proc = subprocess.Popen(
         [sys.executable, "-m", "gearmon.cli", *ingest, "--workers", "2"],
-        cwd=tmp_path, env=env, stdin=subprocess.DEVNULL, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+        cwd=db.parent, env=env, stdin=subprocess.DEVNULL, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
         preexec_fn=_default_sigint,
     )  # fmt: skip
     lines: queue.Queue[str | None] = queue.Queue()
@@ -216,7 +212,23 @@ def test_sigint_mid_ingest_on_local_workers(tmp_path: Path, series: list[Path]) 
         for t in pumps:
             t.join(RUN)
     printed = [first, *iter(lines.get_nowait, None)]
-    stderr = "\n".join(line for line in err if line)
+    return code, "\n".join(line for line in err if line), printed
+
+
+def test_sigint_mid_ingest_on_local_workers(tmp_path: Path, series: list[Path]) -> None:
+    """``gearmon ingest --workers 2`` of the 8 logs as its own process, SIGINT as soon as its first log is stored
+    (the log's line printed; logs are stored in input order, one transaction each): one line on stderr, no
+    traceback, exit 130; the database holds whole logs only, the first ones of the input, every one printed;
+    the same ingest run again (here in this process, serially) completes it to the 8 logs with the tracks of an
+    uninterrupted ingest. On a loaded machine the signal can land after the last log: such a run (exit 0,
+    nothing on stderr, all 8 stored) did not test an interruption and is repeated, up to 3 runs in all."""
+    ingest = ["ingest", *map(str, series), "--tail", "U1", "--aircraft", "uav20", "--quiet"]
+    for attempt in range(3):
+        db = tmp_path / f"fleet-{attempt}.db"
+        code, stderr, printed = _ingest_on_workers_interrupted(db, series)
+        if not (code == 0 and not stderr and len(_db_rows(db)["logs"]) == LOGS):
+            break
+    ingest += ["--db", str(db)]
     assert "Traceback" not in stderr, stderr
     assert stderr.splitlines() == ["gearmon ingest: interrupted (Ctrl-C); work completed before it is kept, nothing half-written"]
     assert code == 130, (code, stderr)

@@ -127,21 +127,42 @@ def _os_sigint_like_python() -> None:
         signal.signal(signal.SIGINT, handler)
 
 
+def _sigint_ignored_now() -> bool:
+    """Whether SIGINT is ignored in this process, by Python's handler table or at the OS level. [-]"""
+    import signal
+
+    return signal.getsignal(signal.SIGINT) is signal.SIG_IGN or _os_sigint_ignored()
+
+
+#: Whether this process started with SIGINT ignored: inherited, not set by a test. A shell without job
+#: control starts its background jobs so (POSIX, 2.11 "Signals and Error Handling": ``cmd &`` from a
+#: script or ``nohup ... &``), and Python keeps an inherited SIG_IGN: a suite started that way ran
+#: every test, and every child they start, with Ctrl-C ignored. [-]
+_SIGINT_IGNORED_AT_START = _sigint_ignored_now()
+_said_inherited: list[bool] = []
+
+
 @pytest.fixture(autouse=True)
 def _sigint_handler_restored(request: pytest.FixtureRequest) -> Any:
     """Each test starts and leaves the process's SIGINT handling as Python's handler table says, and
     leaves the table as it found it. A SIGINT left ignored is inherited by every process the later
-    tests start, whose Ctrl-C then does nothing: ``test_watch``'s and ``test_distributed``'s SIGINT
-    tests failed in full runs (passing alone) with Python's table unchanged, so something below
-    Python had set SIG_IGN (checked before each test too: a module fixture's teardown runs after
-    this fixture's)."""
+    tests start, whose Ctrl-C then does nothing (the tests that send Ctrl-C set their own premise).
+    Warned once when the process started with SIGINT ignored, and before a test when an earlier test
+    left it ignored though the process did not start so (checked before each test too: a module
+    fixture's teardown runs after this fixture's)."""
     import signal
     import warnings
 
     handler = signal.getsignal(signal.SIGINT)
-    if handler is signal.SIG_IGN or _os_sigint_ignored():
-        # say where it was found (the culprit is not known: two full CI runs left SIGINT ignored
-        # before test_watch's and test_distributed's Ctrl-C tests, which set their own premise now)
+    if _SIGINT_IGNORED_AT_START:
+        if not _said_inherited:
+            _said_inherited.append(True)
+            warnings.warn(
+                "SIGINT was ignored when this test process started (inherited: a background job of a shell "
+                "without job control); the Ctrl-C tests set their own premise",
+                stacklevel=1,
+            )
+    elif _sigint_ignored_now():
         warnings.warn(f"SIGINT found ignored before {request.node.nodeid} (Python's table: {handler!r})", stacklevel=1)
     _os_sigint_like_python()
     before = signal.getsignal(signal.SIGINT)

@@ -388,3 +388,27 @@ def test_local_cluster_workers_start_with_sigint_ignored() -> None:
         p.join(timeout=STARTUP)
     assert results == [True, False]  # a child started outside the context would raise KeyboardInterrupt
     assert signal.getsignal(signal.SIGINT) is before
+
+
+def test_a_cluster_closed_after_an_error_logs_nothing(caplog: pytest.LogCaptureFixture) -> None:
+    """Issue 27: Ctrl-C in ``ingest --workers`` prints gearmon's one line only. A cluster shut down while futures
+    are being gathered has its scheduler log ERRORs ("Couldn't gather keys ... forgotten": seen once in a loaded
+    run of test_user_input's SIGINT test); the cluster's exit stack closes with logging off when its block raised,
+    and logs as usual when it did not. The scheduler's log line is played by an ERROR logged as the stack closes."""
+    import logging
+
+    from gearmon.fleet.distributed import _quiet_after_an_error
+
+    def closing(stack: contextlib.ExitStack) -> None:
+        stack.callback(logging.getLogger("distributed.scheduler").error, "Couldn't gather keys")
+
+    before = logging.root.manager.disable
+    with caplog.at_level(logging.ERROR, logger="distributed.scheduler"):
+        with pytest.raises(KeyboardInterrupt), _quiet_after_an_error() as stack:
+            closing(stack)
+            raise KeyboardInterrupt
+        assert [r.getMessage() for r in caplog.records] == []
+        assert logging.root.manager.disable == before  # logging is back once the stack is closed
+        with _quiet_after_an_error() as stack:
+            closing(stack)
+        assert [r.getMessage() for r in caplog.records] == ["Couldn't gather keys"]

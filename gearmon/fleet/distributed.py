@@ -135,6 +135,23 @@ def _children_ignore_sigint() -> Iterator[None]:
 
 
 @contextlib.contextmanager
+def _quiet_after_an_error() -> Iterator[contextlib.ExitStack]:
+    """An exit stack whose closing, when the block raised (Ctrl-C, a failed store), logs nothing: a cluster shut
+    down with futures still being gathered has its scheduler log ERRORs ("Couldn't gather keys ... forgotten")
+    onto the terminal beside gearmon's one line. Logging is restored to its level after the stack closes."""
+    previous = logging.root.manager.disable
+    try:
+        with contextlib.ExitStack() as stack:
+            try:
+                yield stack
+            except BaseException:
+                logging.disable(logging.CRITICAL)
+                raise
+    finally:
+        logging.disable(previous)
+
+
+@contextlib.contextmanager
 def cluster_client(
     *, workers: int | None = None, scheduler: str | None = None, timeout: float = CONNECT_TIMEOUT
 ) -> Iterator[Client]:
@@ -162,7 +179,7 @@ def cluster_client(
         The scheduler cannot be reached or has no worker within ``timeout``; a local cluster cannot start.
     """
     check_options(workers, scheduler)
-    with contextlib.ExitStack() as stack:
+    with _quiet_after_an_error() as stack:
         if workers is not None:
             try:
                 with _children_ignore_sigint():

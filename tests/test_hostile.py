@@ -15,7 +15,9 @@ from __future__ import annotations
 
 import contextlib
 import io
+import json
 import os
+import re
 import shutil
 import sqlite3
 from pathlib import Path
@@ -253,3 +255,43 @@ def test_a_closed_pipe_is_no_traceback(tmp_path: Path) -> None:
     err = proc.stderr.read().decode()
     assert proc.wait(timeout=300) == 141, err  # 128 + SIGPIPE
     assert "Traceback" not in err and "BrokenPipeError" not in err, err
+
+
+def test_a_log_over_two_gib_is_refused_and_the_rest_processed(
+    files: dict[str, Path], tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """Issue 27: a log is read whole, so one over ``MAX_LOG_BYTES`` (2 GiB) is refused before it is opened, by
+    name and size, while the valid log beside it is analysed and ingested; one of exactly 2 GiB passes the
+    check (the limit is inclusive). The files are sparse (``truncate``): no disk is used."""
+    from gearmon.fleet.location import MAX_LOG_BYTES, check_log_file
+
+    big, limit = tmp_path / "huge.tlog", tmp_path / "limit.tlog"
+    with open(big, "wb") as f:
+        f.truncate(2 * 2**30 + 1)  # one byte over 2 GiB
+    with open(limit, "wb") as f:
+        f.truncate(2 * 2**30)
+    assert MAX_LOG_BYTES == 2 * 2**30  # the documented cap, stated in bytes here
+    assert check_log_file(limit) == 2 * 2**30
+    with pytest.raises(OSError, match=re.escape("huge.tlog is 2.0 GiB; logs of at most 2 GiB are read")):
+        check_log_file(big)
+
+    good = str(files["tlog"])
+    code = main(["analyze", str(big), good, "--aircraft", "737", "--json"])
+    captured = capsys.readouterr()
+    assert code != 0 and "Traceback" not in captured.err
+    errors = [line for line in captured.err.splitlines() if "error:" in line]
+    assert len(errors) == 1 and "huge.tlog" in errors[0] and "2 GiB" in errors[0], captured.err
+    logs = {entry["path"]: entry for entry in json.loads(captured.out)["logs"]}
+    assert "2 GiB" in logs[str(big)]["error"] and "landings" not in logs[str(big)]  # refused, named in the JSON
+    assert "error" not in logs[good] and logs[good]["landings"]  # the valid log's result is there
+
+    db = tmp_path / "fleet.db"
+    code = main(["ingest", str(big), good, "--tail", "N2", "--aircraft", "737", "--db", str(db)])
+    captured = capsys.readouterr()
+    assert code != 0 and "Traceback" not in captured.err
+    assert any("huge.tlog" in line and "2 GiB" in line for line in captured.err.splitlines()), captured.err
+    con = sqlite3.connect(db)
+    try:  # counted by plain SQL: the valid log alone is stored
+        assert con.execute("SELECT COUNT(*) FROM logs").fetchone()[0] == 1
+    finally:
+        con.close()

@@ -1,0 +1,137 @@
+"""Issue 27: Ctrl-C as a terminal sends it, a SIGINT to a running ``gearmon`` process, in the middle of its work.
+
+``tests/test_user_input.py`` raises the KeyboardInterrupt in-process for every command and sends the signal
+to ``ingest`` (serial and on workers); here the signal goes to ``simulate --series`` (writing one tlog per
+landing) once its second log appears, and to ``analyze`` of several logs at its first result line: exit 130,
+gearmon's one line on stderr and no traceback, every result printed before it complete, and no file
+half-written (each tlog kept is byte for byte the one an uninterrupted run writes; no temporary left).
+"""
+
+from __future__ import annotations
+
+import contextlib
+import os
+import queue
+import signal
+import subprocess
+import sys
+import threading
+import time
+from pathlib import Path
+from typing import Any
+
+ROOT = Path(__file__).resolve().parents[1]
+#: A limit on a hang (the process starting, or exiting after its Ctrl-C), not a timing check. [s]
+RUN = 180.0
+LANDINGS = 6
+#: Runs tried until one is interrupted: on a loaded machine the signal can land after the last landing. [-]
+ATTEMPTS = 3
+SIMULATE = ["simulate", "--aircraft", "uav20", "--sink-rate", "1.5", "--duration", "3", "--noise", "--seed", "5"]
+SIMULATE += ["--series", str(LANDINGS), "--utc", "2026-03-01T06:00Z"]
+
+
+def _default_sigint() -> None:  # pragma: no cover - runs in the child, before exec
+    """``preexec_fn``: SIGINT at its default in the child, as from a terminal (tests/conftest.py)."""
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
+def _pump(stream: Any, put: Any) -> None:
+    for line in stream:
+        put(line.rstrip("\n"))
+    put(None)
+
+
+def _interrupted(argv: list[str], cwd: Path, after: Any) -> tuple[int, list[str], list[str]]:
+    """``gearmon ARGV`` as its own process in ``cwd``; SIGINT as soon as ``after(lines printed so far)`` holds
+    (polled every 10 ms). Its exit code, its stdout lines and its stderr lines (empty lines left out)."""
+    env = dict(os.environ, PYTHONUNBUFFERED="1", PYTHONPATH=str(ROOT))
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "gearmon.cli", *argv],
+        cwd=cwd, env=env, stdin=subprocess.DEVNULL, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+        preexec_fn=_default_sigint,
+    )  # fmt: skip
+    lines: queue.Queue[str | None] = queue.Queue()
+    err: list[str | None] = []
+    pumps = [
+        threading.Thread(target=_pump, args=(proc.stdout, lines.put)),
+        threading.Thread(target=_pump, args=(proc.stderr, err.append)),
+    ]
+    for t in pumps:
+        t.start()
+    printed: list[str] = []
+    try:
+        deadline = time.monotonic() + RUN
+        while proc.poll() is None and time.monotonic() < deadline:
+            with contextlib.suppress(queue.Empty):
+                if (line := lines.get(timeout=0.01)) is not None:
+                    printed.append(line)
+            if after(printed):
+                proc.send_signal(signal.SIGINT)
+                break
+        code = proc.wait(RUN)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait()
+        for t in pumps:
+            t.join(RUN)
+    printed += [line for line in iter(lines.get_nowait, None)]
+    return code, printed, [line for line in err if line]
+
+
+def _one_line(command: str) -> list[str]:
+    return [f"gearmon {command}: interrupted (Ctrl-C); work completed before it is kept, nothing half-written"]
+
+
+def test_ctrl_c_mid_simulate_series_keeps_whole_logs(tmp_path: Path) -> None:
+    """SIGINT while the series' second log is being written (the table of the series is printed at its end):
+    exit 130, one line; the tlogs kept are the first ones of the series, each byte for byte the uninterrupted
+    run's; nothing else in the folder (no temporary, no half-written log)."""
+    full = tmp_path / "full"
+    full.mkdir()
+    done = subprocess.run(
+        [sys.executable, "-m", "gearmon.cli", *SIMULATE, "--tlog", "s-{n}.tlog"],
+        cwd=full, env=dict(os.environ, PYTHONPATH=str(ROOT)), capture_output=True, text=True, timeout=RUN,
+    )  # fmt: skip
+    assert done.returncode == 0, done.stderr
+    assert len(list(full.glob("s-*.tlog"))) == LANDINGS
+
+    for attempt in range(ATTEMPTS):
+        cut = tmp_path / f"cut-{attempt}"
+        cut.mkdir()
+        # the signal once the second log is in the folder (written atomically): the third is being made
+        second = cut / "s-2.tlog"
+        code, _, err = _interrupted([*SIMULATE, "--tlog", "s-{n}.tlog"], cut, lambda _, f=second: f.exists())
+        kept = sorted(p.name for p in cut.iterdir())
+        if code != 0 or kept != sorted(p.name for p in full.iterdir()):
+            break  # an interrupted run (else the signal came after the last landing: nothing was interrupted)
+    assert err == _one_line("simulate"), err
+    assert code == 130, (code, err)
+    assert 1 <= len(kept) < LANDINGS, kept
+    assert kept == [f"s-{n}.tlog" for n in range(1, len(kept) + 1)]  # the first ones, nothing else
+    for name in kept:
+        assert (cut / name).read_bytes() == (full / name).read_bytes(), name
+
+
+def test_ctrl_c_mid_analyze_of_several_logs(tmp_path: Path) -> None:
+    """``analyze`` of six logs, SIGINT at its first log's result: exit 130, one line on stderr, no traceback;
+    the lines printed before it name the first logs in input order."""
+    done = subprocess.run(
+        [sys.executable, "-m", "gearmon.cli", *SIMULATE, "--tlog", "s-{n}.tlog"],
+        cwd=tmp_path, env=dict(os.environ, PYTHONPATH=str(ROOT)), capture_output=True, text=True, timeout=RUN,
+    )  # fmt: skip
+    assert done.returncode == 0, done.stderr
+    logs = [str(tmp_path / f"s-{n}.tlog") for n in range(1, LANDINGS + 1)]
+
+    def names_a_log(printed: list[str]) -> bool:
+        return any(line.startswith(log) for line in printed for log in logs)
+
+    for _ in range(ATTEMPTS):
+        code, printed, err = _interrupted(["analyze", *logs, "--aircraft", "uav20"], tmp_path, names_a_log)
+        named = [log for line in printed for log in logs if line.startswith(log)]
+        if code != 0 or named != logs:
+            break  # an interrupted run (else the signal came after the last log: nothing was interrupted)
+    assert "Traceback" not in "\n".join(err)
+    assert err == _one_line("analyze"), err
+    assert code == 130, (code, err)
+    assert 1 <= len(named) < LANDINGS and named == logs[: len(named)], named

@@ -3,16 +3,20 @@
 The link carries a synthetic flight (``gearmon simulate --sink-rate 2 --tlog``, 737) replayed
 from its tlog faster than real time: the frames as pymavlink reads them from the file (not
 gearmon's reader), paced by their tlog stamps, packed a few to a datagram as autopilots do over
-UDP. The truth is ``gearmon analyze --aircraft 737 --json`` of the same file.
+UDP. The truth is ``gearmon analyze --aircraft 737 --json`` of the same file. The test of one
+landing from the watch and the post-flight log flies the short uav20 landing the same way.
 
 The live analysis runs in a ``gearmon watch`` process started later than this one: both must run
-the same gearmon. A tree edited during the run (live and post-flight then differ by the edit, e.g.
-a change of :mod:`gearmon.core.identify`) fails with that said, not with a numeric mismatch.
+the same gearmon (the child gets this process's first on its PYTHONPATH: a worktree's tests run
+the worktree's watch, not an editable install's). A tree edited during the run (live and
+post-flight then differ by the edit, e.g. a change of :mod:`gearmon.core.identify`) fails with
+that said, not with a numeric mismatch.
 """
 
 from __future__ import annotations
 
 import contextlib
+import datetime
 import hashlib
 import io
 import json
@@ -31,6 +35,7 @@ from typing import Any
 import numpy as np
 import pytest
 
+import gearmon
 from gearmon.cli import main
 
 #: Replay speed over the tlog's own stamps (about 8000 frames/s; MAVProxy, slower per frame,
@@ -58,6 +63,8 @@ def source_digest() -> str:
     return h.hexdigest()
 
 
+#: The folder holding the gearmon package this process imports: put first on the children's PYTHONPATH.
+GEARMON_ROOT = str(Path(gearmon.__file__).resolve().parent.parent)
 #: The sources when this module was collected (this process imports gearmon lazily, the watch when it starts).
 SOURCES = source_digest()
 
@@ -102,9 +109,14 @@ def analyzed(flight_tlog: Path) -> dict[str, Any]:
 @pytest.fixture(scope="session")
 def frames(flight_tlog: Path) -> list[tuple[float, bytes]]:
     """(tlog stamp [s], frame) of every frame, read by pymavlink."""
+    return tlog_frames(flight_tlog)
+
+
+def tlog_frames(path: Path) -> list[tuple[float, bytes]]:
+    """(tlog stamp [s], frame) of every frame of the tlog at ``path``, read by pymavlink (not gearmon's reader)."""
     from pymavlink import mavutil
 
-    log = mavutil.mavlink_connection(str(flight_tlog))
+    log = mavutil.mavlink_connection(str(path))
     out = []
     while (msg := log.recv_match()) is not None:
         assert msg.get_type() != "BAD_DATA"
@@ -160,7 +172,9 @@ class Process:
     """A child process whose stdout lines are read in a thread; waits have a timeout and say what failed."""
 
     def __init__(self, argv: list[str], cwd: Path, env: dict[str, str] | None = None) -> None:
-        full_env = dict(os.environ, PYTHONUNBUFFERED="1", **(env or {}))
+        # the child imports the gearmon this process tests (a worktree's, not the editable install's)
+        path = os.pathsep.join(p for p in (GEARMON_ROOT, os.environ.get("PYTHONPATH")) if p)
+        full_env = dict(os.environ, PYTHONUNBUFFERED="1", PYTHONPATH=path, **(env or {}))
         self.proc = subprocess.Popen(
             argv,
             cwd=cwd,
@@ -523,3 +537,103 @@ def test_frames_lost_at_the_touchdown_make_the_verdict_unknown(flight_tlog: Path
         text = format_landing(report)
         assert "hard landing: unknown" in text and "hard landing: no" not in text
         assert "frames lost: no CG IMU sample for" in text
+
+
+# --------------------------------------------------------------------------------------------
+# issue 27: a landing seen live and its post-flight log ingested later are one landing in the store
+
+#: The boot UTC written into the uav20 flight's SYSTEM_TIME (what both sources' touchdown UTCs derive from).
+UAV20_BOOT_UTC = "2026-03-01T06:00:00Z"
+
+
+@pytest.fixture(scope="session")
+def uav20_tlog(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """``gearmon simulate --sink-rate 1.5 --aircraft uav20 --duration 3 --utc ... --tlog``: one landing at about 60 s,
+    63 s of log (the short uav20 landing of tests/test_user_input.py, noise-free)."""
+    path = tmp_path_factory.mktemp("watch-uav20") / "landing_uav20.tlog"
+    argv = ["simulate", "--sink-rate", "1.5", "--aircraft", "uav20", "--duration", "3", "--utc", UAV20_BOOT_UTC]
+    _run_main([*argv, "--tlog", str(path), "--json"])
+    return path
+
+
+def _sql(db: Path, query: str, params: tuple[Any, ...] = ()) -> list[tuple[Any, ...]]:
+    """Rows of ``query`` on the fleet database, read with plain sqlite3 (not gearmon's store)."""
+    import sqlite3
+
+    con = sqlite3.connect(db)
+    try:
+        return con.execute(query, params).fetchall()
+    finally:
+        con.close()
+
+
+def _cli_json(capsys: pytest.CaptureFixture[str], argv: list[str]) -> dict[str, Any]:
+    """``gearmon ARGV --json`` in-process: its stdout as JSON (exit 0 asserted)."""
+    capsys.readouterr()
+    code = main([*argv, "--json"])
+    out, err = capsys.readouterr()
+    assert code == 0, err
+    return dict(json.loads(out))
+
+
+def test_a_landing_watched_live_then_ingested_from_its_log_is_stored_once(
+    tmp_path: Path, uav20_tlog: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """``gearmon watch --tail`` stores the landing as the frames arrive; ``gearmon ingest`` of the autopilot's
+    own log of that flight (other bytes: other SHA-256) finds it stored (same tail, touchdown UTCs within
+    SAME_LANDING, docs/fleet.md "One landing, several sources"): one landing, both logs remembered, the
+    post-flight log's warnings saying it was not stored twice, and each strut's track holding one reading."""
+    post = _run_main(["analyze", str(uav20_tlog), "--aircraft", "uav20", "--json"])["logs"][0]
+    (truth,) = post["landings"]  # the post-flight figures: gearmon analyze of the file
+    assert truth["touchdown_utc"] is not None and all(s["assessable"] for s in truth["struts"])
+    frames, port, db = tlog_frames(uav20_tlog), free_udp_port(), tmp_path / "fleet.db"
+    argv = [sys.executable, "-m", "gearmon.cli", "watch", f"udpin:127.0.0.1:{port}", "--aircraft", "uav20", "--json"]
+    argv += ["--timeout", str(2 * WAIT), "--silence", "1", "--max-landings", "1", "--tail", "N20UAV", "--db", str(db)]
+    w = Process(argv, cwd=tmp_path)
+    try:
+        w.wait_event("connected")
+        replay(port, datagrams(frames), SPEED)
+        live = w.wait_event("landing")
+        end = w.wait_event("end")
+        assert w.proc.wait(WAIT) == 0, w.err
+    finally:
+        w.stop()
+    # every frame arrived, none rejected: the live analysis read the file's frames (what EXACT below rests on)
+    assert end["packets"] == len(frames) and end["bad_packets"] == 0 and live["frame_gaps"] == []
+    assert live["ingest"]["status"] == "new" and live["ingest"]["landings"] == 1
+    assert live["sha256"] != hashlib.sha256(uav20_tlog.read_bytes()).hexdigest()  # two logs to the store, not one twice
+    assert_sources_unchanged()
+
+    capsys.readouterr()
+    code = main(["ingest", str(uav20_tlog), "--tail", "N20UAV", "--db", str(db)])
+    out, err = capsys.readouterr()
+    assert code == 0, err
+
+    # the store, read with plain sqlite3: one landing, two logs, one reading per strut in the tracks
+    assert _sql(db, "SELECT COUNT(*) FROM landings") == [(1,)]
+    assert "1 new log(s) with 0 landing(s)" in out, out  # the log is new, its landing is not
+    assert "not stored twice" in out, out
+    live_log, post_log = f"watch:udpin:127.0.0.1:{port}", str(uav20_tlog.resolve())
+    assert sorted(p for (p,) in _sql(db, "SELECT path FROM logs")) == sorted([live_log, post_log])
+    (landing,) = _sql(db, "SELECT l.touchdown_utc, g.path FROM landings l JOIN logs g ON g.id = l.log_id")
+    # a tie in richness (the same frames, every strut from its own gear stream) keeps the landing stored first
+    assert landing[1] == live_log
+    # the flight's boot UTC (given to simulate) plus the touchdown on the autopilot clock: 1 us, SYSTEM_TIME's
+    # resolution (float64 steps 2.4e-7 s at 1.8e9 s)
+    boot = datetime.datetime.fromisoformat(UAV20_BOOT_UTC).timestamp()
+    np.testing.assert_allclose(landing[0], boot + truth["touchdown_time"], rtol=0, atol=1e-6)
+    (warnings,) = _sql(db, "SELECT warnings FROM logs WHERE path = ?", (post_log,))
+    assert any("watch:udpin" in note and "not stored twice" in note for note in json.loads(warnings[0]))
+    readings = _sql(db, "SELECT a.strut, COUNT(*) FROM tracks t JOIN assessments a ON a.id = t.assessment_id GROUP BY a.strut")
+    assert sorted(readings) == sorted((s["name"], 1) for s in truth["struts"])
+
+    # what a user reads: one landing, with the post-flight figures (the same frames: equal within EXACT)
+    status = _cli_json(capsys, ["status", "N20UAV", "--db", str(db)])
+    assert (status["logs"], status["landings"]) == (2, 1)
+    (shown,) = _cli_json(capsys, ["history", "N20UAV", "--db", str(db)])["landings"]
+    for key in ("touchdown_time", "sink_rate", "peak_load_factor"):
+        np.testing.assert_allclose(shown[key], truth[key], rtol=0, atol=EXACT, err_msg=key)
+    assert shown["hard_landing"] is truth["hard_landing"]
+    for strut in truth["struts"]:
+        for key in ("zeta2", "health", "stiffness_ratio"):
+            np.testing.assert_allclose(shown["struts"][strut["name"]][key], strut[key], rtol=0, atol=EXACT, err_msg=key)

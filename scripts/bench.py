@@ -48,6 +48,18 @@ Cases
     and ``t_eval``), then the brick-wall index of all cases at once from their in-band spectra.
     Target (against the naive baseline): at most 2 s and at least 30x faster.
 
+``rigid_joint``
+    The rigid airframe's joint identification (``analyze --airframe-model rigid``) of one
+    coupled-world 2 m/s landing per airframe (pa28, uav20, 737; healthy, the airframe's default
+    noise, simulated, written as a tlog and read back once, outside the timing): the struts' forces
+    from the airframe's motion (``gearmon.pipeline.rigid.rigid_segment``) and every strut's
+    force-law fits (``gearmon.pipeline.struts._rigid_assessment``), on the inputs one untimed
+    ``analyze_data`` of the log hands them (``bench_rigid.py``). CPU ms per landing, the median of
+    ``--repeat`` runs of 10 landings. Beside it, interleaved, the quarter car's identification of the
+    same landing's struts (``assess_strut``, the default path): not a baseline of the same algorithm
+    (none is written), its ratio rigid / quarter car reported. Both timed paths' readings must equal
+    the analysis's. Target (issue 24, acceptance 7): at most 10 CPU ms per landing on every airframe.
+
 Each workload (ours and the baselines) is timed with ``time.perf_counter`` as the median of
 ``--repeat`` runs in this process; for ``table1`` and ``power_law_batch`` the runs of gearmon and
 of both baselines are interleaved (the order rotated each round) so that a change of load on a
@@ -57,8 +69,8 @@ full case count; the strong ones run the whole workload. Every baseline's indice
 with gearmon's: a difference above the stated tolerance is an error (exit 1), so that a baseline
 which computes something else cannot pass as a speed figure.
 
-The cases live beside this file: ``bench_table1.py``, ``bench_power_law.py``, ``bench_identify.py``
-and ``bench_process.py`` (touchdown, simulate and analyze processes), with what they share (timing,
+The cases live beside this file: ``bench_table1.py``, ``bench_power_law.py``, ``bench_identify.py``,
+``bench_rigid.py`` and ``bench_process.py`` (touchdown, simulate and analyze processes), with what they share (timing,
 agreement checks, the brick-wall index, verdicts, the machine block) in ``bench_common.py``; this
 file runs them and prints the table or the JSON.
 
@@ -67,6 +79,11 @@ Usage::
     python scripts/bench.py            # table on stdout
     python scripts/bench.py --json     # one JSON object on stdout
     python scripts/bench.py --quick    # smoke run: 1 repeat, fewer baseline cases
+    python scripts/bench.py --only rigid_joint            # one case (repeatable: --only a --only b)
+    python scripts/bench.py --only rigid_joint --json     # its figures per airframe under "airframes"
+
+Run it from the checkout with ``PYTHONPATH=.`` when the environment's gearmon is installed from
+another one (an editable install elsewhere), so that the code timed is this checkout's.
 """
 
 from __future__ import annotations
@@ -85,6 +102,7 @@ from bench_common import load_average, machine_info  # machine_info: the other s
 from bench_identify import IDENT_INNER, bench_identify
 from bench_power_law import POWER_PULSE, bench_power_law
 from bench_process import bench_analyze_process, bench_cg_only_process, bench_simulate_process, bench_startup, bench_touchdown
+from bench_rigid import RIGID_AIRFRAMES, RIGID_INNER, bench_rigid
 from bench_strut import bench_strut
 from bench_table1 import bench_table1
 
@@ -93,6 +111,7 @@ __all__ = [
     "bench_cg_only_process",
     "bench_identify",
     "bench_power_law",
+    "bench_rigid",
     "bench_simulate_process",
     "bench_startup",
     "bench_strut",
@@ -102,6 +121,21 @@ __all__ = [
     "machine_info",
     "main",
 ]
+
+
+#: The cases in the order they run (``--only`` picks among them).
+CASE_NAMES = (
+    "table1",
+    "power_law_batch",
+    "strut_landing",
+    "touchdown",
+    "simulate_process",
+    "analyze_process",
+    "cg_only_process",
+    "startup",
+    "identify_strut",
+    "rigid_joint",
+)
 
 
 def print_table(results: dict[str, dict[str, Any]]) -> None:
@@ -218,7 +252,17 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
         metavar="S",
         help="max_step of both solve_ivp baselines in seconds (default: the pulse sigma, 0.01 s)",
     )
+    parser.add_argument(
+        "--only",
+        action="append",
+        default=None,
+        metavar="CASE",
+        help=f"run only this case (repeatable; one of {', '.join(CASE_NAMES)})",
+    )
     args = parser.parse_args(argv)
+    unknown = sorted(set(args.only or ()) - set(CASE_NAMES))
+    if unknown:
+        parser.error(f"unknown case(s) {', '.join(unknown)}; expected {', '.join(CASE_NAMES)}")
     if args.repeat is None:
         args.repeat = 1 if args.quick else 5
     if args.table1_baseline_cases is None:
@@ -260,9 +304,14 @@ def main(argv: list[str] | None = None) -> int:
          lambda: bench_startup(args.repeat, log)),
         ("identify_strut", f"{args.repeat} repeat(s) of {IDENT_INNER} calls, alpha fixed and searched, plain baseline",
          lambda: bench_identify(args.repeat, log)),
+        ("rigid_joint", f"{args.repeat} repeat(s) of {RIGID_INNER} landings per airframe ({', '.join(RIGID_AIRFRAMES)}), "
+         "the quarter car's identification interleaved", lambda: bench_rigid(args.repeat, log)),
     ]  # fmt: skip
+    assert [name for name, _, _ in cases] == list(CASE_NAMES)
     results = {}
     for name, what, run in cases:
+        if args.only and name not in args.only:
+            continue
         log(f"{name}: {what}")
         before = load_average()
         result = run()

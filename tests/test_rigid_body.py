@@ -82,6 +82,21 @@ def test_forces_of_a_rigid_body_integrated_forward() -> None:
     assert err < 2e-4, err
 
 
+def test_three_strut_solution_is_lapacks() -> None:
+    """Three struts' forces by the closed form equal numpy's batched LU solve (``np.linalg.solve``)
+    within rounding on tilted, well-conditioned rows; rows of struts in line give non-finite forces,
+    which :func:`gearmon.pipeline.rigid.rigid_segment` refuses."""
+    rng = np.random.default_rng(3)
+    n = 500
+    positions = [(12.0, 0.0, 1.1), (-1.0, -2.5, 1.2), (-1.0, 2.5, 1.2)]
+    rows = force_rows(positions, rng.uniform(-0.2, 0.2, n), rng.uniform(-0.2, 0.2, n))
+    loads = rng.normal(size=(n, 3)) * np.array([5e5, 2e6, 1e6])  # [N], [N m], [N m]
+    expected = np.linalg.solve(rows, loads[..., None])[..., 0].T
+    np.testing.assert_allclose(strut_forces(loads, rows), expected, rtol=1e-12, atol=1e-9 * np.max(np.abs(expected)))
+    in_line = force_rows([(2.0, 0.0, 1.0), (0.0, 0.0, 1.0), (-2.0, 0.0, 1.0)], np.zeros(4), np.zeros(4))
+    assert not np.any(np.isfinite(strut_forces(loads[:4], in_line)))
+
+
 @dataclass(frozen=True)
 class Landing:
     frame: Airframe

@@ -90,14 +90,35 @@ def body_loads(specific_force_z: ArrayLike, rates: ArrayLike, t: ArrayLike, mass
 
 def strut_forces(loads: ArrayLike, rows: ArrayLike) -> FloatArray:
     """Each strut's upward force from the airframe's loads (:func:`body_loads`) and the rows
-    (:func:`force_rows`), (n_struts, N): exact for three struts, least-norm for more. [N]"""
+    (:func:`force_rows`), (n_struts, N): exact for three struts, least-norm for more. [N]
+
+    Three struts: each sample's 3 x 3 system solved in closed form, ``x = (b_0 (a_1 x a_2) +
+    b_1 (a_2 x a_0) + b_2 (a_0 x a_1)) / det`` with ``a_i`` the rows and ``det = a_0 . (a_1 x a_2)``
+    (the adjugate, :func:`_solve3`), on whole arrays: numpy's batched ``solve`` takes several times
+    as long on a long log. A singular sample (struts in line) gives non-finite forces, which callers
+    check.
+    """
     b = np.asarray(loads, dtype=float)
     A = np.asarray(rows, dtype=float)
     if A.ndim != 3 or A.shape[1] != 3 or b.shape != A.shape[:2]:
         raise ParameterError(f"loads (N, 3) and rows (N, 3, n_struts) must match, got {b.shape} and {A.shape}")
     if A.shape[2] == 3:
-        return np.asarray(np.linalg.solve(A, b[..., None])[..., 0].T)
+        return _solve3(A, b)
     return np.asarray((np.linalg.pinv(A) @ b[..., None])[..., 0].T)
+
+
+def _solve3(A: FloatArray, b: FloatArray) -> FloatArray:
+    """``A x = b`` for every sample of ``A`` (N, 3, 3) and ``b`` (N, 3) by the adjugate, (3, N)."""
+    (a00, a01, a02), (a10, a11, a12), (a20, a21, a22) = np.moveaxis(A, 0, -1)
+    b0, b1, b2 = b.T
+    # the adjugate's columns: a_1 x a_2, a_2 x a_0, a_0 x a_1 (a_i the rows)
+    c00, c01, c02 = a11 * a22 - a12 * a21, a12 * a20 - a10 * a22, a10 * a21 - a11 * a20
+    c10, c11, c12 = a21 * a02 - a22 * a01, a22 * a00 - a20 * a02, a20 * a01 - a21 * a00
+    c20, c21, c22 = a01 * a12 - a02 * a11, a02 * a10 - a00 * a12, a00 * a11 - a01 * a10
+    det = a00 * c00 + a01 * c01 + a02 * c02
+    x = np.stack([b0 * c00 + b1 * c10 + b2 * c20, b0 * c01 + b1 * c11 + b2 * c21, b0 * c02 + b1 * c12 + b2 * c22])
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return np.asarray(x / det)
 
 
 __all__ = ["body_loads", "force_rows", "inertia_tensor", "strut_forces"]

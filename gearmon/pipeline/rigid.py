@@ -128,7 +128,8 @@ def rigid_segment(log: LogData, airframe: Airframe, segment: int, imu: CgImu | N
     states = np.stack([heave, pitch, imu.q, roll, imu.p])
     if not (np.all(np.isfinite(forces)) and np.all(np.isfinite(states))):
         return "the CG IMU or the attitude holds NaN or infinite values"
-    return RigidSegment(imu.t, forces / sprung[:, None], states, mp, mass_part / sprung[:, None], imu_gain(log, segment, imu))
+    gain = steady_gain(imu.t, imu.f_up, pitch, roll, steady_windows(imu.t, imu.p, imu.q))  # imu_gain's, attitude at hand
+    return RigidSegment(imu.t, forces / sprung[:, None], states, mp, mass_part / sprung[:, None], gain)
 
 
 def imu_gain(log: LogData, segment: int, imu: CgImu) -> GainCheck | None:

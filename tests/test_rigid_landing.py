@@ -43,22 +43,12 @@ class Read:
     service: float
     mains: tuple[str, ...]
     struts: dict[str, StrutResult]  # the first landing's
+    zeta2_true: dict[str, float]  # eq. (8)'s equivalent of each leg's damper at its simulated peak stroke rate
 
 
 @pytest.fixture(scope="module")
 def readings() -> list[Read]:
-    out = []
-    for k, (aircraft, sink, health) in enumerate(CASES):
-        frame = load_airframe(aircraft)
-        landing = coupled_landing(frame, sink_rate=sink, health=health, noise=frame.noise_rms, seed=100 + k)
-        with tempfile.TemporaryDirectory() as tmp:
-            path = Path(tmp) / "landing.tlog"
-            write_tlog(path, flight_record(landing))
-            analysis = analyze_log(path, frame, airframe_model="rigid")
-        struts = {s.assessment.name: s for s in analysis.landings[0].struts}
-        mains = tuple(s.name for s in frame.struts if s.contact in frame.main_contacts)
-        out.append(Read(aircraft, health, frame.service_health, mains, struts))
-    return out
+    return [_read(aircraft, sink, health, 100 + k) for k, (aircraft, sink, health) in enumerate(CASES)]
 
 
 def test_worn_struts_read_within_the_acceptance(readings: list[Read]) -> None:
@@ -119,3 +109,41 @@ def test_sound_sensors_raise_no_sensor_fault(readings: list[Read]) -> None:
     for r in readings:
         for name, s in r.struts.items():
             assert not (s.assessment.reason or "").startswith("sensor fault"), (r.aircraft, name, s.assessment.reason)
+
+
+#: Healthy landings away from the 2 m/s of CASES, where the zeta2 taken on the fit's own spring read 0.12-0.33
+#: low (737 at 2.5 m/s, pa28 at 1.5 m/s, other seeds). [-], [m/s]
+OFF_NOMINAL = (("737", 2.5), ("pa28", 1.5))
+
+
+def _read(aircraft: str, sink: float, health: dict[str, float], seed: int) -> Read:
+    frame = load_airframe(aircraft)
+    landing = coupled_landing(frame, sink_rate=sink, health=health, noise=frame.noise_rms, seed=seed)
+    with tempfile.TemporaryDirectory() as tmp:
+        path = Path(tmp) / "landing.tlog"
+        write_tlog(path, flight_record(landing))
+        analysis = analyze_log(path, frame, airframe_model="rigid")
+    struts = {s.assessment.name: s for s in analysis.landings[0].struts}
+    mains = tuple(s.name for s in frame.struts if s.contact in frame.main_contacts)
+    truths = {leg.definition.name: leg.zeta2_true for leg in landing.struts}
+    return Read(aircraft, health, frame.service_health, mains, struts, truths)
+
+
+def test_zeta2_is_the_struts_equivalent_damping(readings: list[Read]) -> None:
+    """Every strut the path reads, in CASES and OFF_NOMINAL: its zeta2 against the simulated damper's eq. (8)
+    equivalent (``zeta2_true``: the leg's own coefficient, exponent and peak stroke rate on its nominal mass
+    share and spring), within the zeta2 that the health's allowance gives (issue 24's 0.10 on a main, 0.15 on
+    a nose, times the strut's zeta2 at health 1: the health is the damper coefficient's ratio; the peak
+    stroke rate read between samples adds a little). Taken on the fit's own spring, whose scale the lift and
+    ground effect share, the mains had read 0.33 low to 0.14 high (here the 737's right main, 0.741 for 0.604)."""
+    extra = [_read(aircraft, sink, {}, 300 + k) for k, (aircraft, sink) in enumerate(OFF_NOMINAL)]
+    read = 0
+    for r in [*readings, *extra]:
+        for name, s in r.struts.items():
+            if not s.assessment.assessable:
+                continue
+            read += 1
+            truth = r.zeta2_true[name]
+            allowance = (0.10 if name in r.mains else 0.15) * truth / r.health.get(name, 1.0)
+            assert abs(s.assessment.zeta2 - truth) <= allowance, (r.aircraft, r.health, name, s.assessment.zeta2, truth)
+    assert read >= 9  # refusals are bounded by test_no_more_mains_refused_than_today; here: enough read

@@ -21,7 +21,7 @@ from collections.abc import Callable
 
 import numpy as np
 
-from gearmon.core import dsp
+from gearmon.core import damping, dsp
 from gearmon.core import identify as ident_mod
 from gearmon.core.arrays import FloatArray
 from gearmon.core.assess import StrutAssessment
@@ -144,6 +144,17 @@ def _mass_sigma(
     return math.hypot(mass_sigma * from_mass, inertia_sigma * (health - from_mass))
 
 
+def _equivalent_zeta2(main: Identification, fc: float, stiffness: float) -> float:
+    """Eq. (8)'s equivalent damping ratio of the fitted damper (``a2/M``, exponent, peak stroke velocity)
+    on the strut's own spring: the nominal ``omega2 = 2 pi fc`` [rad/s] times the square root of the
+    identified spring scale, or the nominal alone where that scale is not resolved (NaN), as the
+    verdict takes it. The fit's own ``k2/M`` is not used: on the rigid airframe the lift and ground
+    effect take part of it (healthy coupled-world mains at 1.5-2.5 m/s read 0.8-2.4 times the nominal,
+    and the zeta2 on it 0.33 low to 0.14 high; tests/test_rigid_landing.py). [-]"""
+    omega2 = 2.0 * math.pi * fc * (math.sqrt(stiffness) if math.isfinite(stiffness) and stiffness > 0 else 1.0)
+    return float(damping.equivalent_zeta2(main.damping_per_mass, main.alpha, main.peak_stroke_velocity, omega2, 1.0))
+
+
 def _assessment(
     name: str,
     main: Identification,
@@ -161,12 +172,13 @@ def _assessment(
     (health_value, health_sigma), (stiffness, stiffness_sigma, frequency) = health, spring
     peak_stroke, bottomed = stroke
     relative = health_sigma / health_value if health_value > 0 else math.nan
+    zeta2 = _equivalent_zeta2(main, fc, stiffness)
     return StrutAssessment(
         name=name,
         assessable=True,
         damping_index=index,
-        zeta2=main.zeta2,
-        zeta2_sigma=main.zeta2 * relative,
+        zeta2=zeta2,
+        zeta2_sigma=zeta2 * relative,
         frequency_identified=frequency,
         frequency_identified_sigma=0.5 * frequency * stiffness_sigma / stiffness if math.isfinite(stiffness) else math.nan,
         stiffness_ratio=stiffness,

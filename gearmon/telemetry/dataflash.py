@@ -9,7 +9,6 @@ to radians, cm/s to m/s) give SI. Also the DataFlash half of format detection (`
 
 from __future__ import annotations
 
-import contextlib
 import dataclasses
 import mmap
 import struct
@@ -27,7 +26,7 @@ from gearmon.core.units import CMPS_TO_MPS, DEG_TO_RAD, MS_TO_S, US_TO_S
 from gearmon.telemetry import highrate
 from gearmon.telemetry.clock import _Clock
 from gearmon.telemetry.logdata import _CAST, _SCALE, SYNC_RUN, Fields, LogData, Stream, _absent, _text
-from gearmon.telemetry.walk import _groups, _links, _offset_kind, _pairs, _skips_warning, _walk_chain, span_of
+from gearmon.telemetry.walk import _groups, _links, _offset_kind, _pairs, _skips_warning, _walk_chain, release, span_of
 
 #: DataFlash record types read by default (``IMU``, ``ACC`` and ``GYR`` take in every instance; the
 #: batch sampler's ``ISBH``/``ISBD`` and the raw ``ACC``/``GYR`` become high-rate IMU streams,
@@ -152,7 +151,7 @@ def _rows(buf: NDArray[np.uint8], starts: NDArray[np.int64], width: int) -> NDAr
 
 
 #: A mapped log is scanned and decoded by spans of this many bytes, each span's pages let go after
-#: it (``_release``): the file's bytes never all resident at once. [bytes]
+#: it (``walk.release``): the file's bytes never all resident at once. [bytes]
 _DF_SPAN: int | None = None
 
 
@@ -160,19 +159,6 @@ def _df_span(n: int) -> int:
     """The span of a file of ``n`` bytes: ``_DF_SPAN`` if set, else :func:`~gearmon.telemetry.walk.span_of`
     (a sixteenth of the file within 512 KiB and 8 MiB: a small log is not all resident either). [bytes]"""
     return _DF_SPAN or span_of(n)
-
-
-def _release(data: Any, start: int, stop: int) -> None:
-    """Let the pages of ``data[start:stop]`` go when ``data`` is a map of the file (``madvise``
-    ``MADV_DONTNEED``: they are read again from the page cache if touched); nothing for bytes. [bytes]"""
-    advise = getattr(mmap, "MADV_DONTNEED", None)
-    if not isinstance(data, mmap.mmap) or advise is None:
-        return
-    first = start - start % mmap.PAGESIZE
-    stop = min(stop, len(data))
-    if stop > first:
-        with contextlib.suppress(OSError, ValueError):
-            data.madvise(advise, first, stop - first)
 
 
 def _heads_and_types(data: Any, buf: NDArray[np.uint8]) -> tuple[NDArray[np.int64], NDArray[np.uint8]]:
@@ -186,7 +172,7 @@ def _heads_and_types(data: Any, buf: NDArray[np.uint8]) -> tuple[NDArray[np.int6
         h = _pairs(buf[at : end + 1], 0xA3, 0x95, end - at).astype(_offset_kind(n)) + at
         heads.append(h)
         types.append(buf[h + 2])
-        _release(data, at, end)
+        release(data, at, end)
     if not heads:
         return np.zeros(0, dtype=_offset_kind(n)), np.zeros(0, dtype=np.uint8)
     return np.concatenate(heads), np.concatenate(types)
@@ -239,7 +225,7 @@ def _walk_dataflash(
             unknown += int(np.searchsorted(unknown_heads, at + count) - np.searchsorted(unknown_heads, at))
     del length
     offsets = {t: heads[idx] for t, idx in _groups(types, taken).items()}
-    _release(data, 0, n)  # FMT records and the walk's checks touched a few pages
+    release(data, 0, n)  # FMT records and the walk's checks touched a few pages
     return offsets, formats, skips, unknown, truncated
 
 
@@ -343,7 +329,7 @@ def _gathered(
 ) -> list[NDArray[Any]]:
     """Per job ``(offsets, format, columns)`` the records at ``offsets``, their columns kept
     (a list: packed) or that one column of them (a name), into arrays allocated once and filled
-    span by span of the file in one pass, each span's pages let go after it (``_release``). [-]"""
+    span by span of the file in one pass, each span's pages let go after it (``walk.release``). [-]"""
     outs = [np.empty(offs.size, dtype=_packed(fmt, col)) for offs, fmt, col in jobs]
     span = _df_span(buf.size)
     bounds = np.arange(0, buf.size + span, span)
@@ -358,7 +344,7 @@ def _gathered(
                 out[lo:hi] = records if col is None else records[col]
             elif hi > lo and isinstance(col, str):
                 out[lo:hi] = _df_column(buf, offs[lo:hi], fmt, col)
-        _release(data, at, at + span)
+        release(data, at, at + span)
     return outs
 
 

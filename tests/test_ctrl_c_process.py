@@ -15,12 +15,12 @@ import queue
 import signal
 import subprocess
 import sys
-import threading
 import time
 from pathlib import Path
 from typing import Any
 
-ROOT = Path(__file__).resolve().parents[1]
+from child_process import ROOT, gearmon_child
+
 #: A limit on a hang (the process starting, or exiting after its Ctrl-C), not a timing check. [s]
 RUN = 180.0
 LANDINGS = 6
@@ -30,53 +30,22 @@ SIMULATE = ["simulate", "--aircraft", "uav20", "--sink-rate", "1.5", "--duration
 SIMULATE += ["--series", str(LANDINGS), "--utc", "2026-03-01T06:00Z"]
 
 
-def _default_sigint() -> None:  # pragma: no cover - runs in the child, before exec
-    """``preexec_fn``: SIGINT at its default in the child, as from a terminal (tests/conftest.py)."""
-    signal.signal(signal.SIGINT, signal.SIG_DFL)
-
-
-def _pump(stream: Any, put: Any) -> None:
-    for line in stream:
-        put(line.rstrip("\n"))
-    put(None)
-
-
 def _interrupted(argv: list[str], cwd: Path, after: Any) -> tuple[int, list[str], list[str]]:
     """``gearmon ARGV`` as its own process in ``cwd``; SIGINT as soon as ``after(lines printed so far)`` holds
     (polled every 10 ms). Its exit code, its stdout lines and its stderr lines (empty lines left out)."""
-    env = dict(os.environ, PYTHONUNBUFFERED="1", PYTHONPATH=str(ROOT))
-    proc = subprocess.Popen(
-        [sys.executable, "-m", "gearmon.cli", *argv],
-        cwd=cwd, env=env, stdin=subprocess.DEVNULL, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-        preexec_fn=_default_sigint,
-    )  # fmt: skip
-    lines: queue.Queue[str | None] = queue.Queue()
-    err: list[str | None] = []
-    pumps = [
-        threading.Thread(target=_pump, args=(proc.stdout, lines.put)),
-        threading.Thread(target=_pump, args=(proc.stderr, err.append)),
-    ]
-    for t in pumps:
-        t.start()
     printed: list[str] = []
-    try:
+    with gearmon_child(argv, cwd, RUN) as child:
         deadline = time.monotonic() + RUN
-        while proc.poll() is None and time.monotonic() < deadline:
+        while child.proc.poll() is None and time.monotonic() < deadline:
             with contextlib.suppress(queue.Empty):
-                if (line := lines.get(timeout=0.01)) is not None:
+                if (line := child.lines.get(timeout=0.01)) is not None:
                     printed.append(line)
             if after(printed):
-                proc.send_signal(signal.SIGINT)
+                child.proc.send_signal(signal.SIGINT)
                 break
-        code = proc.wait(RUN)
-    finally:
-        if proc.poll() is None:
-            proc.kill()
-            proc.wait()
-        for t in pumps:
-            t.join(RUN)
-    printed += [line for line in iter(lines.get_nowait, None)]
-    return code, printed, [line for line in err if line]
+        code = child.proc.wait(RUN)
+    printed += [line for line in iter(child.lines.get_nowait, None)]
+    return code, printed, child.stderr()
 
 
 def _one_line(command: str) -> list[str]:

@@ -18,25 +18,21 @@ import hashlib
 import io
 import json
 import os
-import queue
 import shutil
 import signal
 import sqlite3
-import subprocess
-import sys
-import threading
 import time
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 import pytest
+from child_process import gearmon_child
 
 from gearmon.cli import main
 
 LOGS = 8
 TRIALS = 10
-ROOT = Path(__file__).resolve().parents[1]
 #: How long the ``ingest --workers`` process may take to store its first log (a local cluster starts in
 #: about 7 s on the loaded 2-core machine) or to exit after its Ctrl-C. A limit on a hang, not a timing check. [s]
 RUN = 120.0
@@ -170,49 +166,17 @@ def test_sigint_at_random_moments_of_an_ingest(tmp_path: Path, series: list[Path
     assert interrupted >= TRIALS // 2, interrupted
 
 
-def _default_sigint() -> None:  # pragma: no cover - runs in the child, before exec
-    """``preexec_fn``: SIGINT at its default in the child, so that Python installs its own handler there
-    (a SIG_IGN inherited from the test process would make Ctrl-C do nothing: tests/conftest.py)."""
-    signal.signal(signal.SIGINT, signal.SIG_DFL)
-
-
-def _pump(stream: Any, put: Any) -> None:
-    for line in stream:
-        put(line.rstrip("\n"))
-    put(None)
-
-
 def _ingest_on_workers_interrupted(db: Path, series: list[Path]) -> tuple[int, str, list[str]]:
     """``gearmon ingest --workers 2`` of ``series`` into ``db`` as its own process, SIGINT as soon as its first
     log's line is printed: its exit code, its stderr and the lines it printed."""
     ingest = ["ingest", *map(str, series), "--tail", "U1", "--aircraft", "uav20", "--db", str(db), "--quiet"]
-    env = dict(os.environ, PYTHONUNBUFFERED="1", PYTHONPATH=str(ROOT))
-    proc = subprocess.Popen(
-        [sys.executable, "-m", "gearmon.cli", *ingest, "--workers", "2"],
-        cwd=db.parent, env=env, stdin=subprocess.DEVNULL, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-        preexec_fn=_default_sigint,
-    )  # fmt: skip
-    lines: queue.Queue[str | None] = queue.Queue()
-    err: list[str | None] = []
-    pumps = [
-        threading.Thread(target=_pump, args=(proc.stdout, lines.put)),
-        threading.Thread(target=_pump, args=(proc.stderr, err.append)),
-    ]
-    for t in pumps:
-        t.start()
-    try:
-        first = lines.get(timeout=RUN)
-        assert first is not None and first.startswith(f"{series[0]}: 1 landing"), (first, err)
-        proc.send_signal(signal.SIGINT)
-        code = proc.wait(RUN)
-    finally:
-        if proc.poll() is None:
-            proc.kill()
-            proc.wait()
-        for t in pumps:
-            t.join(RUN)
-    printed = [first, *iter(lines.get_nowait, None)]
-    return code, "\n".join(line for line in err if line), printed
+    with gearmon_child([*ingest, "--workers", "2"], db.parent, RUN) as child:
+        first = child.lines.get(timeout=RUN)
+        assert first is not None and first.startswith(f"{series[0]}: 1 landing"), (first, child.err)
+        child.proc.send_signal(signal.SIGINT)
+        code = child.proc.wait(RUN)
+    printed = [first, *iter(child.lines.get_nowait, None)]
+    return code, "\n".join(child.stderr()), printed
 
 
 def test_sigint_mid_ingest_on_local_workers(tmp_path: Path, series: list[Path]) -> None:

@@ -47,7 +47,7 @@ from gearmon.pipeline import gates
 from gearmon.pipeline.detect import FlightSignals, Touchdown, find_touchdowns
 from gearmon.pipeline.hard_landing import generic_rule, landing_verdict
 from gearmon.pipeline.results import LandingResult, LogAnalysis, StrutResult
-from gearmon.pipeline.rigid import imu_gain, rigid_segment
+from gearmon.pipeline.rigid import RigidSegment, imu_gain, rigid_segment
 from gearmon.pipeline.signals import flight_signals, segment_signals
 from gearmon.pipeline.streams import RECORD_STEP, CgImu, cg_imu, gear_stream, in_segment, on_grid
 from gearmon.pipeline.struts import CONTACT_BEFORE, assess_landing_strut, suspension_frequency
@@ -242,7 +242,8 @@ def analyze_data(
     landings: list[LandingResult] = []
     for sig, imu in segment_signals(log, airframe):
         rigid = rigid_segment(log, airframe, sig.segment, imu) if airframe is not None and airframe_model == "rigid" else None
-        gain = imu_gain(log, sig.segment, imu) if imu is not None else None
+        # the CG IMU's gain once per segment: the rigid path's forces already read it
+        gain = rigid.imu_gain if isinstance(rigid, RigidSegment) else imu_gain(log, sig.segment, imu) if imu is not None else None
         options: dict[str, Any] = {"cg_only": cg_only, "model_filter": model_filter, "rigid": rigid}
         if sig.t_load.size == 0 and sig.t_height.size == 0:
             warnings.append(f"segment {sig.segment}: no IMU and no height stream: no landing can be found")

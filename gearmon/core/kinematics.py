@@ -1,13 +1,16 @@
 """Rigid-body transfer of the CG IMU to a point of the airframe (the fuselage above a strut).
 
-For a rigid airframe, the vertical (body z, up positive) specific force at a point ``(x, y)`` in
-body axes (x forward, y right) is, for small angles and with the gyro rates ``p`` (roll, right wing
-down positive) and ``q`` (pitch, nose up positive),
+For a rigid airframe the specific force at a point ``r = (x, y, z)`` in body axes (x forward, y
+right, z down) is ``f_cg + w' x r + w x (w x r)``. Its body-z component, up positive, with the gyro
+rates ``p`` (roll, right wing down positive), ``q`` (pitch, nose up positive) and ``r_z`` (yaw), is
 
-    f(x, y) = f_cg + x q' - y p'
+    f(x, y, z) = f_cg + x q' - y p' + z (p^2 + q^2) - r_z (x p + y q)
 
-(the centripetal terms ``(p^2 + q^2) z``-type are second order for a landing's small rates and are
-left out). ``q'`` and ``p'`` are the time derivatives of the gyro rates (central differences).
+``q'`` and ``p'`` are the time derivatives of the gyro rates (central differences). The centripetal
+terms are not small on a landing: the coupled world's pa28 rolls at up to 0.6 rad/s after its
+touchdown, and ``z p^2`` is then 0.4 m/s^2 at a main 1.08 m below the CG; integrated over the
+contact, 0.2 m/s of stroke velocity (``tests/test_kinematics.py``). Without a yaw gyro the last
+term is left out (a 0.05 rad/s yaw rate there gives 0.05 m/s^2).
 """
 
 from __future__ import annotations
@@ -20,7 +23,12 @@ from gearmon.core.errors import SignalError
 
 
 def vertical_at_point(
-    t: ArrayLike, f_cg: ArrayLike, p: ArrayLike, q: ArrayLike, position: tuple[float, float, float]
+    t: ArrayLike,
+    f_cg: ArrayLike,
+    p: ArrayLike,
+    q: ArrayLike,
+    position: tuple[float, float, float],
+    r: ArrayLike | None = None,
 ) -> FloatArray:
     """Vertical specific force at ``position`` from the CG's and the roll and pitch rates. [m/s^2]
 
@@ -34,6 +42,8 @@ def vertical_at_point(
         Roll and pitch rates. [rad/s]
     position : tuple of float
         The point relative to the CG, body axes x forward, y right, z down. [m]
+    r : array, optional
+        Yaw rate, same time base; None: taken as zero. [rad/s]
     """
     tt = np.asarray(t, dtype=float)
     arrays = [np.asarray(a, dtype=float) for a in (f_cg, p, q)]
@@ -42,5 +52,11 @@ def vertical_at_point(
     if np.any(np.diff(tt) <= 0):
         raise SignalError("the IMU time base is not increasing")
     f, pp, qq = arrays
-    x, y, _ = position
-    return np.asarray(f + x * np.gradient(qq, tt) - y * np.gradient(pp, tt))
+    x, y, z = position
+    out = f + x * np.gradient(qq, tt) - y * np.gradient(pp, tt) + z * (pp * pp + qq * qq)
+    if r is not None:
+        rr = np.asarray(r, dtype=float)
+        if rr.shape != tt.shape:
+            raise SignalError("the yaw rate needs the CG specific force's time base")
+        out = out - rr * (x * pp + y * qq)
+    return np.asarray(out)

@@ -22,7 +22,7 @@ import numpy as np
 from gearmon.core.arrays import FloatArray
 from gearmon.core.errors import TelemetryError
 from gearmon.core.units import EARTH_RADIUS, STANDARD_GRAVITY
-from gearmon.sim.landing import SimulatedLanding, sensor_samples
+from gearmon.sim.landing import SimulatedLanding, quarter_car_rates, sensor_samples
 from gearmon.sim.touchdown_run import TouchdownRun
 from gearmon.telemetry.records import LANDED_STATE_IN_AIR, LANDED_STATE_ON_GROUND, Channel, FlightRecord, StreamSpec
 
@@ -181,15 +181,6 @@ def _position_and_hud(
     return position, _with_approach(vfr_hud, POSITION_RATE, {"alt": -down})
 
 
-def _cumulative_trapezoid(y: FloatArray, t: FloatArray) -> FloatArray:
-    """The running trapezoid integral of ``y`` over ``t`` [s] from 0 at ``t[0]``, as
-    ``scipy.integrate.cumulative_trapezoid(y, t, initial=0)`` sums it (without importing
-    scipy.integrate). [y's unit times s]"""
-    out = np.zeros(y.shape)
-    out[1:] = np.cumsum(np.diff(t) * (y[1:] + y[:-1]) / 2.0)
-    return out
-
-
 def _imu_record(
     landing: SimulatedLanding, t_run: FloatArray, rng: np.random.Generator, acc_noise: float, gyro_noise: float
 ) -> tuple[Channel, FloatArray, FloatArray, FloatArray]:
@@ -197,14 +188,8 @@ def _imu_record(
     run, frame = landing.run, landing.airframe
     if landing.imu is not None:
         return _coupled_imu(landing, t_run, rng, acc_noise, gyro_noise)
-    # CG IMU: specific force -g n (body z down) and the rates, the struts' pitch and roll
-    # accelerations integrated from the first contact on (JSBSim's own before it)
-    _, qdot, pdot = landing.rigid_body
-    first = int(np.searchsorted(t_run, min((s.record_start for s in landing.struts if s.touched), default=t_run[-1])))
-    p = np.array(run.p, dtype=float)
-    q = np.array(run.q, dtype=float)
-    p[first:] = p[first] + _cumulative_trapezoid(pdot[first:], t_run[first:])
-    q[first:] = q[first] + _cumulative_trapezoid(qdot[first:], t_run[first:])
+    # CG IMU: specific force -g n (body z down) and the rates (quarter_car_rates)
+    p, q = quarter_car_rates(run, landing.rigid_body, landing.struts)
     t_imu, si = _on_clock(run, t_run, frame.imu_rate)
     n = t_imu.size
 

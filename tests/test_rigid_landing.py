@@ -86,8 +86,8 @@ def test_safety_no_false_service_no_missed_failure(readings: list[Read]) -> None
 
 @pytest.mark.xfail(
     strict=True,
-    reason="issue 24 open: 3 of these 12 mains are refused as imprecise (both healthy 737 mains at 2 m/s, "
-    "0.91 +- 0.21 and 0.92 +- 0.22: the aerodynamic variants disagree; one pa28 main that worked 0.26 s)",
+    reason="issue 24 open: 1 of these 12 mains is refused as imprecise (the healthy 737 left main at 2 m/s, "
+    "1.07 +- 0.17: its fits with and without the hanging samples disagree)",
 )
 def test_every_main_is_read(readings: list[Read]) -> None:
     """What a maintainer needs: every main of these landings read (the quarter car read all of them,
@@ -97,9 +97,10 @@ def test_every_main_is_read(readings: list[Read]) -> None:
 
 
 def test_no_more_mains_refused_than_today(readings: list[Read]) -> None:
-    """Until the above holds: the refusals counted, so that more cannot pass unseen (measured 3 of 12)."""
+    """Until the above holds: the refusals counted, so that more cannot pass unseen (measured 1 of 12; 3 before
+    the aerodynamic variants of docs/identification.md)."""
     mains = [r.struts[name].assessment for r in readings for name in r.mains]
-    assert len(mains) == 12 and sum(not a.assessable for a in mains) <= 3
+    assert len(mains) == 12 and sum(not a.assessable for a in mains) <= 1
 
 
 def test_sound_sensors_raise_no_sensor_fault(readings: list[Read]) -> None:
@@ -147,3 +148,60 @@ def test_zeta2_is_the_struts_equivalent_damping(readings: list[Read]) -> None:
             allowance = (0.10 if name in r.mains else 0.15) * truth / r.health.get(name, 1.0)
             assert abs(s.assessment.zeta2 - truth) <= allowance, (r.aircraft, r.health, name, s.assessment.zeta2, truth)
     assert read >= 9  # refusals are bounded by test_no_more_mains_refused_than_today; here: enough read
+
+
+#: Off the 2 m/s of CASES, every shipped airframe with a rigid path, a worn left main (below the 0.7 service
+#: threshold) beside a healthy right one; seeds not used while the path's aerodynamic variants and trust window
+#: were chosen (docs/identification.md). [m/s], [-]
+SWEEP = tuple((aircraft, sink) for aircraft in ("pa28", "737", "uav20") for sink in (1.25, 2.75))
+SWEEP_WORN = 0.4
+
+
+@pytest.fixture(scope="module")
+def sweep() -> list[Read]:
+    return [_read(aircraft, sink, {"left_main": SWEEP_WORN}, 950 + k) for k, (aircraft, sink) in enumerate(SWEEP)]
+
+
+def _sweep_safety(reads: list[Read]) -> list[tuple[str, str, str, float]]:
+    """Every strut a maintainer would be misled by: the worn main OK or WATCH, a healthy strut SERVICE."""
+    out = []
+    for r in reads:
+        for name, s in r.struts.items():
+            worn = r.health.get(name, 1.0) < r.service
+            if (worn and s.verdict in ("OK", "WATCH")) or (not worn and s.verdict == "SERVICE"):
+                out.append((r.aircraft, name, s.verdict, s.assessment.health))
+    return out
+
+
+def test_sweep_safety(sweep: list[Read]) -> None:
+    """What a maintainer must never see, on every strut of the pa28's and the 737's sweep landings: the worn main
+    (0.4, below the 0.7 threshold) OK or WATCH, a healthy strut SERVICE (truths: the simulated health; the
+    verdict as analyze gives it)."""
+    assert not _sweep_safety([r for r in sweep if r.aircraft != "uav20"])
+
+
+@pytest.mark.xfail(
+    strict=True,
+    reason="issue 24 open: the uav20's healthy right main at 1.25 m/s reads 0.65 +- 0.13, SERVICE (its damper, "
+    "exponent 0.8, is nearly collinear with the lift's heave-velocity term; docs/identification.md)",
+)
+def test_sweep_safety_uav20(sweep: list[Read]) -> None:
+    """As :func:`test_sweep_safety`, on the uav20."""
+    assert not _sweep_safety([r for r in sweep if r.aircraft == "uav20"])
+
+
+def test_sweep_mains_read(sweep: list[Read]) -> None:
+    """Refusals counted, so that more cannot pass unseen: 8 of the sweep's 12 mains read (measured; the 737's and
+    the uav20's other four refused as imprecise)."""
+    mains = [r.struts[name].assessment for r in sweep for name in r.mains]
+    assert len(mains) == 12 and sum(a.assessable for a in mains) >= 8, [(a.name, a.reason) for a in mains]
+
+
+@pytest.mark.xfail(strict=True, reason="issue 24 open: the uav20's healthy right main at 1.25 m/s reads 0.35 low")
+def test_sweep_mains_within_the_acceptance(sweep: list[Read]) -> None:
+    """Issue 24 acceptance 1: every main read within 0.10 of its truth, with noise."""
+    for r in sweep:
+        for name in r.mains:
+            a = r.struts[name].assessment
+            if a.assessable:
+                assert abs(a.health - r.health.get(name, 1.0)) <= 0.10, (r.aircraft, r.health, name, a.health)

@@ -5,11 +5,20 @@ from its two accelerometers; :func:`gearmon.core.identify.identify_target` fits 
 it works (:mod:`gearmon.core.identify_joint`). What the recovered force still holds besides the
 struts is the airframe's aerodynamics: lift and moments that change within the struts' band with the
 heave velocity, the attitude and its rates (the fit's nuisance columns), and with the height over
-the runway (ground effect), which moves with the stroke itself and which no column can tell from
-the spring. So the fit is made three times, with the full set of aerodynamic states
-(``AERO_STATES``), with the rates alone, and with none; the readings' spread between them is the
-aerodynamic model's share of the uncertainty, added in quadrature to the fit's own (HAC) standard
-error. A spring scale whose interval is wider than ``STIFFNESS_PRECISION`` is not reported (NaN,
+the runway (ground effect), which moves with the stroke itself. Measured on the coupled world
+(JSBSim's aerodynamics over a landing, from 0.5 s before the touchdown to 3 s after): lift changes
+by 8-29 % of the weight (rms), and a linear model in the angle of attack (heave velocity and pitch)
+and pitch rate leaves 0.1-1.4 %, with the height 0.03-0.4 %. So the fit is made on the aerodynamic
+states ``AERO_STATES`` and the hanging samples (:func:`gearmon.core.identify_joint.fit_working`),
+then again with the height added, and again without the hanging samples (``AERO_VARIANTS``): the
+health readings' spread is the aerodynamic model's share of its uncertainty, added in quadrature to
+the fit's own (HAC) standard error. A fit without aerodynamic states, which an earlier version
+also spread over, is a model known to be wrong (the lift's 8-29 %), and widened every interval
+past use (most healthy mains refused as imprecise). The spring scale shares its columns with the
+lift's dependence on the height and the attitude, so its spread also takes the fits with the rates
+alone and with no aerodynamic states (``STIFFNESS_VARIANTS``): on the coupled world its readings
+move by up to 0.3 between them, and a spring scale read on the first three alone read a healthy
+pa28 nose 0.67 +- 0.07 (SERVICE). A spring scale whose interval is wider than ``STIFFNESS_PRECISION`` is not reported (NaN,
 with a warning): the verdict's stiffness rule must not act on it. SI: [m/s^2], [m], [Hz], fractions [-].
 """
 
@@ -35,8 +44,16 @@ from gearmon.core.strut import QuarterCar
 #: The aerodynamic states the nuisance columns are made of, in the rows of ``states``: heave
 #: velocity [m/s], pitch [rad], pitch rate [rad/s], roll [rad], roll rate [rad/s]. [-]
 AERO_STATES = ("heave_velocity", "pitch", "pitch_rate", "roll", "roll_rate")
-#: The fits whose spread is the aerodynamic model's uncertainty: row indices into ``states``. [-]
-AERO_VARIANTS: tuple[tuple[int, ...], ...] = ((0, 1, 2, 3, 4), (0, 2, 4), ())
+#: The fits whose spread is the aerodynamic model's uncertainty of the health, the reported one
+#: first: (row indices into ``states`` and the height, 5, the heave velocity integrated over the
+#: record; whether the hanging samples are fitted). [-]
+AERO_VARIANTS: tuple[tuple[tuple[int, ...], bool], ...] = (
+    ((0, 1, 2, 3, 4), True),
+    ((0, 1, 2, 3, 4, 5), True),
+    ((0, 1, 2, 3, 4), False),
+)
+#: ... and of the spring scale, besides those. [-]
+STIFFNESS_VARIANTS: tuple[tuple[tuple[int, ...], bool], ...] = (((0, 2, 4), False), ((), False))
 #: A spring scale read to no better than this (one standard deviation) is not reported. [-]
 STIFFNESS_PRECISION = 0.10
 #: The two-sided 90 % normal quantile. [-]
@@ -100,14 +117,14 @@ def assess_strut_joint(
     base = ident_mod.with_target(
         ident_mod.stroke_signals(gear, fuselage, fs, fc, rest_samples, highpass=False), force, None, spring_law, fc
     )
-    variants = [dataclasses.replace(base, nuisance=np.vstack([states[list(rows)], base.nuisance])) for rows in AERO_VARIANTS]
-    fits = [fit_working(v, fc, alpha) for v in variants]
+    variants, fits = _variant_fits(base, states, fs, fc, alpha)
     main = fits[0]
     if not main.identified:
         return _refused(name, f"not identified: {main.reason}", fc, index)
-    (health, health_sigma), (kappa, kappa_sigma) = _with_spread(fits, gain_nominal, stiffness_nominal)
+    (health, health_sigma), (kappa, kappa_sigma) = _with_spread(fits, len(AERO_VARIANTS), gain_nominal, stiffness_nominal)
     if mass_share is not None:
-        health_sigma = math.hypot(health_sigma, _mass_sigma(variants[0], fc, main.alpha, mass_share, gain_nominal, health))
+        mass_part = _mass_sigma(variants[0], fc, main.alpha, mass_share, gain_nominal, health, AERO_VARIANTS[0][1])
+        health_sigma = math.hypot(health_sigma, mass_part)
     if not Z90 * health_sigma <= precision:
         why = f"90 % interval wider than +-{precision:.2f}; the strut worked for {main.samples / fs:.2f} s of the record"
         return _refused(name, f"imprecise: health {health:.2f} +- {health_sigma:.2f} ({why})", fc, index)
@@ -130,15 +147,33 @@ def assess_strut_joint(
                        (peak_stroke, bottomed), warnings, fc, index)  # fmt: skip
 
 
+def _variant_fits(
+    base: StrokeSignals, states: FloatArray, fs: float, fc: float, alpha: float
+) -> tuple[list[StrokeSignals], list[Identification]]:
+    """The signals and fits of ``AERO_VARIANTS`` then ``STIFFNESS_VARIANTS``: ``states`` (``AERO_STATES``)
+    and the height, the heave velocity integrated over the record (ground effect) [m], as nuisance
+    rows; at ``fs`` [Hz], nominal frequency ``fc`` [Hz], damper exponent ``alpha`` [-]."""
+    rows = np.vstack([states, np.cumsum(states[0]) / fs])
+    specs = (*AERO_VARIANTS, *STIFFNESS_VARIANTS)
+    variants = [dataclasses.replace(base, nuisance=np.vstack([rows[list(r)], base.nuisance])) for r, _ in specs]
+    return variants, [fit_working(v, fc, alpha, hanging=hang) for v, (_, hang) in zip(variants, specs, strict=True)]
+
+
 def _mass_sigma(
-    sig: StrokeSignals, fc: float, alpha: float, mass_share: tuple[FloatArray, float, float], gain_nominal: float, health: float
+    sig: StrokeSignals,
+    fc: float,
+    alpha: float,
+    mass_share: tuple[FloatArray, float, float],
+    gain_nominal: float,
+    health: float,
+    hanging: bool = False,
 ) -> float:
     """The health's standard error from the mass properties [-]. The recovered force is the heave row's
     part, proportional to the landing mass, plus the pitch and roll rows', proportional to the
     inertias; the fit is linear in its target, so each part carries its part of the health, and a
     relative error of the mass or of the inertias moves the health by that part times it."""
     part, mass_sigma, inertia_sigma = mass_share
-    from_mass = damper_gain(sig, fc, alpha, part) / gain_nominal
+    from_mass = damper_gain(sig, fc, alpha, part, hanging=hanging) / gain_nominal
     if not math.isfinite(from_mass):
         return 0.0
     return math.hypot(mass_sigma * from_mass, inertia_sigma * (health - from_mass))
@@ -204,13 +239,17 @@ def _refused(name: str, reason: str, fc: float, index: float) -> StrutAssessment
     return StrutAssessment(name=name, assessable=False, reason=reason, fc=fc, damping_index=index, identification_method=METHOD)
 
 
-def _with_spread(fits: list[Identification], gain_nominal: float, stiffness_nominal: float) -> tuple[tuple[float, float], ...]:
+def _with_spread(
+    fits: list[Identification], n_health: int, gain_nominal: float, stiffness_nominal: float
+) -> tuple[tuple[float, float], ...]:
     """Health and spring scale of the first fit, each with its standard error: the fit's own (HAC)
-    and the spread of the other fits' readings, in quadrature (see the module notes). [-]"""
+    and the spread of the other fits' readings, in quadrature (see the module notes): the health's
+    over the first ``n_health`` fits, the spring scale's over all. [-]"""
     main, others = fits[0], [f for f in fits[1:] if f.identified]
+    health_others = [f for f in fits[1:n_health] if f.identified]
     health = main.damping_per_mass / gain_nominal
     kappa = main.omega2_squared / stiffness_nominal
-    spread_h = max((abs(f.damping_per_mass / gain_nominal - health) for f in others), default=0.0)
+    spread_h = max((abs(f.damping_per_mass / gain_nominal - health) for f in health_others), default=0.0)
     spread_k = max((abs(f.omega2_squared / stiffness_nominal - kappa) for f in others), default=0.0)
     return (
         (health, math.hypot(main.damping_per_mass_sigma / gain_nominal, spread_h)),
@@ -223,6 +262,7 @@ __all__ = [
     "AERO_VARIANTS",
     "METHOD",
     "STIFFNESS_PRECISION",
+    "STIFFNESS_VARIANTS",
     "Z90",
     "assess_strut_joint",
 ]

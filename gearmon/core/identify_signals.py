@@ -166,8 +166,8 @@ def with_target(
     velocity, stroke, held = _topped_out_drift(sig, spring_law, fc)
     s = np.maximum(-stroke, 0.0)
     contact = (s > TOPPED_OUT_STROKE).astype(float)
-    contact[held:] = 0.0  # the stroke unknown there: no sample of the fit (:mod:`gearmon.core.identify_joint`)
-    topped = 1.0 - contact
+    contact[held:] = -1.0  # the stroke unknown there (neither working nor hanging): no sample of the fit
+    topped = (contact == 0).astype(float)
     law = np.asarray(spring_law(s), dtype=float)
     gear = sig.fuselage - sig.stroke_acceleration
     return replace(
@@ -178,7 +178,7 @@ def with_target(
         stroke=stroke,
         velocity_raw=velocity,
         in_contact=contact,
-        spring_column=-contact * law,
+        spring_column=-(contact > 0).astype(float) * law,
     )
 
 
@@ -190,6 +190,10 @@ TOPPED_STILL = 1e-3
 #: A topped-out stretch is taken only where the stroke integrated from rest, less the drift found so
 #: far, is within this fraction of the static compression of full extension. [-]
 TOPPED_OUT_FRACTION = 0.3
+#: Past the last topped-out stretch the stroke is trusted for this many nominal periods of the
+#: strut's work from its next contact (not from the stretch: a leg that never tops out again after
+#: the touchdown works from a moment after the rest before it). [-]
+TRUSTED_PERIODS = 1.0
 
 
 def _static_compression(spring_law: Callable[[FloatArray], FloatArray], fs: float, fc: float) -> float:
@@ -253,8 +257,12 @@ def _topped_out_drift(
         after = t > at[-1]
         drift_y[after] = ay[-1] + (ay[-1] - ay[-2]) / (at[-1] - at[-2]) * (t[after] - at[-1])
     # past the last reading the drift grows unchecked (a strut that settles on its static position
-    # does not top out again): the stroke is trusted for one nominal period after it
-    return v0 - np.gradient(drift_y, 1.0 / fs), y0 - drift_y, min(n, round((at[-1] + 1.0 / fc) * fs))
+    # does not top out again): the stroke is trusted for TRUSTED_PERIODS from the next contact
+    y = y0 - drift_y
+    last = min(n - 1, round(at[-1] * fs))
+    working = np.flatnonzero(-y[last:] > TOPPED_OUT_STROKE)
+    start = last + int(working[0]) if working.size else last
+    return v0 - np.gradient(drift_y, 1.0 / fs), y, min(n, round(start + TRUSTED_PERIODS * fs / fc))
 
 
 def _end_weights(n: int, dt: float) -> FloatArray:

@@ -469,12 +469,11 @@ def _strut_landing(
 
 
 def quarter_car_rates(run: TouchdownRun, rigid_body: FloatArray, struts: Sequence[StrutLanding]) -> tuple[FloatArray, FloatArray]:
-    """The quarter-car world's roll and pitch rates on the run's grid [rad/s]: JSBSim's before the
-    first strut's record starts, then the rigid body's roll and pitch accelerations
-    (:func:`_rigid_body`, [rad/s^2]) integrated from there."""
+    """The quarter-car world's roll and pitch rates [rad/s]: JSBSim's until the first record starts,
+    then the rigid body's accelerations (:func:`_rigid_body`, [rad/s^2]) integrated."""
     _, qdot, pdot = rigid_body
     t = run.t
-    first = _first_record(run, struts)
+    first = int(np.searchsorted(t, min((s.record_start for s in struts if s.touched), default=t[-1])))
     p = np.array(run.p, dtype=float)
     q = np.array(run.q, dtype=float)
     p[first:] = p[first] + _cumulative_trapezoid(pdot[first:], t[first:])
@@ -483,9 +482,7 @@ def quarter_car_rates(run: TouchdownRun, rigid_body: FloatArray, struts: Sequenc
 
 
 def _cumulative_trapezoid(y: FloatArray, t: FloatArray) -> FloatArray:
-    """The running trapezoid integral of ``y`` over ``t`` [s] from 0 at ``t[0]``, as
-    ``scipy.integrate.cumulative_trapezoid(y, t, initial=0)`` sums it (without importing
-    scipy.integrate). [y's unit times s]"""
+    """``scipy.integrate.cumulative_trapezoid(y, t, initial=0)`` without importing it. [y's unit times s]"""
     out = np.zeros(y.shape)
     out[1:] = np.cumsum(np.diff(t) * (y[1:] + y[:-1]) / 2.0)
     return out
@@ -495,16 +492,13 @@ def _rigid_body(run: TouchdownRun, struts: list[StrutLanding]) -> FloatArray:
     """Heave, pitch and roll accelerations of the airframe that the struts' sprung accelerations imply.
 
     A rigid airframe moves the point above strut i (body x_i forward, y_i right, z_i down) vertically
-    by ``a + x_i q' - y_i p' + z_i (p^2 + q^2)`` (:mod:`gearmon.core.kinematics`, the yaw rate left
-    out). The linear part's three unknowns are fitted (exactly, for three legs) to the struts'
-    ``x2''_i``, taken as zero before a strut's record starts and held after it ends; the rates are
-    their integrals (:func:`quarter_car_rates`). This world's quarter cars are no rigid body, and its
-    rates, integrated from the static shares' small "dumbbell" inertia, are large (the uav20 pitches
-    at 1.8 rad/s at 1 m/s), so the centripetal term is not solved for in the rates (that ODE has no
-    bounded solution when a damper has failed) but taken off the heave at the struts' mean depth
-    (``a`` less ``z_mean (p^2 + q^2)``): a CG IMU moved to a strut by the full transfer then reads
-    its record within ``(z_i - z_mean) (p^2 + q^2)`` (measured: 0.10 m/s^2 on that uav20's nose, 1.1
-    without; nothing on the 737, whose struts' depths fit the heave-pitch-roll plane exactly).
+    by ``a + x_i q' - y_i p' + z_i (p^2 + q^2)`` (:mod:`gearmon.core.kinematics`). The linear part is
+    fitted (exactly, for three legs) to the struts' ``x2''_i``, zero before a strut's record starts and
+    held after it ends; the rates are its integrals (:func:`quarter_car_rates`). These quarter cars
+    are no rigid body (the uav20 pitches at 1.8 rad/s on its static shares' inertia; with a failed
+    damper the centripetal ODE has no bounded solution), so the term is taken off the heave at the
+    struts' mean depth: the CG IMU moved to strut i reads its record within ``(z_i - z_mean) (p^2 +
+    q^2)`` (0.10 m/s^2 on that uav20's nose, 1.1 without; nothing on the 737).
 
     Returns
     -------
@@ -526,11 +520,6 @@ def _rigid_body(run: TouchdownRun, struts: list[StrutLanding]) -> FloatArray:
     depth, *_ = np.linalg.lstsq(geometry, np.array([s.definition.position[2] for s in struts]), rcond=None)
     solution[0] -= depth[0] * (p * p + q * q)
     return np.asarray(solution)
-
-
-def _first_record(run: TouchdownRun, struts: Sequence[StrutLanding]) -> int:
-    """The run's sample where the first touching strut's record starts. [-]"""
-    return int(np.searchsorted(run.t, min((s.record_start for s in struts if s.touched), default=run.t[-1])))
 
 
 def assess_landing(landing: SimulatedLanding, cache: MutableMapping[str, Calibration] | None = None) -> list[StrutAssessment]:

@@ -73,8 +73,9 @@ def fit_working(sig: StrokeSignals, fc: float, alpha: float | None, *, hanging: 
         den = rss[i - 1] - 2.0 * rss[i] + rss[i + 1]
         if den > 0:
             a_best = alphas[i] + 0.5 * ALPHA_STEP * (rss[i - 1] - rss[i + 1]) / den
-    X, (beta, r_ss) = _columns(u, a_best, others), _solve(u, a_best, others, y)
-    if np.linalg.matrix_rank(X) < X.shape[1]:
+    X = _columns(u, a_best, others)
+    beta, r_ss, full = fits[i] if a_best == alphas[i] else _solve(u, a_best, others, y)
+    if not full:
         return Identification(False, reason="the force law's columns are collinear on the fitted samples (no unique fit)")
     r = y - X @ beta
     total = float(np.sum((y - np.mean(y)) ** 2))
@@ -142,7 +143,7 @@ def damper_gain(sig: StrokeSignals, fc: float, alpha: float, target: FloatArray,
     if isinstance(design, str):
         return math.nan
     u, others, y, vmax = design
-    b, _ = _solve(u, alpha, others, y)
+    b, _, _ = _solve(u, alpha, others, y)
     return -float(b[0]) / vmax**alpha
 
 
@@ -151,12 +152,13 @@ def _columns(u: FloatArray, alpha: float, others: FloatArray) -> FloatArray:
     return np.column_stack([np.sign(u) * np.abs(u) ** alpha, others])
 
 
-def _solve(u: FloatArray, alpha: float, others: FloatArray, y: FloatArray) -> tuple[FloatArray, float]:
-    """Least squares of ``y`` on :func:`_columns`: coefficients and residual sum of squares."""
+def _solve(u: FloatArray, alpha: float, others: FloatArray, y: FloatArray) -> tuple[FloatArray, float, bool]:
+    """Least squares of ``y`` on :func:`_columns`: coefficients, residual sum of squares and whether
+    the columns have full rank."""
     X = _columns(u, alpha, others)
-    b, *_ = np.linalg.lstsq(X, y, rcond=None)
+    b, _, rank, _ = np.linalg.lstsq(X, y, rcond=None)
     r = y - X @ b
-    return np.asarray(b, dtype=np.float64), float(r @ r)
+    return np.asarray(b, dtype=np.float64), float(r @ r), bool(rank == X.shape[1])
 
 
 __all__ = ["MIN_WORKING_SAMPLES", "damper_gain", "fit_working"]

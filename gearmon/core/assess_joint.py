@@ -17,9 +17,10 @@ also spread over, is a model known to be wrong (the lift's 8-29 %), and widened 
 past use (most healthy mains refused as imprecise). The spring scale shares its columns with the
 lift's dependence on the height and the attitude, so its spread also takes the fits with the rates
 alone and with no aerodynamic states (``STIFFNESS_VARIANTS``): on the coupled world its readings
-move by up to 0.3 between them, and a spring scale read on the first three alone read a healthy
-pa28 nose 0.67 +- 0.07 (SERVICE). A spring scale whose interval is wider than ``STIFFNESS_PRECISION`` is not reported (NaN,
-with a warning): the verdict's stiffness rule must not act on it. SI: [m/s^2], [m], [Hz], fractions [-].
+move by 0.3-1 between them (a healthy pa28 main: 1.14 with every state, 0.29 with the rates
+alone), and spread over the health's fits alone it read a healthy pa28 nose 0.67 +- 0.07
+(SERVICE). A spring scale whose interval is wider than ``STIFFNESS_PRECISION`` is not reported
+(NaN, with a warning): the verdict's stiffness rule must not act on it. SI: [m/s^2], [m], [Hz], fractions [-].
 """
 
 from __future__ import annotations

@@ -24,7 +24,7 @@ columns take a constant, a drift ``t`` and ``t^2`` and the aerodynamic states th
 (the airframe's heave velocity, pitch and roll angles and rates: lift and moments change within
 the struts' band).
 
-Standard errors: the working samples' residuals with a HAC (Newey-West) covariance, lags over
+Standard errors: the fitted samples' residuals with a HAC (Newey-West) covariance, lags over
 ``HAC_PERIODS`` nominal periods. SI throughout: [m/s^2], [m/s], [m], [Hz].
 """
 

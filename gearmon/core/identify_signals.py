@@ -70,7 +70,8 @@ class StrokeSignals:
         path), filtered as the target is; empty by default. [any]
     in_contact : numpy.ndarray or None
         A strut resting topped out before the contact (:func:`with_target`): 1 where it works
-        (below its top stop), 0 where it hangs topped out; None: it rests at its static position. [-]
+        (below its top stop), 0 where it hangs topped out, -1 past the stretch its stroke is trusted
+        over; None: it rests at its static position. [-]
     spring_column : numpy.ndarray or None
         Then also its spring column, ``-in_contact * law(s)`` of its compression from full extension
         ``s = -stroke`` (:mod:`gearmon.core.identify_joint`). [m]

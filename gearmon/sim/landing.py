@@ -495,10 +495,9 @@ def _rigid_body(run: TouchdownRun, struts: list[StrutLanding]) -> FloatArray:
     by ``a + x_i q' - y_i p' + z_i (p^2 + q^2)`` (:mod:`gearmon.core.kinematics`). The linear part is
     fitted (exactly, for three legs) to the struts' ``x2''_i``, zero before a strut's record starts and
     held after it ends; the rates are its integrals (:func:`quarter_car_rates`). These quarter cars
-    are no rigid body (the uav20 pitches at 1.8 rad/s on its static shares' inertia; with a failed
-    damper the centripetal ODE has no bounded solution), so the term is taken off the heave at the
-    struts' mean depth: the CG IMU moved to strut i reads its record within ``(z_i - z_mean) (p^2 +
-    q^2)`` (0.10 m/s^2 on that uav20's nose, 1.1 without; nothing on the 737).
+    are no rigid body (the uav20 pitches at 1.8 rad/s; with a failed damper the centripetal ODE has
+    no bounded solution): the term is taken off the heave at the struts' mean depth, so the CG IMU moved
+    to strut i reads its record within ``(z_i - z_mean) (p^2 + q^2)`` (0.10 m/s^2 on the uav20's nose).
 
     Returns
     -------
@@ -518,7 +517,8 @@ def _rigid_body(run: TouchdownRun, struts: list[StrutLanding]) -> FloatArray:
     solution, *_ = np.linalg.lstsq(geometry, sprung, rcond=None)
     p, q = quarter_car_rates(run, solution, struts)
     depth, *_ = np.linalg.lstsq(geometry, np.array([s.definition.position[2] for s in struts]), rcond=None)
-    solution[0] -= depth[0] * (p * p + q * q)
+    first = int(np.searchsorted(run.t, min((s.record_start for s in struts if s.touched), default=run.t[-1])))
+    solution[0, first:] -= depth[0] * (p * p + q * q)[first:]  # before the records: the steady 1 g descent
     return np.asarray(solution)
 
 

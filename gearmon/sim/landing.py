@@ -473,12 +473,17 @@ def quarter_car_rates(run: TouchdownRun, rigid_body: FloatArray, struts: Sequenc
     then the rigid body's accelerations (:func:`_rigid_body`, [rad/s^2]) integrated."""
     _, qdot, pdot = rigid_body
     t = run.t
-    first = int(np.searchsorted(t, min((s.record_start for s in struts if s.touched), default=t[-1])))
+    first = _first_record(run, struts)
     p = np.array(run.p, dtype=float)
     q = np.array(run.q, dtype=float)
     p[first:] = p[first] + _cumulative_trapezoid(pdot[first:], t[first:])
     q[first:] = q[first] + _cumulative_trapezoid(qdot[first:], t[first:])
     return p, q
+
+
+def _first_record(run: TouchdownRun, struts: Sequence[StrutLanding]) -> int:
+    """The run's sample where the first touching strut's record starts. [-]"""
+    return int(np.searchsorted(run.t, min((s.record_start for s in struts if s.touched), default=run.t[-1])))
 
 
 def _cumulative_trapezoid(y: FloatArray, t: FloatArray) -> FloatArray:
@@ -489,20 +494,14 @@ def _cumulative_trapezoid(y: FloatArray, t: FloatArray) -> FloatArray:
 
 
 def _rigid_body(run: TouchdownRun, struts: list[StrutLanding]) -> FloatArray:
-    """Heave, pitch and roll accelerations of the airframe that the struts' sprung accelerations imply.
-
-    A rigid airframe moves the point above strut i (body x_i forward, y_i right, z_i down) vertically
-    by ``a + x_i q' - y_i p' + z_i (p^2 + q^2)`` (:mod:`gearmon.core.kinematics`). The linear part is
-    fitted (exactly, for three legs) to the struts' ``x2''_i``, zero before a strut's record starts and
-    held after it ends; the rates are its integrals (:func:`quarter_car_rates`). These quarter cars
-    are no rigid body (the uav20 pitches at 1.8 rad/s; with a failed damper the centripetal ODE has
-    no bounded solution): the term is taken off the heave at the struts' mean depth, so the CG IMU moved
-    to strut i reads its record within ``(z_i - z_mean) (p^2 + q^2)`` (0.10 m/s^2 on the uav20's nose).
-
-    Returns
-    -------
-    numpy.ndarray, shape (3, N)
-        ``a`` (up, [m/s^2]), ``q'`` (pitch up, [rad/s^2]), ``p'`` (right wing down, [rad/s^2]) on the run's grid.
+    """Heave ``a`` (up) [m/s^2], pitch ``q'`` (up) and roll ``p'`` (right wing down) [rad/s^2] that the
+    struts' sprung accelerations imply, (3, N) on the run's grid. The point above strut i (body x_i,
+    y_i, z_i) moves vertically by ``a + x_i q' - y_i p' + z_i (p^2 + q^2)`` (:mod:`gearmon.core.kinematics`);
+    the linear part is fitted (exactly, for three legs) to the struts' ``x2''_i`` (zero before a
+    record, held after it), the rates are its integrals (:func:`quarter_car_rates`). These quarter
+    cars are no rigid body (the uav20 pitches at 1.8 rad/s; with a failed damper the centripetal ODE
+    blows up), so the term comes off the heave at the struts' mean depth: the moved CG IMU reads
+    strut i within ``(z_i - z_mean) (p^2 + q^2)`` (0.10 m/s^2 on the uav20's nose).
     """
     sprung = np.zeros((len(struts), run.t.size))
     for i, s in enumerate(struts):
@@ -517,7 +516,7 @@ def _rigid_body(run: TouchdownRun, struts: list[StrutLanding]) -> FloatArray:
     solution, *_ = np.linalg.lstsq(geometry, sprung, rcond=None)
     p, q = quarter_car_rates(run, solution, struts)
     depth, *_ = np.linalg.lstsq(geometry, np.array([s.definition.position[2] for s in struts]), rcond=None)
-    first = int(np.searchsorted(run.t, min((s.record_start for s in struts if s.touched), default=run.t[-1])))
+    first = _first_record(run, struts)
     solution[0, first:] -= depth[0] * (p * p + q * q)[first:]  # before the records: the steady 1 g descent
     return np.asarray(solution)
 

@@ -16,9 +16,11 @@ idle cores).
 from __future__ import annotations
 
 import argparse
+import json
 import sys
 from concurrent.futures import ProcessPoolExecutor
 from multiprocessing import get_context
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -70,12 +72,24 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--seeds", type=int, nargs="+", default=[9001, 9201, 9401], help="series seeds (default 9001 9201 9401)")
     parser.add_argument("--workers", type=int, default=2, help="processes (default 2)")
+    parser.add_argument(
+        "--readings",
+        type=Path,
+        help="folder of the series' readings as JSON (seed-S.json): read where present, else simulated and written there",
+    )
     args = parser.parse_args(argv)
     pooled = []
     with ProcessPoolExecutor(max_workers=args.workers, mp_context=get_context("spawn")) as pool:
         for seed in args.seeds:
-            print(f"seed {seed}: {LANDINGS} landings ...", file=sys.stderr, flush=True)
-            rows = list(pool.map(one_landing, [(seed, i) for i in range(LANDINGS)], chunksize=10))
+            saved = args.readings / f"seed-{seed}.json" if args.readings else None
+            if saved is not None and saved.is_file():
+                rows = json.loads(saved.read_text())
+            else:
+                print(f"seed {seed}: {LANDINGS} landings ...", file=sys.stderr, flush=True)
+                rows = list(pool.map(one_landing, [(seed, i) for i in range(LANDINGS)], chunksize=10))
+                if saved is not None:
+                    saved.parent.mkdir(parents=True, exist_ok=True)
+                    saved.write_text(json.dumps(rows))
             print(f"seed {seed}")
             hits = coverage(seed, rows)
             pooled += list(hits.values())

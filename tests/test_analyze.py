@@ -89,9 +89,10 @@ def test_closed_loop(tmp_path: Path, capsys: pytest.CaptureFixture[str], aircraf
         limit = NOSE_737_NOISY_ZETA2 if (noisy and aircraft == "737" and strut["name"] == "nose") else dz
         assert abs(strut["zeta2"] - true["zeta2_true"]) <= limit, strut["name"]
         assert abs(strut["health"] - true["health_true"]) <= dh, strut["name"]
-        # the shock fit's V0 against the JSBSim contact sink rate of the strut: the fit spans a
-        # grid of 17 widths; 7 % covers the worst seen (uav20 mains, 6 %)
-        assert strut["contact_sink_rate"] == pytest.approx(true["contact_sink_rate"], rel=0.07, abs=0.02)
+        # the shock fit's V0 against the JSBSim contact sink rate of the strut, within what a user
+        # reads it for: the hard-landing limits it is set against are stated in whole ft/s (10 ft/s,
+        # docs/airframe.md), so half of one, 0.1524 m/s, rounded down to 0.15
+        assert strut["contact_sink_rate"] == pytest.approx(true["contact_sink_rate"], abs=0.15)
         # the struts' stiffness is nominal: noise-free, the suspension frequency matches its model
         # within 1.5 % (a 15 s record resolves the crossing to 1/15 Hz, interpolated); with noise
         # the CG gyro's noise, differentiated and moved 12 m to the 737's nose, shifts it by ~10 %

@@ -46,6 +46,9 @@ def test_linear_strut_reads_back_both_ways_and_the_cache_is_used():
     a = run(gear, fus, 200.0, cache=cache)
     # the paper's reading: within its nuisance spread (3 sigma) and the grid step
     assert a.assessable and abs(a.paper_zeta2 - 0.5) <= 3 * a.paper_zeta2_sigma + 1e-3
+    # ... and that allowance itself within the 0.02 in zeta2 a noise-free reading must meet (issue 4's
+    # acceptance, tests/test_analyze.py LIMITS), so a spread grown too wide cannot widen this check
+    assert 3 * a.paper_zeta2_sigma + 1e-3 <= 0.02, a.paper_zeta2_sigma
     # the identification, noise-free on the model it fits: zeta2, health and stiffness to 0.5 %
     # (200 Hz records of a 1 kHz simulation; docs/identification.md)
     assert abs(a.zeta2 - 0.5) <= 0.0025 and abs(a.health - 1.0) <= 0.005 and abs(a.stiffness_ratio - 1.0) <= 0.005

@@ -115,7 +115,8 @@ def test_cg_only_reads_the_truth(sweep: list[dict[str, Any]]) -> None:
     # the gate refuses healthy noses only: a failed strut is never hidden behind "imprecise"
     assert all(r["strut"] == "nose" and r["health_true"] >= r["service"] for r in imprecise), [_label(r) for r in imprecise]
     noses = [r for r in sweep if r["strut"] == "nose"]
-    # the CG IMU must still read most noses: at least 80 % of them (measured: 35 of 40)
+    # the CG IMU must still read most noses: issue 24's acceptance 1 lets a nose be refused as
+    # imprecise on at most 20 % of noses
     assert len(imprecise) <= len(noses) // 5, [_label(r) for r in imprecise]
 
 

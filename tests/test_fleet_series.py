@@ -24,6 +24,7 @@ import pytest
 from gearmon.cli import main
 from gearmon.core.errors import OutputError
 from gearmon.core.outputs import atomic_write
+from gearmon.core.rules import WATCH_MARGIN
 from gearmon.fleet.store import APPLICATION_ID
 
 #: Issue 13's series: eight landings, the left main from 1.0 to 0.5. [-]
@@ -130,6 +131,10 @@ def test_series_worn_strut_is_service_and_tracked_honestly(series: dict[str, Any
         s = e["struts"]["left_main"]
         if k > 5:  # issue 13: the truth inside the reported 2-sigma interval at every landing after the fifth
             assert abs(s["tracked_health"] - truth(k)) <= 2.0 * s["tracked_health_sigma"], (k, s, truth(k))
+            # ... with a band narrow enough to be of use: its 2 sigma inside the WATCH margin (0.1), the
+            # distance from the service threshold at which a strut is watched, so a sigma grown too wide
+            # cannot widen this check
+            assert 2.0 * s["tracked_health_sigma"] <= WATCH_MARGIN, (k, s)
 
 
 def test_series_report_lists_the_landings_in_order_with_seconds(

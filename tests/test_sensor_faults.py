@@ -204,6 +204,11 @@ def test_a_landing_mass_10_percent_off_the_files_is_covered(factor: float) -> No
                 truth = WORN.get(a.name, 1.0)
                 read.append((seed, a.name, a.health, a.health_sigma, truth))
                 assert abs(a.health - truth) <= 1.645 * a.health_sigma, read[-1]
+                # ... and an interval of use: all of it on the truth's side of the service threshold (the truths,
+                # 0.5 and 1.0, are 0.2 and 0.3 from it), so that it still tells the verdict and the mass's share
+                # of the error cannot widen this check at will
+                low, high = a.health - 1.645 * a.health_sigma, a.health + 1.645 * a.health_sigma
+                assert high < frame.service_health if truth < frame.service_health else low > frame.service_health, read[-1]
     assert len(read) >= 2, read  # two mains read at least: a test of refusals alone would pass vacuously
 
 

@@ -34,7 +34,9 @@ AIRFRAMES = ("737", "pa28", "uav20")
 #: The issue's range, every 0.5 m/s. [m/s]
 SINK_RATES = (0.5, 1.0, 1.5, 2.0, 2.5, 3.0, 3.5)
 #: Beside them, each airframe's sink-rate limit x (1 -+ 3 %): cases just on each side of it, 3 %
-#: being clear of the sink rate's error in this sweep (at most 2.1 %, pa28 at 1.5 m/s). [-]
+#: being outside the 2.5 % within which simulate holds the descent it flies
+#: (``gearmon.sim.jsbsim_session.SINK_RATE_ACCEPTANCE``; the CG height's reading of it is asserted
+#: below), so the verdict on each side is not in doubt. [-]
 NEAR_LIMIT = (0.97, 1.03)
 #: uav20 reaches its 6 g load-factor limit only at 3.5 m/s (6.00 g): one case above it. [m/s]
 EXTRA = {"uav20": (4.0,)}

@@ -1,0 +1,300 @@
+"""The clock offset between a strut's gear accelerometer and the CG IMU, from the strut's own impact.
+
+A logger's clock that runs late by ``d`` stamps at ``t`` what its sensor read at ``t - d``: the
+stream is a pure time shift of the true one. On the rigid airframe's joint path
+(:mod:`gearmon.core.assess_joint`) the strut's force (recovered from the CG IMU's specific force and
+gyros, :mod:`gearmon.core.rigid_body`) and the fuselage record above it (the CG IMU moved there) are
+on the IMU's clock; the stroke is integrated from the fuselage record less the gear accelerometer's.
+So only the relative offset of the gear stream against the IMU enters the reading, and a shift of
+the gear record by ``-d`` puts every signal of the fit on the IMU's clock again, whichever of the two
+was late. Uncorrected it reads as a damper change: the stroke velocity is off by ``d`` times the
+gear's acceleration, which at the tire's impact is tens of m/s^2 (the coupled pa28's healthy mains
+read 1.04-1.11 with the gear 5 ms late, 0.87-0.90 with the IMU 5 ms late).
+
+**Estimator: a delay parameter in the force-law fit over the first compression.** For each trial
+offset ``d`` the gear record is delayed by ``-d`` (band-limited, :func:`delayed`), the stroke
+velocity and compression integrated from rest, and the strut's force per sprung mass fitted by
+least squares on the damper's ``|y'|^alpha sgn y'``, the airframe's spring law, a constant, a drift
+``t`` and the aerodynamic states (the joint fit's nuisance columns). At the true offset the strut's
+equation holds exactly, up to the records' noise; at any other the stroke velocity carries
+``(d - d_true)`` times the gear's acceleration, which no column can take (it is a pulse at the
+impact, not a smooth aerodynamic change), so the residual sum of squares is least at the true
+offset. The offset is the minimum of a scan (``SCAN_STEP`` over +-``SCAN_RANGE``), refined by the
+parabola through the three best points, the window recomputed at the estimate and scanned again.
+It is unbiased in the sense that matters here: the world's skew is a pure shift of one stream and
+the shift is inverted exactly (to the records' band), so any bias is the force law's own model error
+over the window, not the estimator's. Measured noise-free on the coupled pa28 (left main, right main,
+nose): 0.2-0.4 ms at no skew and with the gear 5 ms late.
+
+The fit is over the first compression only, from the stroke's break-out (the compression past
+:data:`~gearmon.core.identify_signals.TOPPED_OUT_STROKE`, where the leg leaves its top stop; before
+it the stop, not the force law, carries the tire's load) to its first top-out or ``WINDOW_PERIODS``
+nominal periods: the impact carries the timing (the gear's acceleration is largest there), while over
+the whole record the aerodynamics' model error, which the spread of the joint fit's variants
+measures at several percent of the force, swamps it (a scan over the whole record read a 5 ms gear
+skew on a pa28 main as -1 ms). Target and columns are low-passed alike at ``LOWPASS`` (the fit is
+linear in its coefficients, so a common linear filter leaves the equation exact): the recovered
+force carries the gyros' differentiated noise, which grows with frequency, and a 20 Hz low-pass
+keeps the tire's impact (its mode lies at 10-20 Hz) while most of that noise goes.
+
+**Standard error from the data.** At the optimum the fit is linearised in ``d`` (Gauss-Newton): the
+model's derivative in ``d`` at the fitted coefficients (central differences) is one more column, and
+the standard error of its coefficient is the HAC (Newey-West) covariance of the augmented least
+squares on the fit's residual, lags over ``HAC_CYCLES`` cycles of the low-pass (the residual is
+band-limited there). No constant enters it. SI: [s], [Hz], [m/s^2], [m/s], [m].
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+
+from gearmon.core import dsp
+from gearmon.core.arrays import FloatArray
+from gearmon.core.identify_covariance import _hac_covariance
+from gearmon.core.identify_signals import TOPPED_OUT_STROKE, _cumulative_simpson
+
+#: Offsets are searched over +-this about the current estimate (two samples at 100 Hz, three at 200 Hz). [s]
+SCAN_RANGE = 0.015
+#: ... on a grid this fine (a tenth of a sample at 200 Hz), then refined by a parabola. [s]
+SCAN_STEP = 0.0005
+#: The second scan, about the first's estimate, spans +-this. [s]
+RESCAN_RANGE = 0.004
+#: The fit window ends at the strut's first top-out or this many nominal periods after its
+#: break-out, whichever is first: the first compression and the start of the rebound. [-]
+WINDOW_PERIODS = 0.5
+#: Target and columns are low-passed here (second-order Butterworth, forward and backward). [Hz]
+LOWPASS = 20.0
+#: The HAC covariance's lags span this many periods of ``LOWPASS``. [-]
+HAC_CYCLES = 2.0
+#: The records are used up to this many periods of ``LOWPASS`` past the latest window's end (the
+#: forward-backward low-pass settles within about one). [-]
+SETTLE_CYCLES = 3.0
+#: A window with fewer samples than this estimates nothing. [-]
+MIN_WINDOW = 16
+
+
+@dataclass(frozen=True)
+class ClockOffset:
+    """The gear accelerometer's clock against the CG IMU's, read from one strut's impact.
+
+    Attributes
+    ----------
+    offset : float
+        How late the gear stream is against the IMU's (positive: its values are stamped later than
+        the IMU's of the same instant; the IMU late reads negative). [s]
+    sigma : float
+        Its standard error (see the module notes). [s]
+    fs : float
+        The records' rate: one sample is ``1 / fs``. [Hz]
+    samples : int
+        Samples of the window it was fitted on. [-]
+    """
+
+    offset: float
+    sigma: float
+    fs: float
+    samples: int
+
+    @property
+    def beyond_one_sample(self) -> bool:
+        """True when the offset exceeds one sample period."""
+        return abs(self.offset) > 1.0 / self.fs
+
+    def describe(self, gear: str, imu: str) -> str:
+        """The finding in words, naming the two streams, for a warning."""
+        late, early = (gear, imu) if self.offset > 0 else (imu, gear)
+        return (
+            f"clock offset: {late} runs {abs(self.offset) * 1e3:.1f} +- {self.sigma * 1e3:.1f} ms late against "
+            f"{early} ({abs(self.offset) * self.fs:.1f} samples), corrected before the identification"
+        )
+
+
+def delayed(x: FloatArray, delay: float, fs: float) -> FloatArray:
+    """``x`` delayed by ``delay`` (``y(t) = x(t - delay)``), band-limited: the line through its end
+    samples is taken off (so the record's step from end to start does not ring), the rest shifted by
+    a linear phase on its zero-padded spectrum, the line put back shifted.
+
+    Parameters
+    ----------
+    x : numpy.ndarray
+        A record on a uniform grid. [any unit]
+    delay : float
+        The delay; negative advances. [s]
+    fs : float
+        The rate. [Hz]
+    """
+    x = np.asarray(x, dtype=float)
+    n = x.size
+    if n < 2 or delay == 0.0:
+        return x.copy()
+    k = np.arange(n, dtype=float)
+    slope = (x[-1] - x[0]) / (n - 1)
+    rest = x - (x[0] + slope * k)
+    m = 1 << int(2 * n).bit_length()
+    f = np.fft.rfftfreq(m, 1.0 / fs)
+    shifted = np.fft.irfft(np.fft.rfft(rest, m) * np.exp(-2j * np.pi * f * delay), m)[:n]
+    return np.asarray(shifted + x[0] + slope * (k - delay * fs))
+
+
+@dataclass(frozen=True)
+class _Records:
+    """The inputs of :func:`estimate_offset`, as it takes them."""
+
+    gear: FloatArray
+    fuselage: FloatArray
+    force: FloatArray
+    states: FloatArray
+    fs: float
+    fc: float
+    alpha: float
+    spring_law: Callable[[FloatArray], FloatArray]
+    rest: int
+
+
+def estimate_offset(
+    gear: FloatArray,
+    fuselage: FloatArray,
+    force: FloatArray,
+    states: FloatArray,
+    fs: float,
+    fc: float,
+    alpha: float,
+    spring_law: Callable[[FloatArray], FloatArray],
+    rest_samples: int,
+) -> ClockOffset | None:
+    """The gear stream's offset against the IMU's (see the module notes), or None: no break-out, a
+    window too short, or a minimum at the scan's edge (an offset beyond ``SCAN_RANGE``, or none the
+    records resolve).
+
+    Parameters
+    ----------
+    gear, fuselage : numpy.ndarray
+        The gear and fuselage-above-the-strut records, up specific force, one grid from
+        ``rest_samples`` before the contact. [m/s^2]
+    force : numpy.ndarray
+        The strut's upward force on the airframe over its nominal sprung mass, same grid. [m/s^2]
+    states : numpy.ndarray, shape (m, n)
+        The aerodynamic states taken as nuisance columns (heave velocity [m/s], attitude [rad],
+        rates [rad/s]), same grid.
+    fs : float
+        The rate. [Hz]
+    fc : float
+        The strut's nominal suspension frequency. [Hz]
+    alpha : float
+        The damper's exponent. [-]
+    spring_law : callable
+        The nominal spring force over the nominal tangent stiffness, of the compression from full
+        extension [m] -> [m] (:func:`gearmon.pipeline.rigid.spring_law`).
+    rest_samples : int
+        Samples before the contact (the leg hanging): the records' relative offset. [-]
+    """
+    # the records up to the latest a window can end (a break-out within half a period of the contact),
+    # and the low-pass's settling beyond: the rest plays no part, and the scan's cost scales with it
+    rest = int(rest_samples)
+    n = min(np.asarray(gear).size, rest + round((WINDOW_PERIODS + 0.5) * fs / fc + SETTLE_CYCLES * fs / LOWPASS))
+    rec = _Records(
+        np.asarray(gear, dtype=float)[:n], np.asarray(fuselage, dtype=float)[:n], np.asarray(force, dtype=float)[:n],
+        np.atleast_2d(np.asarray(states, dtype=float))[:, :n], float(fs), float(fc), float(alpha), spring_law, rest,
+    )  # fmt: skip
+    if rec.rest < 2 or rec.gear.size < rec.rest + MIN_WINDOW or not np.all(np.isfinite(rec.force)):
+        return None
+    estimate = 0.0
+    for span in (SCAN_RANGE, RESCAN_RANGE):
+        window = _window(rec, estimate)
+        if window is None:
+            return None
+        found = _scan(rec, window, estimate, span)
+        if found is None:
+            return None
+        estimate = found
+    window = _window(rec, estimate)
+    if window is None:
+        return None
+    return ClockOffset(estimate, _sigma(rec, window, estimate), rec.fs, window.stop - window.start)
+
+
+def _stroke(rec: _Records, offset: float) -> tuple[FloatArray, FloatArray]:
+    """Stroke velocity (extension positive) [m/s] and compression from full extension [m] with the
+    gear record shifted back by ``offset`` [s], integrated from rest (the rest samples' mean
+    difference, the records' relative offset, taken off)."""
+    gear = delayed(rec.gear, -offset, rec.fs)
+    acc = rec.fuselage - gear
+    acc = acc - float(np.mean(acc[: rec.rest]))
+    v = _cumulative_simpson(acc, 1.0 / rec.fs)
+    return v, np.maximum(-_cumulative_simpson(v, 1.0 / rec.fs), 0.0)
+
+
+def _window(rec: _Records, offset: float) -> slice | None:
+    """The first compression at ``offset`` [s]: from the break-out to the first top-out or
+    ``WINDOW_PERIODS`` nominal periods (see the module notes); None if too short."""
+    _, s = _stroke(rec, offset)
+    out = np.flatnonzero(s[rec.rest :] > TOPPED_OUT_STROKE)
+    if out.size == 0:
+        return None
+    on = rec.rest + int(out[0])
+    back = np.flatnonzero(s[on:] <= TOPPED_OUT_STROKE)
+    settle = round(SETTLE_CYCLES * rec.fs / LOWPASS)
+    end = min(on + (int(back[0]) if back.size else s.size), on + round(WINDOW_PERIODS * rec.fs / rec.fc), s.size - settle)
+    return slice(on, end) if end - on >= MIN_WINDOW else None
+
+
+def _design(rec: _Records, window: slice, offset: float) -> tuple[FloatArray, FloatArray]:
+    """The low-passed columns (damper, spring, 1, t, states) and target on ``window`` at ``offset`` [s]."""
+    v, s = _stroke(rec, offset)
+    vmax = max(float(np.max(np.abs(v[window]))), 1e-12)
+    n = v.size
+    t = (np.arange(n) - window.start) / max(window.stop - window.start, 1)
+    damper = np.sign(v) * np.abs(v / vmax) ** rec.alpha
+    X = np.column_stack([damper, -np.asarray(rec.spring_law(s), dtype=float), np.ones(n), t, rec.states.T])
+    sos = dsp.butter_sos(2, min(LOWPASS, 0.4 * rec.fs), "lowpass", rec.fs)
+    X = dsp.sosfiltfilt(sos, X, axis=0)
+    y = dsp.sosfiltfilt(sos, rec.force)
+    return np.asarray(X[window]), np.asarray(y[window])
+
+
+def _rss(rec: _Records, window: slice, offset: float) -> float:
+    """The least squares' residual sum of squares at ``offset`` [s]. [m^2/s^4]"""
+    X, y = _design(rec, window, offset)
+    b, *_ = np.linalg.lstsq(X, y, rcond=None)
+    r = y - X @ b
+    return float(r @ r)
+
+
+def _scan(rec: _Records, window: slice, centre: float, span: float) -> float | None:
+    """The residual's minimum over ``centre +- span`` [s] on the ``SCAN_STEP`` grid, refined by a
+    parabola; None at the grid's edge (no minimum inside)."""
+    grid = centre + np.arange(-span, span + 0.5 * SCAN_STEP, SCAN_STEP)
+    rss = np.array([_rss(rec, window, float(d)) for d in grid])
+    i = int(np.argmin(rss))
+    if i == 0 or i == grid.size - 1:
+        return None
+    den = rss[i - 1] - 2.0 * rss[i] + rss[i + 1]
+    step = 0.5 * SCAN_STEP * (rss[i - 1] - rss[i + 1]) / den if den > 0 else 0.0
+    return float(grid[i] + step)
+
+
+def _sigma(rec: _Records, window: slice, offset: float) -> float:
+    """The offset's standard error [s]: the HAC covariance of the fit linearised in the offset (the
+    module notes); NaN where the augmented design is singular."""
+    X, y = _design(rec, window, offset)
+    b, *_ = np.linalg.lstsq(X, y, rcond=None)
+    r = y - X @ b
+    h = 0.5 * SCAN_STEP
+    plus, _ = _design(rec, window, offset + h)
+    minus, _ = _design(rec, window, offset - h)
+    jac = (plus @ b - minus @ b) / (2.0 * h)
+    Xa = np.column_stack([X, jac])
+    lags = round(HAC_CYCLES * rec.fs / min(LOWPASS, 0.4 * rec.fs))
+    try:
+        cov = _hac_covariance(Xa, r, lags)
+    except np.linalg.LinAlgError:
+        return math.nan
+    var = float(cov[-1, -1])
+    return math.sqrt(var) if var >= 0 else math.nan
+
+
+__all__ = ["LOWPASS", "SCAN_RANGE", "SCAN_STEP", "WINDOW_PERIODS", "ClockOffset", "delayed", "estimate_offset"]

@@ -46,33 +46,52 @@ band-limited there). No constant enters it. SI: [s], [Hz], [m/s^2], [m/s], [m].
 
 from __future__ import annotations
 
+import dataclasses
+import functools
 import math
 from collections.abc import Callable
 from dataclasses import dataclass
+from typing import Literal, overload
 
 import numpy as np
+from numpy.typing import NDArray
 
 from gearmon.core import dsp
 from gearmon.core.arrays import FloatArray
 from gearmon.core.identify_covariance import _hac_covariance
 from gearmon.core.identify_signals import TOPPED_OUT_STROKE, _cumulative_simpson
 
-#: Offsets are searched over +-this about the current estimate (two samples at 100 Hz, three at 200 Hz). [s]
+#: Offsets are searched over +-this (one and a half samples at 100 Hz, three at 200 Hz) ... [s]
 SCAN_RANGE = 0.015
-#: ... on a grid this fine (a tenth of a sample at 200 Hz), then refined by a parabola. [s]
-SCAN_STEP = 0.0005
-#: The second scan, about the first's estimate, spans +-this. [s]
-RESCAN_RANGE = 0.004
+#: ... on a grid this fine, then refined by a parabola through the best three points. [s]
+SCAN_STEP = 0.001
+#: The second scan, about the first's estimate (its window at that estimate), spans +-this ... [s]
+RESCAN_RANGE = 0.002
+#: ... on this grid (a twentieth of a sample at 200 Hz). [s]
+RESCAN_STEP = 0.00025
+#: ... recentred at most this many times while its minimum lies at its edge. [-]
+RESCANS = 3
 #: The fit window ends at the strut's first top-out or this many nominal periods after its
 #: break-out, whichever is first: the first compression and the start of the rebound. [-]
 WINDOW_PERIODS = 0.5
 #: Target and columns are low-passed here (second-order Butterworth, forward and backward). [Hz]
 LOWPASS = 20.0
+#: The reported fit (low-pass [Hz], window [nominal periods]) first, then the one whose difference
+#: from it is the choice's share of the uncertainty (added in quadrature to the HAC standard error,
+#: as :mod:`gearmon.core.assess_joint` spreads the health over its aerodynamic variants). [Hz], [-]
+VARIANTS = ((LOWPASS, WINDOW_PERIODS), (30.0, 0.75))
 #: The HAC covariance's lags span this many periods of ``LOWPASS``. [-]
 HAC_CYCLES = 2.0
 #: The records are used up to this many periods of ``LOWPASS`` past the latest window's end (the
 #: forward-backward low-pass settles within about one). [-]
 SETTLE_CYCLES = 3.0
+#: An offset whose standard error exceeds this many sample periods is not resolved (not corrected). [-]
+RESOLUTION = 1.0
+#: The target's noise covariance is read up to this lag (the gyros' central differences reach lag 2). [-]
+NOISE_LAGS = 2
+#: An offset is corrected only beyond this many of its standard errors (as a gain fault must be
+#: beyond its tolerance by as many, :data:`gearmon.core.sensor_checks.FAULT_SIGMAS`). [-]
+SIGNIFICANCE = 3.0
 #: A window with fewer samples than this estimates nothing. [-]
 MIN_WINDOW = 16
 
@@ -98,6 +117,19 @@ class ClockOffset:
     sigma: float
     fs: float
     samples: int
+
+    @property
+    def resolved(self) -> bool:
+        """True when the standard error is within ``RESOLUTION`` sample periods: an offset read no better
+        cannot say whether the clocks differ by a sample, and is not corrected."""
+        return math.isfinite(self.sigma) and self.sigma <= RESOLUTION / self.fs
+
+    @property
+    def corrected(self) -> bool:
+        """True when the offset is resolved and beyond ``SIGNIFICANCE`` of its standard errors from 0:
+        the gear record is shifted back by it. A reading within that is the records' noise, and a
+        shift by it would only move the health (by 0.02-0.03 per ms on the coupled pa28's struts)."""
+        return self.resolved and abs(self.offset) > SIGNIFICANCE * self.sigma
 
     @property
     def beyond_one_sample(self) -> bool:
@@ -153,6 +185,8 @@ class _Records:
     alpha: float
     spring_law: Callable[[FloatArray], FloatArray]
     rest: int
+    lowpass: float = 0.0
+    periods: float = 0.0
 
 
 def estimate_offset(
@@ -195,26 +229,55 @@ def estimate_offset(
     # the records up to the latest a window can end (a break-out within half a period of the contact),
     # and the low-pass's settling beyond: the rest plays no part, and the scan's cost scales with it
     rest = int(rest_samples)
-    n = min(np.asarray(gear).size, rest + round((WINDOW_PERIODS + 0.5) * fs / fc + SETTLE_CYCLES * fs / LOWPASS))
+    longest = max(p for _, p in VARIANTS)
+    n = min(np.asarray(gear).size, rest + round((longest + 0.5) * fs / fc + SETTLE_CYCLES * fs / min(c for c, _ in VARIANTS)))
     rec = _Records(
         np.asarray(gear, dtype=float)[:n], np.asarray(fuselage, dtype=float)[:n], np.asarray(force, dtype=float)[:n],
         np.atleast_2d(np.asarray(states, dtype=float))[:, :n], float(fs), float(fc), float(alpha), spring_law, rest,
     )  # fmt: skip
     if rec.rest < 2 or rec.gear.size < rec.rest + MIN_WINDOW or not np.all(np.isfinite(rec.force)):
         return None
-    estimate = 0.0
-    for span in (SCAN_RANGE, RESCAN_RANGE):
+    found = [_estimate(dataclasses.replace(rec, lowpass=min(c, 0.4 * rec.fs), periods=p)) for c, p in VARIANTS]
+    main = found[0]
+    if main is None:
+        return None
+    offset, sigma, samples = main
+    spread = max((abs(f[0] - offset) for f in found[1:] if f is not None), default=0.0)
+    if any(f is None for f in found[1:]):
+        spread = math.inf  # a variant without a minimum: the window's choice decides, nothing is resolved
+    return ClockOffset(offset, math.hypot(sigma, spread), rec.fs, samples)
+
+
+def _estimate(rec: _Records) -> tuple[float, float, int] | None:
+    """One variant's offset [s], its HAC standard error [s] and window samples [-], or None: the first
+    scan, then the fine one about its estimate with the window there, recentred (up to
+    ``RESCANS`` times) while its minimum lies at its edge (the window moved with the estimate)."""
+    window = _window(rec, 0.0)
+    estimate = None if window is None else _scan(rec, window, 0.0, SCAN_RANGE, SCAN_STEP)
+    for _ in range(RESCANS):
+        if estimate is None:
+            return None
         window = _window(rec, estimate)
         if window is None:
             return None
-        found = _scan(rec, window, estimate, span)
-        if found is None:
-            return None
+        found = _scan(rec, window, estimate, RESCAN_RANGE, RESCAN_STEP, edge=True)
+        if abs(found - estimate) < RESCAN_RANGE:
+            estimate = found
+            break
         estimate = found
+    else:
+        return None
     window = _window(rec, estimate)
     if window is None:
         return None
-    return ClockOffset(estimate, _sigma(rec, window, estimate), rec.fs, window.stop - window.start)
+    return estimate, _sigma(rec, window, estimate), window.stop - window.start
+
+
+@functools.lru_cache(maxsize=16)
+def _lowpass(cutoff: float, fs: float) -> NDArray[np.float64]:
+    """The second-order Butterworth low-pass at ``cutoff`` [Hz] for rate ``fs`` [Hz], kept per design
+    (callers must not write to it)."""
+    return dsp.butter_sos(2, cutoff, "lowpass", fs)
 
 
 def _stroke(rec: _Records, offset: float) -> tuple[FloatArray, FloatArray]:
@@ -237,8 +300,8 @@ def _window(rec: _Records, offset: float) -> slice | None:
         return None
     on = rec.rest + int(out[0])
     back = np.flatnonzero(s[on:] <= TOPPED_OUT_STROKE)
-    settle = round(SETTLE_CYCLES * rec.fs / LOWPASS)
-    end = min(on + (int(back[0]) if back.size else s.size), on + round(WINDOW_PERIODS * rec.fs / rec.fc), s.size - settle)
+    settle = round(SETTLE_CYCLES * rec.fs / rec.lowpass)
+    end = min(on + (int(back[0]) if back.size else s.size), on + round(rec.periods * rec.fs / rec.fc), s.size - settle)
     return slice(on, end) if end - on >= MIN_WINDOW else None
 
 
@@ -250,7 +313,7 @@ def _design(rec: _Records, window: slice, offset: float) -> tuple[FloatArray, Fl
     t = (np.arange(n) - window.start) / max(window.stop - window.start, 1)
     damper = np.sign(v) * np.abs(v / vmax) ** rec.alpha
     X = np.column_stack([damper, -np.asarray(rec.spring_law(s), dtype=float), np.ones(n), t, rec.states.T])
-    sos = dsp.butter_sos(2, min(LOWPASS, 0.4 * rec.fs), "lowpass", rec.fs)
+    sos = _lowpass(rec.lowpass, rec.fs)
     X = dsp.sosfiltfilt(sos, X, axis=0)
     y = dsp.sosfiltfilt(sos, rec.force)
     return np.asarray(X[window]), np.asarray(y[window])
@@ -264,37 +327,75 @@ def _rss(rec: _Records, window: slice, offset: float) -> float:
     return float(r @ r)
 
 
-def _scan(rec: _Records, window: slice, centre: float, span: float) -> float | None:
-    """The residual's minimum over ``centre +- span`` [s] on the ``SCAN_STEP`` grid, refined by a
-    parabola; None at the grid's edge (no minimum inside)."""
-    grid = centre + np.arange(-span, span + 0.5 * SCAN_STEP, SCAN_STEP)
+@overload
+def _scan(rec: _Records, window: slice, centre: float, span: float, step: float) -> float | None: ...
+@overload
+def _scan(rec: _Records, window: slice, centre: float, span: float, step: float, edge: Literal[True]) -> float: ...
+def _scan(rec: _Records, window: slice, centre: float, span: float, step: float, edge: bool = False) -> float | None:
+    """The residual's minimum over ``centre +- span`` [s] on a grid of ``step`` [s], refined by a
+    parabola; at the grid's edge (no minimum inside) None, or with ``edge`` that edge."""
+    grid = centre + np.arange(-span, span + 0.5 * step, step)
     rss = np.array([_rss(rec, window, float(d)) for d in grid])
     i = int(np.argmin(rss))
     if i == 0 or i == grid.size - 1:
-        return None
+        return float(grid[i]) if edge else None
     den = rss[i - 1] - 2.0 * rss[i] + rss[i + 1]
-    step = 0.5 * SCAN_STEP * (rss[i - 1] - rss[i + 1]) / den if den > 0 else 0.0
-    return float(grid[i] + step)
+    shift = 0.5 * step * (rss[i - 1] - rss[i + 1]) / den if den > 0 else 0.0
+    return float(grid[i] + shift)
 
 
 def _sigma(rec: _Records, window: slice, offset: float) -> float:
-    """The offset's standard error [s]: the HAC covariance of the fit linearised in the offset (the
-    module notes); NaN where the augmented design is singular."""
+    """The offset's standard error [s] of the fit linearised in the offset (the module notes): the
+    larger of the HAC covariance on the fit's residual and the target's noise propagated through the
+    low-pass (:func:`_propagated`); NaN where the augmented design is singular."""
     X, y = _design(rec, window, offset)
     b, *_ = np.linalg.lstsq(X, y, rcond=None)
     r = y - X @ b
-    h = 0.5 * SCAN_STEP
+    h = RESCAN_STEP
     plus, _ = _design(rec, window, offset + h)
     minus, _ = _design(rec, window, offset - h)
     jac = (plus @ b - minus @ b) / (2.0 * h)
     Xa = np.column_stack([X, jac])
-    lags = round(HAC_CYCLES * rec.fs / min(LOWPASS, 0.4 * rec.fs))
     try:
-        cov = _hac_covariance(Xa, r, lags)
+        hac = float(_hac_covariance(Xa, r, round(HAC_CYCLES * rec.fs / rec.lowpass))[-1, -1])
+        propagated = _propagated(rec, window, Xa)
     except np.linalg.LinAlgError:
         return math.nan
-    var = float(cov[-1, -1])
+    var = max(hac, propagated)
     return math.sqrt(var) if var >= 0 else math.nan
 
 
-__all__ = ["LOWPASS", "SCAN_RANGE", "SCAN_STEP", "WINDOW_PERIODS", "ClockOffset", "delayed", "estimate_offset"]
+def _propagated(rec: _Records, window: slice, Xa: FloatArray) -> float:
+    """The variance of the last coefficient of the least squares on ``Xa`` (the window's low-passed
+    columns) from the target's noise, ``B Xaᵀ L C Lᵀ Xa B`` (``B = (XaᵀXa)^-1``, ``L`` the low-pass's
+    rows over the window, ``C`` the noise's covariance: its autocovariances up to ``NOISE_LAGS`` read
+    on the rest samples, a quadratic in time taken off, where the hanging leg's force is smooth).
+    At the optimum the fit's own residual undercounts it: the offset's score sums to zero there and the
+    low-passed window has few degrees of freedom (noise-free records with white noise of known level
+    added scattered twice the HAC's standard error). [s^2]"""
+    rest = rec.force[: rec.rest]
+    t = np.arange(rest.size, dtype=float)
+    rest = rest - np.polyval(np.polyfit(t, rest, min(2, rest.size - 1)), t)
+    n = rest.size
+    gamma = [float(rest[: n - k] @ rest[k:]) / n for k in range(min(NOISE_LAGS, n - 1) + 1)]
+    m = rec.force.size
+    C = np.zeros((m, m))
+    for k, g in enumerate(gamma):
+        C += g * (np.eye(m, k=k) + (np.eye(m, k=-k) if k else 0.0))
+    L = dsp.sosfiltfilt(_lowpass(rec.lowpass, rec.fs), np.eye(m), axis=0)[window]
+    B = np.linalg.inv(Xa.T @ Xa)
+    G = B @ Xa.T @ L
+    return float((G @ C @ G.T)[-1, -1])
+
+
+__all__ = [
+    "LOWPASS",
+    "RESOLUTION",
+    "SCAN_RANGE",
+    "SCAN_STEP",
+    "SIGNIFICANCE",
+    "WINDOW_PERIODS",
+    "ClockOffset",
+    "delayed",
+    "estimate_offset",
+]

@@ -17,6 +17,7 @@ from typing import Any
 import numpy as np
 
 from gearmon.core.assess import StrutAssessment
+from gearmon.core.clock_offset import ClockOffset
 from gearmon.core.hard_landing import KPV_NAMES, HardLandingVerdict
 from gearmon.core.jsonable import clean
 from gearmon.core.rules import ATA_HARD_LANDING, ata_chapter
@@ -58,6 +59,11 @@ class StrutResult:
         CG-only: which high-rate stream covered the touchdown's window and when, or why none did.
     ata : str
         The strut's ATA chapter (``32-10`` main, ``32-20`` nose gear; the airframe's ``[ata]``).
+    clock_offset : ClockOffset or None
+        The rigid airframe's path: the gear stream's clock offset against the CG IMU's
+        (:mod:`gearmon.core.clock_offset`) [s], None where it was not estimated.
+    clock_streams : tuple of str
+        The two streams it relates: the gear stream, the fuselage record's source.
     """
 
     assessment: StrutAssessment
@@ -72,6 +78,8 @@ class StrutResult:
     imu_source: str | None = None
     coverage: str = ""
     ata: str = ""
+    clock_offset: ClockOffset | None = None
+    clock_streams: tuple[str, str] = ("", "")
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready view (keys in ``docs/analyze.md``; NaN becomes None)."""
@@ -96,9 +104,26 @@ class StrutResult:
                 "imu_source": self.imu_source,
                 "coverage": self.coverage or None,
                 "ata": self.ata or ata_chapter(self.assessment.name),
+                "clock_offset": self._clock_offset(),
             }
         )
         return clean(out)
+
+    def _clock_offset(self) -> dict[str, Any] | None:
+        """The ``clock_offset`` object of the JSON (``docs/analyze.md``), None where not estimated."""
+        c = self.clock_offset
+        if c is None:
+            return None
+        return {
+            "offset": c.offset,
+            "sigma": c.sigma,
+            "streams": list(self.clock_streams),
+            "samples": c.samples,
+            "sample_period": 1.0 / c.fs,
+            "resolved": c.resolved,
+            "corrected": c.corrected,
+            "beyond_one_sample": c.beyond_one_sample,
+        }
 
 
 @dataclass(frozen=True)

@@ -22,6 +22,7 @@ from gearmon.core.arrays import FloatArray
 from gearmon.core.assess import PRE_CONTACT, StrutAssessment, assess_strut, assess_strut_cg_only
 from gearmon.core.assess_joint import METHOD, assess_strut_joint
 from gearmon.core.calibration import Calibration
+from gearmon.core.clock_offset import ClockOffset, delayed, estimate_offset
 from gearmon.core.errors import SamplingError, SignalError
 from gearmon.core.identify_signals import MIN_REST_SAMPLES
 from gearmon.core.kinematics import vertical_at_point
@@ -179,9 +180,10 @@ def _rigid_result(
     car's reading of a rigid airframe's strut is not one to give instead."""
     contact, stop, fs = timing
     fit, g, f, rate, source = quarter
-    joint = _rigid_assessment(airframe, strut, rigid, records, contact, stop, fs)
-    if joint is None:
+    found = _rigid_assessment(airframe, strut, rigid, records, contact, stop, fs)
+    if found is None:
         return None
+    joint, clock = found
     fc = float(np.asarray(airframe.quarter_car(strut).fc))
     v_lin = joint.peak_stroke_velocity if joint.assessable and strut.damper_alpha != 1.0 else math.nan
     return StrutResult(
@@ -194,6 +196,8 @@ def _rigid_result(
         frequency_nominal=fc,
         rate=rate,
         fuselage_source=source,
+        clock_offset=clock,
+        clock_streams=(str(strut.gear_stream), source),
     )
 
 
@@ -205,8 +209,11 @@ def _rigid_assessment(
     contact: float,
     stop: float,
     fs: float,
-) -> StrutAssessment | None:
-    """:func:`_rigid_result`'s assessment (None: too little log before or after the contact)."""
+) -> tuple[StrutAssessment, ClockOffset | None] | None:
+    """:func:`_rigid_result`'s assessment and the gear stream's clock offset against the CG IMU's
+    (:func:`gearmon.core.clock_offset.estimate_offset`; the gear record shifted back by it before the
+    identification where it is resolved and significant, ``ClockOffset.corrected``); None: too little
+    log before or after the contact."""
     t_g, up_g, t_f, up_f = records
     i = airframe.struts.index(strut)
     lead = min(JOINT_PRE_CONTACT, contact - max(float(t_g[0]), float(t_f[0]), float(rigid.t[0])))
@@ -220,17 +227,24 @@ def _rigid_assessment(
     if rigid.imu_gain is not None and rigid.imu_gain.faulty:
         fc = float(np.asarray(airframe.quarter_car(strut).fc))
         why = f"sensor fault: {rigid.imu_gain.describe(f'the CG IMU ({airframe.imu_message})')}"
-        return StrutAssessment(name=strut.name, assessable=False, reason=why, fc=fc, identification_method=METHOD)
+        return StrutAssessment(name=strut.name, assessable=False, reason=why, fc=fc, identification_method=METHOD), None
     law, static = spring_law(airframe, i)
     mp = rigid.mass
+    car = airframe.quarter_car(strut)
+    gear, fuselage = on_grid(t_g, up_g, start, fs, n), on_grid(t_f, up_f, start, fs, n)
+    force = on_grid(rigid.t, rigid.forces[i], start, fs, n)
+    states = np.stack([on_grid(rigid.t, row, start, fs, n) for row in rigid.states])
+    clock = estimate_offset(gear, fuselage, force, states, fs, float(car.fc), float(np.asarray(car.alpha)), law, rest)
+    if clock is not None and clock.corrected:
+        gear = delayed(gear, -clock.offset, fs)
     joint = assess_strut_joint(
         strut.name,
-        on_grid(t_g, up_g, start, fs, n),
-        on_grid(t_f, up_f, start, fs, n),
-        on_grid(rigid.t, rigid.forces[i], start, fs, n),
-        np.stack([on_grid(rigid.t, row, start, fs, n) for row in rigid.states]),
+        gear,
+        fuselage,
+        force,
+        states,
         fs,
-        airframe.quarter_car(strut),
+        car,
         nominal_a2=strut.damper_a2,
         spring_law=law,
         static_compression=static,
@@ -239,7 +253,10 @@ def _rigid_assessment(
         precision=MAIN_PRECISION if strut.contact in airframe.main_contacts else NOSE_PRECISION,
         mass_share=(on_grid(rigid.t, rigid.mass_part[i], start, fs, n), mp.mass_uncertainty, mp.inertia_uncertainty),
     )
-    return _health_reference(joint, strut)
+    if clock is not None and clock.corrected and clock.beyond_one_sample:
+        note = clock.describe(f"the gear accelerometer ({strut.gear_stream})", f"the CG IMU ({airframe.imu_message})")
+        joint = dataclasses.replace(joint, warnings=(*joint.warnings, note))
+    return _health_reference(joint, strut), clock
 
 
 def _fuselage(

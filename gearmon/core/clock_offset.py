@@ -6,8 +6,8 @@ stream is a pure time shift of the true one. On the rigid airframe's joint path
 gyros, :mod:`gearmon.core.rigid_body`) and the fuselage record above it (the CG IMU moved there) are
 on the IMU's clock; the stroke is integrated from the fuselage record less the gear accelerometer's.
 So only the relative offset of the gear stream against the IMU enters the reading, and a shift of
-the gear record by ``-d`` puts every signal of the fit on the IMU's clock again, whichever of the two
-was late. Uncorrected it reads as a damper change: the stroke velocity is off by ``d`` times the
+the gear record by ``-d`` (or of the IMU's records by ``+d``) puts every signal of the fit on one
+clock again, whichever of the two was late. Uncorrected it reads as a damper change: the stroke velocity is off by ``d`` times the
 gear's acceleration, which at the tire's impact is tens of m/s^2 (the coupled pa28's healthy mains
 read 1.04-1.11 with the gear 5 ms late, 0.87-0.90 with the IMU 5 ms late).
 

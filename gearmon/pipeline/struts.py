@@ -211,8 +211,8 @@ def _rigid_assessment(
     fs: float,
 ) -> tuple[StrutAssessment, ClockOffset | None] | None:
     """:func:`_rigid_result`'s assessment and the gear stream's clock offset against the CG IMU's
-    (:func:`gearmon.core.clock_offset.estimate_offset`; the gear record shifted back by it before the
-    identification where it is resolved and significant, ``ClockOffset.corrected``); None: too little
+    (:func:`gearmon.core.clock_offset.estimate_offset`; the IMU's records moved onto the gear's clock by it
+    before the identification where it is resolved and significant, ``ClockOffset.corrected``); None: too little
     log before or after the contact."""
     t_g, up_g, t_f, up_f = records
     i = airframe.struts.index(strut)
@@ -234,9 +234,15 @@ def _rigid_assessment(
     gear, fuselage = on_grid(t_g, up_g, start, fs, n), on_grid(t_f, up_f, start, fs, n)
     force = on_grid(rigid.t, rigid.forces[i], start, fs, n)
     states = np.stack([on_grid(rigid.t, row, start, fs, n) for row in rigid.states])
+    mass_part = on_grid(rigid.t, rigid.mass_part[i], start, fs, n)
     clock = estimate_offset(gear, fuselage, force, states, fs, float(car.fc), float(np.asarray(car.alpha)), law, rest)
     if clock is not None and clock.corrected:
-        gear = delayed(gear, -clock.offset, fs)
+        # the IMU's records delayed onto the gear's clock, not the gear's advanced: the grid starts from the
+        # gear's contact, so the records then start where they would without the offset (the joint fit reads
+        # its topped-out stretches from the record's start: a uav20 main's health moved 0.2 with a one-sample shift)
+        d = clock.offset
+        fuselage, force, mass_part = (delayed(x, d, fs) for x in (fuselage, force, mass_part))
+        states = np.stack([delayed(row, d, fs) for row in states])
     joint = assess_strut_joint(
         strut.name,
         gear,
@@ -251,7 +257,7 @@ def _rigid_assessment(
         travel=airframe.travel(strut),
         rest_samples=rest,
         precision=MAIN_PRECISION if strut.contact in airframe.main_contacts else NOSE_PRECISION,
-        mass_share=(on_grid(rigid.t, rigid.mass_part[i], start, fs, n), mp.mass_uncertainty, mp.inertia_uncertainty),
+        mass_share=(mass_part, mp.mass_uncertainty, mp.inertia_uncertainty),
     )
     if clock is not None and clock.corrected and clock.beyond_one_sample:
         note = clock.describe(f"the gear accelerometer ({strut.gear_stream})", f"the CG IMU ({airframe.imu_message})")

@@ -50,7 +50,7 @@ import dataclasses
 import functools
 import math
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Literal, overload
 
 import numpy as np
@@ -160,16 +160,22 @@ def delayed(x: FloatArray, delay: float, fs: float) -> FloatArray:
         The rate. [Hz]
     """
     x = np.asarray(x, dtype=float)
-    n = x.size
-    if n < 2 or delay == 0.0:
+    if x.size < 2 or delay == 0.0:
         return x.copy()
+    return _delays(x, np.array([float(delay)]), fs)[0]
+
+
+def _delays(x: FloatArray, delays: FloatArray, fs: float) -> FloatArray:
+    """:func:`delayed` for each of ``delays`` [s] at once: shape ``(len(delays), len(x))``."""
+    n = x.size
     k = np.arange(n, dtype=float)
     slope = (x[-1] - x[0]) / (n - 1)
     rest = x - (x[0] + slope * k)
     m = 1 << int(2 * n).bit_length()
     f = np.fft.rfftfreq(m, 1.0 / fs)
-    shifted = np.fft.irfft(np.fft.rfft(rest, m) * np.exp(-2j * np.pi * f * delay), m)[:n]
-    return np.asarray(shifted + x[0] + slope * (k - delay * fs))
+    spectrum = np.fft.rfft(rest, m)
+    shifted = np.fft.irfft(spectrum[None, :] * np.exp(-2j * np.pi * np.outer(delays, f)), m, axis=-1)[:, :n]
+    return np.asarray(shifted + x[0] + slope * (k[None, :] - np.asarray(delays)[:, None] * fs))
 
 
 @dataclass(frozen=True)
@@ -187,6 +193,7 @@ class _Records:
     rest: int
     lowpass: float = 0.0
     periods: float = 0.0
+    cache: dict[tuple[float, int, int], tuple[FloatArray, FloatArray]] = field(default_factory=dict, compare=False)
 
 
 def estimate_offset(
@@ -282,11 +289,17 @@ def _lowpass(cutoff: float, fs: float) -> NDArray[np.float64]:
 
 def _stroke(rec: _Records, offset: float) -> tuple[FloatArray, FloatArray]:
     """Stroke velocity (extension positive) [m/s] and compression from full extension [m] with the
-    gear record shifted back by ``offset`` [s], integrated from rest (the rest samples' mean
-    difference, the records' relative offset, taken off)."""
-    gear = delayed(rec.gear, -offset, rec.fs)
-    acc = rec.fuselage - gear
-    acc = acc - float(np.mean(acc[: rec.rest]))
+    gear record shifted back by ``offset`` [s] (:func:`_strokes`)."""
+    v, s = _strokes(rec, np.array([float(offset)]))
+    return v[0], s[0]
+
+
+def _strokes(rec: _Records, offsets: FloatArray) -> tuple[FloatArray, FloatArray]:
+    """:func:`_stroke` for each of ``offsets`` [s], rows of ``(len(offsets), n)``: the gear record
+    shifted back, the difference integrated from rest (the rest samples' mean difference, the
+    records' relative offset, taken off). [m/s], [m]"""
+    acc = rec.fuselage[None, :] - _delays(rec.gear, -np.asarray(offsets, dtype=float), rec.fs)
+    acc = acc - np.mean(acc[:, : rec.rest], axis=1, keepdims=True)
     v = _cumulative_simpson(acc, 1.0 / rec.fs)
     return v, np.maximum(-_cumulative_simpson(v, 1.0 / rec.fs), 0.0)
 
@@ -305,26 +318,41 @@ def _window(rec: _Records, offset: float) -> slice | None:
     return slice(on, end) if end - on >= MIN_WINDOW else None
 
 
-def _design(rec: _Records, window: slice, offset: float) -> tuple[FloatArray, FloatArray]:
-    """The low-passed columns (damper, spring, 1, t, states) and target on ``window`` at ``offset`` [s]."""
-    v, s = _stroke(rec, offset)
-    vmax = max(float(np.max(np.abs(v[window]))), 1e-12)
-    n = v.size
-    t = (np.arange(n) - window.start) / max(window.stop - window.start, 1)
+def _designs(rec: _Records, window: slice, offsets: FloatArray) -> tuple[list[FloatArray], FloatArray]:
+    """The low-passed columns (damper, spring, 1, t, states) on ``window`` at each of ``offsets`` [s],
+    and the target. Only the damper's and the spring's depend on the offset, filtered together in
+    one call; the rest once per window (the filter acts on each column alone: the same result)."""
+    v, s = _strokes(rec, offsets)
+    vmax = np.maximum(np.max(np.abs(v[:, window]), axis=1, keepdims=True), 1e-12)
     damper = np.sign(v) * np.abs(v / vmax) ** rec.alpha
-    X = np.column_stack([damper, -np.asarray(rec.spring_law(s), dtype=float), np.ones(n), t, rec.states.T])
-    sos = _lowpass(rec.lowpass, rec.fs)
-    X = dsp.sosfiltfilt(sos, X, axis=0)
-    y = dsp.sosfiltfilt(sos, rec.force)
-    return np.asarray(X[window]), np.asarray(y[window])
+    spring = -np.asarray(rec.spring_law(s), dtype=float)
+    moving = dsp.sosfiltfilt(_lowpass(rec.lowpass, rec.fs), np.vstack([damper, spring]).T, axis=0)[window]
+    fixed, y = _fixed(rec, window)
+    k = v.shape[0]
+    return [np.column_stack([moving[:, i], moving[:, k + i], fixed]) for i in range(k)], y
 
 
-def _rss(rec: _Records, window: slice, offset: float) -> float:
-    """The least squares' residual sum of squares at ``offset`` [s]. [m^2/s^4]"""
-    X, y = _design(rec, window, offset)
-    b, *_ = np.linalg.lstsq(X, y, rcond=None)
-    r = y - X @ b
-    return float(r @ r)
+def _fixed(rec: _Records, window: slice) -> tuple[FloatArray, FloatArray]:
+    """The offset-free low-passed columns (1, t, states) and target on ``window``, kept per window."""
+    key = (rec.lowpass, window.start, window.stop)
+    if key not in rec.cache:
+        n = rec.force.size
+        t = (np.arange(n) - window.start) / max(window.stop - window.start, 1)
+        sos = _lowpass(rec.lowpass, rec.fs)
+        X = dsp.sosfiltfilt(sos, np.column_stack([np.ones(n), t, rec.states.T]), axis=0)
+        rec.cache[key] = (np.asarray(X[window]), np.asarray(dsp.sosfiltfilt(sos, rec.force)[window]))
+    return rec.cache[key]
+
+
+def _rss(rec: _Records, window: slice, offsets: FloatArray) -> FloatArray:
+    """The least squares' residual sums of squares at each of ``offsets`` [s]. [m^2/s^4]"""
+    designs, y = _designs(rec, window, offsets)
+    out = np.empty(len(designs))
+    for i, X in enumerate(designs):
+        b, *_ = np.linalg.lstsq(X, y, rcond=None)
+        r = y - X @ b
+        out[i] = float(r @ r)
+    return out
 
 
 @overload
@@ -335,7 +363,7 @@ def _scan(rec: _Records, window: slice, centre: float, span: float, step: float,
     """The residual's minimum over ``centre +- span`` [s] on a grid of ``step`` [s], refined by a
     parabola; at the grid's edge (no minimum inside) None, or with ``edge`` that edge."""
     grid = centre + np.arange(-span, span + 0.5 * step, step)
-    rss = np.array([_rss(rec, window, float(d)) for d in grid])
+    rss = _rss(rec, window, grid)
     i = int(np.argmin(rss))
     if i == 0 or i == grid.size - 1:
         return float(grid[i]) if edge else None
@@ -348,12 +376,10 @@ def _sigma(rec: _Records, window: slice, offset: float) -> float:
     """The offset's standard error [s] of the fit linearised in the offset (the module notes): the
     larger of the HAC covariance on the fit's residual and the target's noise propagated through the
     low-pass (:func:`_propagated`); NaN where the augmented design is singular."""
-    X, y = _design(rec, window, offset)
+    h = RESCAN_STEP
+    (X, plus, minus), y = _designs(rec, window, np.array([offset, offset + h, offset - h]))
     b, *_ = np.linalg.lstsq(X, y, rcond=None)
     r = y - X @ b
-    h = RESCAN_STEP
-    plus, _ = _design(rec, window, offset + h)
-    minus, _ = _design(rec, window, offset - h)
     jac = (plus @ b - minus @ b) / (2.0 * h)
     Xa = np.column_stack([X, jac])
     try:
@@ -378,14 +404,17 @@ def _propagated(rec: _Records, window: slice, Xa: FloatArray) -> float:
     rest = rest - np.polyval(np.polyfit(t, rest, min(2, rest.size - 1)), t)
     n = rest.size
     gamma = [float(rest[: n - k] @ rest[k:]) / n for k in range(min(NOISE_LAGS, n - 1) + 1)]
+    # only the last coefficient's row of B Xaᵀ L is needed, and only the samples whose impulse response
+    # reaches the window (the low-pass's decays within SETTLE_CYCLES of its period; twice that is taken)
     m = rec.force.size
-    C = np.zeros((m, m))
-    for k, g in enumerate(gamma):
-        C += g * (np.eye(m, k=k) + (np.eye(m, k=-k) if k else 0.0))
-    L = dsp.sosfiltfilt(_lowpass(rec.lowpass, rec.fs), np.eye(m), axis=0)[window]
-    B = np.linalg.inv(Xa.T @ Xa)
-    G = B @ Xa.T @ L
-    return float((G @ C @ G.T)[-1, -1])
+    reach = round(2.0 * SETTLE_CYCLES * rec.fs / rec.lowpass)
+    lo, hi = max(0, window.start - reach), min(m, window.stop + reach)
+    impulses = np.zeros((m, hi - lo))
+    impulses[np.arange(lo, hi), np.arange(hi - lo)] = 1.0
+    L = dsp.sosfiltfilt(_lowpass(rec.lowpass, rec.fs), impulses, axis=0)[window]
+    w = Xa @ np.linalg.inv(Xa.T @ Xa)[-1]
+    g = w @ L
+    return float(gamma[0] * (g @ g) + 2.0 * sum(gk * float(g[:-k] @ g[k:]) for k, gk in enumerate(gamma) if k))
 
 
 __all__ = [

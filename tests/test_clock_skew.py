@@ -92,11 +92,11 @@ def test_an_exact_strut_reads_its_offset_noise_free() -> None:
 
 
 def test_the_offsets_standard_error_is_the_scatter_over_noise_draws() -> None:
-    """0.3 m/s^2 of white noise on the force (a tenth of its swing here), 40 draws, an offset of 1.7
+    """0.3 m/s^2 of white noise on the force (3 % of its swing here), 40 draws, an offset of 1.7
     samples: the estimates scatter as their standard errors say (their rms standardised error within
-    0.6-1.5: a chi-square of 40 degrees of freedom lies within 0.78-1.2 of its mean 19 times in 20,
-    the rest is the HAC's own spread on a 60-sample window), and their mean is the offset within 3
-    standard errors of the mean (no bias)."""
+    0.6-1.5: the root of a chi-square of 40 degrees of freedom over 40 lies within 0.78-1.22 19 times
+    in 20, and each standard error is itself read from 40 rest samples; measured 1.13), and their mean
+    is the offset within 3 standard errors of the mean (no bias)."""
     truth = 1.7 / FS
     found = [_estimate(truth, 0.3, seed) for seed in range(40)]
     assert all(c is not None for c in found)

@@ -7,9 +7,10 @@ gyros, :mod:`gearmon.core.rigid_body`) and the fuselage record above it (the CG 
 on the IMU's clock; the stroke is integrated from the fuselage record less the gear accelerometer's.
 So only the relative offset of the gear stream against the IMU enters the reading, and a shift of
 the gear record by ``-d`` (or of the IMU's records by ``+d``) puts every signal of the fit on one
-clock again, whichever of the two was late. Uncorrected it reads as a damper change: the stroke velocity is off by ``d`` times the
-gear's acceleration, which at the tire's impact is tens of m/s^2 (the coupled pa28's healthy mains
-read 1.04-1.11 with the gear 5 ms late, 0.87-0.90 with the IMU 5 ms late).
+clock again, whichever of the two was late. Uncorrected it reads as a damper change: the stroke
+velocity is off by ``d`` times the gear's acceleration, which at the tire's impact is tens of m/s^2
+(the coupled pa28's healthy mains read 1.04-1.11 with the gear 5 ms late, 0.86-0.90 with the IMU
+5 ms late).
 
 **Estimator: a delay parameter in the force-law fit over the first compression.** For each trial
 offset ``d`` the gear record is delayed by ``-d`` (band-limited, :func:`delayed`), the stroke
@@ -20,11 +21,12 @@ equation holds exactly, up to the records' noise; at any other the stroke veloci
 ``(d - d_true)`` times the gear's acceleration, which no column can take (it is a pulse at the
 impact, not a smooth aerodynamic change), so the residual sum of squares is least at the true
 offset. The offset is the minimum of a scan (``SCAN_STEP`` over +-``SCAN_RANGE``), refined by the
-parabola through the three best points, the window recomputed at the estimate and scanned again.
+parabola through the three best points, the window recomputed at the estimate and scanned again
+finer (``RESCAN_STEP`` over +-``RESCAN_RANGE``, recentred while the minimum is at its edge).
 It is unbiased in the sense that matters here: the world's skew is a pure shift of one stream and
 the shift is inverted exactly (to the records' band), so any bias is the force law's own model error
 over the window, not the estimator's. Measured noise-free on the coupled pa28 (left main, right main,
-nose): 0.2-0.4 ms at no skew and with the gear 5 ms late.
+nose): 0.0-0.4 ms at no skew and with the gear 5 ms late; on a strut whose law is exact, 0.05 ms.
 
 The fit is over the first compression only, from the stroke's break-out (the compression past
 :data:`~gearmon.core.identify_signals.TOPPED_OUT_STROKE`, where the leg leaves its top stop; before
@@ -38,10 +40,16 @@ force carries the gyros' differentiated noise, which grows with frequency, and a
 keeps the tire's impact (its mode lies at 10-20 Hz) while most of that noise goes.
 
 **Standard error from the data.** At the optimum the fit is linearised in ``d`` (Gauss-Newton): the
-model's derivative in ``d`` at the fitted coefficients (central differences) is one more column, and
-the standard error of its coefficient is the HAC (Newey-West) covariance of the augmented least
-squares on the fit's residual, lags over ``HAC_CYCLES`` cycles of the low-pass (the residual is
-band-limited there). No constant enters it. SI: [s], [Hz], [m/s^2], [m/s], [m].
+model's derivative in ``d`` at the fitted coefficients (central differences) is one more column. Its
+coefficient's variance is the larger of the HAC (Newey-West) covariance of the augmented least
+squares on the fit's residual (lags over ``HAC_CYCLES`` cycles of the low-pass), which takes the
+model error the residual shows, and the target's noise propagated through the low-pass and the least
+squares (:func:`_propagated`, the noise's autocovariances read on the rest samples): at the optimum
+the residual alone undercounts the noise, the offset's score summing to zero there on a window of
+few degrees of freedom. The spread to a second fit (``VARIANTS``: another low-pass and window) is
+added in quadrature, as the joint fit spreads the health over its aerodynamic variants. No constant
+enters it. An offset is corrected only where it is resolved (``RESOLUTION``) and beyond
+``SIGNIFICANCE`` standard errors (:attr:`ClockOffset.corrected`). SI: [s], [Hz], [m/s^2], [m/s], [m].
 """
 
 from __future__ import annotations

@@ -9,8 +9,9 @@ landings whose interval ``health +- 1.645 sigma`` covers the true health, per st
 the true health at the misses. The tests' series use seeds 2026 (wear) and 2226 (failure); the noise
 study 7001 and 7201; this study was first run on 9001, 9201 and 9401.
 
-Run: ``python scripts/study_tracker_coverage.py [--seeds 9001 9201 9401]`` (about 2.5 min per seed on two
-idle cores).
+Run: ``python scripts/study_tracker_coverage.py [--seeds 9001 9201 9401] [--readings DIR]`` (about 2.5 min
+per seed on two idle cores; ``--readings`` keeps each series' readings in ``DIR/seed-S.json`` and reads
+them from there next time, so that the tracker alone can be rerun over them).
 """
 
 from __future__ import annotations

@@ -167,11 +167,9 @@ class StrutAssessment:
 #: branch when its zeta2 is this many standard errors below the index minimum. [-]
 DISAGREEMENT_SIGMAS = 2.58
 #: Relative standard error added in quadrature to every identified value, for what the fit's
-#: residual cannot show: the records' sampling, anti-alias filtering and integration. Measured noise-free
-#: on the shipped airframes at 200 Hz over sink rates 1-3 m/s and health 0.05-1.2: the identified
-#: health's error has a median of 0.1 % and a 90th percentile of 0.5 %; a 90th percentile is a 90 %
-#: interval's half-width, 1.645 standard errors, so the allowance is 0.5 % / 1.645 (it was 0.5 %,
-#: counted as one standard error: intervals 1.6 times too wide where it dominates). An equation-error fit adds
+#: residual cannot show: the records' sampling, anti-alias filtering and integration; the 90th
+#: percentile of the noise-free health error over 1.645, a 90 % interval's half-width in standard
+#: errors (the figures: docs/identification.md, step 5). An equation-error fit adds
 #: ``1 - fit_quality`` too: the fuselage motion the fit leaves unexplained is noise or model error, and
 #: the same noise reaches its regressors through the stroke integration (errors in variables), biasing
 #: the coefficients by up to about that fraction. [-]
@@ -182,10 +180,9 @@ POOR_FIT_QUALITY = 0.9
 #: A strut identified from the CG IMU alone is reported only when the two-sided 90 % intervals
 #: (``CG_ONLY_Z`` standard errors) of its health and its zeta2 are narrower than +- these: the
 #: accuracy the CG-only reading promises (issue 16). Wider, the verdict could not rest on it: the
-#: strut is not assessable, with the interval it reached. Measured on the shipped airframes
-#: (``tests/test_cg_only.py``, sink rates 1 and 3 m/s, health 0.05-1.2, default noise): it refuses
-#: 5 of 40 noses, all healthy (h 0.8-1.2) with little response at the nose (0.2-0.4 m/s at contact),
-#: two of which read health 0.19-0.22 off; no main strut and no failed strut. [-]
+#: strut is not assessable, with the interval it reached (what it refuses on the shipped airframes:
+#: docs/cg_only.md; ``tests/test_cg_only.py`` holds it to issue 24's 20 % of noses, never a failed
+#: strut). [-]
 CG_ONLY_HEALTH_PRECISION = 0.15
 CG_ONLY_ZETA2_PRECISION = 0.05
 CG_ONLY_Z = 1.6449

@@ -432,8 +432,7 @@ def _fitted(model: _ResponseModel, theta: FloatArray, r: FloatArray, rest: Float
     meat = np.real((W.conj() * (weight * psd * fs / 2.0)[:, None]).T @ W) / nfft
     noise = bread @ meat @ bread
     # the residual of an output-error fit is the noise plus model error: its Newey-West covariance counts
-    # the noise again, so only what it shows beyond the rest samples' noise is added (it was added whole:
-    # the noise counted twice, intervals 1.4 times too wide where it dominates)
+    # the noise again, so only what it shows beyond the rest samples' noise is added
     beyond = np.linalg.eigh(_hac_covariance(J, r, round(HAC_PERIODS * fs / fc)) - noise)
     cov = noise + (beyond.eigenvectors * np.maximum(beyond.eigenvalues, 0.0)) @ beyond.eigenvectors.T
     z, dz = _zeta2_slopes(model, theta, vmax)

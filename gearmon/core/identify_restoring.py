@@ -82,8 +82,8 @@ def _fit_filters(fs: float, fc: float) -> tuple[NDArray[Any], NDArray[Any]]:
     """The fit's filters: the band-pass ``L``, and ``L`` after the stroke's high-pass (one cascade).
 
     Every column's linear content must pass the high-pass of :func:`stroke_signals` exactly once, as
-    the target does, for the band-limited relation to stay exact (measured without it: suspension
-    frequencies 0.1 % high at 4 Hz, many standard errors): a column built from the high-passed
+    the target does, for the band-limited relation to stay exact (without it the suspension
+    frequency reads high: docs/identification.md, "Figures behind the constants"): a column built from the high-passed
     velocity gets ``L``, one built from the unfiltered velocity, and the target, get the cascade.
     """
     band = _band(fs, fc)
@@ -269,8 +269,8 @@ def _noise_covariance(
 
     The two records' noise (:class:`StrokeSignals`) reaches the target directly (the fuselage's) and
     the regressors through the stroke acceleration's integrals (both records'): errors in the
-    variables, whose scatter a residual-based covariance of a short transient undercounts (measured:
-    threefold on heavily damped struts). Each coefficient is a linear functional of the two noise
+    variables, whose scatter a residual-based covariance of a short transient undercounts
+    (docs/identification.md, "Figures behind the constants"). Each coefficient is a linear functional of the two noise
     sequences to first order; its weights come from the fit's operators applied in adjoint order
     (window, zero-phase filter, the damper's slope, integrations, the rest-mean offset), so the
     covariance is exact to first order (checked against Monte Carlo to the sampling error of 40 draws,
@@ -428,8 +428,8 @@ def _identification(
     lags = round(HAC_PERIODS * fs / fc)
     cov_noise, vmax_var, cov_bv = _noise_covariance(sig, filters, hp, best, gas)
     # the residuals' covariance counts model error and whatever reached the fuselage; the noise
-    # propagation what reached the regressors (the residuals' alone undercounted that twofold to
-    # fivefold on short transients, measured), so the two are added
+    # propagation what reached the regressors (the residuals' alone undercount that on short
+    # transients), so the two are added
     cov = _hac_covariance(X, r, lags) + cov_noise
     # x2'' = -(a2/M) phi(v) - (k2/M) y: coefficients are negated; phi(v) = vmax^alpha phi(u)
     gain = -b[0] / vmax**a

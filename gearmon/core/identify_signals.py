@@ -327,7 +327,7 @@ def _stroke_signals(
     v = dsp.sosfiltfilt(hp, v)
     y = _cumulative_trapezoid(v, dt)
     # the same for the stroke: the velocity's remaining wander, integrated, would move a gas spring's
-    # operating point (measured on a 737 main: the stiffness scatter fell from 2.8 % to 1 %)
+    # operating point (docs/identification.md, step 1)
     y = dsp.sosfiltfilt(hp, y)
     if rest_samples > 0:
         y = y - float(np.mean(y[:rest_samples]))

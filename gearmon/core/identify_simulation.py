@@ -27,17 +27,15 @@ from gearmon.core.identify_signals import MIN_REST_SAMPLES, _butter, _checked
 #: :func:`identify` hands a linear-spring strut whose equation-error zeta2 is at least this over to
 #: :func:`identify_simulated`. Above critical damping the strut does not oscillate: its spring shows
 #: only in the slow creep back to rest, below the band, where the integrated sensor noise in the
-#: stroke swamps the equation-error fit (measured on the independent simulator's zeta2 = 1.5
-#: corners with 0.05 m/s^2 noise: zeta2 0.24 off, the spring 45 %). [-]
+#: stroke swamps the equation-error fit (docs/identification.md, step 8). [-]
 HEAVY_DAMPING = 1.0
 #: Integration substeps per record sample in :func:`identify_simulated` (the gear record is
-#: interpolated band-limited to them; measured on the same corners: the simulation's residual
-#: against the exact solution 0.7 % of the fuselage signal with 1, 0.1-1.3 % with 4, no better with
-#: 8, where the 200 Hz samples' own reconstruction limits it). [-]
+#: interpolated band-limited to them; more gain nothing where the 200 Hz samples' own
+#: reconstruction limits the simulation: docs/identification.md, "Figures behind the constants"). [-]
 SIMULATION_SUBSTEPS = 4
 #: The simulation's residual is low-passed at this multiple of the nominal suspension frequency (the
-#: tire mode and the samplers' reconstruction above it carry no strut information; measured: the
-#: zeta2 error of a 4 Hz strut on a 30 Hz tire fell from 0.027 to 0.007). [-]
+#: tire mode and the samplers' reconstruction above it carry no strut information:
+#: docs/identification.md, "Figures behind the constants"). [-]
 SIMULATION_LOWPASS = 6.0
 #: The simulation covers at least this many nominal periods after the rest samples (the creep). [-]
 SIMULATION_PERIODS = 4.0
@@ -310,8 +308,8 @@ def _simulation_noise_covariance(
     """First-order covariance of :func:`identify_simulated`'s parameters from the sensors' white noise.
 
     A residual-based covariance misses most of it: the scores ``J r`` sum to zero at the optimum, and
-    the low-passed residual has few degrees of freedom (measured on a zeta2 = 1.5 strut: the Newey-West
-    error of ``ln k2/M`` 0.003 where 16 noise draws scattered 0.011). So the noise is propagated:
+    the low-passed residual has few degrees of freedom (docs/identification.md, "Figures behind the
+    constants"). So the noise is propagated:
     ``d theta = -(JᵀJ)^-1 Jᵀ P F e`` with ``F`` the low-pass, ``P`` the nuisance projection (``J``
     holds both already, ``P`` is idempotent), ``e`` the fuselage noise, or ``H e`` for the gear's, ``H``
     the strut's transfer from the gear to the fuselage (linearised at the landing's equivalent

@@ -63,21 +63,21 @@ PROCESS_VARIANCE = 1e-8
 #: Random walk of the health itself per landing, 1-sigma (wear that is not a steady trend). [-]
 HEALTH_WALK = 0.001
 #: 1-sigma of the error every reading of a strut shares, beside its own, where a strut spends its
-#: service life: the identification's error on noise-free records of the 737's mains at 1-3 m/s,
-#: +0.0012 to +0.0017 at health 0.4-1.0 (docs/fleet.md, "Held-out coverage"). Below, as a damper
-#: fails, :func:`systematic_error` grows. [-]
+#: service life: the identification's error on noise-free records of the 737's mains at 1-3 m/s and
+#: health 0.4-1.0 (``python scripts/study_process_noise.py --noise-free``; docs/fleet.md, "Held-out
+#: coverage"). Below, as a damper fails, :func:`systematic_error` grows. [-]
 SYSTEMATIC_ERROR = 0.0012
 #: The systematic error of a failing damper, as ``FAILING_BIAS / health`` where that exceeds
-#: ``SYSTEMATIC_ERROR`` (health below 0.29): the same noise-free records' largest errors, +0.004 at
-#: health 0.1 and +0.007 at 0.05 (0.0035 and 0.007 by this rule). [-]
+#: ``SYSTEMATIC_ERROR`` (health below 0.29): the same noise-free records' largest errors at health
+#: 0.1 and 0.05 (the same command and section). [-]
 FAILING_BIAS = 0.00035
 #: Added in quadrature to each landing's health standard error. [-]
 MEASUREMENT_FLOOR = 0.002
 #: Prior weight (in landings' worth of innovations) of the measurement-noise scale 1. [-]
 SCALE_PRIOR = 3.0
 #: The measurement-noise scale is kept in this range: down to the ratio of error to reported variance
-#: the study found for the mains (errors correlated with the sink rate make the innovations shrink it
-#: further than is true), up to a standard error 4.5 times too small. [-]
+#: the noise study found for the mains (docs/fleet.md; errors correlated with the sink rate make the
+#: innovations shrink it further than is true), up to a standard error 4.5 times too small. [-]
 SCALE_RANGE = (0.3, 20.0)
 #: A measurement this many innovation sigmas from the prediction is a jump. [-]
 JUMP_SIGMAS = 3.5

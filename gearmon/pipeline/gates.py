@@ -68,28 +68,27 @@ NOISE_FACTOR = 10.0
 # The thresholds below rest on scripts/study_gates.py (docs/analyze.md, "Data-quality gates"): 90 valid
 # landings (every shipped airframe, 1-3 m/s, health 1.0/0.5/0.05, default noise and none) against the
 # same landings with their records altered.
-#: A run of this many samples or more exactly at a record's extreme ... (valid landings: at most 2
-#: samples with noise; up to 12 noise-free, on the 1 mG quantum, each left by one step) [-]
+#: A run of this many samples or more exactly at a record's extreme ... (longer than valid noisy
+#: landings hold their extreme; the study's figures: docs/analyze.md, "Data-quality gates") [-]
 SATURATION_RUN = 3
-#: ... entered and left by more than this many of the record's resolution steps is a clip (a gear
-#: record clipped at 60 % of its peak deviation: 5-35 samples, 13.8 steps or more). [-]
+#: ... entered and left by more than this many of the record's resolution steps is a clip (a clipped
+#: record's steps are several times more: the same table). [-]
 SATURATION_DROP = 4.0
-#: ... and which the record's noise would give by chance less often than this (a valid pa28 landing's
-#: CG IMU at 1 mG and 5 steps of noise held its maximum for 3 samples). [-]
+#: ... and which the record's noise would give by chance less often than this (a valid landing's
+#: quantized, noisy CG IMU can hold its maximum for a few samples: the same section). [-]
 SATURATION_CHANCE = 1e-3
 #: The consistency check's level reference: this long before the strut's contact ... [s]
 CONSISTENCY_PRE = 0.5
 #: ... or as much as the streams hold, at least this (else the check is not made). [s]
 CONSISTENCY_PRE_MIN = 0.05
-#: The fuselage's velocity change over the gear's must lie in this range (the study's valid landings
-#: 0.876-1.047; but the 737 nose, its fuselage the CG IMU moved 12 m while the mains pitch the
-#: airframe, read 0.72-0.74 in valid tlog landings of ``tests/test_identification_landings.py`` at
-#: 2 m/s, so the range leaves a factor 1.67 either way; a sign error gives -1, a record in g 9.8 or
-#: 0.1, another landing whose sink rate differs by more than that factor is caught, a closer one only
-#: by the lag). [-]
+#: The fuselage's velocity change over the gear's must lie in this range (about 1 on valid landings,
+#: lower on the 737 nose, its fuselage the CG IMU moved 12 m while the mains pitch the airframe: the
+#: figures in docs/analyze.md, "Data-quality gates"; the range leaves a factor 1.67 either way; a
+#: sign error gives -1, a record in g 9.8 or 0.1, another landing whose sink rate differs by more than
+#: that factor is caught, a closer one only by the lag). [-]
 VELOCITY_RATIO_RANGE = (0.6, 1.67)
-#: The fuselage must make half its velocity change at least this long after the gear (valid landings
-#: 15-155 ms after; swapped records make it before, which caught 69 of the study's 81). [s]
+#: The fuselage must make half its velocity change at least this long after the gear (it lags on valid
+#: landings and leads on swapped records: the same section). [s]
 LAG_MIN = 0.0
 
 

@@ -65,7 +65,8 @@ ROLL_VELOCITY = 0.1
 #: JSBSim's integrators in the coupled world (``simulation/integrator/...``; 3 Adams-Bashforth 2,
 #: 4 Adams-Bashforth 3): the angular rate by AB2 like the velocity, so that one correction of the
 #: commanded force gives both the legs' impulse, and the attitude by AB2 (JSBSim's default, the
-#: rectangular rule, left a first-order error in the nose's contact: 0.18 % on halving the step).
+#: rectangular rule, leaves a first-order error in the nose's contact: docs/simulate.md, the
+#: coupled world's step check).
 INTEGRATORS = {
     "simulation/integrator/rate/translational": 3.0,
     "simulation/integrator/rate/rotational": 3.0,

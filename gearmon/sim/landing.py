@@ -236,7 +236,7 @@ def sensor_samples(x: FloatArray, fs_in: float, fs_out: float) -> FloatArray:
     :func:`gearmon.core.dsp.resample_poly` (``scipy.signal.resample_poly``'s zero-phase
     Kaiser-windowed FIR, cut-off at the output's Nyquist frequency, without scipy.signal's import
     cost) for a rational rate ratio. Without it the strut's sharp stroke-velocity
-    reversals alias into the band (measured: 2 % on an identified pa28 damper at 200 Hz).
+    reversals alias into the band (docs/identification.md, "Figures behind the constants").
     """
     frac = Fraction(fs_out / fs_in).limit_denominator(1000)
     if frac == 1:

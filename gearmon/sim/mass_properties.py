@@ -11,10 +11,9 @@ Where they come from, in this order (``source`` says which):
    fraction [-]); ``ixx`` and ``iyy`` together or neither;
 2. the JSBSim model the file names: its ``mass_balance`` (the empty airframe's ``ixx``, ``iyy``,
    ``ixz`` and ``emptywt``) with the load (landing mass less empty weight) taken at the CG, which
-   adds mass but no inertia. Fuel in the wings and payload along the cabin do add some: measured on
-   the JSBSim 737 loaded to 52 t by :meth:`gearmon.sim.jsbsim_session._Simulation.set_mass`, the
-   estimate is 5 % under its roll and pitch inertias, where scaling the empty inertia by the mass
-   ratio (1.38) would be 31 % over. ``XML_INERTIA_UNCERTAINTY`` covers the first;
+   adds mass but no inertia. Fuel in the wings and payload along the cabin do add some; the
+   estimate against the loaded JSBSim 737, and against scaling the empty inertia by the mass ratio,
+   is in docs/airframe.md (``[mass_properties]``). ``XML_INERTIA_UNCERTAINTY`` covers it;
 3. neither: None (the rigid-body path is then not available).
 
 The section may also give ``cg`` [m]: the landing CG relative to the point the strut positions are
@@ -43,8 +42,8 @@ from gearmon.core.units import FT_TO_M, LB_TO_KG, SLUG_TO_KG
 from gearmon.sim.airframe import Airframe
 
 #: One standard deviation of the inertia estimated from the JSBSim model's empty airframe (the load
-#: taken at the CG): the fuel and payload's own inertia, 5 % on the 737 at 52 t, and the spread of
-#: real loadings around it. [-]
+#: taken at the CG): the fuel and payload's own inertia (docs/airframe.md, ``[mass_properties]``) and
+#: the spread of real loadings around it. [-]
 XML_INERTIA_UNCERTAINTY = 0.15
 #: One standard deviation of the landing mass when the file does not state it: the load sheet's
 #: mass is known to a few percent; a log rarely states it at all. [-]

@@ -637,3 +637,93 @@ def test_a_landing_watched_live_then_ingested_from_its_log_is_stored_once(
     for strut in truth["struts"]:
         for key in ("zeta2", "health", "stiffness_ratio"):
             np.testing.assert_allclose(shown["struts"][strut["name"]][key], strut[key], rtol=0, atol=EXACT, err_msg=key)
+
+
+# --------------------------------------------------------------------------------------------
+# issue 27, acceptance 1 through the CLI: a `gearmon watch` process fed a link that lost the touchdown's frames
+
+#: Frames dropped on the link each side of the touchdown (autopilot clock), as a replay too fast for the receiver. [s]
+LOST = 1.0
+#: How long the watch runs before it ends (``--timeout``): the 4.3 s replay, its analysis at link loss, and room. [s]
+LOSSY_TIMEOUT = 20.0
+
+
+def _lossy_packets(frames: list[tuple[float, bytes]], touchdown: float) -> tuple[list[tuple[float, bytes]], int]:
+    """The flight's datagrams without the frames sent within ``LOST`` of the touchdown, and how many frames that drops.
+
+    The tlog stamps of the simulated flight are its autopilot clock plus one constant (the boot's UTC): checked here
+    on every frame that carries ``time_boot_ms`` (pymavlink's decoding), so a window of stamps is that of the clock."""
+    from pymavlink import mavutil
+
+    parser = mavutil.mavlink.MAVLink(None)
+    offsets = set()
+    for stamp, frame in frames:
+        msg = parser.decode(bytearray(frame))
+        if (clock := getattr(msg, "time_boot_ms", None)) is not None:
+            offsets.add(round(stamp - clock / 1000.0, 3))  # the stamps' 1 ms resolution
+    (offset,) = offsets
+    kept = [(s, f) for s, f in frames if not touchdown - LOST <= s - offset <= touchdown + LOST]
+    return datagrams(kept), len(frames) - len(kept)
+
+
+def _covers_the_touchdown(gaps: list[dict[str, float]], touchdown: float) -> bool:
+    """Whether a gap spans the frames dropped around ``touchdown``: from the CG IMU's last sample before them to its
+    first after (at most one 5 ms interval of the 737's 200 Hz IMU more than the 2 s, plus the stamps' 1 ms). [s]"""
+    return any(
+        g["start"] <= touchdown - LOST and g["start"] + g["length"] >= touchdown + LOST and g["length"] <= 2 * LOST + 0.007
+        for g in gaps
+    )
+
+
+def test_watch_process_with_the_touchdown_frames_lost_says_unknown(
+    tmp_path: Path, frames: list[tuple[float, bytes]], analyzed: dict
+) -> None:
+    """Issue 27 ("Live"): ``gearmon watch --json --tail`` as its own process, fed the 737 flight over UDP without the
+    frames of the 2 s around the touchdown. The whole frames judge a hard landing (``gearmon analyze`` of the file:
+    YES), so another moment taken for the touchdown would read "no": every landing the watch reports names a CG IMU
+    gap over the touchdown and says unknown, at the top of its JSON and in the landing's own, and the store's row
+    (read with sqlite3) holds the unknown verdict; ``gearmon watch`` in text says "hard landing: unknown" and the
+    frames lost, never "hard landing: no"."""
+    td = analyzed["touchdown_time"]
+    assert analyzed["hard_landing"] is True  # the premise: a touchdown found elsewhere would say "no"
+    packets, dropped = _lossy_packets(frames, td)
+    assert dropped > 2 * LOST * 200  # the CG IMU alone sends 200 frames/s (the 737 file's imu_rate)
+    port, db = free_udp_port(), tmp_path / "fleet.db"
+    with watching(tmp_path, port, "--timeout", str(LOSSY_TIMEOUT), "--tail", "N737GM", "--db", str(db)) as w:
+        replay(port, packets, SPEED)
+        events = []
+        while not events or events[-1]["event"] != "end":
+            line = w.wait_line(lambda line: line.startswith("{"), "an event before the end", 2 * LOSSY_TIMEOUT)
+            events.append(json.loads(line))
+        assert w.proc.wait(10) == 0, w.err
+    assert events[-1]["packets"] == len(frames) - dropped and events[-1]["bad_packets"] == 0  # exactly the drop, no more
+    reports = [e for e in events if e["event"] == "landing"]
+    assert reports, "the landing is still reported (at another moment)"
+    for report in reports:
+        assert _covers_the_touchdown(report["frame_gaps"], td), report["frame_gaps"]
+        assert report["hard_landing"] is None and report["landing"]["hard_landing"] is None
+        assert report["landing"]["hard_landing_verdict"]["status"] == "unknown"
+    stored = _sql(db, "SELECT detail FROM landings")
+    assert len(stored) == len(reports)
+    for (detail,) in stored:
+        doc = json.loads(detail)
+        assert doc["hard_landing"] is None and doc["hard_landing_verdict"]["status"] == "unknown", doc["hard_landing_verdict"]
+
+    # the text a user reads: the first landing (the JSON run above saw every one)
+    argv = [sys.executable, "-m", "gearmon.cli", "watch", f"udpin:127.0.0.1:{port}", "--aircraft", "737"]
+    p = Process([*argv, "--timeout", str(LOSSY_TIMEOUT), "--silence", "1", "--max-landings", "1"], cwd=tmp_path)
+    try:
+        deadline = time.monotonic() + WAIT
+        while not any("listening on" in (line or "") for line in p.err) and time.monotonic() < deadline:
+            time.sleep(0.05)
+        replay(port, packets, SPEED)
+        first = p.wait_line(lambda line: line.startswith("landing at t = "), "a landing's text", 2 * LOSSY_TIMEOUT)
+        assert p.proc.wait(2 * LOSSY_TIMEOUT) == 0, p.err
+        while (line := p.lines.get(timeout=10)) is not None:  # the landing's other lines, to the end of stdout
+            p.seen.append(line)
+    finally:
+        p.stop()
+    text = "\n".join(p.seen[p.seen.index(first) :])
+    assert "hard landing: unknown" in text and "hard landing: no" not in text, text
+    (gap,) = reports[0]["frame_gaps"]
+    assert f"frames lost: no CG IMU sample for {gap['length']:.2f} s from t = {gap['start']:.2f} s" in text, text

@@ -110,3 +110,197 @@ def test_analyze_of_a_log_without_its_touchdown_frames_cannot_judge_it(gapped: d
         assert "hard landing: cannot be judged (Boeing 737 AMM 05-51-01)" in line, line
         assert landing["hard_landing_verdict"]["reason"] in line
     assert "hard landing: no" not in text and "hard landing: YES" not in text, text
+
+
+# --------------------------------------------------------------------------------------------
+# history: jumps, their legend, and maintenance and removals where they fall
+
+#: ``gearmon simulate`` of the uav20's short noisy landings, as the other fleet tests fly them.
+SIMULATE = ["simulate", "--aircraft", "uav20", "--sink-rate", "1.5", "--duration", "3", "--noise", "--interval", "3600"]
+#: The smooth series: landings, and the left main's health from first to last (linear). [-]
+SMOOTH, WEAR = 10, (1.0, 0.85)
+#: The step series: its first landing follows the smooth series' ``STEP_AT``-th; the left main's health. [-]
+STEP_AT, STEP_HEALTH = 6, 0.5
+#: The history's legend of a jump, and the mark of a jumped reading. [-]
+LEGEND = "! a jump: the innovation check restarted the track there"
+
+
+def _sql(db: Path, query: str, params: tuple[Any, ...] = ()) -> list[tuple[Any, ...]]:
+    """Rows of ``query`` on the fleet database, read with plain sqlite3 (not gearmon's store)."""
+    con = sqlite3.connect(db)
+    try:
+        return con.execute(query, params).fetchall()
+    finally:
+        con.close()
+
+
+def _simulate(folder: Path, name: str, utc: dt.datetime, *extra: str) -> tuple[list[Path], list[dict[str, Any]]]:
+    """``gearmon simulate --series ... --tlog NAME-{n}.tlog --json``: the logs and the series' truth per landing."""
+    argv = [*SIMULATE, *extra, "--utc", utc.strftime("%Y-%m-%dT%H:%M:%SZ"), "--tlog", str(folder / f"{name}-{{n}}.tlog")]
+    code, out, err = _run([*argv, "--json"])
+    assert code == 0, err
+    series = json.loads(out)["series"]
+    return [folder / Path(s["tlog"]["path"]).name for s in series], series
+
+
+def _ingest(db: Path, tail: str, logs: list[Path]) -> None:
+    code, _, err = _run(["ingest", *map(str, logs), "--tail", tail, "--aircraft", "uav20", "--db", str(db), "--quiet"])
+    assert code == 0, err
+
+
+@pytest.fixture(scope="module")
+def fleets(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Any]:
+    """Hourly uav20 landings booted from 5 h before the current hour (so that a removal made now falls among them):
+    a smooth series (the left main wearing linearly), stored as S1; its first ``STEP_AT`` landings and then a series
+    whose left main is at ``STEP_HEALTH``, stored as J1; and S1's database copied (sqlite3's backup), S1 then
+    serviced and a log removed in the copy. Each store is read back with plain sqlite3 in the tests."""
+    folder = tmp_path_factory.mktemp("history")
+    start = dt.datetime.now(dt.UTC).replace(minute=0, second=0, microsecond=0) - dt.timedelta(hours=5)
+    wear = f"left_main={WEAR[0]}:{WEAR[1]}"
+    smooth, smooth_truth = _simulate(folder, "s", start, "--series", str(SMOOTH), "--wear", wear, "--seed", "21")
+    step, step_truth = _simulate(
+        folder, "j", start + dt.timedelta(hours=STEP_AT), "--series", "4", "--health", f"left_main={STEP_HEALTH}", "--seed", "22"
+    )
+    _ingest(folder / "smooth.db", "S1", smooth)
+    _ingest(folder / "step.db", "J1", [*smooth[:STEP_AT], *step])
+    events = folder / "events.db"
+    src, dst = sqlite3.connect(folder / "smooth.db"), sqlite3.connect(events)
+    try:
+        src.backup(dst)
+    finally:
+        src.close()
+        dst.close()
+    # a service between the third and fourth landings, a removal (now) of the eighth landing's log
+    service = start + dt.timedelta(hours=2, minutes=30)
+    code, _, err = _run(["service", "S1", "left_main", "--utc", service.strftime("%Y-%m-%dT%H:%MZ"), "--db", str(events)])
+    assert code == 0, err
+    code, _, err = _run(["remove", "S1", str(smooth[7]), "--note", "bad log", "--db", str(events)])
+    assert code == 0, err
+    return {
+        "smooth": folder / "smooth.db",
+        "step": folder / "step.db",
+        "events": events,
+        "truth": {"smooth": smooth_truth, "step": [*smooth_truth[:STEP_AT], *step_truth]},
+    }
+
+
+def _history(db: Path, tail: str) -> tuple[dict[str, Any], list[str]]:
+    """``gearmon history TAIL --json`` and its text: the document and the text's lines."""
+    code, out, err = _run(["history", tail, "--db", str(db), "--json"])
+    assert code == 0, err
+    code, text, err = _run(["history", tail, "--db", str(db)])
+    assert code == 0, err
+    return json.loads(out), text.splitlines()
+
+
+def _landing_rows(lines: list[str]) -> list[str]:
+    """The text's landing rows: those that start with the landing's number."""
+    return [line for line in lines if re.match(r"\s*[0-9]+ [0-9]{4}-", line)]
+
+
+def _left_main_truth(series: list[dict[str, Any]]) -> list[float]:
+    """The left main's simulated damper health at each landing of a series (``simulate --json``'s truth). [-]"""
+    return [next(s["health_true"] for s in landing["struts"] if s["name"] == "left_main") for landing in series]
+
+
+def _stored(db: Path) -> list[tuple[float, str, float, int]]:
+    """(order UTC [s], strut, measured health [-], jump 0/1) of every stored reading in flight order, by sqlite3."""
+    return _sql(
+        db,
+        "SELECT l.order_utc, a.strut, a.health, t.jump FROM assessments a JOIN landings l ON l.id = a.landing_id "
+        "JOIN tracks t ON t.assessment_id = a.id ORDER BY l.order_utc, a.strut",
+    )
+
+
+@pytest.mark.xfail(
+    strict=True,
+    reason="issue 27: the tracker lags a linear wear of 0.017 per landing (its drift prior, 0.002 per landing, and "
+    "process variance, 1e-8, learn the slope slowly) until the innovation check flags the 7th reading a jump",
+)
+def test_history_of_a_smooth_wear_series_flags_no_jump(fleets: dict[str, Any]) -> None:
+    """Issue 27: ``history`` flagged a jump on a smooth wear series and printed its legend when no row had one.
+    The series' truth is linear (``simulate --json``); the store's tracks (sqlite3) hold no jump; the JSON flags
+    none; the text marks no reading and prints no legend."""
+    truth = [
+        next(s["health_true"] for s in landing["struts"] if s["name"] == "left_main") for landing in fleets["truth"]["smooth"]
+    ]
+    step = (WEAR[1] - WEAR[0]) / (SMOOTH - 1)
+    assert truth == pytest.approx([WEAR[0] + i * step for i in range(SMOOTH)], abs=1e-12)  # smooth: one slope
+    stored = _stored(fleets["smooth"])
+    assert len(stored) == 3 * SMOOTH and not any(jump for *_, jump in stored)
+    doc, lines = _history(fleets["smooth"], "S1")
+    assert len(doc["landings"]) == SMOOTH
+    assert not any(s["jump"] for landing in doc["landings"] for s in landing["struts"].values())
+    measured = [h for _, strut, h, _ in stored if strut == "left_main"]
+    assert [landing["struts"]["left_main"]["health"] for landing in doc["landings"]] == measured
+    rows = _landing_rows(lines)
+    assert len(rows) == SMOOTH and not any("!" in row for row in rows), rows
+    assert LEGEND not in "\n".join(lines)
+
+
+def test_history_of_a_step_flags_it_and_prints_the_legend(fleets: dict[str, Any]) -> None:
+    """The check can fail: a series whose left main steps from its wear to ``STEP_HEALTH`` (the truth, from
+    ``simulate --json``) at landing ``STEP_AT + 1``. The store's tracks (sqlite3) flag that reading alone; the JSON
+    says so; the text marks that reading (its stored value, then "!") and prints the legend."""
+    truth = _left_main_truth(fleets["truth"]["step"])
+    assert truth[STEP_AT] == STEP_HEALTH and truth[STEP_AT - 1] - STEP_HEALTH > 0.4  # the step, 70 sigmas of a reading
+    stored = _stored(fleets["step"])
+    orders = sorted({order for order, *_ in stored})
+    jumped = [(orders.index(order), strut, h) for order, strut, h, jump in stored if jump]
+    assert [(i, strut) for i, strut, _ in jumped] == [(STEP_AT, "left_main")], jumped
+    doc, lines = _history(fleets["step"], "J1")
+    flagged = [(i, name) for i, landing in enumerate(doc["landings"]) for name, s in landing["struts"].items() if s["jump"]]
+    assert flagged == [(STEP_AT, "left_main")]
+    rows = _landing_rows(lines)
+    assert [i for i, row in enumerate(rows) if "!" in row] == [STEP_AT], rows
+    assert f"{jumped[0][2]:.3f}!" in rows[STEP_AT] and rows[STEP_AT].count("!") == 1
+    assert LEGEND in lines[0], lines[0]
+
+
+def test_history_lists_a_service_and_a_removal_where_they_fall(fleets: dict[str, Any]) -> None:
+    """Issue 27: ``service``/``remove`` events were listed after all landings. A service dated between the third and
+    fourth landings and a removal made now (the landings run from 5 h before to 4 h after the current hour) are
+    listed, in text, at the place their times (read with sqlite3) give them among the landings', each with its
+    time; the JSON carries the same times."""
+    db = fleets["events"]
+    events = [(order, "landing") for (order,) in _sql(db, "SELECT order_utc FROM landings")]
+    (service,) = _sql(db, "SELECT order_utc, utc FROM maintenance WHERE strut = 'left_main' AND kind = 'service'")
+    (removal,) = _sql(db, "SELECT utc, path FROM removals")
+    removed_at = dt.datetime.fromisoformat(removal[0]).timestamp()
+    events += [(service[0], "service"), (removed_at, "removal")]
+    expected = [kind for _, kind in sorted(events)]
+    assert len(events) == SMOOTH + 1  # one log's landing removed
+    for kind in ("service", "removal"):  # the premise: each falls among the landings, not after them
+        assert 0 < expected.index(kind) < len(expected) - 1 and expected[-1] == "landing", expected
+
+    doc, lines = _history(db, "S1")
+    shown = []
+    for line in lines:
+        if re.match(r"\s*[0-9]+ [0-9]{4}-", line):
+            shown.append("landing")
+        elif "left_main serviced" in line:
+            shown.append("service")
+            assert dt.datetime.fromtimestamp(service[0], dt.UTC).strftime("%Y-%m-%d %H:%M") in line, line
+        elif " removed " in line:
+            shown.append("removal")
+            assert removal[0][:16].replace("T", " ") in line and removal[1] in line, line
+    assert shown == expected, lines
+    assert [m["order_utc"] for m in doc["maintenance"]] == [service[0]]
+    assert [(r["utc"], r["path"]) for r in doc["removals"]] == [removal]
+    assert sorted(landing["order_utc"] for landing in doc["landings"]) == sorted(t for t, k in events if k == "landing")
+
+
+def test_history_without_a_jump_prints_no_legend(fleets: dict[str, Any]) -> None:
+    """Issue 27: the legend was printed when no row had a jump. ``history --strut nose`` of the smooth series: the
+    store's tracks (sqlite3) hold no jump of the nose; the JSON flags none, the text marks none and has no legend."""
+    assert not any(jump for _, strut, _, jump in _stored(fleets["smooth"]) if strut == "nose")
+    code, out, err = _run(["history", "S1", "--strut", "nose", "--db", str(fleets["smooth"]), "--json"])
+    assert code == 0, err
+    doc = json.loads(out)
+    assert len(doc["landings"]) == SMOOTH and all(list(landing["struts"]) == ["nose"] for landing in doc["landings"])
+    assert not any(landing["struts"]["nose"]["jump"] for landing in doc["landings"])
+    code, text, err = _run(["history", "S1", "--strut", "nose", "--db", str(fleets["smooth"])])
+    assert code == 0, err
+    rows = _landing_rows(text.splitlines())
+    assert len(rows) == SMOOTH and not any("!" in row for row in rows)
+    assert LEGEND not in text and "jump" not in text, text

@@ -2,7 +2,8 @@
 
 ``tests/test_user_input.py`` raises the KeyboardInterrupt in-process for every command and sends the signal
 to ``ingest`` (serial and on workers); here the signal goes to ``simulate --series`` (writing one tlog per
-landing) once its second log appears, and to ``analyze`` of several logs at its first result line: exit 130,
+landing) once its second log appears, to ``analyze`` of several logs at its first result line, and to ``report``
+once it has opened the fleet database: exit 130,
 gearmon's one line on stderr and no traceback, every result printed before it complete, and no file
 half-written (each tlog kept is byte for byte the one an uninterrupted run writes; no temporary left).
 """
@@ -104,3 +105,59 @@ def test_ctrl_c_mid_analyze_of_several_logs(tmp_path: Path) -> None:
     assert err == _one_line("analyze"), err
     assert code == 130, (code, err)
     assert 1 <= len(named) < LANDINGS and named == logs[: len(named)], named
+
+
+def _opened(pid: int, path: Path) -> bool:
+    """Whether the process ``pid`` holds ``path`` open (its file descriptors, as Linux's /proc lists them)."""
+    with contextlib.suppress(OSError):
+        for fd in os.listdir(f"/proc/{pid}/fd"):
+            with contextlib.suppress(OSError):
+                if os.readlink(f"/proc/{pid}/fd/{fd}") == str(path):
+                    return True
+    return False
+
+
+def _dump(db: Path) -> list[str]:
+    """The database's rows and schema as SQL, read with plain sqlite3."""
+    import sqlite3
+
+    con = sqlite3.connect(db)
+    try:
+        return list(con.iterdump())
+    finally:
+        con.close()
+
+
+def test_ctrl_c_mid_report(tmp_path: Path) -> None:
+    """``report`` of a six-landing airframe (``simulate --series`` and ``ingest``), SIGINT once the report has opened
+    the fleet database (its matplotlib imported, the report's queries and figures to come): exit 130, one line on
+    stderr, no traceback; no report and no temporary in its folder; the database's rows (sqlite3) unchanged."""
+    run = {"cwd": tmp_path, "env": dict(os.environ, PYTHONPATH=str(ROOT)), "capture_output": True, "text": True, "timeout": RUN}
+    done = subprocess.run([sys.executable, "-m", "gearmon.cli", *SIMULATE, "--tlog", "s-{n}.tlog"], **run)  # type: ignore[call-overload]
+    assert done.returncode == 0, done.stderr
+    db = tmp_path / "fleet.db"
+    logs = [str(tmp_path / f"s-{n}.tlog") for n in range(1, LANDINGS + 1)]
+    argv = ["ingest", *logs, "--tail", "R1", "--aircraft", "uav20", "--db", str(db), "--quiet"]
+    done = subprocess.run([sys.executable, "-m", "gearmon.cli", *argv], **run)  # type: ignore[call-overload]
+    assert done.returncode == 0, done.stderr
+    rows = _dump(db)
+    assert sum(line.startswith('INSERT INTO "landings"') for line in rows) == LANDINGS
+
+    for attempt in range(ATTEMPTS):
+        out = tmp_path / f"out-{attempt}"
+        out.mkdir()
+        argv = ["report", "R1", "--db", str(db), "--out", str(out / "r.html"), "--no-cache"]
+        with gearmon_child(argv, tmp_path, RUN) as child:
+            deadline = time.monotonic() + RUN
+            while child.proc.poll() is None and not _opened(child.proc.pid, db) and time.monotonic() < deadline:
+                time.sleep(0.01)
+            child.proc.send_signal(signal.SIGINT)
+            code = child.proc.wait(RUN)
+        err = child.stderr()
+        if code != 0:
+            break  # an interrupted run (else the signal came after the report was written: nothing was interrupted)
+    assert "Traceback" not in "\n".join(err)
+    assert err == _one_line("report"), err
+    assert code == 130, (code, err)
+    assert list(out.iterdir()) == []  # no report, no temporary beside it
+    assert _dump(db) == rows

@@ -5,7 +5,9 @@ The limits are checked against the values drawn, computed here (reading +- sigma
 the time format against ``datetime`` directly. The landing ticks and the calibration's points are read
 back from a report built by ``gearmon simulate``, ``ingest`` and ``report``: from the text chunks of
 each embedded PNG (the tick labels as the axis draws them, the points as plotted), parsed here from the
-PNG format, against the database read with sqlite3 and the airframe file read with tomllib.
+PNG format, against the database read with sqlite3 and the airframe file read with tomllib. So are, on a
+worn series with a service, an inspection and a removal, each trend's error bars and Kalman band as its artists
+drew them (the bars' visibility beside their markers in the PNG's pixels) and every time both reports show.
 """
 
 from __future__ import annotations
@@ -14,19 +16,28 @@ import base64
 import contextlib
 import datetime as dt
 import io
+import json
+import math
 import re
 import sqlite3
 import struct
 import tomllib
 from html import unescape
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pytest
 
 from gearmon.cli import main
 from gearmon.report.build import _utc
-from gearmon.report.figures import CALIBRATION_POINTS_KEY, LANDING_TICKS_KEY, TREND_HEALTH_RANGE, trend_limits
+from gearmon.report.figures import (
+    CALIBRATION_POINTS_KEY,
+    LANDING_TICKS_KEY,
+    TREND_DRAWN_KEY,
+    TREND_HEALTH_RANGE,
+    trend_limits,
+)
 
 
 def test_the_health_axis_holds_every_bar_and_the_band() -> None:
@@ -176,3 +187,118 @@ def test_the_calibration_caption_says_what_is_plotted(reports: dict[int, tuple[P
         # the figure's text carries 6 significant digits: a relative error of at most 5e-6
         np.testing.assert_allclose(plotted, stored[strut], rtol=5e-6)
         assert min(h for _, _, h in stored[strut]) > UAV20["thresholds"]["service_health"]  # healthy landings
+
+
+# --------------------------------------------------------------------------------------------
+# through the CLI: the trend's error bars and band as drawn, and every time the report shows
+
+
+#: The least a line must show beside a reading's marker in the 110 dpi PNG to be seen: one pixel. [px]
+VISIBLE = 1.0
+#: A time as the report shows it: one format, to the minute (issue 27: landings once carried seconds). [-]
+REPORT_TIME = re.compile(r"[0-9]{4}-[0-9]{2}-[0-9]{2} [0-9]{2}:[0-9]{2}")
+#: Anything a reader would take for a time: a date, then an hour and minute, with seconds, a fraction, a zone. [-]
+ANY_TIME = re.compile(
+    r"[0-9]{4}-[0-9]{2}-[0-9]{2}(?:[T ][0-9]{2}:[0-9]{2}(?::[0-9]{2}(?:\.[0-9]+)?)?(?:Z|[+-][0-9]{2}:?[0-9]{2})?)?"
+)
+
+
+def _minutes(unix: float) -> str:
+    """A UNIX time [s] as ``YYYY-MM-DD HH:MM`` UTC, by ``datetime`` (the test's own formatting)."""
+    return dt.datetime.fromtimestamp(unix, dt.UTC).strftime("%Y-%m-%d %H:%M")
+
+
+@pytest.fixture(scope="module")
+def worn(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Any]:
+    """Eight daily uav20 landings, the left main wearing from 1.0 to 0.6 (``gearmon simulate --series 8 --wear``),
+    ingested as W1; then a service of the left main after the fifth, an inspection (``ack``) and the removal of
+    the third log; ``gearmon report W1`` and ``gearmon report --fleet``: the database and the two HTML files."""
+    folder = tmp_path_factory.mktemp("report-worn")
+    db = folder / "fleet.db"
+    argv = ["simulate", "--sink-rate", "1.5", "--aircraft", "uav20", "--duration", "3", "--noise", "--seed", "33"]
+    argv += ["--series", "8", "--wear", "left_main=1.0:0.6", "--utc", "2026-06-01T06:00Z", "--tlog", str(folder / "w-{n}.tlog")]
+    runs = [
+        argv,
+        ["ingest", *(str(folder / f"w-{n}.tlog") for n in range(1, 9)), "--tail", "W1", "--aircraft", "uav20"],
+        ["service", "W1", "left_main", "--utc", "2026-06-05T18:30Z", "--note", "seals"],
+        ["ack", "W1", "--note", "inspected"],
+        ["remove", "W1", str(folder / "w-3.tlog"), "--note", "bad log"],
+        ["report", "W1", "--out", str(folder / "w1.html")],
+        ["report", "--fleet", "--out", str(folder / "fleet.html")],
+    ]
+    with contextlib.redirect_stdout(io.StringIO()):
+        for run in runs:
+            assert main([*run, "--db", str(db)] if run[0] != "simulate" else run) == 0, run
+    return {"db": db, "html": (folder / "w1.html").read_text("utf-8"), "fleet": (folder / "fleet.html").read_text("utf-8")}
+
+
+def _stored_trend(db: Path) -> dict[str, list[tuple[int, float | None, float | None, float, float]]]:
+    """Per strut, (landing number, measured health, its sigma, tracked health, its sigma) in flight order [-], from
+    the assessments and tracks tables (the tracked sigma the square root of the stored P_hh), read with sqlite3."""
+    con = sqlite3.connect(db)
+    try:
+        rows = con.execute(
+            "SELECT l.id, a.strut, a.health, a.health_sigma, t.health, t.p_hh FROM landings l "
+            "JOIN assessments a ON a.landing_id = l.id JOIN tracks t ON t.assessment_id = a.id ORDER BY l.order_utc, l.id"
+        ).fetchall()
+    finally:
+        con.close()
+    numbers: dict[int, int] = {}
+    out: dict[str, list[tuple[int, float | None, float | None, float, float]]] = {}
+    for lid, strut, h, hs, th, p in rows:
+        number = numbers.setdefault(lid, len(numbers) + 1)
+        out.setdefault(strut, []).append((number, h, hs, th, math.sqrt(p)))
+    return out
+
+
+def test_the_trend_draws_each_bar_visible_and_the_band_inside_the_axis(worn: dict[str, Any]) -> None:
+    """Issue 27: error bars invisible on the mains, longer than the axis on the nose; the Kalman band clipped at the
+    top. Each trend figure's artists (its PNG's text, TREND_DRAWN_KEY) against the stored readings and tracks
+    (sqlite3): a bar per assessed landing at its number from health - sigma to health + sigma; every bar and the
+    band's whole outline (tracked +- its sigma) inside the health axis; and every bar shows beside its marker (its
+    half-length, or its caps' half-width, at least VISIBLE past the marker's radius, in the PNG's pixels)."""
+    stored = _stored_trend(worn["db"])
+    trends = {strut: text for kind, strut, text, _ in _figures(worn["html"]) if kind == "trend"}
+    assert sorted(trends) == sorted(stored) == sorted(s["name"] for s in UAV20["struts"])
+    for strut, rows in stored.items():
+        drawn = json.loads(trends[strut][TREND_DRAWN_KEY])
+        lo, hi = drawn["ylim"]
+        expected = [(n, h - hs, h + hs) for n, h, hs, _, _ in rows if h is not None]
+        assert len(expected) == 7  # eight landings, one log removed
+        # the figure holds the drawn coordinates at full precision: equal to the stored values' arithmetic to rounding
+        np.testing.assert_allclose(drawn["bars"], expected, rtol=1e-12, err_msg=strut)
+        assert all(lo <= b_lo and b_hi <= hi for _, b_lo, b_hi in drawn["bars"]), (strut, lo, hi)
+        band = [min(th - ts for *_, th, ts in rows), max(th + ts for *_, th, ts in rows)]
+        np.testing.assert_allclose(drawn["band"], band, rtol=1e-12, err_msg=strut)
+        assert lo <= band[0] and band[1] <= hi, (strut, band, lo, hi)
+        per_unit = drawn["axes_px"] / (hi - lo)  # [px per unit of health]
+        for _, b_lo, b_hi in drawn["bars"]:
+            beside = max(0.5 * (b_hi - b_lo) * per_unit, drawn["cap_px"]) - drawn["marker_px"]
+            assert beside >= VISIBLE, (strut, b_lo, b_hi, beside)
+
+
+def _shown_text(html: str) -> str:
+    """The report's text as a reader sees it: no style, no embedded images, tags removed, entities decoded."""
+    html = re.sub(r"<style.*?</style>", " ", html, flags=re.DOTALL)
+    return unescape(re.sub(r"<[^>]+>", " ", re.sub(r"<img[^>]*>", " ", html)))
+
+
+def test_every_time_the_reports_show_has_one_format(worn: dict[str, Any]) -> None:
+    """Issue 27: "times in two formats". Every time the airframe and fleet reports show is ``YYYY-MM-DD HH:MM``;
+    the landings', the service's, the inspection's and the removal's are the stored ones (sqlite3), formatted here
+    by ``datetime``; the fleet's last landing too."""
+    con = sqlite3.connect(worn["db"])
+    try:
+        landings = [t for (t,) in con.execute("SELECT order_utc FROM landings ORDER BY order_utc")]
+        (service,) = con.execute("SELECT order_utc FROM maintenance").fetchone()
+        audits = [u for (u,) in con.execute("SELECT utc FROM inspections UNION ALL SELECT utc FROM removals")]
+    finally:
+        con.close()
+    assert len(landings) == 7 and len(audits) == 2
+    for html in (worn["html"], worn["fleet"]):
+        times = ANY_TIME.findall(_shown_text(html))
+        assert times and all(REPORT_TIME.fullmatch(t) for t in times), sorted(set(times))
+    shown = ANY_TIME.findall(_shown_text(worn["html"]))
+    for unix in [*landings, service, *(dt.datetime.fromisoformat(u).timestamp() for u in audits)]:
+        assert _minutes(unix) in shown, (_minutes(unix), shown)
+    assert _minutes(landings[-1]) in ANY_TIME.findall(_shown_text(worn["fleet"]))

@@ -42,7 +42,7 @@ def _fmt(value: Any, spec: str = ".3f") -> str:
     return format(value, spec)
 
 
-def _utc(unix: Any, seconds: bool = False) -> str:
+def _utc(unix: Any) -> str:
     """UNIX time [s] or an ISO 8601 stamp (the store's audit times) as ``YYYY-MM-DD HH:MM`` UTC: one format
     for every time in a report; an en dash for none."""
     if isinstance(unix, str):
@@ -53,7 +53,7 @@ def _utc(unix: Any, seconds: bool = False) -> str:
         unix = (when if when.tzinfo else when.replace(tzinfo=dt.UTC)).timestamp()
     if unix is None or not math.isfinite(float(unix)):
         return "\u2013"
-    return dt.datetime.fromtimestamp(float(unix), dt.UTC).strftime("%Y-%m-%d %H:%M" + (":%S" if seconds else ""))
+    return dt.datetime.fromtimestamp(float(unix), dt.UTC).strftime("%Y-%m-%d %H:%M")
 
 
 def _numbers(numbers: list[int]) -> str:

@@ -24,8 +24,10 @@ from __future__ import annotations
 
 import base64
 import io
+import json
 import math
 from collections.abc import Sequence
+from typing import Any
 
 import numpy as np
 from matplotlib.axes import Axes
@@ -55,6 +57,8 @@ FORECAST_MIN = 100.0
 #: check a figure by (the report's tests read them back). [-]
 LANDING_TICKS_KEY = "gearmon landing ticks"
 CALIBRATION_POINTS_KEY = "gearmon calibration landings"
+#: PNG text key of a trend figure: what it drew, read from its artists (JSON, :func:`_trend_drawn`). [-]
+TREND_DRAWN_KEY = "gearmon trend drawn"
 
 
 def _png(fig: Figure, text: dict[str, str] | None = None) -> bytes:
@@ -193,11 +197,11 @@ def trend_figure(
     ax = fig.subplots()
     ok = np.isfinite(h)
     small = 2.5 if ok.sum() <= 300 else 1.6
-    ax.errorbar(
+    bars = ax.errorbar(
         n[ok], h[ok], yerr=np.nan_to_num(hs[ok]), fmt="o", ms=small, color="0.45", ecolor="0.45", elinewidth=0.9,
-        capsize=1.5, zorder=4, label="measured +- 1 sigma",
+        capsize=CAP_SIZE, zorder=4, label="measured +- 1 sigma",
     )  # fmt: skip
-    ax.fill_between(n, th - ts, th + ts, color="tab:blue", alpha=0.3, lw=0, zorder=2, label="Kalman 1-sigma band")
+    band = ax.fill_between(n, th - ts, th + ts, color="tab:blue", alpha=0.3, lw=0, zorder=2, label="Kalman 1-sigma band")
     ax.plot(n, th, color="tab:blue", lw=1.6, zorder=3, label="tracked health")
     ax.axhline(threshold, color="tab:red", ls="--", lw=1.2, label=f"service threshold {threshold:g}")
     last = float(n[-1]) if n.size else 0.0
@@ -213,7 +217,33 @@ def trend_figure(
     for k, at in enumerate(actions):
         ax.axvline(at, color="tab:green", lw=1.2, ls="-.", label="service" if k == 0 else None)
     ticks = _trend_axes(ax, strut, trend_limits(h, hs, th, ts, threshold), right)
-    return _png(fig, {LANDING_TICKS_KEY: ticks})
+    return _png(fig, {LANDING_TICKS_KEY: ticks, TREND_DRAWN_KEY: _trend_drawn(fig, ax, bars, band)})
+
+
+#: Half-width of an error bar's caps, wider than a reading's marker (2.5 pt across) so that a bar shorter than
+#: the marker still shows beside it. [pt]
+CAP_SIZE = 3.0
+
+
+def _trend_drawn(fig: Figure, ax: Axes, bars: Any, band: Any) -> str:
+    """What a trend figure drew, from its artists, as JSON: ``ylim`` (the health axis) [-], ``axes_px`` (its
+    height in the PNG) [px], ``marker_px`` and ``cap_px`` (a reading's marker radius and its caps' half-width in
+    the PNG) [px], ``bars`` ([landing, low, high] per error bar) [-, -, -] and ``band`` ([low, high] of the Kalman
+    band's outline) [-], at full precision."""
+    data_line, caps, (lines,) = bars.lines
+    px = DPI / 72.0  # points to the PNG's pixels
+    segments = [(float(s[0][0]), float(min(s[0][1], s[1][1])), float(max(s[0][1], s[1][1]))) for s in lines.get_segments()]
+    outline = np.concatenate([path.vertices[:, 1] for path in band.get_paths()] or [np.empty(0)])
+    outline = outline[np.isfinite(outline)]
+    doc = {
+        "ylim": [float(v) for v in ax.get_ylim()],
+        "axes_px": ax.get_position().height * fig.get_figheight() * DPI,
+        "marker_px": data_line.get_markersize() / 2.0 * px,
+        "cap_px": (caps[0].get_markersize() / 2.0 * px) if caps else 0.0,
+        "bars": [list(b) for b in segments],
+        "band": [float(outline.min()), float(outline.max())] if outline.size else None,
+    }
+    return json.dumps(doc, separators=(",", ":"))
 
 
 def records_figure(rec: StrutRecords, window: float = FIG9_WINDOW) -> bytes:

@@ -215,7 +215,8 @@ def _stored(db: Path) -> list[tuple[float, str, float, int]]:
 @pytest.mark.xfail(
     strict=True,
     reason="issue 27: the tracker lags a linear wear of 0.017 per landing (its drift prior, 0.002 per landing, and "
-    "process variance, 1e-8, learn the slope slowly) until the innovation check flags the 7th reading a jump",
+    "process variance, 1e-8, learn the slope slowly) until the innovation check flags the 7th reading a jump; "
+    "PRIOR_DRIFT's sigma at 0.01 passes this and tests/test_health.py, but docs/fleet.md's studies were made at 0.002",
 )
 def test_history_of_a_smooth_wear_series_flags_no_jump(fleets: dict[str, Any]) -> None:
     """Issue 27: ``history`` flagged a jump on a smooth wear series and printed its legend when no row had one.

@@ -64,8 +64,8 @@ def test_the_health_axis_stays_in_the_health_domain() -> None:
 def test_every_time_in_the_report_has_one_format() -> None:
     stamp = "2026-12-22T01:54:12.846+00:00"  # the store's audit times (inspections, actions, removals)
     unix = dt.datetime.fromisoformat(stamp).timestamp()
-    assert _utc(stamp) == _utc(unix) == "2026-12-22 01:54"
-    assert _utc("2026-12-22T01:54:12") == "2026-12-22 01:54"  # no zone: UTC
+    assert _utc(stamp) == _utc(unix) == "2026-12-22 01:54:12"
+    assert _utc("2026-12-22T01:54:12") == "2026-12-22 01:54:12"  # no zone: UTC
     assert _utc(None) == "\u2013"
 
 
@@ -195,17 +195,18 @@ def test_the_calibration_caption_says_what_is_plotted(reports: dict[int, tuple[P
 
 #: The least a line must show beside a reading's marker in the 110 dpi PNG to be seen: one pixel. [px]
 VISIBLE = 1.0
-#: A time as the report shows it: one format, to the minute (issue 27: landings once carried seconds). [-]
-REPORT_TIME = re.compile(r"[0-9]{4}-[0-9]{2}-[0-9]{2} [0-9]{2}:[0-9]{2}")
+#: A time as the report shows it: one format, to the second (issue 27: the landings' had seconds, the others
+#: not, the last inspection was an ISO stamp; docs/report.md: the landings table to the second). [-]
+REPORT_TIME = re.compile(r"[0-9]{4}-[0-9]{2}-[0-9]{2} [0-9]{2}:[0-9]{2}:[0-9]{2}")
 #: Anything a reader would take for a time: a date, then an hour and minute, with seconds, a fraction, a zone. [-]
 ANY_TIME = re.compile(
     r"[0-9]{4}-[0-9]{2}-[0-9]{2}(?:[T ][0-9]{2}:[0-9]{2}(?::[0-9]{2}(?:\.[0-9]+)?)?(?:Z|[+-][0-9]{2}:?[0-9]{2})?)?"
 )
 
 
-def _minutes(unix: float) -> str:
-    """A UNIX time [s] as ``YYYY-MM-DD HH:MM`` UTC, by ``datetime`` (the test's own formatting)."""
-    return dt.datetime.fromtimestamp(unix, dt.UTC).strftime("%Y-%m-%d %H:%M")
+def _seconds(unix: float) -> str:
+    """A UNIX time [s] as ``YYYY-MM-DD HH:MM:SS`` UTC, by ``datetime`` (the test's own formatting)."""
+    return dt.datetime.fromtimestamp(unix, dt.UTC).strftime("%Y-%m-%d %H:%M:%S")
 
 
 @pytest.fixture(scope="module")
@@ -284,7 +285,7 @@ def _shown_text(html: str) -> str:
 
 
 def test_every_time_the_reports_show_has_one_format(worn: dict[str, Any]) -> None:
-    """Issue 27: "times in two formats". Every time the airframe and fleet reports show is ``YYYY-MM-DD HH:MM``;
+    """Issue 27: "times in two formats". Every time the airframe and fleet reports show is ``YYYY-MM-DD HH:MM:SS``;
     the landings', the service's, the inspection's and the removal's are the stored ones (sqlite3), formatted here
     by ``datetime``; the fleet's last landing too."""
     con = sqlite3.connect(worn["db"])
@@ -300,5 +301,5 @@ def test_every_time_the_reports_show_has_one_format(worn: dict[str, Any]) -> Non
         assert times and all(REPORT_TIME.fullmatch(t) for t in times), sorted(set(times))
     shown = ANY_TIME.findall(_shown_text(worn["html"]))
     for unix in [*landings, service, *(dt.datetime.fromisoformat(u).timestamp() for u in audits)]:
-        assert _minutes(unix) in shown, (_minutes(unix), shown)
-    assert _minutes(landings[-1]) in ANY_TIME.findall(_shown_text(worn["fleet"]))
+        assert _seconds(unix) in shown, (_seconds(unix), shown)
+    assert _seconds(landings[-1]) in ANY_TIME.findall(_shown_text(worn["fleet"]))

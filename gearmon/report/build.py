@@ -43,8 +43,9 @@ def _fmt(value: Any, spec: str = ".3f") -> str:
 
 
 def _utc(unix: Any) -> str:
-    """UNIX time [s] or an ISO 8601 stamp (the store's audit times) as ``YYYY-MM-DD HH:MM`` UTC: one format
-    for every time in a report; an en dash for none."""
+    """UNIX time [s] or an ISO 8601 stamp (the store's audit times) as ``YYYY-MM-DD HH:MM:SS`` UTC: one format
+    for every time in a report, to the second as the landings table needs it (two landings of a touch-and-go
+    fall in one minute); an en dash for none."""
     if isinstance(unix, str):
         try:
             when = dt.datetime.fromisoformat(unix)
@@ -53,7 +54,7 @@ def _utc(unix: Any) -> str:
         unix = (when if when.tzinfo else when.replace(tzinfo=dt.UTC)).timestamp()
     if unix is None or not math.isfinite(float(unix)):
         return "\u2013"
-    return dt.datetime.fromtimestamp(float(unix), dt.UTC).strftime("%Y-%m-%d %H:%M")
+    return dt.datetime.fromtimestamp(float(unix), dt.UTC).strftime("%Y-%m-%d %H:%M:%S")
 
 
 def _numbers(numbers: list[int]) -> str:

@@ -36,7 +36,7 @@ from gearmon.core import identify as ident_mod
 from gearmon.core.arrays import FloatArray
 from gearmon.core.assess import StrutAssessment
 from gearmon.core.errors import SamplingError, SignalError
-from gearmon.core.identify_joint import damper_gain, fit_working
+from gearmon.core.identify_joint import damper_gain, fit_working_nested
 from gearmon.core.identify_result import Identification
 from gearmon.core.identify_signals import StrokeSignals
 from gearmon.core.sensor_checks import hanging_gain
@@ -157,7 +157,7 @@ def _variant_fits(
     rows = np.vstack([states, np.cumsum(states[0]) / fs])
     specs = (*AERO_VARIANTS, *STIFFNESS_VARIANTS)
     variants = [dataclasses.replace(base, nuisance=np.vstack([rows[list(r)], base.nuisance])) for r, _ in specs]
-    return variants, [fit_working(v, fc, alpha, hanging=hang) for v, (_, hang) in zip(variants, specs, strict=True)]
+    return variants, fit_working_nested(base, rows, specs, fc, alpha)
 
 
 def _mass_sigma(

@@ -2,7 +2,9 @@
 
 :func:`_hac_covariance` gives the heteroskedasticity-and-autocorrelation-consistent sandwich
 ``(XᵀX)^-1 S (XᵀX)^-1`` of a least-squares fit's coefficients from its design (or Jacobian) and
-residuals; ``HAC_PERIODS`` sets its lags in nominal suspension periods. The restoring-force, the
+residuals; ``HAC_PERIODS`` sets its lags in nominal suspension periods. :func:`long_run_covariance`
+gives the same ``S`` of any score series in time, for a fit that needs a few rows of the sandwich
+only (the joint path's, :mod:`gearmon.core.identify_joint`). The restoring-force, the
 simulated and the CG-only fits add it to their own propagation of the sensors' noise. Pure numpy;
 the covariance is in the squared units of the coefficients.
 """
@@ -64,3 +66,29 @@ def _hac_covariance(X: FloatArray, r: FloatArray, lags: int) -> FloatArray:
     S = np.real((H.conj() * (weight * W)[:, None]).T @ H) / nfft
     bread = np.linalg.inv(X.T @ X)
     return np.asarray(bread @ S @ bread)
+
+
+def long_run_covariance(scores: FloatArray, lags: int) -> FloatArray:
+    """The Bartlett-weighted (Newey-West) long-run covariance of score series, (k, k): the ``S`` of
+    :func:`_hac_covariance` for ``scores`` (n, k) in place of its ``x_t r_t``, ``sum_|j|<=L (1 - |j| /
+    (L + 1)) sum_t h_t h_(t+j)ᵀ`` with ``L`` the ``lags`` (clipped to 1 .. n - 1 as there). [the
+    scores' units squared]
+
+    In time, in O(n k^2): the Bartlett window is the autocorrelation of a box of ``L + 1`` samples
+    over ``L + 1``, so ``S = sum_s G_s G_sᵀ / (L + 1)`` with ``G_s`` the sum of the scores ``s - L ..
+    s`` (every ``s`` at which the box overlaps the record: the linear, zero-padded correlations of
+    the frequency-domain form, which it equals to rounding). The sandwich's rows ``i`` and ``j`` of
+    a linear fit are this of the two series ``r_t x_t (XᵀX)^-1 e_i`` and ``... e_j``: a fit that
+    needs only those takes two series instead of the design's columns through the FFT.
+    """
+    h = np.asarray(scores, dtype=float)
+    if h.ndim == 1:
+        h = h[:, None]
+    n, k = h.shape
+    lags = int(min(max(lags, 1), n - 1))
+    # e[i] is the sum of the first clip(i - lags, 0, n) scores
+    e = np.zeros((n + 2 * lags + 1, k))
+    np.cumsum(h, axis=0, out=e[lags + 1 : n + lags + 1])
+    e[n + lags + 1 :] = e[n + lags]
+    g = e[lags + 1 :] - e[: n + lags]  # the box's sums, s = 0 .. n + lags - 1
+    return np.asarray(g.T @ g / (lags + 1.0))

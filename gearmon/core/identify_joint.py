@@ -26,18 +26,32 @@ the struts' band).
 
 Standard errors: the fitted samples' residuals with a HAC (Newey-West) covariance, lags over
 ``HAC_PERIODS`` nominal periods. SI throughout: [m/s^2], [m/s], [m], [Hz].
+
+The algebra (the estimator's, in fewer operations): each least squares from the triangular factor
+``R`` of its design with the target appended (:func:`_r_factor`, Householder QR of row blocks, then
+of their factors: each LAPACK call small enough that OpenBLAS keeps it on one thread, where one call
+on a 3000-row design spent twice its wall time in CPU on two cores), the coefficients from ``R``'s
+top block, the rank from its singular values as ``numpy.linalg.lstsq`` reads it (``rcond`` the
+machine epsilon times the larger dimension), and of the HAC sandwich only the two rows the damper
+and spring coefficients need (:func:`gearmon.core.identify_covariance.long_run_covariance` of two
+score series, not the FFT of every column). The fits of one strut that differ only in nuisance
+columns fit on the same samples (:func:`fit_working_nested`) share one factor: the first ``m``
+columns of ``R`` are the factor of the design's first ``m`` columns, so each nested fit is a
+leading block of it. Readings agree with the column-by-column ``lstsq`` and FFT sandwich to
+rounding (1e-10 relative or better on the coupled world's landings, scripts/bench_rigid.py).
 """
 
 from __future__ import annotations
 
 import dataclasses
 import math
+from collections.abc import Sequence
 
 import numpy as np
 from numpy.typing import NDArray
 
 from gearmon.core.arrays import FloatArray
-from gearmon.core.identify_covariance import HAC_PERIODS, _hac_covariance
+from gearmon.core.identify_covariance import HAC_PERIODS, long_run_covariance
 from gearmon.core.identify_restoring import ALPHA_RANGE, ALPHA_STEP, _damping_ratio, _physical
 from gearmon.core.identify_result import Identification
 from gearmon.core.identify_signals import StrokeSignals
@@ -59,47 +73,125 @@ def fit_working(sig: StrokeSignals, fc: float, alpha: float | None, *, hanging: 
     design = _design(sig, fc, hanging)
     if isinstance(design, str):
         return Identification(False, reason=design)
-    u, others, y, vmax = design
-    assert sig.in_contact is not None  # _design checked it
-    fs, k = sig.fs, int(np.count_nonzero(sig.in_contact > 0))  # the working samples: the strut's time at work
-    alphas = (
-        [float(alpha)] if alpha is not None else list(np.round(np.arange(ALPHA_RANGE[0], ALPHA_RANGE[1] + 1e-9, ALPHA_STEP), 6))
-    )
-    fits = [_solve(u, a, others, y) for a in alphas]
-    rss = np.array([f[1] for f in fits])
+    fixed = alpha is not None
+    a = float(alpha) if alpha is not None else _searched_alpha(design)
+    X = _columns(design.u, a, design.others)
+    return _identified(sig, fc, design, X, _r_factor(np.column_stack([X, design.y])), X.shape[1], (a, fixed))
+
+
+def fit_working_nested(
+    base: StrokeSignals,
+    rows: FloatArray,
+    specs: Sequence[tuple[Sequence[int], bool]],
+    fc: float,
+    alpha: float | None,
+) -> list[Identification]:
+    """:func:`fit_working` of each variant of ``base`` in ``specs``: the variant's nuisance rows are
+    ``rows`` [any] at its indices, then ``base``'s own, and its ``hanging`` flag its. Equal to
+    ``[fit_working(replace(base, nuisance=vstack([rows[list(r)], base.nuisance])), fc, alpha,
+    hanging=h) for r, h in specs]`` to rounding; the variants fitted on the same samples whose rows
+    nest (each holds the rows of the smaller ones) share one triangular factor, their design's
+    columns ordered so that each is a leading block of it (see the module notes). The exponent
+    ``alpha`` [-] searched (None), or variants that do not nest, are fitted one by one."""
+    fits: list[Identification | None] = [None] * len(specs)
+    for hanging in dict.fromkeys(h for _, h in specs):
+        members = sorted((i for i, (_, h) in enumerate(specs) if h == hanging), key=lambda i: len(specs[i][0]))
+        order: list[int] = []
+        for i in members:
+            r = [int(j) for j in specs[i][0]]
+            if alpha is None or len(set(r)) != len(r) or not set(order) <= set(r):
+                order = []
+                break
+            order += [j for j in r if j not in order]
+        else:
+            design = _design(dataclasses.replace(base, nuisance=np.vstack([base.nuisance, rows[order]])), fc, hanging)
+            if isinstance(design, str):
+                for i in members:
+                    fits[i] = Identification(False, reason=design)
+                continue
+            assert alpha is not None
+            X = _columns(design.u, float(alpha), design.others)
+            R = _r_factor(np.column_stack([X, design.y]))
+            own = base.nuisance.shape[0]  # the kept nuisance columns: base's first, then the rows in ``order``
+            fixed = 5 + int(np.count_nonzero(design.keep[:own]))
+            for i in members:
+                m = fixed + int(np.count_nonzero(design.keep[own : own + len(specs[i][0])]))
+                fits[i] = _identified(base, fc, design, X, R, m, (float(alpha), True))
+            continue
+        for i in members:
+            variant = dataclasses.replace(base, nuisance=np.vstack([rows[list(specs[i][0])], base.nuisance]))
+            fits[i] = fit_working(variant, fc, alpha, hanging=hanging)
+    return [f for f in fits if f is not None]
+
+
+def _searched_alpha(design: _Design) -> float:
+    """The damper exponent of least residual over ``ALPHA_RANGE`` (step ``ALPHA_STEP``), refined by a
+    parabola through the best and its neighbours. [-]"""
+    alphas = list(np.round(np.arange(ALPHA_RANGE[0], ALPHA_RANGE[1] + 1e-9, ALPHA_STEP), 6))
+    rss = np.array([_least_squares(_columns(design.u, a, design.others), design.y)[1] for a in alphas])
     i = int(np.argmin(rss))
-    a_best = alphas[i]
+    a_best = float(alphas[i])
     if 0 < i < len(alphas) - 1:
         den = rss[i - 1] - 2.0 * rss[i] + rss[i + 1]
         if den > 0:
             a_best = alphas[i] + 0.5 * ALPHA_STEP * (rss[i - 1] - rss[i + 1]) / den
-    X = _columns(u, a_best, others)
-    beta, r_ss, full = fits[i] if a_best == alphas[i] else _solve(u, a_best, others, y)
-    if not full:
+    return float(a_best)
+
+
+def _identified(
+    sig: StrokeSignals, fc: float, design: _Design, X: FloatArray, R: FloatArray, m: int, exponent: tuple[float, bool]
+) -> Identification:
+    """The fit of ``design``'s target on the first ``m`` columns of ``X`` (:func:`_columns` at the
+    exponent, ``exponent`` its value [-] and whether it was fixed) from ``R``, the triangular factor
+    of ``X`` with the target appended (:func:`_r_factor`): coefficients, the rank as ``lstsq`` reads
+    it, fit quality, and the damper's and spring's HAC covariance (see the module notes)."""
+    a, fixed = exponent
+    n = X.shape[0]
+    block = R[:m, :m]
+    if R.shape[0] < m or not _full_rank(block, n):
         return Identification(False, reason="the force law's columns are collinear on the fitted samples (no unique fit)")
-    r = y - X @ beta
+    assert sig.in_contact is not None  # _design checked it
+    fs, k, vmax, y = sig.fs, int(np.count_nonzero(sig.in_contact > 0)), design.vmax, design.y
+    inverse = np.linalg.inv(block)
+    beta = np.linalg.solve(block, R[:m, -1])
+    Xm = X[:, :m]
+    r = y - Xm @ beta
+    r_ss = float(r @ r)
     total = float(np.sum((y - np.mean(y)) ** 2))
     quality = 1.0 - r_ss / total if total > 0 else math.nan
-    cov = _hac_covariance(X, r, round(HAC_PERIODS * fs / fc))
-    gain = -float(beta[0]) / vmax**a_best
+    # rows 0 and 1 of (XᵀX)^-1 = R^-1 R^-T: the sandwich's damper and spring rows from two score series
+    bread = inverse[:2] @ inverse.T
+    cov = long_run_covariance((Xm @ bread.T) * r[:, None], round(HAC_PERIODS * fs / fc))
+    gain = -float(beta[0]) / vmax**a
     p = float(beta[1])
-    cov_b = cov.copy()
-    cov_b[1, :] *= -1.0  # _damping_ratio reads the spring's coefficient with the quarter-car path's sign
-    cov_b[:, 1] *= -1.0
+    # _damping_ratio reads the spring's coefficient with the quarter-car path's sign
+    cov_b = cov * np.array([[1.0, -1.0], [-1.0, 1.0]])
     return _physical(
-        (gain, cov[0, 0] / vmax ** (2 * a_best), p, cov[1, 1], vmax, 0.0),
-        (a_best, 0.0, alpha is not None),
-        lambda: _damping_ratio(gain, p, vmax, a_best, cov_b, 0.0, np.zeros(2), None),
+        (gain, cov[0, 0] / vmax ** (2 * a), p, cov[1, 1], vmax, 0.0),
+        (a, 0.0, fixed),
+        lambda: _damping_ratio(gain, p, vmax, a, cov_b, 0.0, np.zeros(2), None),
         quality,
         k,
     )
 
 
-def _design(sig: StrokeSignals, fc: float, hanging: bool = False) -> tuple[FloatArray, FloatArray, FloatArray, float] | str:
+@dataclasses.dataclass(frozen=True)
+class _Design:
+    """The fitted samples' regressors and target (:func:`_design`)."""
+
+    u: FloatArray  # stroke velocity over its peak, zero where the strut hangs [-]
+    others: FloatArray  # (n, p - 1): -law(s), 1, t, t^2 and the kept nuisance rows [m], [-], [any]
+    y: FloatArray  # the target [m/s^2]
+    vmax: float  # the peak stroke velocity [m/s]
+    keep: BoolArray  # which of the nuisance rows were kept (not constant on the fitted samples) [-]
+
+
+def _design(sig: StrokeSignals, fc: float, hanging: bool = False) -> _Design | str:
     """The fitted samples' stroke velocity over its peak ``u`` [-] (zero where the strut hangs), the
-    columns besides the damper's (``-law(s), 1, t, t^2, nuisance...``), the target [m/s^2] and the
-    peak stroke velocity [m/s]; or why the strut cannot be fitted. ``hanging``: the samples where
-    the leg hangs (:func:`_hanging`) are fitted too (see the module notes)."""
+    columns besides the damper's (``-law(s), 1, t, t^2, nuisance...``; a nuisance row constant on
+    the samples left out), the target [m/s^2] and the peak stroke velocity [m/s]; or why the strut
+    cannot be fitted. ``hanging``: the samples where the leg hangs (:func:`_hanging`) are fitted
+    too (see the module notes)."""
     assert sig.in_contact is not None and sig.spring_column is not None
     working: BoolArray = sig.in_contact > 0
     fs = sig.fs
@@ -115,10 +207,10 @@ def _design(sig: StrokeSignals, fc: float, hanging: bool = False) -> tuple[Float
     t = np.flatnonzero(used) / fs
     t = t / max(float(t[-1]), 1e-12)
     extra = sig.nuisance[:, used] if sig.nuisance.size else np.empty((0, n))
-    keep = np.std(extra, axis=1) > 0 if extra.size else np.zeros(0, dtype=bool)
+    keep = np.std(extra, axis=1) > 0 if extra.size else np.zeros(extra.shape[0], dtype=bool)
     others = np.vstack([-sig.spring_column[used], np.ones(n), t, t * t, extra[keep]]).T
     u = np.where(working, sig.velocity_raw, 0.0)[used] / vmax
-    return u, others, sig.fuselage[used], vmax
+    return _Design(u, others, sig.fuselage[used], vmax, np.asarray(keep, dtype=bool))
 
 
 #: Hanging samples this close to a working one are left out: the tire may carry the leg topped
@@ -142,9 +234,8 @@ def damper_gain(sig: StrokeSignals, fc: float, alpha: float, target: FloatArray,
     design = _design(dataclasses.replace(sig, fuselage=np.asarray(target, dtype=float)), fc, hanging)
     if isinstance(design, str):
         return math.nan
-    u, others, y, vmax = design
-    b, _, _ = _solve(u, alpha, others, y)
-    return -float(b[0]) / vmax**alpha
+    b, _, _ = _least_squares(_columns(design.u, alpha, design.others), design.y)
+    return -float(b[0]) / design.vmax**alpha
 
 
 def _columns(u: FloatArray, alpha: float, others: FloatArray) -> FloatArray:
@@ -152,13 +243,47 @@ def _columns(u: FloatArray, alpha: float, others: FloatArray) -> FloatArray:
     return np.column_stack([np.sign(u) * np.abs(u) ** alpha, others])
 
 
-def _solve(u: FloatArray, alpha: float, others: FloatArray, y: FloatArray) -> tuple[FloatArray, float, bool]:
-    """Least squares of ``y`` on :func:`_columns`: coefficients, residual sum of squares and whether
-    the columns have full rank."""
-    X = _columns(u, alpha, others)
-    b, _, rank, _ = np.linalg.lstsq(X, y, rcond=None)
+def _least_squares(X: FloatArray, y: FloatArray) -> tuple[FloatArray, float, bool]:
+    """Least squares of ``y`` on ``X``: coefficients, residual sum of squares and whether the columns
+    have full rank (rank-deficient: ``lstsq``'s minimum-norm solution). [units of y / X], [y^2], [-]"""
+    R = _r_factor(np.column_stack([X, y]))
+    p = X.shape[1]
+    if R.shape[0] >= p and _full_rank(R[:p, :p], X.shape[0]):
+        b = np.linalg.solve(R[:p, :p], R[:p, -1])
+        full = True
+    else:
+        b, full = np.linalg.lstsq(X, y, rcond=None)[0], False
     r = y - X @ b
-    return np.asarray(b, dtype=np.float64), float(r @ r), bool(rank == X.shape[1])
+    return np.asarray(b, dtype=np.float64), float(r @ r), full
 
 
-__all__ = ["MIN_WORKING_SAMPLES", "damper_gain", "fit_working"]
+def _full_rank(block: FloatArray, n: int) -> bool:
+    """Whether the square triangular factor ``block`` of an ``n``-row design has full rank as
+    ``numpy.linalg.lstsq`` (``rcond=None``) reads the design: every singular value above the machine
+    epsilon times ``max(n, p)`` times the largest (the factor's singular values are the design's)."""
+    s = np.linalg.svd(block, compute_uv=False)
+    return bool(s.size and s[-1] > np.finfo(float).eps * max(n, block.shape[0]) * s[0])
+
+
+#: Rows of a block of :func:`_r_factor`'s QR: a block's Householder steps on ``QR_BLOCK`` x ``p``
+#: stay below OpenBLAS's threshold for threading its matrix-vector products (about 9200 elements)
+#: for up to 36 columns. [-]
+QR_BLOCK = 256
+
+
+def _r_factor(A: FloatArray) -> FloatArray:
+    """The upper triangular factor ``R`` of ``A = Q R`` (``numpy.linalg.qr``'s, up to the signs of its
+    rows) by Householder QR of blocks of ``QR_BLOCK`` rows, then of their factors stacked (the tall
+    skinny QR: the same backward stability), each block's call on one thread. [units of A]"""
+    R = np.asarray(A, dtype=float)
+    p = R.shape[1]
+    while R.shape[0] > QR_BLOCK and 2 * p <= QR_BLOCK:
+        n = R.shape[0]
+        blocks = -(-n // QR_BLOCK)
+        padded = np.zeros((blocks * QR_BLOCK, p))  # zero rows change no factor
+        padded[:n] = R
+        R = np.asarray(np.linalg.qr(padded.reshape(blocks, QR_BLOCK, p), mode="r")).reshape(-1, p)
+    return np.asarray(np.linalg.qr(R, mode="r"))
+
+
+__all__ = ["MIN_WORKING_SAMPLES", "QR_BLOCK", "damper_gain", "fit_working", "fit_working_nested"]

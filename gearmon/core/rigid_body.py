@@ -84,8 +84,12 @@ def body_loads(specific_force_z: ArrayLike, rates: ArrayLike, t: ArrayLike, mass
     if not (mass > 0 and inertia_.shape == (3, 3)):
         raise ParameterError(f"mass must be > 0 kg and the inertia a 3x3 tensor, got {mass!r} and {inertia_.shape}")
     wd = np.gradient(w, tt, axis=1)
-    moment = inertia_ @ wd + np.cross(w, inertia_ @ w, axis=0)
-    return np.stack([-mass * fz, moment[1], moment[0]], axis=1)
+    spin = inertia_ @ w
+    change = inertia_ @ wd
+    # (w x I w) about x and y, as numpy.cross forms them
+    roll = change[0] + (w[1] * spin[2] - w[2] * spin[1])
+    pitch = change[1] + (w[2] * spin[0] - w[0] * spin[2])
+    return np.stack([-mass * fz, pitch, roll], axis=1)
 
 
 def strut_forces(loads: ArrayLike, rows: ArrayLike) -> FloatArray:
@@ -107,18 +111,50 @@ def strut_forces(loads: ArrayLike, rows: ArrayLike) -> FloatArray:
     return np.asarray((np.linalg.pinv(A) @ b[..., None])[..., 0].T)
 
 
-def _solve3(A: FloatArray, b: FloatArray) -> FloatArray:
-    """``A x = b`` for every sample of ``A`` (N, 3, 3) and ``b`` (N, 3) by the adjugate, (3, N)."""
-    (a00, a01, a02), (a10, a11, a12), (a20, a21, a22) = np.moveaxis(A, 0, -1)
+def strut_forces_tricycle(loads: ArrayLike, positions: ArrayLike, pitch: ArrayLike, roll: ArrayLike) -> tuple[FloatArray, FloatArray]:
+    """Three struts' upward forces, ``strut_forces(loads, force_rows(positions, pitch, roll))``, and
+    the part of them the heave row gives (the same with the loads' moments zero), each (3, N). [N]
+
+    The same arithmetic, element for element, as those two calls (the rows' expressions, the
+    adjugate, :func:`_solve3`), without the (N, 3, 3) rows or a second solve: the rows are formed
+    per component and the heave part is ``b_0 (a_1 x a_2) / det``. Positions (3, 3) [m], the
+    attitude [rad] and the loads (N, 3) [N], [N m] as for those functions.
+    """
+    r = np.asarray(positions, dtype=float)
+    b = np.asarray(loads, dtype=float)
+    theta, phi = np.asarray(pitch, dtype=float), np.asarray(roll, dtype=float)
+    if r.shape != (3, 3) or b.ndim != 2 or b.shape != (theta.size, 3) or phi.shape != theta.shape:
+        raise ParameterError(f"three strut positions (3, 3) [m] and loads (N, 3) on the attitude's N samples, got {r.shape}, {b.shape}")
+    ux, uy, uz = np.sin(theta), -np.sin(phi) * np.cos(theta), -np.cos(phi) * np.cos(theta)
+    heave = -uz
+    rows = [[heave, heave, heave], [r[j, 2] * ux - r[j, 0] * uz for j in range(3)], [r[j, 1] * uz - r[j, 2] * uy for j in range(3)]]
+    adjugate, det = _adjugate(rows)
     b0, b1, b2 = b.T
+    x = np.stack([b0 * c0 + b1 * c1 + b2 * c2 for c0, c1, c2 in zip(*adjugate, strict=True)])
+    part = np.stack([b0 * c0 for c0 in adjugate[0]])
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return np.asarray(x / det), np.asarray(part / det)
+
+
+def _adjugate(a: list[list[FloatArray]]) -> tuple[list[list[FloatArray]], FloatArray]:
+    """The adjugate's entries ``c[i][j]`` (``x_j = sum_i b_i c[i][j] / det``) and the determinant of
+    every sample's 3 x 3 matrix with entries ``a[i][j]`` (the rows ``a_i``), elementwise."""
+    (a00, a01, a02), (a10, a11, a12), (a20, a21, a22) = a
     # the adjugate's columns: a_1 x a_2, a_2 x a_0, a_0 x a_1 (a_i the rows)
     c00, c01, c02 = a11 * a22 - a12 * a21, a12 * a20 - a10 * a22, a10 * a21 - a11 * a20
     c10, c11, c12 = a21 * a02 - a22 * a01, a22 * a00 - a20 * a02, a20 * a01 - a21 * a00
     c20, c21, c22 = a01 * a12 - a02 * a11, a02 * a10 - a00 * a12, a00 * a11 - a01 * a10
     det = a00 * c00 + a01 * c01 + a02 * c02
-    x = np.stack([b0 * c00 + b1 * c10 + b2 * c20, b0 * c01 + b1 * c11 + b2 * c21, b0 * c02 + b1 * c12 + b2 * c22])
+    return [[c00, c01, c02], [c10, c11, c12], [c20, c21, c22]], det
+
+
+def _solve3(A: FloatArray, b: FloatArray) -> FloatArray:
+    """``A x = b`` for every sample of ``A`` (N, 3, 3) and ``b`` (N, 3) by the adjugate, (3, N)."""
+    adjugate, det = _adjugate([list(row) for row in np.moveaxis(A, 0, -1)])
+    b0, b1, b2 = b.T
+    x = np.stack([b0 * c0 + b1 * c1 + b2 * c2 for c0, c1, c2 in zip(*adjugate, strict=True)])
     with np.errstate(divide="ignore", invalid="ignore"):
         return np.asarray(x / det)
 
 
-__all__ = ["body_loads", "force_rows", "inertia_tensor", "strut_forces"]
+__all__ = ["body_loads", "force_rows", "inertia_tensor", "strut_forces", "strut_forces_tricycle"]

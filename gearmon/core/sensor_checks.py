@@ -21,7 +21,6 @@ besides, is flagged. SI: [m/s^2], [rad], [rad/s], [s], [Hz].
 
 from __future__ import annotations
 
-import itertools
 import math
 from dataclasses import dataclass
 
@@ -95,11 +94,14 @@ def steady_windows(t: FloatArray, p: FloatArray, q: FloatArray, r: FloatArray | 
     if r is not None:
         rate = np.hypot(rate, np.asarray(r, dtype=float))
     edges = np.searchsorted(t, np.arange(float(t[0]), float(t[-1]), STEADY_WINDOW))
-    out = []
-    for a, b in itertools.pairwise(edges):
-        if b - a >= 2 and float(np.mean(rate[a:b])) < STEADY_RATE:
-            out.append(slice(int(a), int(b)))
-    return out
+    if edges.size < 2:
+        return []
+    # every window's mean at once: np.add.reduceat sums each stretch as np.mean does (pairwise)
+    count = np.diff(edges)
+    sums = np.add.reduceat(rate, edges)[:-1]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        steady = (count >= 2) & (sums / count < STEADY_RATE)
+    return [slice(int(a), int(b)) for a, b in zip(edges[:-1][steady].tolist(), edges[1:][steady].tolist(), strict=True)]
 
 
 def steady_gain(t: FloatArray, f_up: FloatArray, pitch: FloatArray, roll: FloatArray, windows: list[slice]) -> GainCheck | None:
@@ -109,10 +111,20 @@ def steady_gain(t: FloatArray, f_up: FloatArray, pitch: FloatArray, roll: FloatA
     if len(windows) < MIN_STEADY_WINDOWS:
         return None
     f, expected = np.asarray(f_up, dtype=float), STANDARD_GRAVITY * np.cos(pitch) * np.cos(roll)
-    readings = np.array([float(np.mean(f[w]) / np.mean(expected[w])) for w in windows])
+    starts = np.array([w.start for w in windows])
+    stops = np.array([w.stop for w in windows])
+    if np.any(stops - starts < 1) or stops[-1] > f.size:
+        readings = np.array([float(np.mean(f[w]) / np.mean(expected[w])) for w in windows])
+    else:  # each window's sums at once, summed as np.mean sums them
+        bounds = np.append(np.column_stack([starts, stops]).ravel(), f.size)
+        padded = (np.append(f, 0.0), np.append(expected, 0.0))
+        sum_f, sum_e = (np.add.reduceat(x, bounds)[:-1:2] for x in padded)
+        n = stops - starts
+        readings = (sum_f / n) / (sum_e / n)
     if not np.all(np.isfinite(readings)):
         return None
-    seconds = float(sum(t[w.stop - 1] - t[w.start] for w in windows))
+    tt = np.asarray(t, dtype=float)
+    seconds = float(sum((tt[stops - 1] - tt[starts]).tolist()))
     sigma = 1.2533 * float(np.std(readings, ddof=1)) / math.sqrt(readings.size)  # the median's, of normal readings
     return GainCheck(float(np.median(readings)), sigma, seconds, "steady")
 

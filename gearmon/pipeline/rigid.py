@@ -10,21 +10,23 @@ gives the reason instead, and its struts keep the quarter-car path.
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Callable
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 
 from gearmon.core.arrays import FloatArray
 from gearmon.core.errors import SignalError
 from gearmon.core.kinematics import vertical_at_point
-from gearmon.core.rigid_body import body_loads, force_rows, strut_forces
+from gearmon.core.rigid_body import body_loads, force_rows, strut_forces, strut_forces_tricycle
 from gearmon.core.sensor_checks import GainCheck, steady_gain, steady_windows
 from gearmon.core.units import STANDARD_GRAVITY
 from gearmon.pipeline.streams import CgImu, in_segment
 from gearmon.sim.airframe import Airframe
-from gearmon.sim.mass_properties import MassProperties, mass_properties
+from gearmon.sim.mass_properties import MassProperties, jsbsim_model_file, mass_properties
 from gearmon.telemetry.readers import LogData
 
 #: Attitude streams by format: (stream, roll field, pitch field) in radians, or a ULog quaternion.
@@ -100,7 +102,7 @@ def rigid_segment(log: LogData, airframe: Airframe, segment: int, imu: CgImu | N
     """The segment's strut forces (see the module notes), or why they cannot be had."""
     if len(airframe.struts) < 3:
         return "fewer than three struts: the rigid airframe's forces need heave, pitch and roll"
-    mp = mass_properties(airframe)
+    mp = _mass_properties(airframe)
     if mp is None:
         return "no inertias: give [mass_properties] ixx, iyy in the airframe file (docs/airframe.md)"
     if imu is None or imu.p is None or imu.q is None:
@@ -118,11 +120,14 @@ def rigid_segment(log: LogData, airframe: Airframe, segment: int, imu: CgImu | N
         loads = body_loads(-f_up, rates, imu.t, sprung_airframe, mp.tensor())
     except SignalError as exc:
         return f"cannot use the CG IMU: {exc}"
-    rows = force_rows(mp.positions(airframe), pitch, roll)
-    forces = strut_forces(loads, rows)
-    heave_only = loads * np.array([1.0, 0.0, 0.0])
-    mass_part = strut_forces(heave_only, rows)
-    sprung = np.array([float(np.asarray(airframe.quarter_car(s).M)) for s in airframe.struts])
+    positions = mp.positions(airframe)
+    if len(airframe.struts) == 3:  # exact, in one pass (the same arithmetic as the general rows)
+        forces, mass_part = strut_forces_tricycle(loads, positions, pitch, roll)
+    else:
+        rows = force_rows(positions, pitch, roll)
+        forces = strut_forces(loads, rows)
+        mass_part = strut_forces(loads * np.array([1.0, 0.0, 0.0]), rows)
+    sprung = _sprung_masses(airframe)
     dt = np.diff(imu.t, prepend=imu.t[0])
     heave = np.cumsum((f_up * np.cos(roll) * np.cos(pitch) - STANDARD_GRAVITY) * dt)
     states = np.stack([heave, pitch, imu.q, roll, imu.p])
@@ -130,6 +135,47 @@ def rigid_segment(log: LogData, airframe: Airframe, segment: int, imu: CgImu | N
         return "the CG IMU or the attitude holds NaN or infinite values"
     gain = steady_gain(imu.t, imu.f_up, pitch, roll, steady_windows(imu.t, imu.p, imu.q))  # imu_gain's, attitude at hand
     return RigidSegment(imu.t, forces / sprung[:, None], states, mp, mass_part / sprung[:, None], gain)
+
+
+#: Mass properties read per airframe (:func:`_mass_properties`), with the stamps of the files they came from.
+_MASS_PROPERTIES: dict[Airframe, tuple[tuple[object, ...], MassProperties | None]] = {}
+
+
+def _stamp(path: Path | None) -> tuple[object, ...]:
+    """A file's modification time [ns] and size [bytes] (None: no file), to see it changed."""
+    if path is None:
+        return (None,)
+    try:
+        st = path.stat()
+    except OSError:
+        return (path, None)
+    return (path, st.st_mtime_ns, st.st_size)
+
+
+def _mass_properties(airframe: Airframe) -> MassProperties | None:
+    """:func:`gearmon.sim.mass_properties.mass_properties` of ``airframe`` at its file's mass, read
+    again only when the airframe file or its JSBSim model's XML changed (each read parses both:
+    about 1.5 ms, on every landing of a log)."""
+    cached = _MASS_PROPERTIES.get(airframe)
+    if cached is not None:
+        stamps, found = cached
+        if stamps == (_stamp(airframe.path), _stamp(stamps[1][0] if len(stamps[1]) > 1 else None)):
+            return found
+    xml = jsbsim_model_file(airframe)
+    stamps = (_stamp(airframe.path), _stamp(xml))
+    found = mass_properties(airframe)
+    if len(_MASS_PROPERTIES) >= 16:
+        _MASS_PROPERTIES.clear()
+    _MASS_PROPERTIES[airframe] = (stamps, found)
+    return found
+
+
+@functools.lru_cache(maxsize=16)
+def _sprung_masses(airframe: Airframe) -> FloatArray:
+    """Each strut's nominal sprung mass (its quarter car's), in the file's order. [kg]"""
+    masses = np.array([float(np.asarray(airframe.quarter_car(s).M)) for s in airframe.struts])
+    masses.setflags(write=False)
+    return masses
 
 
 def imu_gain(log: LogData, segment: int, imu: CgImu) -> GainCheck | None:

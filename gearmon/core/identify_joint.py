@@ -27,18 +27,22 @@ the struts' band).
 Standard errors: the fitted samples' residuals with a HAC (Newey-West) covariance, lags over
 ``HAC_PERIODS`` nominal periods. SI throughout: [m/s^2], [m/s], [m], [Hz].
 
-The algebra (the estimator's, in fewer operations): each least squares from the triangular factor
-``R`` of its design with the target appended (:func:`_r_factor`, Householder QR of row blocks, then
-of their factors: each LAPACK call small enough that OpenBLAS keeps it on one thread, where one call
-on a 3000-row design spent twice its wall time in CPU on two cores), the coefficients from ``R``'s
-top block, the rank from its singular values as ``numpy.linalg.lstsq`` reads it (``rcond`` the
-machine epsilon times the larger dimension), and of the HAC sandwich only the two rows the damper
-and spring coefficients need (:func:`gearmon.core.identify_covariance.long_run_covariance` of two
-score series, not the FFT of every column). The fits of one strut that differ only in nuisance
-columns fit on the same samples (:func:`fit_working_nested`) share one factor: the first ``m``
-columns of ``R`` are the factor of the design's first ``m`` columns, so each nested fit is a
-leading block of it. Readings agree with the column-by-column ``lstsq`` and FFT sandwich to
-rounding (1e-10 relative or better on the coupled world's landings, scripts/bench_rigid.py).
+The algebra (the estimator's, in fewer operations): each least squares from an upper triangular
+factor ``R`` of its design with the target appended, ``Rᵀ R`` the design's Gram matrix: the
+Cholesky factor of the Gram matrix (summed over blocks of ``GRAM_BLOCK`` samples, each product small
+enough that OpenBLAS keeps it on one thread, where ``lstsq`` on a 3000-row design spent twice its
+wall time in CPU on two cores), the coefficients from its top block corrected once by the residual
+(the corrected semi-normal equations: the accuracy of a QR's for conditions up to
+``GRAM_CONDITION``), or, above that or where the Cholesky fails, Householder QR of blocks of rows
+(:func:`_r_factor`). The rank is read from the block's singular values as ``numpy.linalg.lstsq``
+reads it (``rcond`` the machine epsilon times the larger dimension), and of the HAC sandwich only
+the two rows the damper and spring coefficients need
+(:func:`gearmon.core.identify_covariance.long_run_covariance` of two score series, not the FFT of
+every column). The fits of one strut that differ only in nuisance columns and fit on the same
+samples (:func:`fit_working_nested`) share one factor: its leading ``m`` x ``m`` block is the
+factor of the design's first ``m`` columns, so each nested fit is a leading block of it. Readings
+agree with the column-by-column ``lstsq`` and FFT sandwich to rounding (scripts/bench_rigid.py's
+notes).
 """
 
 from __future__ import annotations
@@ -73,10 +77,8 @@ def fit_working(sig: StrokeSignals, fc: float, alpha: float | None, *, hanging: 
     design = _design(sig, fc, hanging)
     if isinstance(design, str):
         return Identification(False, reason=design)
-    fixed = alpha is not None
     a = float(alpha) if alpha is not None else _searched_alpha(design)
-    X = _columns(design.u, a, design.others)
-    return _identified(sig, fc, design, X, _r_factor(np.column_stack([X, design.y])), X.shape[1], (a, fixed))
+    return _fits(sig, fc, design, [design.A.shape[0] - 1], (a, alpha is not None))[0]
 
 
 def fit_working_nested(
@@ -104,19 +106,16 @@ def fit_working_nested(
                 break
             order += [j for j in r if j not in order]
         else:
-            design = _design(dataclasses.replace(base, nuisance=np.vstack([base.nuisance, rows[order]])), fc, hanging)
-            if isinstance(design, str):
-                for i in members:
-                    fits[i] = Identification(False, reason=design)
-                continue
-            assert alpha is not None
-            X = _columns(design.u, float(alpha), design.others)
-            R = _r_factor(np.column_stack([X, design.y]))
+            design = _design(base, fc, hanging, rows[order])
             own = base.nuisance.shape[0]  # the kept nuisance columns: base's first, then the rows in ``order``
-            fixed = 5 + int(np.count_nonzero(design.keep[:own]))
-            for i in members:
-                m = fixed + int(np.count_nonzero(design.keep[own : own + len(specs[i][0])]))
-                fits[i] = _identified(base, fc, design, X, R, m, (float(alpha), True))
+            if isinstance(design, str):
+                group = [Identification(False, reason=design)] * len(members)
+            else:
+                fixed = 5 + int(np.count_nonzero(design.keep[:own]))
+                m = [fixed + int(np.count_nonzero(design.keep[own : own + len(specs[i][0])])) for i in members]
+                group = _fits(base, fc, design, m, (float(alpha), True)) if alpha is not None else []
+            for i, fit in zip(members, group, strict=True):
+                fits[i] = fit
             continue
         for i in members:
             variant = dataclasses.replace(base, nuisance=np.vstack([rows[list(specs[i][0])], base.nuisance]))
@@ -128,7 +127,7 @@ def _searched_alpha(design: _Design) -> float:
     """The damper exponent of least residual over ``ALPHA_RANGE`` (step ``ALPHA_STEP``), refined by a
     parabola through the best and its neighbours. [-]"""
     alphas = list(np.round(np.arange(ALPHA_RANGE[0], ALPHA_RANGE[1] + 1e-9, ALPHA_STEP), 6))
-    rss = np.array([_least_squares(_columns(design.u, a, design.others), design.y)[1] for a in alphas])
+    rss = np.array([_least_squares(_at_exponent(design, a))[1] for a in alphas])
     i = int(np.argmin(rss))
     a_best = float(alphas[i])
     if 0 < i < len(alphas) - 1:
@@ -138,30 +137,68 @@ def _searched_alpha(design: _Design) -> float:
     return float(a_best)
 
 
+def _fits(sig: StrokeSignals, fc: float, design: _Design, sizes: list[int], exponent: tuple[float, bool]) -> list[Identification]:
+    """The fits of ``design``'s target on its first ``m`` columns for each ``m`` in ``sizes``, at the
+    damper exponent ``exponent`` (its value [-] and whether it was fixed): one factor for all, the
+    Cholesky factor of the Gram matrix where it is well conditioned, else the QR's (module notes)."""
+    A = _at_exponent(design, exponent[0])
+    total = float(np.sum((design.y - np.mean(design.y)) ** 2))
+    R = _cholesky_factor(A)
+    if R is not None:
+        fits = [_identified(sig, fc, design, R, m, exponent, total, refine=True) for m in sizes]
+        if all(f is not None for f in fits):
+            return [f for f in fits if f is not None]
+    R = _r_factor(A.T)
+    return [_identified(sig, fc, design, R, m, exponent, total, refine=False) or _collinear() for m in sizes]
+
+
+def _collinear() -> Identification:
+    """A fit whose columns are collinear."""
+    return Identification(False, reason="the force law's columns are collinear on the fitted samples (no unique fit)")
+
+
 def _identified(
-    sig: StrokeSignals, fc: float, design: _Design, X: FloatArray, R: FloatArray, m: int, exponent: tuple[float, bool]
-) -> Identification:
-    """The fit of ``design``'s target on the first ``m`` columns of ``X`` (:func:`_columns` at the
-    exponent, ``exponent`` its value [-] and whether it was fixed) from ``R``, the triangular factor
-    of ``X`` with the target appended (:func:`_r_factor`): coefficients, the rank as ``lstsq`` reads
-    it, fit quality, and the damper's and spring's HAC covariance (see the module notes)."""
+    sig: StrokeSignals,
+    fc: float,
+    design: _Design,
+    R: FloatArray,
+    m: int,
+    exponent: tuple[float, bool],
+    total: float,
+    *,
+    refine: bool,
+) -> Identification | None:
+    """The fit of ``design``'s target on its first ``m`` columns (at the exponent ``exponent``: its
+    value [-] and whether it was fixed) from ``R``, an upper triangular factor of the columns with
+    the target appended (``total`` the target's sum of squares about its mean [(m/s^2)^2]):
+    coefficients (``refine``: corrected once by the residual, for a Gram matrix's factor), the rank
+    as ``lstsq`` reads it, fit quality, and the damper's and spring's HAC covariance (see the module
+    notes). None: a Gram matrix's factor too ill-conditioned to decide (the QR's is then taken)."""
     a, fixed = exponent
-    n = X.shape[0]
+    A = design.A
+    n = A.shape[1]
+    if R.shape[0] < m:
+        return _collinear()
     block = R[:m, :m]
-    if R.shape[0] < m or not _full_rank(block, n):
-        return Identification(False, reason="the force law's columns are collinear on the fitted samples (no unique fit)")
+    s = np.linalg.svd(block, compute_uv=False)
+    if refine and not (s[-1] > 0 and (s[0] / s[-1]) ** 2 * np.finfo(float).eps < GRAM_CONDITION):
+        return None
+    if not s[-1] > np.finfo(float).eps * max(n, m) * s[0]:
+        return _collinear()
     assert sig.in_contact is not None  # _design checked it
     fs, k, vmax, y = sig.fs, int(np.count_nonzero(sig.in_contact > 0)), design.vmax, design.y
     inverse = np.linalg.inv(block)
-    beta = np.linalg.solve(block, R[:m, -1])
-    Xm = X[:, :m]
-    r = y - Xm @ beta
+    beta = inverse @ R[:m, -1]
+    Xt = A[:m]  # the columns as rows (m, n)
+    r = y - beta @ Xt
+    if refine:  # the corrected semi-normal equations: one step on the residual
+        beta = beta + inverse @ (inverse.T @ (Xt @ r))
+        r = y - beta @ Xt
     r_ss = float(r @ r)
-    total = float(np.sum((y - np.mean(y)) ** 2))
     quality = 1.0 - r_ss / total if total > 0 else math.nan
     # rows 0 and 1 of (XᵀX)^-1 = R^-1 R^-T: the sandwich's damper and spring rows from two score series
     bread = inverse[:2] @ inverse.T
-    cov = long_run_covariance((Xm @ bread.T) * r[:, None], round(HAC_PERIODS * fs / fc))
+    cov = long_run_covariance((bread @ Xt).T * r[:, None], round(HAC_PERIODS * fs / fc))
     gain = -float(beta[0]) / vmax**a
     p = float(beta[1])
     # _damping_ratio reads the spring's coefficient with the quarter-car path's sign
@@ -179,19 +216,25 @@ def _identified(
 class _Design:
     """The fitted samples' regressors and target (:func:`_design`)."""
 
+    #: (p + 1, n): the damper's column (row 0, :func:`_at_exponent`), -law(s), 1, t, t^2, the kept
+    #: nuisance rows, the target [-], [m], [-], [any], [m/s^2]
+    A: FloatArray
     u: FloatArray  # stroke velocity over its peak, zero where the strut hangs [-]
-    others: FloatArray  # (n, p - 1): -law(s), 1, t, t^2 and the kept nuisance rows [m], [-], [any]
-    y: FloatArray  # the target [m/s^2]
     vmax: float  # the peak stroke velocity [m/s]
     keep: BoolArray  # which of the nuisance rows were kept (not constant on the fitted samples) [-]
 
+    @property
+    def y(self) -> FloatArray:
+        """The target on the fitted samples. [m/s^2]"""
+        return self.A[-1]
 
-def _design(sig: StrokeSignals, fc: float, hanging: bool = False) -> _Design | str:
-    """The fitted samples' stroke velocity over its peak ``u`` [-] (zero where the strut hangs), the
-    columns besides the damper's (``-law(s), 1, t, t^2, nuisance...``; a nuisance row constant on
-    the samples left out), the target [m/s^2] and the peak stroke velocity [m/s]; or why the strut
-    cannot be fitted. ``hanging``: the samples where the leg hangs (:func:`_hanging`) are fitted
-    too (see the module notes)."""
+
+def _design(sig: StrokeSignals, fc: float, hanging: bool = False, more: FloatArray | None = None) -> _Design | str:
+    """The fitted samples' columns as rows: the damper's (left to :func:`_at_exponent`), ``-law(s), 1,
+    t, t^2``, the nuisance rows (``sig``'s, then ``more``'s; one constant on the samples left out),
+    then the target [m/s^2]; with the stroke velocity over its peak ``u`` [-] (zero where the strut
+    hangs) and the peak stroke velocity [m/s]; or why the strut cannot be fitted. ``hanging``: the
+    samples where the leg hangs (:func:`_hanging`) are fitted too (see the module notes)."""
     assert sig.in_contact is not None and sig.spring_column is not None
     working: BoolArray = sig.in_contact > 0
     fs = sig.fs
@@ -202,15 +245,26 @@ def _design(sig: StrokeSignals, fc: float, hanging: bool = False) -> _Design | s
     vmax = float(np.max(np.abs(v)))
     if not vmax > 0:
         return "the strut did not move (no stroke velocity)"
-    used = working | _hanging(sig.in_contact, working, fs) if hanging else working
-    n = int(np.count_nonzero(used))
-    t = np.flatnonzero(used) / fs
+    used = np.flatnonzero(working | _hanging(sig.in_contact, working, fs) if hanging else working)
+    n = used.size
+    t = used / fs
     t = t / max(float(t[-1]), 1e-12)
-    extra = sig.nuisance[:, used] if sig.nuisance.size else np.empty((0, n))
+    nuisance = [x[:, used] for x in (sig.nuisance, more) if x is not None and x.size]
+    extra = np.concatenate(nuisance) if nuisance else np.empty((0, n))
     keep = np.std(extra, axis=1) > 0 if extra.size else np.zeros(extra.shape[0], dtype=bool)
-    others = np.vstack([-sig.spring_column[used], np.ones(n), t, t * t, extra[keep]]).T
-    u = np.where(working, sig.velocity_raw, 0.0)[used] / vmax
-    return _Design(u, others, sig.fuselage[used], vmax, np.asarray(keep, dtype=bool))
+    p = 5 + int(np.count_nonzero(keep))
+    A = np.empty((p + 1, n))
+    A[1], A[2], A[3], A[4] = -sig.spring_column[used], 1.0, t, t * t
+    A[5:p] = extra[keep]
+    A[p] = sig.fuselage[used]
+    u = np.where(working[used], sig.velocity_raw[used], 0.0) / vmax
+    return _Design(A, u, vmax, np.asarray(keep, dtype=bool))
+
+
+def _at_exponent(design: _Design, alpha: float) -> FloatArray:
+    """``design``'s columns with the damper's, ``phi_alpha(u) = sign(u) |u|^alpha``, in row 0 (set in place). [-]"""
+    design.A[0] = np.sign(design.u) * np.abs(design.u) ** alpha
+    return design.A
 
 
 #: Hanging samples this close to a working one are left out: the tire may carry the leg topped
@@ -222,7 +276,10 @@ def _hanging(in_contact: FloatArray, working: BoolArray, fs: float) -> BoolArray
     """Samples where the leg hangs topped out (``in_contact`` 0), ``HANGING_GUARD`` [s] or more from a
     working sample; ``fs`` the rate [Hz]."""
     g = max(1, round(HANGING_GUARD * fs))
-    near = np.convolve(working.astype(float), np.ones(2 * g + 1), mode="same") > 0
+    # working samples within g of each sample, from a running count (exact in integers)
+    running = np.cumsum(working, dtype=np.int64)
+    count = np.concatenate([np.zeros(g + 1, dtype=np.int64), running, np.full(g, running[-1] if running.size else 0)])
+    near = count[2 * g + 1 :] - count[: working.size] > 0
     return np.asarray((in_contact == 0) & ~near)
 
 
@@ -234,35 +291,57 @@ def damper_gain(sig: StrokeSignals, fc: float, alpha: float, target: FloatArray,
     design = _design(dataclasses.replace(sig, fuselage=np.asarray(target, dtype=float)), fc, hanging)
     if isinstance(design, str):
         return math.nan
-    b, _, _ = _least_squares(_columns(design.u, alpha, design.others), design.y)
+    b, _, _ = _least_squares(_at_exponent(design, alpha))
     return -float(b[0]) / design.vmax**alpha
 
 
-def _columns(u: FloatArray, alpha: float, others: FloatArray) -> FloatArray:
-    """``[phi_alpha(u), -law(s), 1, t, t^2, nuisance...]`` on the working samples."""
-    return np.column_stack([np.sign(u) * np.abs(u) ** alpha, others])
-
-
-def _least_squares(X: FloatArray, y: FloatArray) -> tuple[FloatArray, float, bool]:
-    """Least squares of ``y`` on ``X``: coefficients, residual sum of squares and whether the columns
-    have full rank (rank-deficient: ``lstsq``'s minimum-norm solution). [units of y / X], [y^2], [-]"""
-    R = _r_factor(np.column_stack([X, y]))
-    p = X.shape[1]
-    if R.shape[0] >= p and _full_rank(R[:p, :p], X.shape[0]):
-        b = np.linalg.solve(R[:p, :p], R[:p, -1])
-        full = True
-    else:
-        b, full = np.linalg.lstsq(X, y, rcond=None)[0], False
-    r = y - X @ b
+def _least_squares(A: FloatArray) -> tuple[FloatArray, float, bool]:
+    """Least squares of the last row of ``A`` (p + 1, n) on the others: coefficients, residual sum
+    of squares and whether the columns have full rank (rank-deficient: ``lstsq``'s minimum-norm
+    solution), as :func:`_identified` solves it. [units of y / X], [y^2], [-]"""
+    p, n = A.shape[0] - 1, A.shape[1]
+    X, y = A[:p], A[p]
+    b: FloatArray | None = None
+    for R, refine in ((_cholesky_factor(A), True), (None, False)):
+        R = R if refine else _r_factor(A.T)
+        if R is None or R.shape[0] < p:
+            continue
+        s = np.linalg.svd(R[:p, :p], compute_uv=False)
+        if refine and not (s[-1] > 0 and (s[0] / s[-1]) ** 2 * np.finfo(float).eps < GRAM_CONDITION):
+            continue
+        if s[-1] > np.finfo(float).eps * max(n, p) * s[0]:
+            inverse = np.linalg.inv(R[:p, :p])
+            b = inverse @ R[:p, -1]
+            if refine:
+                b = b + inverse @ (inverse.T @ (X @ (y - b @ X)))
+        break
+    full = b is not None
+    if b is None:
+        b = np.linalg.lstsq(X.T, y, rcond=None)[0]
+    r = y - b @ X
     return np.asarray(b, dtype=np.float64), float(r @ r), full
 
 
-def _full_rank(block: FloatArray, n: int) -> bool:
-    """Whether the square triangular factor ``block`` of an ``n``-row design has full rank as
-    ``numpy.linalg.lstsq`` (``rcond=None``) reads the design: every singular value above the machine
-    epsilon times ``max(n, p)`` times the largest (the factor's singular values are the design's)."""
-    s = np.linalg.svd(block, compute_uv=False)
-    return bool(s.size and s[-1] > np.finfo(float).eps * max(n, block.shape[0]) * s[0])
+#: Samples per block of :func:`_cholesky_factor`'s Gram matrix: a block's product of up to 20
+#: columns stays below OpenBLAS's threshold for threading (about 262 000 multiply-adds). [-]
+GRAM_BLOCK = 512
+#: The Gram matrix's factor is taken while the machine epsilon times the squared condition of the
+#: fit's columns is below this (the corrected semi-normal equations then agree with QR; the
+#: coupled world's designs are at 1e-10 or below), else Householder QR. [-]
+GRAM_CONDITION = 1e-4
+
+
+def _cholesky_factor(A: FloatArray) -> FloatArray | None:
+    """The upper triangular ``R`` with ``Rᵀ R = A Aᵀ`` (``A`` the columns as rows, (p, n)) from the
+    Gram matrix summed over blocks of ``GRAM_BLOCK`` samples; None where it is not positive definite."""
+    G = np.zeros((A.shape[0], A.shape[0]))
+    for i in range(0, A.shape[1], GRAM_BLOCK):
+        B = A[:, i : i + GRAM_BLOCK]
+        G += B @ B.T
+    try:
+        return np.asarray(np.linalg.cholesky(G).T)
+    except np.linalg.LinAlgError:
+        return None
 
 
 #: Rows of a block of :func:`_r_factor`'s QR: a block's Householder steps on ``QR_BLOCK`` x ``p``
@@ -286,4 +365,4 @@ def _r_factor(A: FloatArray) -> FloatArray:
     return np.asarray(np.linalg.qr(R, mode="r"))
 
 
-__all__ = ["MIN_WORKING_SAMPLES", "QR_BLOCK", "damper_gain", "fit_working", "fit_working_nested"]
+__all__ = ["GRAM_BLOCK", "MIN_WORKING_SAMPLES", "QR_BLOCK", "damper_gain", "fit_working", "fit_working_nested"]

@@ -111,7 +111,9 @@ def strut_forces(loads: ArrayLike, rows: ArrayLike) -> FloatArray:
     return np.asarray((np.linalg.pinv(A) @ b[..., None])[..., 0].T)
 
 
-def strut_forces_tricycle(loads: ArrayLike, positions: ArrayLike, pitch: ArrayLike, roll: ArrayLike) -> tuple[FloatArray, FloatArray]:
+def strut_forces_tricycle(
+    loads: ArrayLike, positions: ArrayLike, pitch: ArrayLike, roll: ArrayLike
+) -> tuple[FloatArray, FloatArray]:
     """Three struts' upward forces, ``strut_forces(loads, force_rows(positions, pitch, roll))``, and
     the part of them the heave row gives (the same with the loads' moments zero), each (3, N). [N]
 
@@ -124,10 +126,16 @@ def strut_forces_tricycle(loads: ArrayLike, positions: ArrayLike, pitch: ArrayLi
     b = np.asarray(loads, dtype=float)
     theta, phi = np.asarray(pitch, dtype=float), np.asarray(roll, dtype=float)
     if r.shape != (3, 3) or b.ndim != 2 or b.shape != (theta.size, 3) or phi.shape != theta.shape:
-        raise ParameterError(f"three strut positions (3, 3) [m] and loads (N, 3) on the attitude's N samples, got {r.shape}, {b.shape}")
+        raise ParameterError(
+            f"three strut positions (3, 3) [m] and loads (N, 3) on the attitude's N samples, got {r.shape}, {b.shape}"
+        )
     ux, uy, uz = np.sin(theta), -np.sin(phi) * np.cos(theta), -np.cos(phi) * np.cos(theta)
     heave = -uz
-    rows = [[heave, heave, heave], [r[j, 2] * ux - r[j, 0] * uz for j in range(3)], [r[j, 1] * uz - r[j, 2] * uy for j in range(3)]]
+    rows = [
+        [heave, heave, heave],
+        [r[j, 2] * ux - r[j, 0] * uz for j in range(3)],
+        [r[j, 1] * uz - r[j, 2] * uy for j in range(3)],
+    ]
     adjugate, det = _adjugate(rows)
     b0, b1, b2 = b.T
     x = np.stack([b0 * c0 + b1 * c1 + b2 * c2 for c0, c1, c2 in zip(*adjugate, strict=True)])

@@ -138,18 +138,20 @@ def rigid_segment(log: LogData, airframe: Airframe, segment: int, imu: CgImu | N
 
 
 #: Mass properties read per airframe (:func:`_mass_properties`), with the stamps of the files they came from.
-_MASS_PROPERTIES: dict[Airframe, tuple[tuple[object, ...], MassProperties | None]] = {}
+_MASS_PROPERTIES: dict[Airframe, tuple[Path | None, tuple[object, ...], MassProperties | None]] = {}
 
 
-def _stamp(path: Path | None) -> tuple[object, ...]:
-    """A file's modification time [ns] and size [bytes] (None: no file), to see it changed."""
-    if path is None:
-        return (None,)
-    try:
-        st = path.stat()
-    except OSError:
-        return (path, None)
-    return (path, st.st_mtime_ns, st.st_size)
+def _stamps(airframe: Airframe, xml: Path | None) -> tuple[object, ...]:
+    """The airframe file's and the JSBSim XML's (None: none) modification times [ns] and sizes
+    [bytes], to see either changed; a file that cannot be read stamps as None."""
+    out: list[object] = []
+    for path in (airframe.path, xml):
+        try:
+            st = path.stat() if path is not None else None
+        except OSError:
+            st = None
+        out.append(None if st is None else (st.st_mtime_ns, st.st_size))
+    return tuple(out)
 
 
 def _mass_properties(airframe: Airframe) -> MassProperties | None:
@@ -157,16 +159,14 @@ def _mass_properties(airframe: Airframe) -> MassProperties | None:
     again only when the airframe file or its JSBSim model's XML changed (each read parses both:
     about 1.5 ms, on every landing of a log)."""
     cached = _MASS_PROPERTIES.get(airframe)
-    if cached is not None:
-        stamps, found = cached
-        if stamps == (_stamp(airframe.path), _stamp(stamps[1][0] if len(stamps[1]) > 1 else None)):
-            return found
+    if cached is not None and cached[1] == _stamps(airframe, cached[0]):
+        return cached[2]
     xml = jsbsim_model_file(airframe)
-    stamps = (_stamp(airframe.path), _stamp(xml))
+    stamps = _stamps(airframe, xml)
     found = mass_properties(airframe)
     if len(_MASS_PROPERTIES) >= 16:
         _MASS_PROPERTIES.clear()
-    _MASS_PROPERTIES[airframe] = (stamps, found)
+    _MASS_PROPERTIES[airframe] = (xml, stamps, found)
     return found
 
 

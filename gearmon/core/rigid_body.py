@@ -35,6 +35,14 @@ def inertia_tensor(ixx: float, iyy: float, izz: float, ixz: float = 0.0) -> Floa
     return np.array([[ixx, 0.0, -ixz], [0.0, iyy, 0.0], [-ixz, 0.0, izz]], dtype=float)
 
 
+def up_direction(pitch: ArrayLike, roll: ArrayLike) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """The earth's up direction in body axes, ``(sin theta, -sin phi cos theta, -cos phi cos theta)``,
+    for the pitch ``theta`` and roll ``phi`` [rad]; ``-u_z`` is the attitude's cosine product. [-]"""
+    theta, phi = np.asarray(pitch, dtype=float), np.asarray(roll, dtype=float)
+    c = np.cos(theta)
+    return np.sin(theta), -np.sin(phi) * c, -np.cos(phi) * c
+
+
 def force_rows(positions: ArrayLike, pitch: ArrayLike, roll: ArrayLike) -> FloatArray:
     """How each strut's upward force enters the heave, pitch and roll rows, (N, 3, n_struts). [-], [m]
 
@@ -42,10 +50,9 @@ def force_rows(positions: ArrayLike, pitch: ArrayLike, roll: ArrayLike) -> Float
     row 2: the rolling moment ``(r x u)_x`` (N m per N).
     """
     r = np.asarray(positions, dtype=float)
-    theta, phi = np.asarray(pitch, dtype=float), np.asarray(roll, dtype=float)
     if r.ndim != 2 or r.shape[1] != 3:
         raise ParameterError(f"strut positions must be (n_struts, 3) [m], got {r.shape}")
-    u = np.stack([np.sin(theta), -np.sin(phi) * np.cos(theta), -np.cos(phi) * np.cos(theta)])  # (3, N)
+    u = np.stack(up_direction(pitch, roll))  # (3, N)
     x, y, z = (r[:, k][None, :] for k in range(3))
     ux, uy, uz = (u[k][:, None] for k in range(3))
     heave = np.broadcast_to(-uz, (u.shape[1], r.shape[0]))
@@ -54,7 +61,14 @@ def force_rows(positions: ArrayLike, pitch: ArrayLike, roll: ArrayLike) -> Float
     return np.stack([heave, pitch_arm, roll_arm], axis=1)
 
 
-def body_loads(specific_force_z: ArrayLike, rates: ArrayLike, t: ArrayLike, mass: float, inertia: ArrayLike) -> FloatArray:
+def body_loads(
+    specific_force_z: ArrayLike,
+    rates: ArrayLike,
+    t: ArrayLike,
+    mass: float,
+    inertia: ArrayLike,
+    rates_derivative: FloatArray | None = None,
+) -> FloatArray:
     """The heave force and the pitching and rolling moments the airframe's motion needs, (N, 3). [N], [N m]
 
     ``-m f_z`` (up positive) and ``(I w' + w x I w)`` about y and x, the rates' derivative by
@@ -72,6 +86,8 @@ def body_loads(specific_force_z: ArrayLike, rates: ArrayLike, t: ArrayLike, mass
         Airframe mass. [kg]
     inertia : array, shape (3, 3)
         Inertia tensor about the CG (:func:`inertia_tensor`). [kg m^2]
+    rates_derivative : array, shape (3, N), optional
+        ``numpy.gradient(rates, t, axis=1)`` where the caller has it already. [rad/s^2]
     """
     fz = np.asarray(specific_force_z, dtype=float)
     w = np.asarray(rates, dtype=float)
@@ -83,7 +99,7 @@ def body_loads(specific_force_z: ArrayLike, rates: ArrayLike, t: ArrayLike, mass
         raise SignalError("the IMU time base is not increasing")
     if not (mass > 0 and inertia_.shape == (3, 3)):
         raise ParameterError(f"mass must be > 0 kg and the inertia a 3x3 tensor, got {mass!r} and {inertia_.shape}")
-    wd = np.gradient(w, tt, axis=1)
+    wd = np.gradient(w, tt, axis=1) if rates_derivative is None else np.asarray(rates_derivative, dtype=float)
     spin = inertia_ @ w
     change = inertia_ @ wd
     # (w x I w) about x and y, as numpy.cross forms them
@@ -112,24 +128,23 @@ def strut_forces(loads: ArrayLike, rows: ArrayLike) -> FloatArray:
 
 
 def strut_forces_tricycle(
-    loads: ArrayLike, positions: ArrayLike, pitch: ArrayLike, roll: ArrayLike
+    loads: ArrayLike, positions: ArrayLike, up: tuple[FloatArray, FloatArray, FloatArray]
 ) -> tuple[FloatArray, FloatArray]:
     """Three struts' upward forces, ``strut_forces(loads, force_rows(positions, pitch, roll))``, and
     the part of them the heave row gives (the same with the loads' moments zero), each (3, N). [N]
 
-    The same arithmetic, element for element, as those two calls (the rows' expressions, the
-    adjugate, :func:`_solve3`), without the (N, 3, 3) rows or a second solve: the rows are formed
-    per component and the heave part is ``b_0 (a_1 x a_2) / det``. Positions (3, 3) [m], the
-    attitude [rad] and the loads (N, 3) [N], [N m] as for those functions.
+    ``up``: :func:`up_direction` of the attitude. The same arithmetic, element for element, as those
+    two calls (the rows' expressions, the adjugate, :func:`_solve3`), without the (N, 3, 3) rows or
+    a second solve: the rows are formed per component and the heave part is ``b_0 (a_1 x a_2) /
+    det``. Positions (3, 3) [m] and the loads (N, 3) [N], [N m] as for those functions.
     """
     r = np.asarray(positions, dtype=float)
     b = np.asarray(loads, dtype=float)
-    theta, phi = np.asarray(pitch, dtype=float), np.asarray(roll, dtype=float)
-    if r.shape != (3, 3) or b.ndim != 2 or b.shape != (theta.size, 3) or phi.shape != theta.shape:
+    ux, uy, uz = up
+    if r.shape != (3, 3) or b.ndim != 2 or b.shape != (ux.size, 3) or not ux.shape == uy.shape == uz.shape:
         raise ParameterError(
-            f"three strut positions (3, 3) [m] and loads (N, 3) on the attitude's N samples, got {r.shape}, {b.shape}"
+            f"three strut positions (3, 3) [m] and loads (N, 3) on the up direction's samples, got {r.shape}, {b.shape}"
         )
-    ux, uy, uz = np.sin(theta), -np.sin(phi) * np.cos(theta), -np.cos(phi) * np.cos(theta)
     heave = -uz
     rows = [
         [heave, heave, heave],
@@ -165,4 +180,4 @@ def _solve3(A: FloatArray, b: FloatArray) -> FloatArray:
         return np.asarray(x / det)
 
 
-__all__ = ["body_loads", "force_rows", "inertia_tensor", "strut_forces", "strut_forces_tricycle"]
+__all__ = ["body_loads", "force_rows", "inertia_tensor", "strut_forces", "strut_forces_tricycle", "up_direction"]

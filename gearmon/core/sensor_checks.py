@@ -104,13 +104,24 @@ def steady_windows(t: FloatArray, p: FloatArray, q: FloatArray, r: FloatArray | 
     return [slice(int(a), int(b)) for a, b in zip(edges[:-1][steady].tolist(), edges[1:][steady].tolist(), strict=True)]
 
 
-def steady_gain(t: FloatArray, f_up: FloatArray, pitch: FloatArray, roll: FloatArray, windows: list[slice]) -> GainCheck | None:
+def steady_gain(
+    t: FloatArray,
+    f_up: FloatArray,
+    pitch: FloatArray,
+    roll: FloatArray,
+    windows: list[slice],
+    *,
+    level: FloatArray | None = None,
+) -> GainCheck | None:
     """A body-z accelerometer's gain from ``windows`` (:func:`steady_windows`) of its up specific
     force ``f_up`` [m/s^2] and the attitude [rad] on the same clock ``t`` [s]; None with fewer than
-    ``MIN_STEADY_WINDOWS`` windows."""
+    ``MIN_STEADY_WINDOWS`` windows. ``level``: ``cos(pitch) cos(roll)`` [-] where the caller has it."""
     if len(windows) < MIN_STEADY_WINDOWS:
         return None
-    f, expected = np.asarray(f_up, dtype=float), STANDARD_GRAVITY * np.cos(pitch) * np.cos(roll)
+    f = np.asarray(f_up, dtype=float)
+    expected = (
+        STANDARD_GRAVITY * np.cos(pitch) * np.cos(roll) if level is None else STANDARD_GRAVITY * np.asarray(level, dtype=float)
+    )
     starts = np.array([w.start for w in windows])
     stops = np.array([w.stop for w in windows])
     if np.any(stops - starts < 1) or stops[-1] > f.size:

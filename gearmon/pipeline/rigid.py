@@ -20,8 +20,7 @@ import numpy as np
 
 from gearmon.core.arrays import FloatArray
 from gearmon.core.errors import SignalError
-from gearmon.core.kinematics import vertical_at_point
-from gearmon.core.rigid_body import body_loads, force_rows, strut_forces, strut_forces_tricycle
+from gearmon.core.rigid_body import body_loads, force_rows, strut_forces, strut_forces_tricycle, up_direction
 from gearmon.core.sensor_checks import GainCheck, steady_gain, steady_windows
 from gearmon.core.units import STANDARD_GRAVITY
 from gearmon.pipeline.streams import CgImu, in_segment
@@ -111,29 +110,34 @@ def rigid_segment(log: LogData, airframe: Airframe, segment: int, imu: CgImu | N
     if att is None:
         return "no attitude stream"
     roll, pitch = att
-    x, y, z = airframe.imu_position
     # the struts push the sprung airframe: the landing mass less the legs' unsprung masses
     sprung_airframe = mp.mass - sum(s.unsprung_mass for s in airframe.struts)
-    try:  # the IMU moved to the CG (the mass properties' point)
-        f_up = vertical_at_point(imu.t, imu.f_up, imu.p, imu.q, (-x, -y, -z)) if (x, y) != (0.0, 0.0) else imu.f_up
-        rates = np.stack([imu.p, imu.q, np.zeros_like(imu.p)])
-        loads = body_loads(-f_up, rates, imu.t, sprung_airframe, mp.tensor())
+    rates = np.stack([imu.p, imu.q, np.zeros_like(imu.p)])
+    try:  # the IMU moved to the CG (the mass properties' point), the gyros' derivative shared
+        if imu.t.size < 3 or np.any(np.diff(imu.t) <= 0):
+            raise SignalError("the IMU time base is not increasing" if imu.t.size >= 3 else "fewer than 3 IMU samples")
+        rates_dot = np.gradient(rates, imu.t, axis=1)
+        f_up = _at_cg(imu.f_up, imu.p, imu.q, rates_dot, airframe.imu_position)
+        loads = body_loads(-f_up, rates, imu.t, sprung_airframe, mp.tensor(), rates_dot)
     except SignalError as exc:
         return f"cannot use the CG IMU: {exc}"
+    up = up_direction(pitch, roll)
+    level = -up[2]  # cos(roll) cos(pitch)
     positions = mp.positions(airframe)
     if len(airframe.struts) == 3:  # exact, in one pass (the same arithmetic as the general rows)
-        forces, mass_part = strut_forces_tricycle(loads, positions, pitch, roll)
+        forces, mass_part = strut_forces_tricycle(loads, positions, up)
     else:
         rows = force_rows(positions, pitch, roll)
         forces = strut_forces(loads, rows)
         mass_part = strut_forces(loads * np.array([1.0, 0.0, 0.0]), rows)
     sprung = _sprung_masses(airframe)
     dt = np.diff(imu.t, prepend=imu.t[0])
-    heave = np.cumsum((f_up * np.cos(roll) * np.cos(pitch) - STANDARD_GRAVITY) * dt)
+    heave = np.cumsum((f_up * level - STANDARD_GRAVITY) * dt)
     states = np.stack([heave, pitch, imu.q, roll, imu.p])
     if not (np.all(np.isfinite(forces)) and np.all(np.isfinite(states))):
         return "the CG IMU or the attitude holds NaN or infinite values"
-    gain = steady_gain(imu.t, imu.f_up, pitch, roll, steady_windows(imu.t, imu.p, imu.q))  # imu_gain's, attitude at hand
+    # imu_gain's, the attitude and its cosines at hand
+    gain = steady_gain(imu.t, imu.f_up, pitch, roll, steady_windows(imu.t, imu.p, imu.q), level=level)
     return RigidSegment(imu.t, forces / sprung[:, None], states, mp, mass_part / sprung[:, None], gain)
 
 
@@ -178,6 +182,18 @@ def _sprung_masses(airframe: Airframe) -> FloatArray:
     return masses
 
 
+def _at_cg(
+    f_up: FloatArray, p: FloatArray, q: FloatArray, rates_dot: FloatArray, imu_position: tuple[float, float, float]
+) -> FloatArray:
+    """The CG IMU's up specific force moved from the IMU's position (about the CG, body axes [m]) to
+    the CG, as :func:`gearmon.core.kinematics.vertical_at_point` moves it, with the roll and pitch
+    rates' derivative ``rates_dot`` (rows p', q') at hand. [m/s^2]"""
+    x, y, z = (-c for c in imu_position)
+    if (-x, -y) == (0.0, 0.0):
+        return f_up
+    return np.asarray(f_up + x * rates_dot[1] - y * rates_dot[0] + z * (p * p + q * q))
+
+
 def imu_gain(log: LogData, segment: int, imu: CgImu) -> GainCheck | None:
     """The CG IMU's gain read where the gyros show the airframe steady
     (:func:`gearmon.core.sensor_checks.steady_gain`), or None: no gyros, no attitude stream or no
@@ -191,9 +207,11 @@ def imu_gain(log: LogData, segment: int, imu: CgImu) -> GainCheck | None:
     return steady_gain(imu.t, imu.f_up, pitch, roll, steady_windows(imu.t, imu.p, imu.q))
 
 
+@functools.lru_cache(maxsize=64)
 def spring_law(airframe: Airframe, index: int) -> tuple[Callable[[FloatArray], FloatArray], float]:
     """Strut ``index``'s spring force over its nominal tangent stiffness at the static position, of the
-    compression from full extension [m] -> [m], and its static compression at the landing mass [m]."""
+    compression from full extension [m] -> [m], and its static compression at the landing mass [m]
+    (once per airframe and strut: its quarter car and gas spring are built for it)."""
     strut = airframe.struts[index]
     car = airframe.quarter_car(strut)
     k2 = float(np.asarray(car.k2))

@@ -251,7 +251,7 @@ def _design(sig: StrokeSignals, fc: float, hanging: bool = False, more: FloatArr
     t = t / max(float(t[-1]), 1e-12)
     nuisance = [x[:, used] for x in (sig.nuisance, more) if x is not None and x.size]
     extra = np.concatenate(nuisance) if nuisance else np.empty((0, n))
-    keep = np.std(extra, axis=1) > 0 if extra.size else np.zeros(extra.shape[0], dtype=bool)
+    keep = _varying(extra)
     p = 5 + int(np.count_nonzero(keep))
     A = np.empty((p + 1, n))
     A[1], A[2], A[3], A[4] = -sig.spring_column[used], 1.0, t, t * t
@@ -259,6 +259,24 @@ def _design(sig: StrokeSignals, fc: float, hanging: bool = False, more: FloatArr
     A[p] = sig.fuselage[used]
     u = np.where(working[used], sig.velocity_raw[used], 0.0) / vmax
     return _Design(A, u, vmax, np.asarray(keep, dtype=bool))
+
+
+#: Rows whose largest magnitude is below this have their spread computed in full by :func:`_varying`. [any]
+_TINY = 1e-100
+
+
+def _varying(rows: FloatArray) -> BoolArray:
+    """``numpy.std(rows, axis=1) > 0``: which rows are not constant, read from their range where that
+    decides it (unequal values of a row not tiny have a positive spread; an all-zero row none) and
+    from ``numpy.std`` for the other rows (a constant non-zero row may keep a spread of rounding). [-]"""
+    if not rows.size:
+        return np.zeros(rows.shape[0], dtype=bool)
+    hi, lo = np.max(rows, axis=1), np.min(rows, axis=1)
+    keep = hi > lo
+    unsure = ((hi == lo) & (hi != 0.0)) | (keep & (np.maximum(np.abs(hi), np.abs(lo)) < _TINY))
+    if np.any(unsure):
+        keep[unsure] = np.std(rows[unsure], axis=1) > 0
+    return np.asarray(keep, dtype=bool)
 
 
 def _at_exponent(design: _Design, alpha: float) -> FloatArray:

@@ -25,7 +25,6 @@ alone), and spread over the health's fits alone it read a healthy pa28 nose 0.67
 
 from __future__ import annotations
 
-import dataclasses
 import math
 from collections.abc import Callable
 
@@ -36,7 +35,7 @@ from gearmon.core import identify as ident_mod
 from gearmon.core.arrays import FloatArray
 from gearmon.core.assess import StrutAssessment
 from gearmon.core.errors import SamplingError, SignalError
-from gearmon.core.identify_joint import damper_gain, fit_working_nested
+from gearmon.core.identify_joint import fit_working_nested
 from gearmon.core.identify_result import Identification
 from gearmon.core.identify_signals import StrokeSignals
 from gearmon.core.sensor_checks import hanging_gain
@@ -118,13 +117,13 @@ def assess_strut_joint(
     base = ident_mod.with_target(
         ident_mod.stroke_signals(gear, fuselage, fs, fc, rest_samples, highpass=False), force, None, spring_law, fc
     )
-    variants, fits = _variant_fits(base, states, fs, fc, alpha)
+    fits, from_mass = _variant_fits(base, states, fs, fc, alpha, None if mass_share is None else mass_share[0])
     main = fits[0]
     if not main.identified:
         return _refused(name, f"not identified: {main.reason}", fc, index)
     (health, health_sigma), (kappa, kappa_sigma) = _with_spread(fits, len(AERO_VARIANTS), gain_nominal, stiffness_nominal)
     if mass_share is not None:
-        mass_part = _mass_sigma(variants[0], fc, main.alpha, mass_share, gain_nominal, health, AERO_VARIANTS[0][1])
+        mass_part = _mass_sigma(from_mass, mass_share, gain_nominal, health)
         health_sigma = math.hypot(health_sigma, mass_part)
     if not Z90 * health_sigma <= precision:
         why = f"90 % interval wider than +-{precision:.2f}; the strut worked for {main.samples / fs:.2f} s of the record"
@@ -149,32 +148,26 @@ def assess_strut_joint(
 
 
 def _variant_fits(
-    base: StrokeSignals, states: FloatArray, fs: float, fc: float, alpha: float
-) -> tuple[list[StrokeSignals], list[Identification]]:
-    """The signals and fits of ``AERO_VARIANTS`` then ``STIFFNESS_VARIANTS``: ``states`` (``AERO_STATES``)
-    and the height, the heave velocity integrated over the record (ground effect) [m], as nuisance
-    rows; at ``fs`` [Hz], nominal frequency ``fc`` [Hz], damper exponent ``alpha`` [-]."""
+    base: StrokeSignals, states: FloatArray, fs: float, fc: float, alpha: float, part: FloatArray | None
+) -> tuple[list[Identification], float]:
+    """The fits of ``AERO_VARIANTS`` then ``STIFFNESS_VARIANTS``: ``states`` (``AERO_STATES``) and the
+    height, the heave velocity integrated over the record (ground effect) [m], as nuisance rows; at
+    ``fs`` [Hz], nominal frequency ``fc`` [Hz], damper exponent ``alpha`` [-]; with the damper
+    coefficient per sprung mass the first fit gives for the target ``part`` (the force's part from
+    the airframe's mass, [m/s^2]; NaN: none) [m/s^2 (s/m)^alpha]."""
     rows = np.vstack([states, np.cumsum(states[0]) / fs])
-    specs = (*AERO_VARIANTS, *STIFFNESS_VARIANTS)
-    variants = [dataclasses.replace(base, nuisance=np.vstack([rows[list(r)], base.nuisance])) for r, _ in specs]
-    return variants, fit_working_nested(base, rows, specs, fc, alpha)
+    return fit_working_nested(base, rows, (*AERO_VARIANTS, *STIFFNESS_VARIANTS), fc, alpha, part)
 
 
-def _mass_sigma(
-    sig: StrokeSignals,
-    fc: float,
-    alpha: float,
-    mass_share: tuple[FloatArray, float, float],
-    gain_nominal: float,
-    health: float,
-    hanging: bool = False,
-) -> float:
+def _mass_sigma(from_mass_gain: float, mass_share: tuple[FloatArray, float, float], gain_nominal: float, health: float) -> float:
     """The health's standard error from the mass properties [-]. The recovered force is the heave row's
     part, proportional to the landing mass, plus the pitch and roll rows', proportional to the
-    inertias; the fit is linear in its target, so each part carries its part of the health, and a
-    relative error of the mass or of the inertias moves the health by that part times it."""
-    part, mass_sigma, inertia_sigma = mass_share
-    from_mass = damper_gain(sig, fc, alpha, part, hanging=hanging) / gain_nominal
+    inertias; the fit is linear in its target, so each part carries its part of the health
+    (``from_mass_gain``: the damper coefficient the first fit gives for the heave row's part,
+    :func:`_variant_fits`), and a relative error of the mass or of the inertias moves the health by
+    that part times it."""
+    _, mass_sigma, inertia_sigma = mass_share
+    from_mass = from_mass_gain / gain_nominal
     if not math.isfinite(from_mass):
         return 0.0
     return math.hypot(mass_sigma * from_mass, inertia_sigma * (health - from_mass))

@@ -78,7 +78,7 @@ def fit_working(sig: StrokeSignals, fc: float, alpha: float | None, *, hanging: 
     if isinstance(design, str):
         return Identification(False, reason=design)
     a = float(alpha) if alpha is not None else _searched_alpha(design)
-    return _fits(sig, fc, design, [design.A.shape[0] - 1], (a, alpha is not None))[0]
+    return _fits(sig, fc, design, [design.A.shape[0] - 1], (a, alpha is not None))[0][0]
 
 
 def fit_working_nested(
@@ -87,15 +87,21 @@ def fit_working_nested(
     specs: Sequence[tuple[Sequence[int], bool]],
     fc: float,
     alpha: float | None,
-) -> list[Identification]:
+    part: FloatArray | None = None,
+) -> tuple[list[Identification], float]:
     """:func:`fit_working` of each variant of ``base`` in ``specs``: the variant's nuisance rows are
     ``rows`` [any] at its indices, then ``base``'s own, and its ``hanging`` flag its. Equal to
     ``[fit_working(replace(base, nuisance=vstack([rows[list(r)], base.nuisance])), fc, alpha,
     hanging=h) for r, h in specs]`` to rounding; the variants fitted on the same samples whose rows
     nest (each holds the rows of the smaller ones) share one triangular factor, their design's
     columns ordered so that each is a leading block of it (see the module notes). The exponent
-    ``alpha`` [-] searched (None), or variants that do not nest, are fitted one by one."""
+    ``alpha`` [-] searched (None), or variants that do not nest, are fitted one by one.
+
+    With the fits, :func:`damper_gain` of the first variant for the target ``part`` (the records'
+    grid [m/s^2]) at the first fit's exponent, from the same factor [m/s^2 (s/m)^alpha]; NaN
+    without ``part`` or where the first variant is not identified."""
     fits: list[Identification | None] = [None] * len(specs)
+    gain = math.nan
     for hanging in dict.fromkeys(h for _, h in specs):
         members = sorted((i for i, (_, h) in enumerate(specs) if h == hanging), key=lambda i: len(specs[i][0]))
         order: list[int] = []
@@ -113,14 +119,35 @@ def fit_working_nested(
             else:
                 fixed = 5 + int(np.count_nonzero(design.keep[:own]))
                 m = [fixed + int(np.count_nonzero(design.keep[own : own + len(specs[i][0])])) for i in members]
-                group = _fits(base, fc, design, m, (float(alpha), True)) if alpha is not None else []
+                assert alpha is not None  # a searched exponent is fitted variant by variant
+                group, R, refined = _fits(base, fc, design, m, (float(alpha), True))
+                first = members.index(0) if 0 in members else -1
+                if part is not None and first >= 0 and group[first].identified:
+                    gain = _part_gain(design, R, m[first], np.asarray(part, dtype=float)[design.used], float(alpha), refined)
             for i, fit in zip(members, group, strict=True):
                 fits[i] = fit
             continue
         for i in members:
             variant = dataclasses.replace(base, nuisance=np.vstack([rows[list(specs[i][0])], base.nuisance]))
-            fits[i] = fit_working(variant, fc, alpha, hanging=hanging)
-    return [f for f in fits if f is not None]
+            fit = fits[i] = fit_working(variant, fc, alpha, hanging=hanging)
+            if i == 0 and part is not None and fit.identified:
+                gain = damper_gain(variant, fc, fit.alpha, part, hanging=hanging)
+    return [f for f in fits if f is not None], gain
+
+
+def _part_gain(design: _Design, R: FloatArray | None, m: int, v: FloatArray, alpha: float, refined: bool) -> float:
+    """The damper coefficient per sprung mass [m/s^2 (s/m)^alpha] that the least squares of another
+    target ``v`` (on the fitted samples [m/s^2]) on ``design``'s first ``m`` columns give, from the
+    factor ``R`` of its Gram matrix (``refined``: the well-conditioned Cholesky factor, corrected
+    once by the residual; else the columns are solved again, :func:`_least_squares`)."""
+    Xt = design.A[:m]
+    if R is None or not refined:
+        b = _least_squares(np.vstack([Xt, v]))[0]
+    else:
+        inverse = np.linalg.inv(R[:m, :m])
+        b = inverse @ (inverse.T @ (Xt @ v))
+        b = b + inverse @ (inverse.T @ (Xt @ (v - b @ Xt)))
+    return -float(b[0]) / design.vmax**alpha
 
 
 def _searched_alpha(design: _Design) -> float:
@@ -137,19 +164,22 @@ def _searched_alpha(design: _Design) -> float:
     return float(a_best)
 
 
-def _fits(sig: StrokeSignals, fc: float, design: _Design, sizes: list[int], exponent: tuple[float, bool]) -> list[Identification]:
+def _fits(
+    sig: StrokeSignals, fc: float, design: _Design, sizes: list[int], exponent: tuple[float, bool]
+) -> tuple[list[Identification], FloatArray, bool]:
     """The fits of ``design``'s target on its first ``m`` columns for each ``m`` in ``sizes``, at the
     damper exponent ``exponent`` (its value [-] and whether it was fixed): one factor for all, the
-    Cholesky factor of the Gram matrix where it is well conditioned, else the QR's (module notes)."""
+    Cholesky factor of the Gram matrix where it is well conditioned, else the QR's (module notes);
+    with the factor and whether it is the Cholesky's."""
     A = _at_exponent(design, exponent[0])
     total = float(np.sum((design.y - np.mean(design.y)) ** 2))
     R = _cholesky_factor(A)
     if R is not None:
         fits = [_identified(sig, fc, design, R, m, exponent, total, refine=True) for m in sizes]
         if all(f is not None for f in fits):
-            return [f for f in fits if f is not None]
+            return [f for f in fits if f is not None], R, True
     R = _r_factor(A.T)
-    return [_identified(sig, fc, design, R, m, exponent, total, refine=False) or _collinear() for m in sizes]
+    return [_identified(sig, fc, design, R, m, exponent, total, refine=False) or _collinear() for m in sizes], R, False
 
 
 def _collinear() -> Identification:
@@ -222,6 +252,7 @@ class _Design:
     u: FloatArray  # stroke velocity over its peak, zero where the strut hangs [-]
     vmax: float  # the peak stroke velocity [m/s]
     keep: BoolArray  # which of the nuisance rows were kept (not constant on the fitted samples) [-]
+    used: NDArray[np.intp]  # the fitted samples, indices into the record [-]
 
     @property
     def y(self) -> FloatArray:
@@ -258,7 +289,7 @@ def _design(sig: StrokeSignals, fc: float, hanging: bool = False, more: FloatArr
     A[5:p] = extra[keep]
     A[p] = sig.fuselage[used]
     u = np.where(working[used], sig.velocity_raw[used], 0.0) / vmax
-    return _Design(A, u, vmax, np.asarray(keep, dtype=bool))
+    return _Design(A, u, vmax, np.asarray(keep, dtype=bool), used)
 
 
 #: Rows whose largest magnitude is below this have their spread computed in full by :func:`_varying`. [any]

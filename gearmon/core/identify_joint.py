@@ -32,8 +32,9 @@ factor ``R`` of its design with the target appended, ``Rᵀ R`` the design's Gra
 Cholesky factor of the Gram matrix (summed over blocks of ``GRAM_BLOCK`` samples, each product small
 enough that OpenBLAS keeps it on one thread, where ``lstsq`` on a 3000-row design spent twice its
 wall time in CPU on two cores), the coefficients from its top block corrected once by the residual
-(the corrected semi-normal equations: the accuracy of a QR's for conditions up to
-``GRAM_CONDITION``), or, above that or where the Cholesky fails, Householder QR of blocks of rows
+(the corrected semi-normal equations: the accuracy of a QR's while the scaled columns' squared
+condition times epsilon is below ``GRAM_CONDITION``), or, above that or where the Cholesky fails,
+Householder QR of blocks of rows
 (:func:`_r_factor`). The rank is read from the block's singular values as ``numpy.linalg.lstsq``
 reads it (``rcond`` the machine epsilon times the larger dimension), and of the HAC sandwich only
 the two rows the damper and spring coefficients need
@@ -174,12 +175,10 @@ def _fits(
     A = _at_exponent(design, exponent[0])
     total = float(np.sum((design.y - np.mean(design.y)) ** 2))
     R = _cholesky_factor(A)
-    if R is not None:
-        fits = [_identified(sig, fc, design, R, m, exponent, total, refine=True) for m in sizes]
-        if all(f is not None for f in fits):
-            return [f for f in fits if f is not None], R, True
-    R = _r_factor(A.T)
-    return [_identified(sig, fc, design, R, m, exponent, total, refine=False) or _collinear() for m in sizes], R, False
+    refine = R is not None and _well_conditioned(R[:-1, :-1])
+    if not refine or R is None:
+        R = _r_factor(A.T)
+    return [_identified(sig, fc, design, R, m, exponent, total, refine=refine) for m in sizes], R, refine
 
 
 def _collinear() -> Identification:
@@ -197,23 +196,20 @@ def _identified(
     total: float,
     *,
     refine: bool,
-) -> Identification | None:
+) -> Identification:
     """The fit of ``design``'s target on its first ``m`` columns (at the exponent ``exponent``: its
     value [-] and whether it was fixed) from ``R``, an upper triangular factor of the columns with
     the target appended (``total`` the target's sum of squares about its mean [(m/s^2)^2]):
     coefficients (``refine``: corrected once by the residual, for a Gram matrix's factor), the rank
     as ``lstsq`` reads it, fit quality, and the damper's and spring's HAC covariance (see the module
-    notes). None: a Gram matrix's factor too ill-conditioned to decide (the QR's is then taken)."""
+    notes)."""
     a, fixed = exponent
     A = design.A
     n = A.shape[1]
     if R.shape[0] < m:
         return _collinear()
     block = R[:m, :m]
-    s = np.linalg.svd(block, compute_uv=False)
-    if refine and not (s[-1] > 0 and (s[0] / s[-1]) ** 2 * np.finfo(float).eps < GRAM_CONDITION):
-        return None
-    if not s[-1] > np.finfo(float).eps * max(n, m) * s[0]:
+    if not _full_rank(block, n):
         return _collinear()
     assert sig.in_contact is not None  # _design checked it
     fs, k, vmax, y = sig.fs, int(np.count_nonzero(sig.in_contact > 0)), design.vmax, design.y
@@ -351,19 +347,15 @@ def _least_squares(A: FloatArray) -> tuple[FloatArray, float, bool]:
     p, n = A.shape[0] - 1, A.shape[1]
     X, y = A[:p], A[p]
     b: FloatArray | None = None
-    for R, refine in ((_cholesky_factor(A), True), (None, False)):
-        R = R if refine else _r_factor(A.T)
-        if R is None or R.shape[0] < p:
-            continue
-        s = np.linalg.svd(R[:p, :p], compute_uv=False)
-        if refine and not (s[-1] > 0 and (s[0] / s[-1]) ** 2 * np.finfo(float).eps < GRAM_CONDITION):
-            continue
-        if s[-1] > np.finfo(float).eps * max(n, p) * s[0]:
-            inverse = np.linalg.inv(R[:p, :p])
-            b = inverse @ R[:p, -1]
-            if refine:
-                b = b + inverse @ (inverse.T @ (X @ (y - b @ X)))
-        break
+    R = _cholesky_factor(A)
+    refine = R is not None and _well_conditioned(R[:p, :p])
+    if not refine or R is None:
+        R = _r_factor(A.T)
+    if R.shape[0] >= p and _full_rank(R[:p, :p], n):
+        inverse = np.linalg.inv(R[:p, :p])
+        b = inverse @ R[:p, -1]
+        if refine:
+            b = b + inverse @ (inverse.T @ (X @ (y - b @ X)))
     full = b is not None
     if b is None:
         b = np.linalg.lstsq(X.T, y, rcond=None)[0]
@@ -371,13 +363,33 @@ def _least_squares(A: FloatArray) -> tuple[FloatArray, float, bool]:
     return np.asarray(b, dtype=np.float64), float(r @ r), full
 
 
+def _full_rank(block: FloatArray, n: int) -> bool:
+    """Whether the square triangular factor ``block`` of an ``n``-row design has full rank as
+    ``numpy.linalg.lstsq`` (``rcond=None``) reads the design: every singular value above the machine
+    epsilon times ``max(n, p)`` times the largest (the factor's singular values are the design's)."""
+    s = np.linalg.svd(block, compute_uv=False)
+    return bool(s.size and s[-1] > np.finfo(float).eps * max(n, block.shape[0]) * s[0])
+
+
 #: Samples per block of :func:`_cholesky_factor`'s Gram matrix: a block's product of up to 20
 #: columns stays below OpenBLAS's threshold for threading (about 262 000 multiply-adds). [-]
 GRAM_BLOCK = 512
 #: The Gram matrix's factor is taken while the machine epsilon times the squared condition of the
-#: fit's columns is below this (the corrected semi-normal equations then agree with QR; the
-#: coupled world's designs are at 1e-10 or below), else Householder QR. [-]
-GRAM_CONDITION = 1e-4
+#: fit's columns, each scaled to unit norm, is below this, else Householder QR: the coefficients,
+#: corrected once, then agree with QR's, and the covariance's ``(XᵀX)^-1`` (as the former
+#: ``inv(X.T @ X)``) within about this, relative (the coupled world's designs: 2e-12 to 1e-8). [-]
+GRAM_CONDITION = 1e-8
+
+
+def _well_conditioned(block: FloatArray) -> bool:
+    """Whether the columns whose Gram matrix's factor is ``block`` (square, upper triangular),
+    scaled to unit norm, have ``eps cond^2`` below ``GRAM_CONDITION`` (the leading blocks' too: a
+    subset of scaled columns is no worse conditioned). [-]"""
+    norms = np.sqrt(np.sum(block * block, axis=0))
+    if not np.all(norms > 0):
+        return False
+    s = np.linalg.svd(block / norms, compute_uv=False)
+    return bool(s[-1] > 0 and (s[0] / s[-1]) ** 2 * np.finfo(float).eps < GRAM_CONDITION)
 
 
 def _cholesky_factor(A: FloatArray) -> FloatArray | None:

@@ -175,10 +175,13 @@ def _fits(
     A = _at_exponent(design, exponent[0])
     total = float(np.sum((design.y - np.mean(design.y)) ** 2))
     R = _cholesky_factor(A)
-    refine = R is not None and _well_conditioned(R[:-1, :-1])
+    refine, full = _well_conditioned(R[:-1, :-1], A.shape[1]) if R is not None else (False, False)
     if not refine or R is None:
         R = _r_factor(A.T)
-    return [_identified(sig, fc, design, R, m, exponent, total, refine=refine) for m in sizes], R, refine
+    # the leading blocks of a triangular factor's inverse are its leading blocks' inverses
+    inverse = np.asarray(np.linalg.inv(R[:-1, :-1]), dtype=np.float64) if refine else None
+    fits = [_identified(sig, fc, design, R, m, exponent, total, inverse=inverse, full=full) for m in sizes]
+    return fits, R, refine
 
 
 def _collinear() -> Identification:
@@ -195,35 +198,37 @@ def _identified(
     exponent: tuple[float, bool],
     total: float,
     *,
-    refine: bool,
+    inverse: FloatArray | None,
+    full: bool,
 ) -> Identification:
     """The fit of ``design``'s target on its first ``m`` columns (at the exponent ``exponent``: its
     value [-] and whether it was fixed) from ``R``, an upper triangular factor of the columns with
     the target appended (``total`` the target's sum of squares about its mean [(m/s^2)^2]):
-    coefficients (``refine``: corrected once by the residual, for a Gram matrix's factor), the rank
-    as ``lstsq`` reads it, fit quality, and the damper's and spring's HAC covariance (see the module
-    notes)."""
+    coefficients, the rank as ``lstsq`` reads it (``full``: known full, :func:`_well_conditioned`),
+    fit quality, and the damper's and spring's HAC covariance (see the module notes). ``inverse``:
+    the inverse of the factor's columns' block for a Gram matrix's factor (its leading block is
+    this fit's), the coefficients then corrected once by the residual; None: a QR's."""
     a, fixed = exponent
     A = design.A
     n = A.shape[1]
+    refine = inverse is not None
     if R.shape[0] < m:
         return _collinear()
-    block = R[:m, :m]
-    if not _full_rank(block, n):
+    if not (full or _full_rank(R[:m, :m], n)):
         return _collinear()
     assert sig.in_contact is not None  # _design checked it
     fs, k, vmax, y = sig.fs, int(np.count_nonzero(sig.in_contact > 0)), design.vmax, design.y
-    inverse = np.linalg.inv(block)
-    beta = inverse @ R[:m, -1]
+    inv = inverse[:m, :m] if inverse is not None else np.linalg.inv(R[:m, :m])
+    beta = inv @ R[:m, -1]
     Xt = A[:m]  # the columns as rows (m, n)
     r = y - beta @ Xt
     if refine:  # the corrected semi-normal equations: one step on the residual
-        beta = beta + inverse @ (inverse.T @ (Xt @ r))
+        beta = beta + inv @ (inv.T @ (Xt @ r))
         r = y - beta @ Xt
     r_ss = float(r @ r)
     quality = 1.0 - r_ss / total if total > 0 else math.nan
     # rows 0 and 1 of (XᵀX)^-1 = R^-1 R^-T: the sandwich's damper and spring rows from two score series
-    bread = inverse[:2] @ inverse.T
+    bread = inv[:2] @ inv.T
     cov = long_run_covariance((bread @ Xt).T * r[:, None], round(HAC_PERIODS * fs / fc))
     gain = -float(beta[0]) / vmax**a
     p = float(beta[1])
@@ -276,13 +281,19 @@ def _design(sig: StrokeSignals, fc: float, hanging: bool = False, more: FloatArr
     n = used.size
     t = used / fs
     t = t / max(float(t[-1]), 1e-12)
-    nuisance = [x[:, used] for x in (sig.nuisance, more) if x is not None and x.size]
-    extra = np.concatenate(nuisance) if nuisance else np.empty((0, n))
-    keep = _varying(extra)
-    p = 5 + int(np.count_nonzero(keep))
-    A = np.empty((p + 1, n))
+    sources = [np.asarray(x, dtype=float) for x in (sig.nuisance, more) if x is not None and x.size]
+    rows = sum(x.shape[0] for x in sources)
+    A = np.empty((6 + rows, n))  # the nuisance rows gathered in place, the constant ones then dropped
     A[1], A[2], A[3], A[4] = -sig.spring_column[used], 1.0, t, t * t
-    A[5:p] = extra[keep]
+    at = 5
+    for x in sources:
+        np.take(x, used, axis=1, out=A[at : at + x.shape[0]])
+        at += x.shape[0]
+    keep = _varying(A[5:at])
+    p = 5 + int(np.count_nonzero(keep))
+    if p < at:
+        A[5:p] = A[5:at][keep]
+    A = A[: p + 1]
     A[p] = sig.fuselage[used]
     u = np.where(working[used], sig.velocity_raw[used], 0.0) / vmax
     return _Design(A, u, vmax, np.asarray(keep, dtype=bool), used)
@@ -348,7 +359,7 @@ def _least_squares(A: FloatArray) -> tuple[FloatArray, float, bool]:
     X, y = A[:p], A[p]
     b: FloatArray | None = None
     R = _cholesky_factor(A)
-    refine = R is not None and _well_conditioned(R[:p, :p])
+    refine = R is not None and _well_conditioned(R[:p, :p], n)[0]
     if not refine or R is None:
         R = _r_factor(A.T)
     if R.shape[0] >= p and _full_rank(R[:p, :p], n):
@@ -381,15 +392,20 @@ GRAM_BLOCK = 512
 GRAM_CONDITION = 1e-8
 
 
-def _well_conditioned(block: FloatArray) -> bool:
-    """Whether the columns whose Gram matrix's factor is ``block`` (square, upper triangular),
-    scaled to unit norm, have ``eps cond^2`` below ``GRAM_CONDITION`` (the leading blocks' too: a
-    subset of scaled columns is no worse conditioned). [-]"""
+def _well_conditioned(block: FloatArray, n: int) -> tuple[bool, bool]:
+    """Whether the ``n`` rows' columns whose Gram matrix's factor is ``block`` (square, upper
+    triangular), scaled to unit norm, have ``eps cond^2`` below ``GRAM_CONDITION`` (the leading
+    blocks' too: a subset of scaled columns is no worse conditioned); and whether every leading
+    block then has full rank as ``lstsq`` reads it, with ten times its margin: the unscaled
+    columns' singular values span at most the scaled condition times the columns' norms' span. [-]"""
     norms = np.sqrt(np.sum(block * block, axis=0))
     if not np.all(norms > 0):
-        return False
+        return False, False
     s = np.linalg.svd(block / norms, compute_uv=False)
-    return bool(s[-1] > 0 and (s[0] / s[-1]) ** 2 * np.finfo(float).eps < GRAM_CONDITION)
+    eps = np.finfo(float).eps
+    if not (s[-1] > 0 and (s[0] / s[-1]) ** 2 * eps < GRAM_CONDITION):
+        return False, False
+    return True, bool(float(np.min(norms) / np.max(norms)) * float(s[-1] / s[0]) > 10.0 * eps * max(n, block.shape[0]))
 
 
 def _cholesky_factor(A: FloatArray) -> FloatArray | None:

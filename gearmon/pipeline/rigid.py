@@ -92,8 +92,11 @@ def attitude(log: LogData, segment: int, t: FloatArray) -> tuple[FloatArray, Flo
     ok = np.isfinite(ta) & np.isfinite(roll) & np.isfinite(pitch)
     if np.count_nonzero(ok) < 2:
         return None
-    order = np.argsort(ta[ok], kind="stable")
-    ta, roll, pitch = ta[ok][order], roll[ok][order], pitch[ok][order]
+    if not np.all(ok):
+        ta, roll, pitch = ta[ok], roll[ok], pitch[ok]
+    if np.any(np.diff(ta) < 0):  # a stable sort leaves records in time order as they are
+        order = np.argsort(ta, kind="stable")
+        ta, roll, pitch = ta[order], roll[order], pitch[order]
     return np.interp(t, ta, roll), np.interp(t, ta, pitch)
 
 

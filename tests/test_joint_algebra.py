@@ -136,3 +136,26 @@ def test_tricycle_forces_are_the_general_solutions_bit_for_bit() -> None:
     rows = force_rows(positions, pitch, roll)
     assert np.array_equal(forces, strut_forces(loads, rows))
     assert np.array_equal(part, strut_forces(loads * np.array([1.0, 0.0, 0.0]), rows))
+
+
+def test_searched_exponent_as_lstsq_finds_it(signals: tuple[StrokeSignals, float, float]) -> None:
+    """The exponent search (``alpha`` None) over lstsq's residuals and its parabola, within 1e-9."""
+    sig, fc, _ = signals
+    assert sig.in_contact is not None and sig.spring_column is not None
+    working = sig.in_contact > 0
+    vmax = float(np.max(np.abs(sig.velocity_raw[working])))
+    t = np.flatnonzero(working) / sig.fs
+    t = t / t[-1]
+    u = sig.velocity_raw[working] / vmax
+    others = [-sig.spring_column[working], np.ones(t.size), t, t * t]
+    alphas = np.round(np.arange(IJ.ALPHA_RANGE[0], IJ.ALPHA_RANGE[1] + 1e-9, IJ.ALPHA_STEP), 6)
+    rss = []
+    for a in alphas:
+        X = np.column_stack([np.sign(u) * np.abs(u) ** a, *others])
+        rss.append(float(np.sum((sig.fuselage[working] - X @ np.linalg.lstsq(X, sig.fuselage[working], rcond=None)[0]) ** 2)))
+    i = int(np.argmin(rss))
+    assert 0 < i < alphas.size - 1
+    want = alphas[i] + 0.5 * IJ.ALPHA_STEP * (rss[i - 1] - rss[i + 1]) / (rss[i - 1] - 2 * rss[i] + rss[i + 1])
+    fit = IJ.fit_working(sig, fc, None)
+    assert fit.identified and not fit.alpha_fixed
+    assert fit.alpha == pytest.approx(want, rel=1e-9)

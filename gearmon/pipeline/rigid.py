@@ -165,7 +165,10 @@ def _mass_properties(airframe: Airframe) -> MassProperties | None:
     """:func:`gearmon.sim.mass_properties.mass_properties` of ``airframe`` at its file's mass, read
     again only when the airframe file or its JSBSim model's XML changed (each read parses both:
     about 1.5 ms, on every landing of a log)."""
-    cached = _MASS_PROPERTIES.get(airframe)
+    try:
+        cached = _MASS_PROPERTIES.get(airframe)
+    except TypeError:  # an airframe built with unhashable fields: not cached
+        return mass_properties(airframe)
     if cached is not None and cached[1] == _stamps(airframe, cached[0]):
         return cached[2]
     xml = jsbsim_model_file(airframe)
@@ -177,9 +180,17 @@ def _mass_properties(airframe: Airframe) -> MassProperties | None:
     return found
 
 
-@functools.lru_cache(maxsize=16)
 def _sprung_masses(airframe: Airframe) -> FloatArray:
-    """Each strut's nominal sprung mass (its quarter car's), in the file's order. [kg]"""
+    """Each strut's nominal sprung mass (its quarter car's), in the file's order, once per airframe. [kg]"""
+    try:
+        return _sprung_masses_cached(airframe)
+    except TypeError:  # an airframe built with unhashable fields: not cached
+        return _sprung_masses_cached.__wrapped__(airframe)
+
+
+@functools.lru_cache(maxsize=16)
+def _sprung_masses_cached(airframe: Airframe) -> FloatArray:
+    """:func:`_sprung_masses`, cached. [kg]"""
     masses = np.array([float(np.asarray(airframe.quarter_car(s).M)) for s in airframe.struts])
     masses.setflags(write=False)
     return masses
@@ -210,11 +221,19 @@ def imu_gain(log: LogData, segment: int, imu: CgImu) -> GainCheck | None:
     return steady_gain(imu.t, imu.f_up, pitch, roll, steady_windows(imu.t, imu.p, imu.q))
 
 
-@functools.lru_cache(maxsize=64)
 def spring_law(airframe: Airframe, index: int) -> tuple[Callable[[FloatArray], FloatArray], float]:
     """Strut ``index``'s spring force over its nominal tangent stiffness at the static position, of the
     compression from full extension [m] -> [m], and its static compression at the landing mass [m]
     (once per airframe and strut: its quarter car and gas spring are built for it)."""
+    try:
+        return _spring_law(airframe, index)
+    except TypeError:  # an airframe built with unhashable fields: not cached
+        return _spring_law.__wrapped__(airframe, index)
+
+
+@functools.lru_cache(maxsize=64)
+def _spring_law(airframe: Airframe, index: int) -> tuple[Callable[[FloatArray], FloatArray], float]:
+    """:func:`spring_law`, cached."""
     strut = airframe.struts[index]
     car = airframe.quarter_car(strut)
     k2 = float(np.asarray(car.k2))

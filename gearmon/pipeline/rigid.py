@@ -20,6 +20,7 @@ import numpy as np
 
 from gearmon.core.arrays import FloatArray
 from gearmon.core.errors import SignalError
+from gearmon.core.kinematics import vertical_at_point
 from gearmon.core.rigid_body import body_loads, force_rows, strut_forces, strut_forces_tricycle, up_direction
 from gearmon.core.sensor_checks import GainCheck, steady_gain, steady_windows
 from gearmon.core.units import STANDARD_GRAVITY
@@ -116,11 +117,12 @@ def rigid_segment(log: LogData, airframe: Airframe, segment: int, imu: CgImu | N
     # the struts push the sprung airframe: the landing mass less the legs' unsprung masses
     sprung_airframe = mp.mass - sum(s.unsprung_mass for s in airframe.struts)
     rates = np.stack([imu.p, imu.q, np.zeros_like(imu.p)])
-    try:  # the IMU moved to the CG (the mass properties' point), the gyros' derivative shared
-        if imu.t.size < 3 or np.any(np.diff(imu.t) <= 0):
-            raise SignalError("the IMU time base is not increasing" if imu.t.size >= 3 else "fewer than 3 IMU samples")
-        rates_dot = np.gradient(rates, imu.t, axis=1)
-        f_up = _at_cg(imu.f_up, imu.p, imu.q, rates_dot, airframe.imu_position)
+    # the gyros' derivative once for the transfer and the loads; a clock they cannot use leaves it to
+    # them to say why
+    usable = imu.t.ndim == 1 and imu.t.size >= 3 and rates.shape == (3, imu.t.size) and bool(np.all(np.diff(imu.t) > 0))
+    rates_dot = np.gradient(rates, imu.t, axis=1) if usable else None
+    try:  # the IMU moved to the CG (the mass properties' point)
+        f_up = _at_cg(imu, rates_dot, airframe.imu_position)
         loads = body_loads(-f_up, rates, imu.t, sprung_airframe, mp.tensor(), rates_dot)
     except SignalError as exc:
         return f"cannot use the CG IMU: {exc}"
@@ -196,16 +198,19 @@ def _sprung_masses_cached(airframe: Airframe) -> FloatArray:
     return masses
 
 
-def _at_cg(
-    f_up: FloatArray, p: FloatArray, q: FloatArray, rates_dot: FloatArray, imu_position: tuple[float, float, float]
-) -> FloatArray:
+def _at_cg(imu: CgImu, rates_dot: FloatArray | None, imu_position: tuple[float, float, float]) -> FloatArray:
     """The CG IMU's up specific force moved from the IMU's position (about the CG, body axes [m]) to
-    the CG, as :func:`gearmon.core.kinematics.vertical_at_point` moves it, with the roll and pitch
-    rates' derivative ``rates_dot`` (rows p', q') at hand. [m/s^2]"""
+    the CG as :func:`gearmon.core.kinematics.vertical_at_point` moves it (the same expression), with
+    the roll and pitch rates' derivative ``rates_dot`` (rows p', q') at hand; None: by that function
+    itself (which says why the clock cannot be used). [m/s^2]"""
     x, y, z = (-c for c in imu_position)
     if (-x, -y) == (0.0, 0.0):
-        return f_up
-    return np.asarray(f_up + x * rates_dot[1] - y * rates_dot[0] + z * (p * p + q * q))
+        return imu.f_up
+    assert imu.p is not None and imu.q is not None  # rigid_segment checked them
+    if rates_dot is None:
+        return vertical_at_point(imu.t, imu.f_up, imu.p, imu.q, (x, y, z))
+    p, q = imu.p, imu.q
+    return np.asarray(imu.f_up + x * rates_dot[1] - y * rates_dot[0] + z * (p * p + q * q))
 
 
 def imu_gain(log: LogData, segment: int, imu: CgImu) -> GainCheck | None:

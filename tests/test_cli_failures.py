@@ -112,6 +112,25 @@ def test_analyze_of_a_log_without_its_touchdown_frames_cannot_judge_it(gapped: d
     assert "hard landing: no" not in text and "hard landing: YES" not in text, text
 
 
+def test_no_strut_is_read_from_records_with_the_touchdowns_frames_lost(gapped: dict[str, Any]) -> None:
+    """The same copy's struts: the mains' gear records now begin just after the gap, and the impact found at
+    their first samples is another moment's (they read health 0.38, SERVICE, on healthy struts). Every strut
+    is NOT ASSESSED, naming the CG IMU's gap (its length and start from the times kept, read by pymavlink);
+    none gets a verdict. The whole log reads every strut (so the refusal is the gap's)."""
+    assert all(s["assessable"] for s in gapped["whole"]["struts"]), gapped["whole"]["struts"]
+    imu, td = gapped["imu"], gapped["whole"]["touchdown_time"]
+    before, after = max(t for t in imu if t < td - LOST), min(t for t in imu if t > td + LOST)
+    code, out, err = _run(["analyze", str(gapped["log"]), "--aircraft", "737", "--json"])
+    assert code == 0, err
+    for landing in json.loads(out)["logs"][0]["landings"]:
+        for strut in landing["struts"]:
+            assert not strut["assessable"] and strut["verdict"] == "NOT ASSESSED", strut
+            found = re.search(r"a gap of ([0-9.]+) s at t = ([0-9.]+) s in the CG IMU", strut["reason"] or "")
+            assert found, strut["reason"]
+            # the reason's figures carry 3 decimals: within half a unit of the last, plus float rounding
+            assert abs(float(found[1]) - (after - before)) <= 0.0006 and abs(float(found[2]) - before) <= 0.0006, strut
+
+
 # --------------------------------------------------------------------------------------------
 # history: jumps, their legend, and maintenance and removals where they fall
 

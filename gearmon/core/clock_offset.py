@@ -328,8 +328,16 @@ def _window(rec: _Records, offset: float) -> slice | None:
 
 def _designs(rec: _Records, window: slice, offsets: FloatArray) -> tuple[list[FloatArray], FloatArray]:
     """The low-passed columns (damper, spring, 1, t, states) on ``window`` at each of ``offsets`` [s],
-    and the target. Only the damper's and the spring's depend on the offset, filtered together in
-    one call; the rest once per window (the filter acts on each column alone: the same result)."""
+    and the target (:func:`_moving`)."""
+    moving, fixed, y = _moving(rec, window, offsets)
+    return [np.column_stack([m, fixed]) for m in moving], y
+
+
+def _moving(rec: _Records, window: slice, offsets: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """The low-passed damper and spring columns on ``window`` at each of ``offsets`` [s], ``(k, n, 2)``,
+    the offset-free ones (1, t, states) and the target. Only the damper's and the spring's depend on
+    the offset, filtered together in one call; the rest once per window (the filter acts on each
+    column alone: the same result)."""
     v, s = _strokes(rec, offsets)
     vmax = np.maximum(np.max(np.abs(v[:, window]), axis=1, keepdims=True), 1e-12)
     damper = np.sign(v) * np.abs(v / vmax) ** rec.alpha
@@ -337,7 +345,7 @@ def _designs(rec: _Records, window: slice, offsets: FloatArray) -> tuple[list[Fl
     moving = dsp.sosfiltfilt(_lowpass(rec.lowpass, rec.fs), np.vstack([damper, spring]).T, axis=0)[window]
     fixed, y = _fixed(rec, window)
     k = v.shape[0]
-    return [np.column_stack([moving[:, i], moving[:, k + i], fixed]) for i in range(k)], y
+    return np.stack([moving[:, :k].T, moving[:, k:].T], axis=2), fixed, y
 
 
 def _fixed(rec: _Records, window: slice) -> tuple[FloatArray, FloatArray]:
@@ -353,14 +361,23 @@ def _fixed(rec: _Records, window: slice) -> tuple[FloatArray, FloatArray]:
 
 
 def _rss(rec: _Records, window: slice, offsets: FloatArray) -> FloatArray:
-    """The least squares' residual sums of squares at each of ``offsets`` [s]. [m^2/s^4]"""
-    designs, y = _designs(rec, window, offsets)
-    out = np.empty(len(designs))
-    for i, X in enumerate(designs):
-        b, *_ = np.linalg.lstsq(X, y, rcond=None)
-        r = y - X @ b
-        out[i] = float(r @ r)
-    return out
+    """The least squares' residual sums of squares at each of ``offsets`` [s]. [m^2/s^4]
+
+    All offsets at once by Frisch-Waugh-Lovell: the offset-free columns are projected out of the
+    target and of every offset's two moving columns once (one least squares with many right-hand
+    sides), and each offset's fit is then a two-column least squares on what is left, its residual
+    that of the whole fit (exactly, to rounding)."""
+    moving, fixed, y = _moving(rec, window, offsets)
+    k, n, _ = moving.shape
+    rhs = np.column_stack([y, moving.transpose(1, 0, 2).reshape(n, 2 * k)])
+    coef, *_ = np.linalg.lstsq(fixed, rhs, rcond=None)
+    left = rhs - fixed @ coef
+    y_left, m_left = left[:, 0], left[:, 1:].reshape(n, k, 2).transpose(1, 0, 2)
+    gram = np.einsum("kni,knj->kij", m_left, m_left)
+    cross = np.einsum("kni,n->ki", m_left, y_left)
+    b = np.einsum("kij,kj->ki", np.linalg.pinv(gram, rcond=1e-13, hermitian=True), cross)
+    r = y_left[None, :] - np.einsum("kni,ki->kn", m_left, b)
+    return np.asarray(np.einsum("kn,kn->k", r, r))
 
 
 @overload

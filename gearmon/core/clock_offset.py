@@ -370,8 +370,10 @@ def _rss(rec: _Records, window: slice, offsets: FloatArray) -> FloatArray:
     moving, fixed, y = _moving(rec, window, offsets)
     k, n, _ = moving.shape
     rhs = np.column_stack([y, moving.transpose(1, 0, 2).reshape(n, 2 * k)])
-    coef, *_ = np.linalg.lstsq(fixed, rhs, rcond=None)
-    left = rhs - fixed @ coef
+    # the projection by einsum, not BLAS: a product with many right-hand sides would spin a second
+    # thread for a few hundred rows (CPU twice the wall time on the 737)
+    coef = np.einsum("pn,nk->pk", np.linalg.pinv(fixed), rhs)
+    left = rhs - np.einsum("np,pk->nk", fixed, coef)
     y_left, m_left = left[:, 0], left[:, 1:].reshape(n, k, 2).transpose(1, 0, 2)
     gram = np.einsum("kni,knj->kij", m_left, m_left)
     cross = np.einsum("kni,n->ki", m_left, y_left)

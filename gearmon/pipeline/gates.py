@@ -543,7 +543,8 @@ def strut_fault(sources: _Sources, strut: StrutDefinition, result: StrutResult, 
         # strut's gear record may simply start after a gap the CG IMU shows, and the impact found at its
         # first samples is then another moment's
         gap, at = longest_gap(fuselage[1], start, stop)
-        rate = 1.0 / float(np.median(np.diff(fuselage[1]))) if fuselage[1].size > 1 else 0.0
+        step = float(np.median(np.diff(fuselage[1]))) if fuselage[1].size > 1 else math.nan
+        rate = 1.0 / step if step > 0 else math.inf if step == 0 else 0.0  # repeated stamps: GAP_MIN alone
         if rate >= GAP_RATE_MIN and gap > max(GAP_FACTOR / rate, GAP_MIN):
             return f"a gap of {gap:.3f} s at t = {at:.3f} s in {fuselage[0]}"
     records = [(str(spec), gear[0], gear[1])] if gear is not None else []

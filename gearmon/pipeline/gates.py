@@ -9,27 +9,25 @@ marks every strut it concerns not assessable with that reason, so nothing unfit 
   more than ``BACKWARD_TOLERANCE`` and the step's span overlaps the landing's window (from
   ``WINDOW_BEFORE`` before the touchdown to the next touchdown or the segment's end): the records'
   order, and so every interval, is unknown;
-* **gap**: a strut's gear accelerometer stream has no sample for longer than
-  ``GAP_FACTOR`` of its median interval (and at least ``GAP_MIN``) inside the record window;
+* **gap**: a strut's gear stream or its fuselage record (its fuselage stream, else the CG IMU) has no
+  sample for longer than ``GAP_FACTOR`` of its median interval (and ``GAP_MIN``) inside the window;
 * **noise**: the accelerometer's white-noise level over the landing's record (:func:`noise_level`,
   from the sample-to-sample differences, robust to the impact) is more than ``NOISE_FACTOR`` times
   the airframe's ``noise_rms``;
 * **dead channel**: a strut's gear accelerometer or its fuselage sensor (its fuselage stream or the
   CG IMU) holds one value over the whole window;
 * **saturation**: one of them sits at its extreme for ``SATURATION_RUN`` consecutive samples or more,
-  entered and left by more than ``SATURATION_DROP`` of its resolution steps, and longer than its
-  noise repeats a value by chance (``SATURATION_CHANCE``; :func:`flat_top`, :func:`clipped`): a
-  sensor at its clip code. A clipped CG IMU refuses every strut whose fuselage comes from it. No
-  airframe file or log format gearmon reads declares a sensor range, so the record's own extreme
-  is the clip level;
+  entered and left by more than ``SATURATION_DROP`` of its resolution steps, and longer than its noise
+  repeats a value by chance (``SATURATION_CHANCE``; :func:`flat_top`, :func:`clipped`): a sensor at
+  its clip code (no file or log format declares a range: the record's own extreme is the clip level).
+  A clipped CG IMU refuses every strut whose fuselage comes from it;
 * **fuselage against gear** (:func:`consistency`, struts with a gear accelerometer): both the gear
   and the sprung mass above it stop the strut's contact sink rate, so their velocity changes over
   the impact must agree (``VELOCITY_RATIO_RANGE``: a sign or a g-against-m/s^2 scale error, a dead
   or another landing's record), and the fuselage makes its change after the gear, through the strut
   (``LAG_MIN``: swapped channels).
 
-The thresholds come from ``scripts/study_gates.py`` (every shipped airframe, sink rates 1-3 m/s,
-dampers healthy to failed, with and without the default noise; figures in ``docs/analyze.md``).
+The thresholds come from ``scripts/study_gates.py`` (figures in ``docs/analyze.md``).
 """
 
 from __future__ import annotations
@@ -68,27 +66,24 @@ NOISE_FACTOR = 10.0
 # The thresholds below rest on scripts/study_gates.py (docs/analyze.md, "Data-quality gates"): 90 valid
 # landings (every shipped airframe, 1-3 m/s, health 1.0/0.5/0.05, default noise and none) against the
 # same landings with their records altered.
-#: A run of this many samples or more exactly at a record's extreme ... (longer than valid noisy
-#: landings hold their extreme; the study's figures: docs/analyze.md, "Data-quality gates") [-]
+#: A run of this many samples or more exactly at a record's extreme ... (longer than valid noisy landings
+#: hold theirs: docs/analyze.md, "Data-quality gates") [-]
 SATURATION_RUN = 3
-#: ... entered and left by more than this many of the record's resolution steps is a clip (a clipped
-#: record's steps are several times more: the same table). [-]
+#: ... entered and left by more than this many of the record's resolution steps is a clip (the same table). [-]
 SATURATION_DROP = 4.0
-#: ... and which the record's noise would give by chance less often than this (a valid landing's
-#: quantized, noisy CG IMU can hold its maximum for a few samples: the same section). [-]
+#: ... and which the record's noise would give by chance less often than this (a quantized, noisy CG IMU
+#: can hold its maximum for a few samples: the same section). [-]
 SATURATION_CHANCE = 1e-3
 #: The consistency check's level reference: this long before the strut's contact ... [s]
 CONSISTENCY_PRE = 0.5
 #: ... or as much as the streams hold, at least this (else the check is not made). [s]
 CONSISTENCY_PRE_MIN = 0.05
-#: The fuselage's velocity change over the gear's must lie in this range (about 1 on valid landings,
-#: lower on the 737 nose, its fuselage the CG IMU moved 12 m while the mains pitch the airframe: the
-#: figures in docs/analyze.md, "Data-quality gates"; the range leaves a factor 1.67 either way; a
-#: sign error gives -1, a record in g 9.8 or 0.1, another landing whose sink rate differs by more than
-#: that factor is caught, a closer one only by the lag). [-]
+#: The fuselage's velocity change over the gear's must lie in this range (about 1 on valid landings, lower
+#: on the 737 nose, its fuselage the CG IMU moved 12 m: docs/analyze.md; a factor 1.67 either way: a sign
+#: error gives -1, a record in g 9.8 or 0.1, another landing is caught if its sink rate differs more). [-]
 VELOCITY_RATIO_RANGE = (0.6, 1.67)
 #: The fuselage must make half its velocity change at least this long after the gear (it lags on valid
-#: landings and leads on swapped records: the same section). [s]
+#: landings, leads on swapped records). [s]
 LAG_MIN = 0.0
 
 
@@ -499,6 +494,15 @@ def strut_consistency(
     return consistency(on_grid(t_g, up_g, t0, fs, n), on_grid(t_f, above, t0, fs, n), fs, fc, pre)
 
 
+def _gap(t: FloatArray, rate: float, start: float, stop: float, name: str) -> str | None:
+    """Record ``name``'s gap over ``[start, stop]`` [s] beyond ``GAP_FACTOR`` intervals of ``rate`` [Hz] and
+    ``GAP_MIN`` (streams of ``GAP_RATE_MIN`` or faster; ``t`` its sample times [s]), or None."""
+    gap, at = longest_gap(t, start, stop)
+    if rate >= GAP_RATE_MIN and gap > max(GAP_FACTOR / rate, GAP_MIN):
+        return f"a gap of {gap:.3f} s at t = {at:.3f} s in {name}"
+    return None
+
+
 def strut_fault(sources: _Sources, strut: StrutDefinition, result: StrutResult, until: float) -> str | None:
     """Why a strut's records are unfit (the first gate each fails, in the order gap, noise, dead channel, saturation,
     consistency), or None. [-]
@@ -526,9 +530,8 @@ def strut_fault(sources: _Sources, strut: StrutDefinition, result: StrutResult, 
         gear = sources.stream(spec)
     if gear is not None:
         t, x, rate = gear
-        gap, at = longest_gap(t, start, stop)
-        if rate >= GAP_RATE_MIN and gap > max(GAP_FACTOR / rate, GAP_MIN):
-            return f"a gap of {gap:.3f} s at t = {at:.3f} s in {spec}"
+        if (gap := _gap(t, rate, start, stop, str(spec))) is not None:
+            return gap
         noise = noise_level(t, x, start, stop)
         limit = NOISE_FACTOR * airframe.noise_rms
         if math.isfinite(noise) and limit > 0 and noise > limit:
@@ -539,14 +542,12 @@ def strut_fault(sources: _Sources, strut: StrutDefinition, result: StrutResult, 
             )
     fuselage = _fuselage(sources, strut)
     if fuselage is not None and result.assessment.assessable:
-        # the fuselage record too, where it gave a reading (a strut refused already keeps its reason): a
-        # strut's gear record may simply start after a gap the CG IMU shows, and the impact found at its
-        # first samples is then another moment's
-        gap, at = longest_gap(fuselage[1], start, stop)
+        # the fuselage record too, where it gave a reading: a gear record may simply start after a gap the
+        # CG IMU shows, and the impact found at its first samples is then another moment's
         step = float(np.median(np.diff(fuselage[1]))) if fuselage[1].size > 1 else math.nan
         rate = 1.0 / step if step > 0 else math.inf if step == 0 else 0.0  # repeated stamps: GAP_MIN alone
-        if rate >= GAP_RATE_MIN and gap > max(GAP_FACTOR / rate, GAP_MIN):
-            return f"a gap of {gap:.3f} s at t = {at:.3f} s in {fuselage[0]}"
+        if (gap := _gap(fuselage[1], rate, start, stop, fuselage[0])) is not None:
+            return gap
     records = [(str(spec), gear[0], gear[1])] if gear is not None else []
     if fuselage is not None:
         records.append((fuselage[0], fuselage[1], fuselage[2]))

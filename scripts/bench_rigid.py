@@ -96,7 +96,7 @@ def joint_inputs(aircraft: str, cache: dict[str, Any]) -> JointInputs:
 
     def on_strut(args: tuple[Any, ...], kwargs: dict[str, Any], result: Any) -> None:
         inputs.strut_args.append(args[:2] + args[3:])
-        inputs.joint_readings.append(result)
+        inputs.joint_readings.append(None if result is None else result[0])
 
     def on_quarter(args: tuple[Any, ...], kwargs: dict[str, Any], result: Any) -> None:
         inputs.quarter_calls.append((args, kwargs))
@@ -116,7 +116,8 @@ def identify_joint_landing(inputs: JointInputs) -> list[StrutAssessment | None]:
     rigid = analyze_mod.rigid_segment(*inputs.segment_args)
     if isinstance(rigid, str):
         raise RuntimeError(f"no strut forces: {rigid}")
-    return [struts_mod._rigid_assessment(a, s, rigid, *rest) for a, s, *rest in inputs.strut_args]
+    found = [struts_mod._rigid_assessment(a, s, rigid, *rest) for a, s, *rest in inputs.strut_args]
+    return [None if f is None else f[0] for f in found]
 
 
 def identify_quarter_landing(inputs: JointInputs, cache: dict[str, Any]) -> list[StrutAssessment]:

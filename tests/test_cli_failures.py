@@ -19,6 +19,7 @@ from typing import Any
 
 import pytest
 from damaged_logs import tlog_units
+from fleet_rows import sql_rows
 
 from gearmon.cli import main
 
@@ -144,15 +145,6 @@ STEP_AT, STEP_HEALTH = 6, 0.5
 LEGEND = "! a jump: the innovation check restarted the track there"
 
 
-def _sql(db: Path, query: str, params: tuple[Any, ...] = ()) -> list[tuple[Any, ...]]:
-    """Rows of ``query`` on the fleet database, read with plain sqlite3 (not gearmon's store)."""
-    con = sqlite3.connect(db)
-    try:
-        return con.execute(query, params).fetchall()
-    finally:
-        con.close()
-
-
 def _simulate(folder: Path, name: str, utc: dt.datetime, *extra: str) -> tuple[list[Path], list[dict[str, Any]]]:
     """``gearmon simulate --series ... --tlog NAME-{n}.tlog --json``: the logs and the series' truth per landing."""
     argv = [*SIMULATE, *extra, "--utc", utc.strftime("%Y-%m-%dT%H:%M:%SZ"), "--tlog", str(folder / f"{name}-{{n}}.tlog")]
@@ -224,7 +216,7 @@ def _left_main_truth(series: list[dict[str, Any]]) -> list[float]:
 
 def _stored(db: Path) -> list[tuple[float, str, float, int]]:
     """(order UTC [s], strut, measured health [-], jump 0/1) of every stored reading in flight order, by sqlite3."""
-    return _sql(
+    return sql_rows(
         db,
         "SELECT l.order_utc, a.strut, a.health, t.jump FROM assessments a JOIN landings l ON l.id = a.landing_id "
         "JOIN tracks t ON t.assessment_id = a.id ORDER BY l.order_utc, a.strut",
@@ -283,9 +275,9 @@ def test_history_lists_a_service_and_a_removal_where_they_fall(fleets: dict[str,
     listed, in text, at the place their times (read with sqlite3) give them among the landings', each with its
     time; the JSON carries the same times."""
     db = fleets["events"]
-    events = [(order, "landing") for (order,) in _sql(db, "SELECT order_utc FROM landings")]
-    (service,) = _sql(db, "SELECT order_utc, utc FROM maintenance WHERE strut = 'left_main' AND kind = 'service'")
-    (removal,) = _sql(db, "SELECT utc, path FROM removals")
+    events = [(order, "landing") for (order,) in sql_rows(db, "SELECT order_utc FROM landings")]
+    (service,) = sql_rows(db, "SELECT order_utc, utc FROM maintenance WHERE strut = 'left_main' AND kind = 'service'")
+    (removal,) = sql_rows(db, "SELECT utc, path FROM removals")
     removed_at = dt.datetime.fromisoformat(removal[0]).timestamp()
     events += [(service[0], "service"), (removed_at, "removal")]
     expected = [kind for _, kind in sorted(events)]

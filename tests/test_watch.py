@@ -34,6 +34,7 @@ from typing import Any
 
 import numpy as np
 import pytest
+from fleet_rows import sql_rows
 
 import gearmon
 from gearmon.cli import main
@@ -556,17 +557,6 @@ def uav20_tlog(tmp_path_factory: pytest.TempPathFactory) -> Path:
     return path
 
 
-def _sql(db: Path, query: str, params: tuple[Any, ...] = ()) -> list[tuple[Any, ...]]:
-    """Rows of ``query`` on the fleet database, read with plain sqlite3 (not gearmon's store)."""
-    import sqlite3
-
-    con = sqlite3.connect(db)
-    try:
-        return con.execute(query, params).fetchall()
-    finally:
-        con.close()
-
-
 def _cli_json(capsys: pytest.CaptureFixture[str], argv: list[str]) -> dict[str, Any]:
     """``gearmon ARGV --json`` in-process: its stdout as JSON (exit 0 asserted)."""
     capsys.readouterr()
@@ -610,21 +600,22 @@ def test_a_landing_watched_live_then_ingested_from_its_log_is_stored_once(
     assert code == 0, err
 
     # the store, read with plain sqlite3: one landing, two logs, one reading per strut in the tracks
-    assert _sql(db, "SELECT COUNT(*) FROM landings") == [(1,)]
+    assert sql_rows(db, "SELECT COUNT(*) FROM landings") == [(1,)]
     assert "1 new log(s) with 0 landing(s)" in out, out  # the log is new, its landing is not
     assert "not stored twice" in out, out
     live_log, post_log = f"watch:udpin:127.0.0.1:{port}", str(uav20_tlog.resolve())
-    assert sorted(p for (p,) in _sql(db, "SELECT path FROM logs")) == sorted([live_log, post_log])
-    (landing,) = _sql(db, "SELECT l.touchdown_utc, g.path FROM landings l JOIN logs g ON g.id = l.log_id")
+    assert sorted(p for (p,) in sql_rows(db, "SELECT path FROM logs")) == sorted([live_log, post_log])
+    (landing,) = sql_rows(db, "SELECT l.touchdown_utc, g.path FROM landings l JOIN logs g ON g.id = l.log_id")
     # a tie in richness (the same frames, every strut from its own gear stream) keeps the landing stored first
     assert landing[1] == live_log
     # the flight's boot UTC (given to simulate) plus the touchdown on the autopilot clock: 1 us, SYSTEM_TIME's
     # resolution (float64 steps 2.4e-7 s at 1.8e9 s)
     boot = datetime.datetime.fromisoformat(UAV20_BOOT_UTC).timestamp()
     np.testing.assert_allclose(landing[0], boot + truth["touchdown_time"], rtol=0, atol=1e-6)
-    (warnings,) = _sql(db, "SELECT warnings FROM logs WHERE path = ?", (post_log,))
+    (warnings,) = sql_rows(db, "SELECT warnings FROM logs WHERE path = ?", (post_log,))
     assert any("watch:udpin" in note and "not stored twice" in note for note in json.loads(warnings[0]))
-    readings = _sql(db, "SELECT a.strut, COUNT(*) FROM tracks t JOIN assessments a ON a.id = t.assessment_id GROUP BY a.strut")
+    query = "SELECT a.strut, COUNT(*) FROM tracks t JOIN assessments a ON a.id = t.assessment_id GROUP BY a.strut"
+    readings = sql_rows(db, query)
     assert sorted(readings) == sorted((s["name"], 1) for s in truth["struts"])
 
     # what a user reads: one landing, with the post-flight figures (the same frames: equal within EXACT)
@@ -703,7 +694,7 @@ def test_watch_process_with_the_touchdown_frames_lost_says_unknown(
         assert _covers_the_touchdown(report["frame_gaps"], td), report["frame_gaps"]
         assert report["hard_landing"] is None and report["landing"]["hard_landing"] is None
         assert report["landing"]["hard_landing_verdict"]["status"] == "unknown"
-    stored = _sql(db, "SELECT detail FROM landings")
+    stored = sql_rows(db, "SELECT detail FROM landings")
     assert len(stored) == len(reports)
     for (detail,) in stored:
         doc = json.loads(detail)

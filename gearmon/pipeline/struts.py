@@ -180,11 +180,10 @@ def _rigid_result(
     car's reading of a rigid airframe's strut is not one to give instead."""
     contact, stop, fs = timing
     fit, g, f, rate, source = quarter
-    clocks: list[ClockOffset | None] = []
-    joint = _rigid_assessment(airframe, strut, rigid, records, contact, stop, fs, clocks=clocks)
-    if joint is None:
+    found = _rigid_assessment(airframe, strut, rigid, records, contact, stop, fs)
+    if found is None:
         return None
-    clock = clocks[0] if clocks else None
+    joint, clock = found
     fc = float(np.asarray(airframe.quarter_car(strut).fc))
     v_lin = joint.peak_stroke_velocity if joint.assessable and strut.damper_alpha != 1.0 else math.nan
     return StrutResult(
@@ -210,33 +209,12 @@ def _rigid_assessment(
     contact: float,
     stop: float,
     fs: float,
-    *,
-    clocks: list[ClockOffset | None] | None = None,
-) -> StrutAssessment | None:
-    """:func:`_rigid_result`'s assessment (None: too little log before or after the contact); the gear
-    stream's clock offset (:func:`_rigid_clocked`) is appended to ``clocks`` where given. Called by
-    its module name, so that ``scripts/bench_rigid.py`` times what the analysis does."""
-    found = _rigid_clocked(airframe, strut, rigid, records, contact, stop, fs)
-    if found is None:
-        return None
-    if clocks is not None:
-        clocks.append(found[1])
-    return found[0]
-
-
-def _rigid_clocked(
-    airframe: Airframe,
-    strut: StrutDefinition,
-    rigid: RigidSegment,
-    records: tuple[FloatArray, FloatArray, FloatArray, FloatArray],
-    contact: float,
-    stop: float,
-    fs: float,
 ) -> tuple[StrutAssessment, ClockOffset | None] | None:
     """:func:`_rigid_result`'s assessment and the gear stream's clock offset against the CG IMU's
     (:func:`gearmon.core.clock_offset.estimate_offset`; the IMU's records moved onto the gear's clock by it
     before the identification where it is resolved and significant, ``ClockOffset.corrected``); None: too little
-    log before or after the contact."""
+    log before or after the contact. Called by its module name, so that ``scripts/bench_rigid.py`` times what
+    the analysis does."""
     t_g, up_g, t_f, up_f = records
     i = airframe.struts.index(strut)
     lead = min(JOINT_PRE_CONTACT, contact - max(float(t_g[0]), float(t_f[0]), float(rigid.t[0])))
